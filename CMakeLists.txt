@@ -1,0 +1,45 @@
+# rupert: residually stressed glass fragmentation on a triangular bond network.
+cmake_minimum_required(VERSION 3.25)
+project(rupert VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)          # ISO C: no silent FMA contraction, results are reproducible
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O3")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RUPERT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RUPERT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Werror)
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+if(RUPERT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+
+# The engine: knows nothing of GL, video or plotting.
+file(GLOB RUPERT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+list(REMOVE_ITEM RUPERT_ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.c)
+add_library(rupert_engine STATIC ${RUPERT_ENGINE_SOURCES})
+target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
+
+add_subdirectory(plot)
+add_subdirectory(render)
+
+file(GLOB RUPERT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
+add_executable(rupert src/main.c ${RUPERT_CLI_SOURCES})
+target_link_libraries(rupert PRIVATE rupert_engine rupert_render rupert_plot)
+target_compile_definitions(rupert PRIVATE RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,145 @@
+/* scene.h: a scene file (YAML) resolved into one struct, every default filled in.
+ * The schema, key by key, is docs/scenes.md; this header is its C form. */
+#ifndef RUPERT_SCENE_H
+#define RUPERT_SCENE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "error.h"
+#include "material.h"
+
+#define SCENE_MAX_TIMES 64
+#define SCENE_MAX_CHAINS 16
+
+typedef enum { PLATE_SQUARE = 0, PLATE_DISK = 1 } plate_shape;
+/* Eigenstrain profiles e(r) (docs/model.md §3):
+ *  STUDY:    eps0 [1 - (1 - r/R)^m] for r <= R, eps0 beyond;
+ *  UNIFORM:  eps0 everywhere;
+ *  POWER:    eps0 (r/R)^m for r <= R, eps0 beyond (m = 2 on a disk of radius R is the
+ *            closed-form verification case);
+ *  ERFC:     eps0 erfc((R - r)/w) for r <= R, eps0 beyond, w = prestress.width. */
+typedef enum { PROFILE_STUDY = 0, PROFILE_UNIFORM, PROFILE_POWER, PROFILE_ERFC } profile_kind;
+typedef enum { MEASURE_TOTAL = 0, MEASURE_ELASTIC = 1 } strain_measure;
+typedef enum { FACES_FREE = 0, FACES_STUDY = 1 } crack_faces;
+typedef enum { SOLVER_PCG_MG = 0, SOLVER_PCG_JACOBI = 1, SOLVER_CG = 2 } solver_kind;
+typedef enum { PREC_DOUBLE = 0, PREC_SINGLE = 1 } precision_kind;
+
+typedef struct scene_t {
+    char path[512]; /* the file it came from */
+    char name[128]; /* scene.name, default: file name without extension */
+    char description[512];
+
+    material_t material; /* material.E, .nu, .rho, .plane (defaults: glass, plane strain) */
+
+    struct {
+        plate_shape shape; /* plate.shape: square | disk (default square) */
+        double size;       /* plate.size: side or diameter, m (required) */
+    } plate;
+
+    struct {
+        double a;         /* lattice.a: spacing, m (required) */
+        double angle_deg; /* lattice.angle: lattice rotation relative to the plate, degrees (0) */
+    } lattice;
+
+    struct {
+        bool on;              /* the section is present */
+        profile_kind profile; /* prestress.profile: study | uniform | power | erfc (study) */
+        double eps0;          /* prestress.eps0: maximum eigenstrain (required) */
+        double m;             /* prestress.m: profile exponent (5) */
+        double R_over_L;      /* prestress.R_over_L: R / plate size (0.84) */
+        double width;         /* prestress.width: erfc width, m (plate.size / 20) */
+    } prestress;
+
+    struct {
+        double tol;         /* static.tol: relative residual (1e-10) */
+        int max_iter;       /* static.max_iter (20000) */
+        solver_kind solver; /* static.solver: pcg-mg | pcg-jacobi | cg (pcg-mg) */
+    } statics;
+
+    struct {
+        bool on;              /* the section is present */
+        double hole_diameter; /* impact.hole_diameter, m (2.4e-3) */
+        double udot_r;        /* impact.udot_r: radial drive speed, m/s (required) */
+    } impact;
+
+    struct {
+        bool on;                 /* the section is present */
+        double eps_b;            /* fracture.eps_b: breaking strain (required) */
+        strain_measure measure;  /* fracture.measure: total | elastic (total) */
+        crack_faces faces;       /* fracture.crack_faces: free | study (free) */
+        double eps_b_scatter;    /* fracture.eps_b_scatter: relative scatter of eps_b (0) */
+        uint64_t seed;           /* fracture.seed (1) */
+    } fracture;
+
+    struct {
+        bool on;           /* the section is present */
+        double dt_factor;  /* dynamics.dt_factor: dt = dt_factor a / c_r (0.45) */
+        double zeta;       /* dynamics.zeta: damping in units of 2 c_r / L (0.1) */
+        double t_end;      /* dynamics.t_end: normalised end time 2 t c_r / L (1.2) */
+        int series_every;  /* dynamics.series_every: steps between time-series rows (10) */
+        precision_kind precision; /* dynamics.precision: double | single (double) */
+    } dynamics;
+
+    struct {
+        double dt_snap;                 /* output.snapshot_every: normalised interval (0: none) */
+        int n_times;                    /* output.snapshot_times: listed normalised times */
+        double times[SCENE_MAX_TIMES];
+        bool fields_static;             /* output.static_h5: write static.h5 (true) */
+    } output;
+
+    struct {
+        bool on;            /* the section is present */
+        int width, height;  /* render.width / render.height, pixels (1280 x 720) */
+        double fps;         /* render.fps (30) */
+        int crf;            /* render.crf: x264 quality, 0..51 (20) */
+        int every;          /* render.every: steps between streamed frames (10) */
+        char field[32];     /* render.field: sigma_max | sigma_min | u_mag | speed | fragment */
+        char colormap[32];  /* render.colormap: viridis | inferno | coolwarm (auto by field) */
+        bool auto_range;    /* render.range absent or "auto" */
+        double vmin, vmax;  /* render.range: [vmin, vmax] in the field's normalised units */
+        bool cracks, fragments, fronts, labels, scalebar; /* render.layers.* (cracks, fronts, labels, scalebar on) */
+        double magnify;     /* render.magnify: displacement magnification (0: undeformed) */
+        bool window_on;     /* render.window present */
+        double window[4];   /* render.window: [x0, y0, x1, y1] in m from the plate centre */
+        bool bonds_view;    /* render.bonds: draw every bond of the window (false) */
+        bool png;           /* render.png: write numbered PNG frames (true) */
+        bool mp4;           /* render.mp4: write movie.mp4 (true) */
+        char gl[16];        /* render.gl: osmesa | egl (osmesa) */
+    } render;
+
+    struct {
+        bool on;                   /* the section is present */
+        double min_fragment_area;  /* analysis.min_fragment_area, m^2 (2e-6) */
+        int speed_window;          /* analysis.speed_window: bonds in the sliding window (10) */
+        int chains;                /* analysis.chains: longest chains to trace (4) */
+        int nc_points;             /* analysis.nc_points: radii on the N_c(r) grid (30) */
+        bool plots;                /* analysis.plots (true) */
+    } analysis;
+} scene_t;
+
+/* Loads and validates a scene file, then applies the overrides "key.path=value" in order
+ * (a value is read as a YAML scalar or flow sequence).  Every value is range-checked; on
+ * error e names the file (or "--set"), line, key, what was wrong and what was expected,
+ * and nothing is left allocated.  The scene owns no heap memory. */
+err_code scene_load(scene_t *s, const char *path, const char *const *sets, int nsets, err_t *e);
+
+/* The same from text in memory; name stands in for the file name in errors. */
+err_code scene_load_text(scene_t *s, const char *text, size_t len, const char *name,
+                         const char *const *sets, int nsets, err_t *e);
+
+/* Checks the whole resolved scene for consistency (hole within the plate, memory, ...).
+ * Called by scene_load; exposed for code that edits a scene_t. */
+err_code scene_validate(const scene_t *s, err_t *e);
+
+/* Writes the resolved scene as YAML, every default filled in (what `rupert check` prints). */
+void scene_write_yaml(const scene_t *s, void *file /* FILE* */);
+
+/* Names of enumerations, for printing and HDF5 attributes. */
+const char *scene_profile_name(profile_kind k);
+const char *scene_measure_name(strain_measure k);
+const char *scene_faces_name(crack_faces k);
+const char *scene_solver_name(solver_kind k);
+
+#endif

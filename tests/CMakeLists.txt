@@ -1,0 +1,25 @@
+# tests/: small C programs, each checking named properties against independent answers.
+# Each module keeps its tests in tests/<module>.cmake; they are all included here.
+function(rupert_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/testlib.c)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE rupert_engine ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RUPERT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name} ${T_ARGS} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  if(T_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  else()
+    set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  endif()
+  if(T_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+endfunction()
+
+file(GLOB RUPERT_TEST_MODULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(SORT RUPERT_TEST_MODULES)
+foreach(f ${RUPERT_TEST_MODULES})
+  include(${f})
+endforeach()

@@ -1,0 +1,54 @@
+/* testlib.c: named checks with their numbers printed, and the pass/fail count. */
+#include "testlib.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+
+static int checks, failures;
+
+bool t_check(bool ok, const char *property, const char *fmt, ...)
+{
+    checks++;
+    failures += !ok;
+    printf("%s  %s", ok ? "ok  " : "FAIL", property);
+    if (fmt && fmt[0]) {
+        va_list ap;
+        va_start(ap, fmt);
+        printf(": ");
+        vprintf(fmt, ap);
+        va_end(ap);
+    }
+    printf("\n");
+    fflush(stdout);
+    return ok;
+}
+
+bool t_close(double got, double want, double tol, const char *property)
+{
+    double err = fabs(got - want);
+    return t_check(err <= tol, property, "got %.10g, want %.10g, |error| %.3g <= %.3g", got, want,
+                   err, tol);
+}
+
+bool t_rel(double got, double want, double rtol, const char *property)
+{
+    double err = fabs(got - want) / fabs(want);
+    return t_check(err <= rtol, property, "got %.10g, want %.10g, relative error %.3g <= %.3g", got,
+                   want, err, rtol);
+}
+
+int t_done(void)
+{
+    printf("%d checks, %d failed\n", checks, failures);
+    return failures ? 1 : 0;
+}
+
+const char *t_src(const char *rel)
+{
+    static char buf[8][1024];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", RUPERT_SOURCE_DIR, rel);
+    return buf[k];
+}

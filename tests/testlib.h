@@ -1,0 +1,19 @@
+/* testlib.h: the few checks every test program uses; each check names its property. */
+#ifndef RUPERT_TESTLIB_H
+#define RUPERT_TESTLIB_H
+
+#include <stdbool.h>
+
+/* Records a check; prints "ok"/"FAIL" with the property's name and the numbers. */
+bool t_check(bool ok, const char *property, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* |got - want| <= tol, printed with the error. */
+bool t_close(double got, double want, double tol, const char *property);
+/* Relative: |got - want| <= rtol |want|. */
+bool t_rel(double got, double want, double rtol, const char *property);
+/* Exit status for main: 0 when every check passed. */
+int t_done(void);
+/* Path under the source tree, e.g. t_src("scenes/case2.yaml"), in a static buffer ring. */
+const char *t_src(const char *rel);
+
+#endif
