@@ -60,6 +60,9 @@ typedef struct lattice_t {
 err_code lattice_create(lattice_t *lat, const scene_t *s, err_t *e);
 void lattice_destroy(lattice_t *lat);
 
+/* Memory budget per node used to refuse lattices that would not fit (bytes). */
+#define LATTICE_BYTES_PER_NODE 400
+
 /* Node count the scene would produce, without allocating (for the memory check). */
 size_t lattice_count_nodes(const scene_t *s);
 

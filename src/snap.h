@@ -1,0 +1,78 @@
+/* snap.h: rupert's HDF5 files (static.h5, run.h5): writing as a run goes, reading back for
+ * analysis, rendering and restart.  The schema is docs/output.md.
+ *
+ * run.h5 layout (every length n = nodes, 3n = bond slots, positions in the plate frame,
+ * metres from the plate centre):
+ *   /                   attributes: every scene parameter (dotted names), derived constants
+ *                       (c_l, c_s, c_r, k_n, k_t, dt, L, a), "scene_yaml" (the resolved scene)
+ *   /lattice/x, y       float64 [n]      reference node positions
+ *   /lattice/bond_i, bond_j  int64 [3n]  end nodes of each bond slot (-1 where absent)
+ *   /lattice/bond_state0     uint8 [3n]  state after hole excision (BOND_* of lattice.h)
+ *   /breaks             compound, extendible, one row per broken bond (break_rec below)
+ *   /series             compound, extendible, one row per series sample (series_rec below)
+ *   /snapshots/NNNNNN   group per snapshot (NNNNNN = step), attributes step, t, tn:
+ *       ux, uy, vx, vy            float64 [n]  displacement (m), velocity (m/s)
+ *       ux_prev, uy_prev          float64 [n]  displacement one step earlier (restart)
+ *       fcx, fcy                  float64 [n]  constant loads per unit mass (restart)
+ *       sigma_max, sigma_min      float32 [n]  principal residual stresses, Pa
+ *       sigma_angle               float32 [n]  angle of sigma_max to the plate x axis, rad
+ *       bond_state                uint8 [3n]
+ */
+#ifndef RUPERT_SNAP_H
+#define RUPERT_SNAP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "error.h"
+#include "lattice.h"
+
+/* One broken bond. */
+typedef struct break_rec {
+    int64_t bond;  /* bond id 3 i + k */
+    int64_t i, j;  /* end nodes */
+    int64_t step;  /* step at which it broke */
+    double t;      /* time, s */
+    double tn;     /* normalised time 2 t c_r / L */
+    double x, y;   /* bond midpoint, plate frame, m from the centre */
+    double strain; /* the maximum principal bond strain that broke it */
+} break_rec;
+
+/* One row of the time series (energies per metre of thickness, J/m). */
+typedef struct series_rec {
+    int64_t step;
+    double t, tn;
+    int64_t broken;     /* bonds broken so far */
+    double U;           /* stored elastic (residual) strain energy, MODEL §6 */
+    double U_spring;    /* spring energy of intact bonds, MODEL §6 */
+    double V;           /* network potential: bond energies + potential of constant loads */
+    double K;           /* kinetic energy */
+    double W_drive;     /* work done by the driven hole edge */
+    double W_damp;      /* energy removed by damping */
+    double E_broken;    /* energy carried off by broken bonds (jump of V at breaks) */
+    double W_faces;     /* work of the extra crack-face loads (crack_faces: study) */
+    double residual;    /* (V + K + W_damp + E_broken) - (V0 + W_drive + W_faces), J/m */
+} series_rec;
+
+/* A snapshot's scalar header. */
+typedef struct snap_info {
+    int64_t step;
+    double t, tn;
+} snap_info;
+
+/* Reading back a run folder's run.h5 (or static.h5).  Arrays are malloc'ed, caller frees. */
+err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t *e);
+err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e);
+err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e);
+/* Reads dataset `name` ("ux", "sigma_max", "bond_state", ...) of the snapshot at `step`
+ * into buf, which holds count elements of the dataset's type (double, float or uint8_t). */
+err_code snap_read_field(const char *h5path, int64_t step, const char *name, void *buf,
+                         size_t count, err_t *e);
+/* The resolved scene text stored in the file's "scene_yaml" attribute (malloc'ed). */
+err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
+
+/* Applies a stored bond-state array to a freshly built lattice of the same scene: bond
+ * states, masks, and NODE_REMOVED for nodes whose every bond slot is removed or absent. */
+void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state);
+
+#endif
