@@ -21,6 +21,7 @@
 #ifndef RUPERT_SNAP_H
 #define RUPERT_SNAP_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,6 +61,46 @@ typedef struct snap_info {
     double t, tn;
 } snap_info;
 
+/* --- writing -------------------------------------------------------------------------- */
+
+typedef struct snap_file snap_file; /* an HDF5 file open for writing; opaque */
+typedef enum { SNAP_F64 = 0, SNAP_F32 = 1, SNAP_U8 = 2, SNAP_I64 = 3, SNAP_I32 = 4 } snap_type;
+
+/* Creates path (which must not exist: callers decide about overwriting).  */
+err_code snap_create(snap_file **f, const char *path, err_t *e);
+/* Opens an existing file to add to it (a restarted run continues its own copy). */
+err_code snap_open_rw(snap_file **f, const char *path, err_t *e);
+/* Closes (flushes first); NULL is a no-op.  Safe to call on a file after an error. */
+err_code snap_close(snap_file *f, err_t *e);
+/* Flushes everything written so far to disk: an interrupted run keeps it. */
+err_code snap_flush(snap_file *f, err_t *e);
+
+/* Attributes of the root group. */
+err_code snap_attr_f64(snap_file *f, const char *name, double v, err_t *e);
+err_code snap_attr_i64(snap_file *f, const char *name, int64_t v, err_t *e);
+err_code snap_attr_str(snap_file *f, const char *name, const char *v, err_t *e);
+/* Attributes of a group given by path (created with its parents if absent). */
+err_code snap_group_attr_f64(snap_file *f, const char *group, const char *name, double v, err_t *e);
+err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, int64_t v, err_t *e);
+
+/* A 1-D dataset at path ("static/ux", "snapshots/000120/ux"), parent groups created.
+ * Large float fields are chunked and compressed (shuffle + gzip 1) only when compress is
+ * true; otherwise stored contiguous for speed. */
+err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
+                    bool compress, err_t *e);
+/* The lattice: /lattice/x, y (plate frame), bond_i, bond_j, bond_state0, and attributes
+ * a, size, angle, shape, nodes, bonds. */
+err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e);
+
+/* Extendible tables, appended as the run goes (chunked, so appends are cheap). */
+err_code snap_append_breaks(snap_file *f, const break_rec *r, size_t n, err_t *e);
+err_code snap_append_series(snap_file *f, const series_rec *r, size_t n, err_t *e);
+/* Drops break rows with step > step (used when a restart continues from a snapshot). */
+err_code snap_truncate_breaks(snap_file *f, int64_t step, err_t *e);
+err_code snap_truncate_series(snap_file *f, int64_t step, err_t *e);
+
+/* --- reading ---------------------------------------------------------------------------- */
+
 /* Reading back a run folder's run.h5 (or static.h5).  Arrays are malloc'ed, caller frees. */
 err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t *e);
 err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e);
@@ -68,6 +109,13 @@ err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e);
  * into buf, which holds count elements of the dataset's type (double, float or uint8_t). */
 err_code snap_read_field(const char *h5path, int64_t step, const char *name, void *buf,
                          size_t count, err_t *e);
+/* Any 1-D dataset by path ("static/sigma_max"), converted to the requested type; n is the
+ * capacity of buf in elements.  snap_dataset_length gives the length first. */
+err_code snap_dataset_length(const char *h5path, const char *dset, size_t *n, err_t *e);
+err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf, size_t n,
+                   err_t *e);
+/* A numeric attribute of the root group. */
+err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e);
 /* The resolved scene text stored in the file's "scene_yaml" attribute (malloc'ed). */
 err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
 

@@ -1,0 +1,46 @@
+/* cli.h: the subcommands of the rupert program and the helpers they share. */
+#ifndef RUPERT_CLI_H
+#define RUPERT_CLI_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "error.h"
+
+/* Each returns the process exit status: 0 success, 2 bad input, 1 failure at run time.
+ * argv[0] is the subcommand's name. */
+int cmd_run(int argc, char **argv);
+int cmd_check(int argc, char **argv);
+int cmd_analyze(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_bench(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_paper(int argc, char **argv);
+
+/* Options of `rupert analyze` that a finished `rupert run` also uses. */
+typedef struct cli_analyze_opts {
+    double at;          /* normalised time of the state to analyse; < 0: the last one */
+    bool have_chain;    /* --chain X,Y given */
+    double chain_x, chain_y; /* m from the plate centre */
+    bool have_window;   /* --window X0,Y0,X1,Y1 given */
+    double window[4];   /* m */
+    bool plots;         /* draw the figure panels (else CSV, HDF5 and summary only) */
+    bool quiet;
+} cli_analyze_opts;
+
+/* Analyses one run folder (RUN_DIR/run.h5 or RUN_DIR/static.h5): writes RUN_DIR/analysis/
+ * and the "analysis" section of RUN_DIR/summary.json. */
+err_code cli_analyze_dir(const char *run_dir, const cli_analyze_opts *o, err_t *e);
+
+/* Prints an error the way every command does: "rupert: file:line: key: message" and a hint. */
+void cli_print_error(const err_t *e);
+/* Logging on stderr, silenced by --quiet. */
+extern bool cli_quiet;
+void cli_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Parses "x,y,..." into n doubles; false on a malformed list. */
+bool cli_parse_list(const char *s, double *v, int n);
+/* mkdir -p */
+err_code cli_mkdirs(const char *path, err_t *e);
+
+#endif
