@@ -1,0 +1,293 @@
+/* render.h: the off-screen renderer's whole public interface: frame data, renderer, stream,
+ * still panels and benchmark.  Knows nothing of the engine; the CLI fills these structs.
+ *
+ * Frames.  Field data arrive on the engine's triangular lattice, not as triangles: a
+ * rows x cols grid of floats, one texel per node, rows of odd parity shifted by a/2
+ * (render_grid).  Overlays (broken bonds, wave fronts, labels) are in the plate frame, metres
+ * from the plate centre, y up.  Every pointer in a frame is borrowed: the renderer reads it
+ * during the call and keeps nothing (render_stream_submit copies).
+ *
+ * Images are RGB8, rows top first (render_image).  Rendering is deterministic: the same frame
+ * gives the same pixels across runs and llvmpipe thread counts.
+ *
+ * Errors.  Every call that can fail returns a render_status and fills a render_error
+ * (code and message); the library never prints and never exits.
+ *
+ * Threads.  A renderer belongs to the thread that uses it (its GL context is made current on
+ * each call).  GL entry points are process-wide: live renderers in one process must all use
+ * the same backend.
+ */
+#ifndef RUPERT_RENDER_H
+#define RUPERT_RENDER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+/* X(id, description).  Stable ids: tests assert the id, not the message. */
+#define RENDER_STATUS_LIST(X)                                        \
+    X(OK, "no error")                                               \
+    X(ARG, "invalid argument")                                      \
+    X(NOMEM, "out of memory")                                       \
+    X(BACKEND, "cannot create the GL context")                      \
+    X(GL, "OpenGL call failed")                                     \
+    X(SHADER, "shader missing or failed to compile or link")        \
+    X(FONT, "font cannot be loaded")                                \
+    X(IO, "file input/output failed")                               \
+    X(PNG, "PNG encoding or decoding failed")                       \
+    X(VIDEO, "video encoding failed")                               \
+    X(THREAD, "render thread failure")
+
+typedef enum render_status {
+#define RENDER_X_(id, d) RENDER_##id,
+    RENDER_STATUS_LIST(RENDER_X_)
+#undef RENDER_X_
+    RENDER_STATUS_COUNT
+} render_status;
+
+typedef struct render_error {
+    render_status code;
+    char msg[512];
+} render_error;
+
+/* Short name of a status ("GL", "SHADER", ...); never NULL. */
+const char *render_status_name(render_status s);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Frame data                                                                                */
+
+/* Layout of a lattice-indexed grid.  Texel (col i, row k), stored at index k * cols + i, is
+ * the node at computational-frame position
+ *     x = x0 + a (i + s_k),  y = y0 + h k,   s_k = 1/2 if (k + row0_parity) is odd, else 0,
+ * and its plate-frame position is R(angle) (x, y). */
+typedef struct render_grid {
+    int cols, rows;
+    double a, h;       /* spacing and row pitch, m */
+    double x0, y0;     /* computational-frame position of texel (0,0) were its row unshifted, m */
+    int row0_parity;   /* parity of texture row 0 (0 or 1) */
+    double angle;      /* rotation lattice -> plate, rad: plate = R(angle) * computational */
+} render_grid;
+
+typedef enum render_cmap {
+    RENDER_CMAP_DEFAULT = 0, /* viridis, or coolwarm when the limits straddle zero (auto) */
+    RENDER_CMAP_VIRIDIS,
+    RENDER_CMAP_INFERNO,
+    RENDER_CMAP_COOLWARM,    /* diverging, for signed fields */
+} render_cmap;
+
+typedef enum render_limits {
+    RENDER_LIMITS_AUTO = 0,  /* [min, max] of the finite values; symmetric +-max|v| for coolwarm */
+    RENDER_LIMITS_FIXED,     /* [vmin, vmax] as given, in displayed (scaled) units */
+} render_limits;
+
+/* A scalar field on the grid.  Displayed value = values[n] / scale.  NaN = no material. */
+typedef struct render_field {
+    const float *values;     /* rows * cols, physical units; NULL: no field layer */
+    double scale;            /* divisor, e.g. rho c_r^2 (Pa); 0 means 1 */
+    const char *label;       /* colour-bar title (UTF-8), NULL for none */
+    render_cmap cmap;
+    render_limits limits;
+    double vmin, vmax;       /* displayed units, for RENDER_LIMITS_FIXED */
+} render_field;
+
+/* A straight segment in the plate frame, m from the plate centre. */
+typedef struct render_segment {
+    float x0, y0, x1, y1;
+} render_segment;
+
+typedef enum render_bond_kind {
+    RENDER_BOND_INTACT = 0,  /* gray */
+    RENDER_BOND_BROKEN,      /* white */
+    RENDER_BOND_BREAKING,    /* marked: red, thicker */
+} render_bond_kind;
+
+/* One bond of the bond-level view. */
+typedef struct render_bond {
+    float x0, y0, x1, y1;    /* plate frame, m */
+    int kind;                /* render_bond_kind */
+} render_bond;
+
+/* A numeric label (e.g. failure order 1..n) at a plate-frame position. */
+typedef struct render_label {
+    float x, y;              /* plate frame, m: centre of the text */
+    int number;
+} render_label;
+
+/* Everything one frame shows.  Zero means "off" or "default" for every member. */
+typedef struct render_frame {
+    render_grid grid;
+    render_field field;              /* the scalar layer, through a colour map */
+    const uint32_t *fragment_id;     /* grid layout; when set, drawn instead of the field, each
+                                        id in a distinct colour; RENDER_NO_FRAGMENT = background */
+
+    /* Displacement magnification: when magnify > 0 and ux, uy are set, the field (or the
+     * fragments) is drawn on the grid's triangles displaced by magnify * u. */
+    const float *ux, *uy;            /* grid layout, plate frame components, m */
+    double magnify;
+
+    const render_segment *broken;    /* broken bonds, white */
+    size_t n_broken;
+    const render_segment *breaking;  /* bonds breaking in this frame, marked */
+    size_t n_breaking;
+
+    const render_bond *bonds;        /* bond-level view: every bond of the window */
+    size_t n_bonds;
+    const render_label *labels;      /* numbers drawn at given positions */
+    size_t n_labels;
+
+    bool fronts;                     /* wave fronts: circles about (front_x, front_y) */
+    double front_x, front_y;         /* impact point, plate frame, m */
+    double r_l, r_s;                 /* radii c_l t and c_s t, m (<= 0: that circle is off) */
+
+    bool show_time;                  /* time label "2 t c_r / L = %.2f" */
+    double t_norm;                   /* 2 t c_r / L */
+    const char *title;               /* free text drawn instead of the time label, or NULL */
+
+    double scale_bar_mm;             /* scale-bar length; 0: automatic (1-2-5 series), < 0: off */
+    bool no_colorbar;                /* hide the colour bar */
+
+    double plate[4];                 /* x0, y0, x1, y1 of the whole plate, plate frame, m;
+                                        all zero: the plate-frame bounding box of the grid */
+    double window[4];                /* view window x0, y0, x1, y1, plate frame, m;
+                                        all zero: the whole plate */
+} render_frame;
+
+#define RENDER_NO_FRAGMENT UINT32_MAX
+
+/* ---------------------------------------------------------------------------------------- */
+/* Images                                                                                     */
+
+typedef struct render_image {
+    int width, height;
+    uint8_t *rgb;            /* width * height * 3 bytes, rows top first; owned by the image */
+} render_image;
+
+/* Allocates a zeroed width x height image.  Free with render_image_free. */
+render_status render_image_alloc(render_image *img, int width, int height, render_error *e);
+/* Frees the pixels and zeroes the struct; safe on a zeroed image. */
+void render_image_free(render_image *img);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Renderer                                                                                   */
+
+typedef enum render_backend {
+    RENDER_BACKEND_OSMESA = 0,   /* Mesa's off-screen GL (libOSMesa), the default */
+    RENDER_BACKEND_EGL,          /* EGL, Mesa surfaceless platform, render to an FBO */
+} render_backend;
+
+/* Parses "osmesa" | "egl".  Returns RENDER_ARG for anything else. */
+render_status render_backend_parse(const char *name, render_backend *out, render_error *e);
+/* "osmesa" or "egl". */
+const char *render_backend_name(render_backend b);
+
+typedef struct render_options {
+    int width, height;           /* output size, pixels; 0: 1280 x 720 */
+    render_backend backend;
+    const char *font_path;       /* TrueType font; NULL: DejaVuSans */
+    const char *shader_dir;      /* read shaders/NAME.vert and .frag from here; NULL: built-in copies */
+} render_options;
+
+typedef struct render_ctx render_ctx;
+
+/* Creates a renderer: GL context, shaders, font atlas.  *out is NULL on failure.  The
+ * context is current on the calling thread afterwards.  Free with render_destroy. */
+render_status render_create(render_ctx **out, const render_options *o, render_error *e);
+/* Frees the renderer and its context; NULL is fine. */
+void render_destroy(render_ctx *r);
+
+/* Renders one frame into img, which must be the renderer's size (allocated by the caller,
+ * e.g. with render_image_alloc).  Reads the frame's arrays only during the call. */
+render_status render_draw(render_ctx *r, const render_frame *f, render_image *img,
+                          render_error *e);
+
+/* Size the renderer draws at. */
+void render_size(const render_ctx *r, int *width, int *height);
+
+/* Colour-map lookup on the CPU, as the shaders see it: t in [0, 1] -> rgb 0..255. */
+void render_cmap_rgb(render_cmap m, double t, uint8_t rgb[3]);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Still panels                                                                               */
+
+typedef struct render_panels_options {
+    int panel_width, panel_height; /* one panel, pixels; 0: 640 x 640 */
+    render_backend backend;
+    const char *font_path, *shader_dir; /* as in render_options */
+    const char *png_path;        /* written when not NULL (compression level 1) */
+} render_panels_options;
+
+/* Renders n frames side by side, each with its own time label, and one colour bar at the
+ * right shared by all panels (automatic limits span every panel's values; the first frame's
+ * colour map and label are used).  When out is not NULL it receives the image (free with
+ * render_image_free). */
+render_status render_panels(const render_panels_options *o, const render_frame *frames, int n,
+                            render_image *out, render_error *e);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Streaming: render on a thread of its own while the engine runs                             */
+
+typedef struct render_stream_options {
+    render_options render;       /* size, backend, font, shaders */
+    int queue;                   /* frames held in the queue; 0: 3 */
+    const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
+                                    NULL: no PNG frames */
+    int png_level;               /* zlib level for PNG frames; 0: 1 */
+    const char *mp4_path;        /* NULL: no movie */
+    int fps;                     /* movie frame rate; 0: 30 */
+    int crf;                     /* x264 constant rate factor; 0: 20 */
+    const char *preset;          /* x264 preset; NULL: "superfast" */
+} render_stream_options;
+
+typedef struct render_stream_stats {
+    int frames;                  /* frames rendered */
+    double render_ms;            /* total time in render_draw, ms */
+    double png_ms;               /* total time writing PNG frames, ms */
+    double encode_ms;            /* total time encoding the movie, ms */
+    double submit_wait_ms;       /* time callers spent blocked on a full queue, ms */
+} render_stream_stats;
+
+typedef struct render_stream render_stream;
+
+/* Starts the render thread (which creates its own renderer) and opens the outputs.  On
+ * failure *out is NULL and nothing is left running. */
+render_status render_stream_start(render_stream **out, const render_stream_options *o,
+                                  render_error *e);
+/* Deep-copies the frame (grid arrays, segments, bonds, labels, strings) into the queue and
+ * returns; blocks only while the queue is full.  Never modifies the caller's data.  Fails
+ * with the thread's error once the thread has failed. */
+render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e);
+/* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
+ * frees the stream.  Returns the first error of the thread, if any. */
+render_status render_stream_finish(render_stream *s, render_stream_stats *stats,
+                                   render_error *e);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Benchmark                                                                                  */
+
+typedef struct render_bench_options {
+    render_backend backend;
+    int width, height;           /* 0: 1920 x 1080 */
+    int frames;                  /* frames timed for the median; 0: 15 */
+    int movie_frames;            /* frames encoded; 0: 120 */
+    const char *mp4_path;        /* where the movie goes; NULL: a temporary file, removed */
+    const char *preset;          /* x264 preset; NULL: the stream's default */
+} render_bench_options;
+
+typedef struct render_bench_result {
+    int nodes;                   /* grid nodes (601 x 694) */
+    int segments;                /* broken-bond segments drawn */
+    double ms_per_frame_median;  /* render_draw wall time, ms */
+    double ms_per_frame_min;     /* ms */
+    double encode_fps;           /* movie frames per second of encode wall time */
+    double encode_ms_per_frame;  /* ms */
+    double create_ms;            /* renderer creation (context, shaders, font), ms */
+    long peak_rss_kb;            /* peak resident set size of the process, KiB */
+} render_bench_result;
+
+/* Builds a synthetic case-2-size frame (601 x 694 grid, a = 1e-4 m, 100,000 random
+ * broken-bond segments, fronts, labels), renders it repeatedly and encodes movie_frames
+ * frames to MP4.  Prints nothing. */
+render_status render_bench(const render_bench_options *o, render_bench_result *res,
+                           render_error *e);
+
+#endif
