@@ -8,6 +8,7 @@
  *   /lattice/x, y       float64 [n]      reference node positions
  *   /lattice/bond_i, bond_j  int64 [3n]  end nodes of each bond slot (-1 where absent)
  *   /lattice/bond_state0     uint8 [3n]  state after hole excision (BOND_* of lattice.h)
+ *   /lattice/node_id    int64 [n]        0 .. n-1: the point-cloud connectivity of the XDMF sidecar
  *   /breaks             compound, extendible, one row per broken bond (break_rec below)
  *   /series             compound, extendible, one row per series sample (series_rec below)
  *   /snapshots/NNNNNN   group per snapshot (NNNNNN = step), attributes step, t, tn:
@@ -92,7 +93,8 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
  * a, size, angle, shape, nodes, bonds. */
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e);
 
-/* Extendible tables, appended as the run goes (chunked, so appends are cheap). */
+/* Extendible tables, appended as the run goes (chunked, so appends are cheap).  n = 0
+ * creates the empty table, so that a run without breaks still has its /breaks. */
 err_code snap_append_breaks(snap_file *f, const break_rec *r, size_t n, err_t *e);
 err_code snap_append_series(snap_file *f, const series_rec *r, size_t n, err_t *e);
 /* Drops break rows with step > step (used when a restart continues from a snapshot). */
@@ -122,5 +124,14 @@ err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
 /* Applies a stored bond-state array to a freshly built lattice of the same scene: bond
  * states, masks, and NODE_REMOVED for nodes whose every bond slot is removed or absent. */
 void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state);
+
+/* --- ParaView ----------------------------------------------------------------------------- */
+
+/* Writes an XDMF 2 sidecar (xmf_path) for h5path: the nodes as a Polyvertex point cloud at
+ * their reference positions, with every node-length dataset of each snapshot as a nodal
+ * attribute, one grid per snapshot in a temporal collection (time value tn).  A file
+ * without snapshots (static.h5) gives one grid with the fields of /static.  The h5 file is
+ * named relative to the xmf when both sit in the same folder. */
+err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e);
 
 #endif

@@ -1,0 +1,1026 @@
+/* snap.c: static.h5 and run.h5 through the HDF5 C library (schema: docs/output.md). */
+#include "snap.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TABLE_CHUNK 4096   /* rows per chunk of /breaks and /series: appends touch one chunk */
+#define FIELD_CHUNK 16384  /* elements per chunk of a compressed field (128 KB of float64) */
+
+struct snap_file {
+    hid_t fid;
+    hid_t breaks, series; /* open tables, or H5I_INVALID_HID until first used */
+    char path[1024];
+};
+
+/* --- errors ------------------------------------------------------------------------------ */
+
+/* HDF5 prints its error stack to stderr by default; the library must not print, so the
+ * stack is silenced and its innermost message is appended to the err_t instead. */
+static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
+
+typedef struct stack_msg {
+    char text[256];
+} stack_msg;
+
+static herr_t stack_walk(unsigned n, const H5E_error2_t *err, void *data)
+{
+    stack_msg *m = data;
+    if (n == 0 && err->desc)
+        snprintf(m->text, sizeof m->text, "%s", err->desc);
+    return 0;
+}
+
+/* Sets e, appending the HDF5 stack's most specific message, and clears the stack.  Must be
+ * called right after the failing call: any later HDF5 call resets the stack. */
+static err_code h5_fail(err_t *e, err_code code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static err_code h5_fail(err_t *e, err_code code, const char *fmt, ...)
+{
+    char msg[900];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    stack_msg m = {{0}};
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, stack_walk, &m);
+    H5Eclear2(H5E_DEFAULT);
+    if (m.text[0])
+        return err_set(e, code, "%s (HDF5: %s)", msg, m.text);
+    return err_set(e, code, "%s", msg);
+}
+
+/* --- types ------------------------------------------------------------------------------- */
+
+static hid_t mem_type(snap_type t)
+{
+    switch (t) {
+    case SNAP_F64: return H5T_NATIVE_DOUBLE;
+    case SNAP_F32: return H5T_NATIVE_FLOAT;
+    case SNAP_U8: return H5T_NATIVE_UINT8;
+    case SNAP_I64: return H5T_NATIVE_INT64;
+    case SNAP_I32: return H5T_NATIVE_INT32;
+    }
+    return H5I_INVALID_HID;
+}
+
+/* Little-endian file types: the files read the same on any machine. */
+static hid_t file_type(snap_type t)
+{
+    switch (t) {
+    case SNAP_F64: return H5T_IEEE_F64LE;
+    case SNAP_F32: return H5T_IEEE_F32LE;
+    case SNAP_U8: return H5T_STD_U8LE;
+    case SNAP_I64: return H5T_STD_I64LE;
+    case SNAP_I32: return H5T_STD_I32LE;
+    }
+    return H5I_INVALID_HID;
+}
+
+/* Compound types whose member names are the struct's field names, so h5py and pandas see
+ * the columns by the same names as the C code.  Every field is 8 bytes: no padding, and
+ * the memory layout is also the file layout. */
+static hid_t break_type(void)
+{
+    hid_t t = H5Tcreate(H5T_COMPOUND, sizeof(break_rec));
+    H5Tinsert(t, "bond", HOFFSET(break_rec, bond), H5T_NATIVE_INT64);
+    H5Tinsert(t, "i", HOFFSET(break_rec, i), H5T_NATIVE_INT64);
+    H5Tinsert(t, "j", HOFFSET(break_rec, j), H5T_NATIVE_INT64);
+    H5Tinsert(t, "step", HOFFSET(break_rec, step), H5T_NATIVE_INT64);
+    H5Tinsert(t, "t", HOFFSET(break_rec, t), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "tn", HOFFSET(break_rec, tn), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "x", HOFFSET(break_rec, x), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "y", HOFFSET(break_rec, y), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "strain", HOFFSET(break_rec, strain), H5T_NATIVE_DOUBLE);
+    return t;
+}
+
+static hid_t series_type(void)
+{
+    hid_t t = H5Tcreate(H5T_COMPOUND, sizeof(series_rec));
+#define SERIES_FIELD(name, ht) H5Tinsert(t, #name, HOFFSET(series_rec, name), ht)
+    SERIES_FIELD(step, H5T_NATIVE_INT64);
+    SERIES_FIELD(t, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(tn, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(broken, H5T_NATIVE_INT64);
+    SERIES_FIELD(U, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(U_spring, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(V, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(K, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(W_drive, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(W_damp, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(E_broken, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(W_faces, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(residual, H5T_NATIVE_DOUBLE);
+#undef SERIES_FIELD
+    return t;
+}
+
+/* --- paths and groups -------------------------------------------------------------------- */
+
+/* True when every component of path exists (H5Lexists needs the parents to exist). */
+static bool path_exists(hid_t loc, const char *path)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", path[0] == '/' ? path + 1 : path);
+    if (!buf[0])
+        return true;
+    for (char *p = buf;; p++) {
+        if (*p == '/' || *p == '\0') {
+            char c = *p;
+            *p = '\0';
+            if (H5Lexists(loc, buf, H5P_DEFAULT) <= 0)
+                return false;
+            if (c == '\0')
+                return true;
+            *p = c;
+        }
+    }
+}
+
+/* Opens group path, creating it and its parents when absent; "" and "/" are the root. */
+static hid_t open_group(hid_t fid, const char *path)
+{
+    const char *p = path[0] == '/' ? path + 1 : path;
+    if (!p[0])
+        return H5Gopen2(fid, "/", H5P_DEFAULT);
+    if (path_exists(fid, p))
+        return H5Gopen2(fid, p, H5P_DEFAULT);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t g = H5Gcreate2(fid, p, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Pclose(lcpl);
+    return g;
+}
+
+/* --- files ------------------------------------------------------------------------------- */
+
+static err_code file_new(snap_file **f, const char *path, hid_t fid, err_t *e)
+{
+    snap_file *s = calloc(1, sizeof *s);
+    if (!s) {
+        H5Fclose(fid);
+        return err_set(e, ERR_NOMEM, "cannot allocate the HDF5 file record for %s", path);
+    }
+    s->fid = fid;
+    s->breaks = s->series = H5I_INVALID_HID;
+    snprintf(s->path, sizeof s->path, "%s", path);
+    *f = s;
+    return ERR_OK;
+}
+
+/* The default (oldest compatible) file format is kept on purpose: its superblock carries no
+ * "file is open for writing" mark, so a file left by a killed run opens without h5clear,
+ * and ParaView's and older h5py's bundled HDF5 read it. */
+err_code snap_create(snap_file **f, const char *path, err_t *e)
+{
+    h5_quiet();
+    *f = NULL;
+    hid_t fid = H5Fcreate(path, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    if (fid < 0)
+        return h5_fail(e, ERR_IO, "cannot create %s (it must not exist yet)", path);
+    return file_new(f, path, fid, e);
+}
+
+err_code snap_open_rw(snap_file **f, const char *path, err_t *e)
+{
+    h5_quiet();
+    *f = NULL;
+    hid_t fid = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    if (fid < 0)
+        return h5_fail(e, ERR_IO, "cannot open %s for writing", path);
+    return file_new(f, path, fid, e);
+}
+
+err_code snap_flush(snap_file *f, err_t *e)
+{
+    h5_quiet();
+    if (H5Fflush(f->fid, H5F_SCOPE_GLOBAL) < 0)
+        return h5_fail(e, ERR_HDF5, "cannot flush %s", f->path);
+    return ERR_OK;
+}
+
+err_code snap_close(snap_file *f, err_t *e)
+{
+    if (!f)
+        return ERR_OK;
+    h5_quiet();
+    err_code rc = ERR_OK;
+    if (H5Fflush(f->fid, H5F_SCOPE_GLOBAL) < 0)
+        rc = h5_fail(e, ERR_HDF5, "cannot flush %s", f->path);
+    if (f->breaks >= 0)
+        H5Dclose(f->breaks);
+    if (f->series >= 0)
+        H5Dclose(f->series);
+    if (H5Fclose(f->fid) < 0 && rc == ERR_OK)
+        rc = h5_fail(e, ERR_HDF5, "cannot close %s", f->path);
+    free(f);
+    return rc;
+}
+
+/* --- attributes -------------------------------------------------------------------------- */
+
+/* Writes a scalar attribute on loc, replacing one of the same name. */
+static err_code attr_write(snap_file *f, hid_t loc, const char *where, const char *name,
+                           hid_t ftype, hid_t mtype, const void *v, err_t *e)
+{
+    if (H5Aexists(loc, name) > 0 && H5Adelete(loc, name) < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot replace attribute %s of %s", f->path, name, where);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT);
+    err_code rc = ERR_OK;
+    if (a < 0 || H5Awrite(a, mtype, v) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write attribute %s of %s", f->path, name, where);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    return rc;
+}
+
+static err_code group_attr(snap_file *f, const char *group, const char *name, hid_t ftype,
+                           hid_t mtype, const void *v, err_t *e)
+{
+    h5_quiet();
+    hid_t g = open_group(f->fid, group);
+    if (g < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot open or create group /%s", f->path, group);
+    err_code rc = attr_write(f, g, group[0] ? group : "/", name, ftype, mtype, v, e);
+    H5Gclose(g);
+    return rc;
+}
+
+err_code snap_attr_f64(snap_file *f, const char *name, double v, err_t *e)
+{
+    return group_attr(f, "", name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, e);
+}
+
+err_code snap_attr_i64(snap_file *f, const char *name, int64_t v, err_t *e)
+{
+    return group_attr(f, "", name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, e);
+}
+
+err_code snap_group_attr_f64(snap_file *f, const char *group, const char *name, double v, err_t *e)
+{
+    return group_attr(f, group, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, e);
+}
+
+err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, int64_t v, err_t *e)
+{
+    return group_attr(f, group, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, e);
+}
+
+/* Variable-length UTF-8: the resolved scene is several KB, beyond what a fixed-size
+ * attribute in the object header comfortably holds, and h5py reads it as a str. */
+static err_code group_attr_str(snap_file *f, const char *group, const char *name, const char *v,
+                               err_t *e)
+{
+    h5_quiet();
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    err_code rc = group_attr(f, group, name, t, t, &v, e);
+    H5Tclose(t);
+    return rc;
+}
+
+err_code snap_attr_str(snap_file *f, const char *name, const char *v, err_t *e)
+{
+    return group_attr_str(f, "", name, v, e);
+}
+
+/* --- datasets ---------------------------------------------------------------------------- */
+
+err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
+                    bool compress, err_t *e)
+{
+    h5_quiet();
+    const char *p = path[0] == '/' ? path + 1 : path;
+    /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
+    if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot replace dataset /%s", f->path, p);
+    hsize_t dims[1] = {(hsize_t)n};
+    hid_t sp = H5Screate_simple(1, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    /* The whole array is written at once: filling it first would write it twice. */
+    H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
+    if (compress && n > 0) {
+        hsize_t chunk[1] = {(hsize_t)(n < FIELD_CHUNK ? n : FIELD_CHUNK)};
+        H5Pset_chunk(dcpl, 1, chunk);
+        H5Pset_shuffle(dcpl);
+        H5Pset_deflate(dcpl, 1);
+    }
+    err_code rc = ERR_OK;
+    hid_t d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT);
+    if (d < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot create dataset /%s of %zu elements", f->path, p, n);
+    else if (n > 0 && H5Dwrite(d, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write dataset /%s", f->path, p);
+    if (d >= 0)
+        H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc;
+}
+
+static const char *shape_name(plate_shape s) { return s == PLATE_DISK ? "disk" : "square"; }
+
+err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
+{
+    size_t n = lat->n, m = n ? n : 1;
+    double *px = malloc(m * sizeof *px), *py = malloc(m * sizeof *py);
+    int64_t *bi = malloc(3 * m * sizeof *bi), *bj = malloc(3 * m * sizeof *bj);
+    int64_t *id = malloc(m * sizeof *id);
+    err_code rc = ERR_OK;
+    if (!px || !py || !bi || !bj || !id) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the lattice arrays for %s", f->path);
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++) {
+        lattice_to_plate(lat, lat->x[i], lat->y[i], &px[i], &py[i]);
+        id[i] = (int64_t)i;
+        for (int k = 0; k < 3; k++) {
+            size_t b = 3 * i + (size_t)k;
+            if (lat->bond[b] == BOND_ABSENT) {
+                bi[b] = bj[b] = -1;
+            } else {
+                bi[b] = (int64_t)i;
+                bj[b] = (int64_t)i + lat->row_off[lat->row_of[i]][k];
+            }
+        }
+    }
+    if ((rc = snap_write(f, "lattice/x", SNAP_F64, px, n, false, e)) ||
+        (rc = snap_write(f, "lattice/y", SNAP_F64, py, n, false, e)) ||
+        (rc = snap_write(f, "lattice/bond_i", SNAP_I64, bi, 3 * n, true, e)) ||
+        (rc = snap_write(f, "lattice/bond_j", SNAP_I64, bj, 3 * n, true, e)) ||
+        (rc = snap_write(f, "lattice/bond_state0", SNAP_U8, lat->bond, 3 * n, true, e)) ||
+        (rc = snap_write(f, "lattice/node_id", SNAP_I64, id, n, true, e)) ||
+        (rc = snap_group_attr_f64(f, "lattice", "a", lat->a, e)) ||
+        (rc = snap_group_attr_f64(f, "lattice", "size", lat->size, e)) ||
+        (rc = snap_group_attr_f64(f, "lattice", "angle", lat->angle * 180.0 / M_PI, e)) ||
+        (rc = group_attr_str(f, "lattice", "shape", shape_name(lat->shape), e)) ||
+        (rc = snap_group_attr_i64(f, "lattice", "nodes", (int64_t)n, e)) ||
+        (rc = snap_group_attr_i64(f, "lattice", "bonds", (int64_t)lat->nbonds, e)))
+        goto done;
+done:
+    free(px);
+    free(py);
+    free(bi);
+    free(bj);
+    free(id);
+    return rc;
+}
+
+/* --- extendible tables ------------------------------------------------------------------- */
+
+/* Opens table name (creating it empty when absent) into *d, once per file. */
+static err_code table_open(snap_file *f, const char *name, hid_t type, hid_t *d, err_t *e)
+{
+    if (*d >= 0)
+        return ERR_OK;
+    if (path_exists(f->fid, name)) {
+        *d = H5Dopen2(f->fid, name, H5P_DEFAULT);
+        if (*d < 0)
+            return h5_fail(e, ERR_HDF5, "%s: cannot open table /%s", f->path, name);
+        return ERR_OK;
+    }
+    hsize_t dims[1] = {0}, maxdims[1] = {H5S_UNLIMITED}, chunk[1] = {TABLE_CHUNK};
+    hid_t sp = H5Screate_simple(1, dims, maxdims);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 1, chunk);
+    *d = H5Dcreate2(f->fid, name, type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    err_code rc = ERR_OK;
+    if (*d < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot create table /%s", f->path, name);
+    H5Pclose(dcpl);
+    H5Sclose(sp);
+    return rc;
+}
+
+static err_code table_append(snap_file *f, const char *name, hid_t *d, hid_t type,
+                             const void *rows, size_t n, err_t *e)
+{
+    err_code rc = table_open(f, name, type, d, e);
+    if (rc || n == 0)
+        return rc;
+    hid_t sp = H5Dget_space(*d);
+    hsize_t old[1];
+    H5Sget_simple_extent_dims(sp, old, NULL);
+    H5Sclose(sp);
+    hsize_t now[1] = {old[0] + n}, cnt[1] = {n};
+    if (H5Dset_extent(*d, now) < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot extend table /%s to %llu rows", f->path, name,
+                       (unsigned long long)now[0]);
+    hid_t fs = H5Dget_space(*d);
+    hid_t ms = H5Screate_simple(1, cnt, NULL);
+    H5Sselect_hyperslab(fs, H5S_SELECT_SET, old, NULL, cnt, NULL);
+    if (H5Dwrite(*d, type, ms, fs, H5P_DEFAULT, rows) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot append %zu rows to table /%s", f->path, n, name);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc;
+}
+
+/* n = 0 creates the empty table, so a run with no breaks still has its /breaks. */
+err_code snap_append_breaks(snap_file *f, const break_rec *r, size_t n, err_t *e)
+{
+    h5_quiet();
+    hid_t t = break_type();
+    err_code rc = table_append(f, "breaks", &f->breaks, t, r, n, e);
+    H5Tclose(t);
+    return rc;
+}
+
+err_code snap_append_series(snap_file *f, const series_rec *r, size_t n, err_t *e)
+{
+    h5_quiet();
+    hid_t t = series_type();
+    err_code rc = table_append(f, "series", &f->series, t, r, n, e);
+    H5Tclose(t);
+    return rc;
+}
+
+/* Cuts the table after its last row with step <= step.  Rows are appended in step order,
+ * so the cut is found by bisection on the step column, read alone. */
+static err_code table_truncate(snap_file *f, const char *name, hid_t *d, hid_t type,
+                               int64_t step, err_t *e)
+{
+    if (*d < 0 && !path_exists(f->fid, name))
+        return ERR_OK;
+    err_code rc = table_open(f, name, type, d, e);
+    if (rc)
+        return rc;
+    hid_t sp = H5Dget_space(*d);
+    hsize_t dims[1];
+    H5Sget_simple_extent_dims(sp, dims, NULL);
+    H5Sclose(sp);
+    size_t rows = (size_t)dims[0];
+    if (rows == 0)
+        return ERR_OK;
+    int64_t *steps = malloc(rows * sizeof *steps);
+    if (!steps)
+        return err_set(e, ERR_NOMEM, "%s: cannot read the steps of /%s", f->path, name);
+    hid_t st = H5Tcreate(H5T_COMPOUND, sizeof(int64_t));
+    H5Tinsert(st, "step", 0, H5T_NATIVE_INT64);
+    if (H5Dread(*d, st, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot read the step column of /%s", f->path, name);
+    H5Tclose(st);
+    if (!rc) {
+        size_t lo = 0, hi = rows; /* first row with steps[row] > step */
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (steps[mid] > step)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        hsize_t cut[1] = {lo};
+        if (lo < rows && H5Dset_extent(*d, cut) < 0)
+            rc = h5_fail(e, ERR_HDF5, "%s: cannot truncate /%s to %zu rows", f->path, name, lo);
+    }
+    free(steps);
+    return rc;
+}
+
+err_code snap_truncate_breaks(snap_file *f, int64_t step, err_t *e)
+{
+    h5_quiet();
+    hid_t t = break_type();
+    err_code rc = table_truncate(f, "breaks", &f->breaks, t, step, e);
+    H5Tclose(t);
+    return rc;
+}
+
+err_code snap_truncate_series(snap_file *f, int64_t step, err_t *e)
+{
+    h5_quiet();
+    hid_t t = series_type();
+    err_code rc = table_truncate(f, "series", &f->series, t, step, e);
+    H5Tclose(t);
+    return rc;
+}
+
+/* --- reading ----------------------------------------------------------------------------- */
+
+static err_code open_ro(const char *path, hid_t *fid, err_t *e)
+{
+    h5_quiet();
+    *fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (*fid < 0)
+        return h5_fail(e, ERR_IO, "cannot open %s as an HDF5 file", path);
+    return ERR_OK;
+}
+
+/* Opens the 1-D dataset dset and gives its length. */
+static err_code dset_open(hid_t fid, const char *path, const char *dset, hid_t *d, size_t *len,
+                          err_t *e)
+{
+    const char *p = dset[0] == '/' ? dset + 1 : dset;
+    if (!path_exists(fid, p))
+        return err_set(e, ERR_IO, "%s has no dataset /%s", path, p);
+    *d = H5Dopen2(fid, p, H5P_DEFAULT);
+    if (*d < 0)
+        return h5_fail(e, ERR_IO, "%s: /%s is not a dataset", path, p);
+    hid_t sp = H5Dget_space(*d);
+    int rank = H5Sget_simple_extent_ndims(sp);
+    hsize_t dims[1] = {0};
+    if (rank == 1)
+        H5Sget_simple_extent_dims(sp, dims, NULL);
+    H5Sclose(sp);
+    if (rank != 1) {
+        H5Dclose(*d);
+        return err_set(e, ERR_IO, "%s: /%s has rank %d, expected a 1-D dataset", path, p, rank);
+    }
+    *len = (size_t)dims[0];
+    return ERR_OK;
+}
+
+static err_code read_table(const char *path, const char *name, hid_t type, size_t size,
+                           void **out, size_t *n, err_t *e)
+{
+    *out = NULL;
+    *n = 0;
+    hid_t fid, d;
+    size_t rows;
+    err_code rc = open_ro(path, &fid, e);
+    if (rc)
+        return rc;
+    if ((rc = dset_open(fid, path, name, &d, &rows, e))) {
+        H5Fclose(fid);
+        return rc;
+    }
+    /* calloc: a member the file lacks is left zero by the compound conversion. */
+    void *buf = calloc(rows ? rows : 1, size);
+    if (!buf)
+        rc = err_set(e, ERR_NOMEM, "%s: cannot allocate %zu rows of /%s", path, rows, name);
+    else if (rows && H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+        rc = h5_fail(e, ERR_IO, "%s: cannot read table /%s", path, name);
+    H5Dclose(d);
+    H5Fclose(fid);
+    if (rc) {
+        free(buf);
+        return rc;
+    }
+    *out = buf;
+    *n = rows;
+    return ERR_OK;
+}
+
+err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t *e)
+{
+    h5_quiet();
+    hid_t t = break_type();
+    void *p;
+    err_code rc = read_table(h5path, "breaks", t, sizeof(break_rec), &p, n, e);
+    H5Tclose(t);
+    *out = p;
+    return rc;
+}
+
+err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e)
+{
+    h5_quiet();
+    hid_t t = series_type();
+    void *p;
+    err_code rc = read_table(h5path, "series", t, sizeof(series_rec), &p, n, e);
+    H5Tclose(t);
+    *out = p;
+    return rc;
+}
+
+/* Names of the links of a group, in name order. */
+typedef struct name_list {
+    char **v;
+    size_t n, cap;
+    bool nomem;
+} name_list;
+
+static herr_t collect_name(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    name_list *l = data;
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? 2 * l->cap : 16;
+        char **v = realloc(l->v, cap * sizeof *v);
+        if (!v) {
+            l->nomem = true;
+            return -1;
+        }
+        l->v = v, l->cap = cap;
+    }
+    if (!(l->v[l->n] = strdup(name))) {
+        l->nomem = true;
+        return -1;
+    }
+    l->n++;
+    return 0;
+}
+
+static void names_free(name_list *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->v[i]);
+    free(l->v);
+    memset(l, 0, sizeof *l);
+}
+
+static err_code list_names(hid_t g, const char *path, const char *group, name_list *l, err_t *e)
+{
+    memset(l, 0, sizeof *l);
+    if (H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_name, l) < 0) {
+        bool nomem = l->nomem;
+        names_free(l);
+        if (nomem)
+            return err_set(e, ERR_NOMEM, "%s: cannot list /%s", path, group);
+        return h5_fail(e, ERR_IO, "%s: cannot list /%s", path, group);
+    }
+    return ERR_OK;
+}
+
+static bool attr_read(hid_t loc, const char *name, hid_t mtype, void *v)
+{
+    if (H5Aexists(loc, name) <= 0)
+        return false;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    bool ok = a >= 0 && H5Aread(a, mtype, v) >= 0;
+    if (a >= 0)
+        H5Aclose(a);
+    return ok;
+}
+
+static int by_step(const void *pa, const void *pb)
+{
+    const snap_info *a = pa, *b = pb;
+    return (a->step > b->step) - (a->step < b->step);
+}
+
+/* The snapshots of an open file, sorted by step; none is not an error (static.h5). */
+static err_code list_snaps(hid_t fid, const char *path, snap_info **out, size_t *n, err_t *e)
+{
+    *out = NULL;
+    *n = 0;
+    if (!path_exists(fid, "snapshots"))
+        return ERR_OK;
+    hid_t g = H5Gopen2(fid, "snapshots", H5P_DEFAULT);
+    if (g < 0)
+        return h5_fail(e, ERR_IO, "%s: /snapshots is not a group", path);
+    name_list l;
+    err_code rc = list_names(g, path, "snapshots", &l, e);
+    if (rc) {
+        H5Gclose(g);
+        return rc;
+    }
+    snap_info *s = calloc(l.n ? l.n : 1, sizeof *s);
+    if (!s)
+        rc = err_set(e, ERR_NOMEM, "%s: cannot list %zu snapshots", path, l.n);
+    for (size_t k = 0; !rc && k < l.n; k++) {
+        hid_t sg = H5Gopen2(g, l.v[k], H5P_DEFAULT);
+        if (sg < 0) {
+            rc = h5_fail(e, ERR_IO, "%s: /snapshots/%s is not a group", path, l.v[k]);
+            break;
+        }
+        /* The name is the step; the attribute, when present, is authoritative. */
+        s[k].step = strtoll(l.v[k], NULL, 10);
+        attr_read(sg, "step", H5T_NATIVE_INT64, &s[k].step);
+        attr_read(sg, "t", H5T_NATIVE_DOUBLE, &s[k].t);
+        attr_read(sg, "tn", H5T_NATIVE_DOUBLE, &s[k].tn);
+        H5Gclose(sg);
+    }
+    H5Gclose(g);
+    size_t count = l.n;
+    names_free(&l);
+    if (rc) {
+        free(s);
+        return rc;
+    }
+    qsort(s, count, sizeof *s, by_step);
+    *out = s;
+    *n = count;
+    return ERR_OK;
+}
+
+err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e)
+{
+    hid_t fid;
+    *out = NULL;
+    *n = 0;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    rc = list_snaps(fid, h5path, out, n, e);
+    H5Fclose(fid);
+    return rc;
+}
+
+err_code snap_read_field(const char *h5path, int64_t step, const char *name, void *buf,
+                         size_t count, err_t *e)
+{
+    char dset[512];
+    snprintf(dset, sizeof dset, "snapshots/%06lld/%s", (long long)step, name);
+    hid_t fid, d;
+    size_t len;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    if ((rc = dset_open(fid, h5path, dset, &d, &len, e))) {
+        H5Fclose(fid);
+        return rc;
+    }
+    if (len != count) {
+        rc = err_set(e, ERR_IO, "%s: /%s has %zu elements, expected %zu", h5path, dset, len, count);
+    } else {
+        /* The caller's buffer has the dataset's own type: read it as the native twin. */
+        hid_t ft = H5Dget_type(d);
+        hid_t mt = H5Tget_native_type(ft, H5T_DIR_ASCEND);
+        if (count && H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+            rc = h5_fail(e, ERR_IO, "%s: cannot read /%s", h5path, dset);
+        H5Tclose(mt);
+        H5Tclose(ft);
+    }
+    H5Dclose(d);
+    H5Fclose(fid);
+    return rc;
+}
+
+err_code snap_dataset_length(const char *h5path, const char *dset, size_t *n, err_t *e)
+{
+    hid_t fid, d;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    if (!(rc = dset_open(fid, h5path, dset, &d, n, e)))
+        H5Dclose(d);
+    H5Fclose(fid);
+    return rc;
+}
+
+err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf, size_t n,
+                   err_t *e)
+{
+    hid_t fid, d;
+    size_t len;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    if ((rc = dset_open(fid, h5path, dset, &d, &len, e))) {
+        H5Fclose(fid);
+        return rc;
+    }
+    if (len > n)
+        rc = err_set(e, ERR_IO, "%s: /%s has %zu elements, more than the %zu the buffer holds",
+                     h5path, dset[0] == '/' ? dset + 1 : dset, len, n);
+    else if (len && H5Dread(d, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+        rc = h5_fail(e, ERR_IO, "%s: cannot read /%s", h5path, dset[0] == '/' ? dset + 1 : dset);
+    H5Dclose(d);
+    H5Fclose(fid);
+    return rc;
+}
+
+err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e)
+{
+    hid_t fid;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    if (H5Aexists(fid, name) <= 0) {
+        rc = err_set(e, ERR_IO, "%s has no root attribute %s", h5path, name);
+    } else {
+        hid_t a = H5Aopen(fid, name, H5P_DEFAULT);
+        if (a < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0)
+            rc = h5_fail(e, ERR_IO, "%s: cannot read root attribute %s as a number", h5path, name);
+        if (a >= 0)
+            H5Aclose(a);
+    }
+    H5Fclose(fid);
+    return rc;
+}
+
+/* Reads a string attribute, variable- or fixed-length, into a malloc'ed C string. */
+static err_code attr_read_str(hid_t loc, const char *path, const char *name, char **text,
+                              err_t *e)
+{
+    *text = NULL;
+    if (H5Aexists(loc, name) <= 0)
+        return err_set(e, ERR_IO, "%s has no attribute %s", path, name);
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    if (a < 0)
+        return h5_fail(e, ERR_IO, "%s: cannot open attribute %s", path, name);
+    hid_t ft = H5Aget_type(a);
+    err_code rc = ERR_OK;
+    if (H5Tget_class(ft) != H5T_STRING) {
+        rc = err_set(e, ERR_IO, "%s: attribute %s is not a string", path, name);
+    } else if (H5Tis_variable_str(ft) > 0) {
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mt, H5T_VARIABLE);
+        H5Tset_cset(mt, H5Tget_cset(ft));
+        char *s = NULL;
+        if (H5Aread(a, mt, &s) < 0)
+            rc = h5_fail(e, ERR_IO, "%s: cannot read attribute %s", path, name);
+        else if (!(*text = strdup(s ? s : "")))
+            rc = err_set(e, ERR_NOMEM, "%s: cannot copy attribute %s", path, name);
+        if (s) {
+            hid_t sp = H5Screate(H5S_SCALAR);
+            H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, &s);
+            H5Sclose(sp);
+        }
+        H5Tclose(mt);
+    } else {
+        size_t size = H5Tget_size(ft);
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mt, size);
+        char *s = calloc(size + 1, 1);
+        if (!s)
+            rc = err_set(e, ERR_NOMEM, "%s: cannot allocate attribute %s", path, name);
+        else if (H5Aread(a, mt, s) < 0)
+            rc = h5_fail(e, ERR_IO, "%s: cannot read attribute %s", path, name);
+        H5Tclose(mt);
+        if (rc)
+            free(s);
+        else
+            *text = s;
+    }
+    H5Tclose(ft);
+    H5Aclose(a);
+    return rc;
+}
+
+err_code snap_read_scene_text(const char *h5path, char **text, err_t *e)
+{
+    hid_t fid;
+    *text = NULL;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    rc = attr_read_str(fid, h5path, "scene_yaml", text, e);
+    H5Fclose(fid);
+    return rc;
+}
+
+void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state)
+{
+    memcpy(lat->bond, bond_state, 3 * lat->n);
+    lattice_rebuild_masks(lat);
+    for (size_t i = 0; i < lat->n; i++) {
+        bool has = false, all_removed = true;
+        for (int d = 0; d < 6; d++) {
+            long b = lattice_bond_id(lat, i, d);
+            if (b < 0 || lat->bond[b] == BOND_ABSENT)
+                continue;
+            has = true;
+            all_removed &= lat->bond[b] == BOND_REMOVED;
+        }
+        if (has && all_removed)
+            lat->flag[i] = NODE_REMOVED;
+    }
+}
+
+/* --- XDMF sidecar ------------------------------------------------------------------------ */
+
+/* The h5 file as the xmf names it: relative when both sit in one folder, so the pair can be
+ * moved together. */
+static const char *h5_ref(const char *h5path, const char *xmf_path)
+{
+    const char *hs = strrchr(h5path, '/'), *xs = strrchr(xmf_path, '/');
+    size_t hd = hs ? (size_t)(hs - h5path) : 0, xd = xs ? (size_t)(xs - xmf_path) : 0;
+    if (hd == xd && strncmp(h5path, xmf_path, hd) == 0)
+        return hs ? hs + 1 : h5path;
+    return h5path;
+}
+
+static void xml_text(FILE *o, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '&': fputs("&amp;", o); break;
+        case '<': fputs("&lt;", o); break;
+        case '>': fputs("&gt;", o); break;
+        case '"': fputs("&quot;", o); break;
+        default: fputc(*s, o);
+        }
+    }
+}
+
+static void xdmf_item(FILE *o, const char *ref, const char *dset, size_t n, const char *ntype,
+                      size_t prec)
+{
+    fprintf(o, "        <DataItem Dimensions=\"%zu\" NumberType=\"%s\" Precision=\"%zu\" Format=\"HDF\">",
+            n, ntype, prec);
+    xml_text(o, ref);
+    fprintf(o, ":/%s</DataItem>\n", dset);
+}
+
+/* One grid: the nodes as a point cloud and every node-length dataset of group as a nodal
+ * scalar (bond_state, of length 3n, is bond data and is left out). */
+static err_code xdmf_grid(FILE *o, hid_t fid, const char *path, const char *ref,
+                          const char *gname, const char *group, size_t n, const snap_info *time,
+                          err_t *e)
+{
+    fprintf(o, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n", gname);
+    if (time)
+        fprintf(o, "      <Time Value=\"%.17g\"/>\n", time->tn);
+    fprintf(o, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" NodesPerElement=\"1\">\n", n);
+    xdmf_item(o, ref, "lattice/node_id", n, "Int", 8);
+    fprintf(o, "      </Topology>\n      <Geometry GeometryType=\"X_Y\">\n");
+    xdmf_item(o, ref, "lattice/x", n, "Float", 8);
+    xdmf_item(o, ref, "lattice/y", n, "Float", 8);
+    fprintf(o, "      </Geometry>\n");
+    if (group && path_exists(fid, group)) {
+        hid_t g = H5Gopen2(fid, group, H5P_DEFAULT);
+        if (g < 0)
+            return h5_fail(e, ERR_IO, "%s: /%s is not a group", path, group);
+        name_list l;
+        err_code rc = list_names(g, path, group, &l, e);
+        H5Gclose(g);
+        if (rc)
+            return rc;
+        for (size_t k = 0; k < l.n; k++) {
+            char dset[512];
+            snprintf(dset, sizeof dset, "%s/%s", group, l.v[k]);
+            H5O_info_t oi;
+            if (H5Oget_info_by_name2(fid, dset, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
+                oi.type != H5O_TYPE_DATASET)
+                continue;
+            hid_t d;
+            size_t len;
+            err_t ignore;
+            if (dset_open(fid, path, dset, &d, &len, &ignore))
+                continue;
+            hid_t ft = H5Dget_type(d);
+            H5T_class_t cls = H5Tget_class(ft);
+            size_t size = H5Tget_size(ft);
+            bool sgn = cls == H5T_INTEGER && H5Tget_sign(ft) == H5T_SGN_2;
+            H5Tclose(ft);
+            H5Dclose(d);
+            if (len != n || (cls != H5T_FLOAT && cls != H5T_INTEGER))
+                continue;
+            const char *nt = cls == H5T_FLOAT ? "Float" : sgn ? "Int" : "UInt";
+            if (cls == H5T_INTEGER && size == 1)
+                nt = sgn ? "Char" : "UChar";
+            fprintf(o, "      <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n", l.v[k]);
+            xdmf_item(o, ref, dset, n, nt, size);
+            fprintf(o, "      </Attribute>\n");
+        }
+        names_free(&l);
+        H5Eclear2(H5E_DEFAULT);
+    }
+    fprintf(o, "    </Grid>\n");
+    return ERR_OK;
+}
+
+err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e)
+{
+    hid_t fid, d;
+    size_t n;
+    err_code rc = open_ro(h5path, &fid, e);
+    if (rc)
+        return rc;
+    if ((rc = dset_open(fid, h5path, "lattice/x", &d, &n, e))) {
+        H5Fclose(fid);
+        return rc;
+    }
+    H5Dclose(d);
+    if (!path_exists(fid, "lattice/node_id")) {
+        H5Fclose(fid);
+        return err_set(e, ERR_IO, "%s has no dataset /lattice/node_id (the point-cloud "
+                                  "connectivity snap_write_lattice writes)", h5path);
+    }
+    snap_info *s;
+    size_t ns;
+    if ((rc = list_snaps(fid, h5path, &s, &ns, e))) {
+        H5Fclose(fid);
+        return rc;
+    }
+    FILE *o = fopen(xmf_path, "w");
+    if (!o) {
+        free(s);
+        H5Fclose(fid);
+        return err_set(e, ERR_IO, "cannot write %s", xmf_path);
+    }
+    const char *ref = h5_ref(h5path, xmf_path);
+    fprintf(o, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+               "<Xdmf Version=\"2.0\">\n  <Domain>\n");
+    if (ns == 0) {
+        /* static.h5: one grid with the static fields. */
+        rc = xdmf_grid(o, fid, h5path, ref, "static", "static", n, NULL, e);
+    } else {
+        fprintf(o, "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+        for (size_t k = 0; !rc && k < ns; k++) {
+            char gname[64], group[96];
+            snprintf(gname, sizeof gname, "step_%06lld", (long long)s[k].step);
+            snprintf(group, sizeof group, "snapshots/%06lld", (long long)s[k].step);
+            rc = xdmf_grid(o, fid, h5path, ref, gname, group, n, &s[k], e);
+        }
+        fprintf(o, "  </Grid>\n");
+    }
+    fprintf(o, "  </Domain>\n</Xdmf>\n");
+    if (fclose(o) != 0 && !rc)
+        rc = err_set(e, ERR_IO, "cannot finish writing %s", xmf_path);
+    free(s);
+    H5Fclose(fid);
+    return rc;
+}
