@@ -1,3 +1,921 @@
-/* render.c: placeholder until the renderer lands. */
-int render_placeholder_(void);
-int render_placeholder_(void) { return 0; }
+/* render.c: the renderer: GL state, frame layout, layers, overlays, readback, still panels. */
+#include "render.h"
+
+#include <glad/gl.h>
+
+#include "backend.h"
+#include "font.h"
+#include "image.h"
+#include "shader.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct render_ctx {
+    backend *be;
+    int w, h;
+    int fs;                      /* font size, pixels */
+    GLuint fbo, rb, vao;
+    GLuint p_field, p_fronts, p_seg, p_quad, p_mesh;
+    GLuint t_field, t_frag, t_ux, t_uy, t_lut[4], t_atlas;
+    int tex_cols, tex_rows;
+    GLuint vbo_seg, vbo_quad, ibo_mesh;
+    int mesh_cols, mesh_rows;
+    size_t mesh_count;
+    font font;
+    uint8_t *rgba;
+    float *q;                    /* pending quads: 8 floats each (rect, uv) */
+    size_t nq, capq;
+    float *segbuf;
+    size_t capseg;
+};
+
+typedef struct limits {
+    double lo, hi;               /* displayed units */
+    render_cmap cmap;
+} limits;
+
+typedef struct view {
+    double x0, y0, x1, y1;       /* plate window, m */
+    double left, top, dw, dh;    /* its rectangle, framebuffer pixels, y down */
+    double mpp;                  /* metres per pixel */
+    float pix[3];                /* plate x, y at framebuffer pixel (0,0) y up, mpp */
+} view;
+
+static const char *const status_names[] = {
+#define RENDER_X_(id, d) #id,
+    RENDER_STATUS_LIST(RENDER_X_)
+#undef RENDER_X_
+};
+
+const char *render_status_name(render_status s)
+{
+    return (unsigned)s < RENDER_STATUS_COUNT ? status_names[s] : "UNKNOWN";
+}
+
+static render_status fail(render_error *e, render_status code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static render_status fail(render_error *e, render_status code, const char *fmt, ...)
+{
+    if (e) {
+        va_list ap;
+        va_start(ap, fmt);
+        e->code = code;
+        vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+render_status render_image_alloc(render_image *img, int width, int height, render_error *e)
+{
+    memset(img, 0, sizeof *img);
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        return fail(e, RENDER_ARG, "image size %d x %d out of range 1..16384", width, height);
+    img->rgb = calloc((size_t)width * (size_t)height, 3);
+    if (!img->rgb)
+        return fail(e, RENDER_NOMEM, "image %d x %d: out of memory", width, height);
+    img->width = width;
+    img->height = height;
+    return RENDER_OK;
+}
+
+void render_image_free(render_image *img)
+{
+    free(img->rgb);
+    memset(img, 0, sizeof *img);
+}
+
+render_status render_backend_parse(const char *name, render_backend *out, render_error *e)
+{
+    if (name && strcmp(name, "osmesa") == 0)
+        *out = RENDER_BACKEND_OSMESA;
+    else if (name && strcmp(name, "egl") == 0)
+        *out = RENDER_BACKEND_EGL;
+    else
+        return fail(e, RENDER_ARG, "GL backend '%s': expected osmesa or egl",
+                    name ? name : "(null)");
+    return RENDER_OK;
+}
+
+const char *render_backend_name(render_backend b)
+{
+    return b == RENDER_BACKEND_EGL ? "egl" : "osmesa";
+}
+
+void render_size(const render_ctx *r, int *width, int *height)
+{
+    *width = r->w;
+    *height = r->h;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+
+static GLuint make_tex(GLenum ifmt, GLenum fmt, GLenum type, int w, int h, const void *data)
+{
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, (GLint)ifmt, w, h, 0, fmt, type, data);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    return t;
+}
+
+static render_status gl_check(render_error *e, const char *where)
+{
+    GLenum err = glGetError();
+    if (err != GL_NO_ERROR)
+        return fail(e, RENDER_GL, "%s: GL error 0x%x", where, err);
+    return RENDER_OK;
+}
+
+render_status render_create(render_ctx **out, const render_options *o, render_error *e)
+{
+    *out = NULL;
+    render_options opt = o ? *o : (render_options){0};
+    if (!opt.width)
+        opt.width = 1280;
+    if (!opt.height)
+        opt.height = 720;
+    if (opt.width < 16 || opt.height < 16 || opt.width > 8192 || opt.height > 8192)
+        return fail(e, RENDER_ARG, "render size %d x %d out of range 16..8192", opt.width,
+                    opt.height);
+    render_ctx *r = calloc(1, sizeof *r);
+    if (!r)
+        return fail(e, RENDER_NOMEM, "renderer: out of memory");
+    r->w = opt.width;
+    r->h = opt.height;
+    r->fs = (int)lround(r->h / 40.0);
+    if (r->fs < 11)
+        r->fs = 11;
+    r->rgba = malloc((size_t)r->w * (size_t)r->h * 4);
+    if (!r->rgba) {
+        free(r);
+        return fail(e, RENDER_NOMEM, "renderer: out of memory");
+    }
+    render_status st = backend_create(&r->be, opt.backend, e);
+    if (st != RENDER_OK) {
+        free(r->rgba);
+        free(r);
+        return st;
+    }
+    if ((st = font_create(&r->font, opt.font_path, r->fs, e)) != RENDER_OK)
+        goto fail;
+    const char *d = opt.shader_dir;
+    if ((st = shader_program(d, "view.vert", "field.frag", &r->p_field, e)) != RENDER_OK ||
+        (st = shader_program(d, "view.vert", "fronts.frag", &r->p_fronts, e)) != RENDER_OK ||
+        (st = shader_program(d, "seg.vert", "seg.frag", &r->p_seg, e)) != RENDER_OK ||
+        (st = shader_program(d, "quad.vert", "quad.frag", &r->p_quad, e)) != RENDER_OK ||
+        (st = shader_program(d, "mesh.vert", "mesh.frag", &r->p_mesh, e)) != RENDER_OK)
+        goto fail;
+
+    glGenFramebuffers(1, &r->fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glGenRenderbuffers(1, &r->rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, r->w, r->h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->rb);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        st = fail(e, RENDER_GL, "renderer: %d x %d RGBA8 framebuffer incomplete", r->w, r->h);
+        goto fail;
+    }
+    glGenVertexArrays(1, &r->vao);
+    glBindVertexArray(r->vao);
+    glGenBuffers(1, &r->vbo_seg);
+    glGenBuffers(1, &r->vbo_quad);
+    glGenBuffers(1, &r->ibo_mesh);
+
+    float nanv = NAN, zero = 0;
+    uint32_t none = RENDER_NO_FRAGMENT;
+    r->t_field = make_tex(GL_R32F, GL_RED, GL_FLOAT, 1, 1, &nanv);
+    r->t_frag = make_tex(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1, 1, &none);
+    r->t_ux = make_tex(GL_R32F, GL_RED, GL_FLOAT, 1, 1, &zero);
+    r->t_uy = make_tex(GL_R32F, GL_RED, GL_FLOAT, 1, 1, &zero);
+    r->tex_cols = r->tex_rows = 1;
+    for (int m = 1; m < 4; m++) {
+        uint8_t lut[256 * 4];
+        for (int k = 0; k < 256; k++) {
+            render_cmap_rgb((render_cmap)m, k / 255.0, lut + 4 * k);
+            lut[4 * k + 3] = 255;
+        }
+        r->t_lut[m] = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 256, 1, lut);
+    }
+    r->t_lut[0] = r->t_lut[1];
+    r->t_atlas = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->font.atlas_w, r->font.atlas_h,
+                          r->font.atlas);
+    if ((st = gl_check(e, "renderer setup")) != RENDER_OK)
+        goto fail;
+    *out = r;
+    return RENDER_OK;
+fail:
+    render_destroy(r);
+    return st;
+}
+
+void render_destroy(render_ctx *r)
+{
+    if (!r)
+        return;
+    if (r->be && backend_make_current(r->be, NULL) == RENDER_OK && r->vao) {
+        GLuint progs[] = {r->p_field, r->p_fronts, r->p_seg, r->p_quad, r->p_mesh};
+        for (int k = 0; k < 5; k++)
+            if (progs[k])
+                glDeleteProgram(progs[k]);
+        GLuint tex[] = {r->t_field, r->t_frag, r->t_ux, r->t_uy,
+                        r->t_lut[1], r->t_lut[2], r->t_lut[3], r->t_atlas};
+        glDeleteTextures(8, tex);
+        GLuint bufs[] = {r->vbo_seg, r->vbo_quad, r->ibo_mesh};
+        glDeleteBuffers(3, bufs);
+        glDeleteVertexArrays(1, &r->vao);
+        glDeleteRenderbuffers(1, &r->rb);
+        glDeleteFramebuffers(1, &r->fbo);
+    }
+    backend_destroy(r->be);
+    font_destroy(&r->font);
+    free(r->rgba);
+    free(r->q);
+    free(r->segbuf);
+    free(r);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Layout                                                                                     */
+
+static bool all_zero(const double v[4])
+{
+    return v[0] == 0 && v[1] == 0 && v[2] == 0 && v[3] == 0;
+}
+
+/* Plate-frame bounding box of the grid's nodes. */
+static void grid_bounds(const render_grid *g, double b[4])
+{
+    double cx[2] = {g->x0, g->x0 + g->a * (g->cols - 1 + 0.5)};
+    double cy[2] = {g->y0, g->y0 + g->h * (g->rows - 1)};
+    double c = cos(g->angle), s = sin(g->angle);
+    b[0] = b[1] = INFINITY;
+    b[2] = b[3] = -INFINITY;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            double px = c * cx[i] - s * cy[j], py = s * cx[i] + c * cy[j];
+            b[0] = fmin(b[0], px);
+            b[1] = fmin(b[1], py);
+            b[2] = fmax(b[2], px);
+            b[3] = fmax(b[3], py);
+        }
+}
+
+static int colorbar_width(const render_ctx *r)
+{
+    return 6 * r->fs;
+}
+
+/* Fits the frame's window into the pixel rectangle (x, y, w, h), y down, keeping the aspect
+ * ratio, with a margin. */
+static void layout_view(const render_ctx *r, const render_frame *f, double x, double y,
+                        double w, double h, view *v)
+{
+    double b[4];
+    if (!all_zero(f->window))
+        memcpy(b, f->window, sizeof b);
+    else if (!all_zero(f->plate))
+        memcpy(b, f->plate, sizeof b);
+    else
+        grid_bounds(&f->grid, b);
+    if (!(b[2] > b[0]))
+        b[2] = b[0] + 1e-3;
+    if (!(b[3] > b[1]))
+        b[3] = b[1] + 1e-3;
+    double m = 0.5 * r->fs;
+    double aw = fmax(w - 2 * m, 1), ah = fmax(h - 2 * m, 1);
+    v->x0 = b[0];
+    v->y0 = b[1];
+    v->x1 = b[2];
+    v->y1 = b[3];
+    v->mpp = fmax((b[2] - b[0]) / aw, (b[3] - b[1]) / ah);
+    v->dw = (b[2] - b[0]) / v->mpp;
+    v->dh = (b[3] - b[1]) / v->mpp;
+    v->left = x + 0.5 * (w - v->dw);
+    v->top = y + 0.5 * (h - v->dh);
+    double bottom_up = r->h - (v->top + v->dh); /* framebuffer y (up) of the window's bottom */
+    v->pix[0] = (float)(v->x0 - v->left * v->mpp);
+    v->pix[1] = (float)(v->y0 - bottom_up * v->mpp);
+    v->pix[2] = (float)v->mpp;
+}
+
+static void scissor_view(const render_ctx *r, const view *v)
+{
+    int x0 = (int)floor(v->left), x1 = (int)ceil(v->left + v->dw);
+    int yt = (int)floor(v->top), yb = (int)ceil(v->top + v->dh);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x0, r->h - yb, x1 - x0, yb - yt);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Limits and ticks                                                                           */
+
+static void field_limits(const render_frame *f, limits *l)
+{
+    const render_field *fd = &f->field;
+    double scale = fd->scale != 0 ? fd->scale : 1;
+    l->cmap = fd->cmap;
+    if (fd->limits == RENDER_LIMITS_FIXED) {
+        l->lo = fd->vmin;
+        l->hi = fd->vmax;
+    } else {
+        double lo = INFINITY, hi = -INFINITY;
+        size_t n = (size_t)f->grid.cols * (size_t)f->grid.rows;
+        for (size_t k = 0; k < n; k++) {
+            float v = fd->values[k];
+            if (isfinite(v)) {
+                lo = v < lo ? v : lo;
+                hi = v > hi ? v : hi;
+            }
+        }
+        if (!(lo <= hi))
+            lo = hi = 0;
+        l->lo = lo / scale;
+        l->hi = hi / scale;
+        if (scale < 0) {
+            double t = l->lo;
+            l->lo = l->hi;
+            l->hi = t;
+        }
+    }
+    if (l->cmap == RENDER_CMAP_DEFAULT)
+        l->cmap = l->lo < 0 && l->hi > 0 ? RENDER_CMAP_COOLWARM : RENDER_CMAP_VIRIDIS;
+    if (l->cmap == RENDER_CMAP_COOLWARM && fd->limits != RENDER_LIMITS_FIXED) {
+        double m = fmax(fabs(l->lo), fabs(l->hi));
+        l->lo = -m;
+        l->hi = m;
+    }
+    if (!(l->hi > l->lo)) {
+        double c = l->lo, d = fabs(c) > 0 ? 0.5 * fabs(c) : 1;
+        l->lo = c - d;
+        l->hi = c + d;
+    }
+}
+
+static double nice_step(double range, int target)
+{
+    double raw = range / target, p = pow(10, floor(log10(raw))), m = raw / p;
+    return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
+}
+
+/* Tick label with a real minus sign and as many decimals as the step needs. */
+static void tick_label(char *buf, size_t n, double v, double step)
+{
+    int dec = step >= 1 ? 0 : (int)ceil(-log10(step) - 1e-9);
+    if (dec > 6)
+        dec = 6;
+    if (fabs(v) < 0.5 * step * 1e-6)
+        v = 0;
+    char tmp[32];
+    snprintf(tmp, sizeof tmp, "%.*f", dec, fabs(v));
+    snprintf(buf, n, "%s%s", v < 0 ? "\xe2\x88\x92" : "", tmp);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Quads and text                                                                             */
+
+static void quad_push(render_ctx *r, float x0, float y0, float x1, float y1, float u0,
+                      float v0, float u1, float v1)
+{
+    if (r->nq == r->capq) {
+        size_t cap = r->capq ? 2 * r->capq : 256;
+        float *q = realloc(r->q, cap * 8 * sizeof *q);
+        if (!q)
+            return;
+        r->q = q;
+        r->capq = cap;
+    }
+    float *p = r->q + 8 * r->nq++;
+    p[0] = x0, p[1] = y0, p[2] = x1, p[3] = y1, p[4] = u0, p[5] = v0, p[6] = u1, p[7] = v1;
+}
+
+/* Draws the pending quads in one mode and colour. */
+static void quad_flush(render_ctx *r, int mode, const float color[4], int cmap)
+{
+    if (!r->nq)
+        return;
+    glUseProgram(r->p_quad);
+    glUniform2f(glGetUniformLocation(r->p_quad, "u_fb"), (float)r->w, (float)r->h);
+    glUniform1i(glGetUniformLocation(r->p_quad, "u_mode"), mode);
+    glUniform4fv(glGetUniformLocation(r->p_quad, "u_color"), 1, color);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, r->t_lut[cmap]);
+    glUniform1i(glGetUniformLocation(r->p_quad, "u_lut"), 0);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, r->t_atlas);
+    glUniform1i(glGetUniformLocation(r->p_quad, "u_atlas"), 1);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->nq * 8 * sizeof(float)), r->q,
+                 GL_STREAM_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), (void *)0);
+    glVertexAttribDivisor(0, 1);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float),
+                          (void *)(4 * sizeof(float)));
+    glVertexAttribDivisor(1, 1);
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)r->nq);
+    glDisableVertexAttribArray(1);
+    glDisableVertexAttribArray(0);
+    r->nq = 0;
+}
+
+static void rect_fill(render_ctx *r, double x0, double y0, double x1, double y1,
+                      const float color[4])
+{
+    quad_push(r, (float)x0, (float)y0, (float)x1, (float)y1, 0, 0, 0, 0);
+    quad_flush(r, 0, color, 1);
+}
+
+/* Queues a UTF-8 string with its baseline at y, starting at x (pixels, y down). */
+static void text_push(render_ctx *r, double x, double y, const char *s)
+{
+    const font *f = &r->font;
+    double pen = floor(x + 0.5);
+    y = floor(y + 0.5);
+    uint32_t cp;
+    while ((cp = font_next_cp(&s)) != 0) {
+        const font_glyph *g = font_glyph_of(f, cp);
+        if (g->w > 0 && g->h > 0) {
+            float x0 = (float)(pen + g->bx), y0 = (float)(y - g->by);
+            quad_push(r, x0, y0, x0 + (float)g->w, y0 + (float)g->h,
+                      (float)g->x / (float)f->atlas_w, (float)g->y / (float)f->atlas_h,
+                      (float)(g->x + g->w) / (float)f->atlas_w,
+                      (float)(g->y + g->h) / (float)f->atlas_h);
+        }
+        pen += g->advance;
+    }
+}
+
+static const float white[4] = {1, 1, 1, 1};
+static const float backdrop[4] = {0, 0, 0, 0.55f};
+
+/* Text on a translucent backdrop; (x, y) is the top-left corner of the box. */
+static void text_box(render_ctx *r, double x, double y, const char *s, const float color[4])
+{
+    double pad = 0.25 * r->fs, w = font_text_width(&r->font, s);
+    rect_fill(r, x, y, x + w + 2 * pad, y + r->font.ascent + r->font.descent + 2 * pad,
+              backdrop);
+    text_push(r, x + pad, y + pad + r->font.ascent, s);
+    quad_flush(r, 2, color, 1);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Layers                                                                                     */
+
+static const float bg_rgb[3] = {0.12f, 0.12f, 0.12f};
+
+static render_status upload_grid(render_ctx *r, const render_frame *f, render_error *e)
+{
+    const render_grid *g = &f->grid;
+    if (g->cols != r->tex_cols || g->rows != r->tex_rows) {
+        GLuint t[4] = {r->t_field, r->t_frag, r->t_ux, r->t_uy};
+        glDeleteTextures(4, t);
+        r->t_field = make_tex(GL_R32F, GL_RED, GL_FLOAT, g->cols, g->rows, NULL);
+        r->t_frag = make_tex(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, g->cols, g->rows, NULL);
+        r->t_ux = make_tex(GL_R32F, GL_RED, GL_FLOAT, g->cols, g->rows, NULL);
+        r->t_uy = make_tex(GL_R32F, GL_RED, GL_FLOAT, g->cols, g->rows, NULL);
+        r->tex_cols = g->cols;
+        r->tex_rows = g->rows;
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    if (f->fragment_id) {
+        glBindTexture(GL_TEXTURE_2D, r->t_frag);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, g->cols, g->rows, GL_RED_INTEGER,
+                        GL_UNSIGNED_INT, f->fragment_id);
+    } else {
+        glBindTexture(GL_TEXTURE_2D, r->t_field);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, g->cols, g->rows, GL_RED, GL_FLOAT,
+                        f->field.values);
+    }
+    if (f->magnify > 0 && f->ux && f->uy) {
+        glBindTexture(GL_TEXTURE_2D, r->t_ux);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, g->cols, g->rows, GL_RED, GL_FLOAT, f->ux);
+        glBindTexture(GL_TEXTURE_2D, r->t_uy);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, g->cols, g->rows, GL_RED, GL_FLOAT, f->uy);
+    }
+    return gl_check(e, "grid upload");
+}
+
+/* Index buffer of the grid's triangles (two per cell of the skewed lattice). */
+static render_status mesh_indices(render_ctx *r, const render_grid *g, render_error *e)
+{
+    int parity = g->row0_parity & 1;
+    if (r->mesh_cols == g->cols && r->mesh_rows == g->rows * 2 + parity)
+        return RENDER_OK;
+    size_t n = (size_t)(g->cols - 1) * (size_t)(g->rows - 1) * 6;
+    uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
+    if (!idx)
+        return fail(e, RENDER_NOMEM, "mesh: out of memory");
+    size_t m = 0;
+    for (int k = 0; k + 1 < g->rows; k++) {
+        bool shifted = ((k + parity) & 1) != 0; /* row k+1 sits a/2 to the left of row k */
+        for (int i = 0; i + 1 < g->cols; i++) {
+            uint32_t a = (uint32_t)(k * g->cols + i), b = a + 1;
+            uint32_t c = a + (uint32_t)g->cols, d = c + 1;
+            uint32_t t[6];
+            if (!shifted) { /* upper row shifted right: triangles (a,b,c) (b,d,c) */
+                uint32_t u[6] = {a, b, c, b, d, c};
+                memcpy(t, u, sizeof t);
+            } else { /* (a,b,d) (a,d,c) */
+                uint32_t u[6] = {a, b, d, a, d, c};
+                memcpy(t, u, sizeof t);
+            }
+            memcpy(idx + m, t, sizeof t);
+            m += 6;
+        }
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo_mesh);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(m * sizeof *idx), idx, GL_STATIC_DRAW);
+    free(idx);
+    r->mesh_cols = g->cols;
+    r->mesh_rows = g->rows * 2 + parity;
+    r->mesh_count = m;
+    return RENDER_OK;
+}
+
+static void grid_uniforms(GLuint p, const render_grid *g)
+{
+    glUniform4f(glGetUniformLocation(p, "u_grid"), (float)g->x0, (float)g->y0, (float)g->a,
+                (float)g->h);
+    glUniform2f(glGetUniformLocation(p, "u_rot"), (float)cos(g->angle), (float)sin(g->angle));
+    glUniform1i(glGetUniformLocation(p, "u_parity"), g->row0_parity & 1);
+    glUniform2i(glGetUniformLocation(p, "u_size"), g->cols, g->rows);
+}
+
+static void bind_grid_textures(render_ctx *r, GLuint p, int cmap)
+{
+    const char *names[5] = {"u_field", "u_frag", "u_ux", "u_uy", "u_lut"};
+    GLuint tex[5] = {r->t_field, r->t_frag, r->t_ux, r->t_uy, r->t_lut[cmap]};
+    for (int k = 0; k < 5; k++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+        glBindTexture(GL_TEXTURE_2D, tex[k]);
+        glUniform1i(glGetUniformLocation(p, names[k]), k);
+    }
+}
+
+static render_status draw_grid(render_ctx *r, const render_frame *f, const view *v,
+                               const limits *l, render_error *e)
+{
+    render_status st = upload_grid(r, f, e);
+    if (st != RENDER_OK)
+        return st;
+    const render_grid *g = &f->grid;
+    int mode = f->fragment_id ? 1 : 0;
+    double scale = f->field.scale != 0 ? f->field.scale : 1;
+    float mapx = (float)(1 / (scale * (l->hi - l->lo))), mapy = (float)(-l->lo / (l->hi - l->lo));
+    bool mesh = f->magnify > 0 && f->ux && f->uy;
+    GLuint p = mesh ? r->p_mesh : r->p_field;
+    glUseProgram(p);
+    bind_grid_textures(r, p, l->cmap);
+    grid_uniforms(p, g);
+    glUniform1i(glGetUniformLocation(p, "u_mode"), mode);
+    glUniform3fv(glGetUniformLocation(p, "u_pix"), 1, v->pix);
+    glUniform2f(glGetUniformLocation(p, "u_map"), mapx, mapy);
+    glUniform2f(glGetUniformLocation(p, "u_fb"), (float)r->w, (float)r->h);
+    if (mesh) {
+        if ((st = mesh_indices(r, g, e)) != RENDER_OK)
+            return st;
+        glUniform1f(glGetUniformLocation(p, "u_magnify"), (float)f->magnify);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo_mesh);
+        glDrawElements(GL_TRIANGLES, (GLsizei)r->mesh_count, GL_UNSIGNED_INT, (void *)0);
+    } else {
+        glUniform3fv(glGetUniformLocation(p, "u_bg"), 1, bg_rgb);
+        glUniform4f(glGetUniformLocation(p, "u_rect"), (float)v->left, (float)v->top,
+                    (float)(v->left + v->dw), (float)(v->top + v->dh));
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    }
+    return gl_check(e, "grid layer");
+}
+
+/* Draws n segments (stride floats apart, first four floats x0 y0 x1 y1) in one colour. */
+static render_status draw_segments(render_ctx *r, const view *v, const float *seg, size_t n,
+                                   size_t stride, double width, const float color[4],
+                                   render_error *e)
+{
+    if (!n)
+        return RENDER_OK;
+    glUseProgram(r->p_seg);
+    glUniform3fv(glGetUniformLocation(r->p_seg, "u_pix"), 1, v->pix);
+    glUniform2f(glGetUniformLocation(r->p_seg, "u_fb"), (float)r->w, (float)r->h);
+    glUniform1f(glGetUniformLocation(r->p_seg, "u_width"), (float)width);
+    glUniform4fv(glGetUniformLocation(r->p_seg, "u_color"), 1, color);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_seg);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(n * stride * sizeof(float)), seg,
+                 GL_STREAM_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, (GLsizei)(stride * sizeof(float)),
+                          (void *)0);
+    glVertexAttribDivisor(0, 1);
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)n);
+    glDisableVertexAttribArray(0);
+    return gl_check(e, "segments");
+}
+
+static render_status draw_bonds(render_ctx *r, const render_frame *f, const view *v,
+                                double lw, render_error *e)
+{
+    static const float colors[3][4] = {{0.55f, 0.55f, 0.55f, 1}, {1, 1, 1, 1},
+                                       {1, 0.15f, 0.1f, 1}};
+    size_t n = f->n_bonds;
+    if (!n)
+        return RENDER_OK;
+    if (r->capseg < n) {
+        float *b = realloc(r->segbuf, n * 4 * sizeof *b);
+        if (!b)
+            return fail(e, RENDER_NOMEM, "bonds: out of memory");
+        r->segbuf = b;
+        r->capseg = n;
+    }
+    /* Bond width follows the bond's length on screen, within [lw, 6 lw]. */
+    const render_bond *b0 = &f->bonds[0];
+    double len = hypot(b0->x1 - b0->x0, b0->y1 - b0->y0) / v->mpp;
+    double w = fmin(fmax(0.06 * len, lw), 6 * lw);
+    double widths[3] = {w, 1.5 * w, 3 * w};
+    for (int kind = 0; kind < 3; kind++) {
+        size_t m = 0;
+        for (size_t k = 0; k < n; k++)
+            if (f->bonds[k].kind == kind || (kind == 0 && (f->bonds[k].kind < 0 ||
+                                                           f->bonds[k].kind > 2))) {
+                float *s = r->segbuf + 4 * m++;
+                s[0] = f->bonds[k].x0, s[1] = f->bonds[k].y0;
+                s[2] = f->bonds[k].x1, s[3] = f->bonds[k].y1;
+            }
+        render_status st = draw_segments(r, v, r->segbuf, m, 4, widths[kind], colors[kind], e);
+        if (st != RENDER_OK)
+            return st;
+    }
+    return RENDER_OK;
+}
+
+static render_status draw_fronts(render_ctx *r, const render_frame *f, const view *v,
+                                 double lw, render_error *e)
+{
+    GLuint p = r->p_fronts;
+    glUseProgram(p);
+    glUniform3fv(glGetUniformLocation(p, "u_pix"), 1, v->pix);
+    glUniform2f(glGetUniformLocation(p, "u_fb"), (float)r->w, (float)r->h);
+    glUniform4f(glGetUniformLocation(p, "u_rect"), (float)v->left, (float)v->top,
+                (float)(v->left + v->dw), (float)(v->top + v->dh));
+    glUniform2f(glGetUniformLocation(p, "u_center"), (float)f->front_x, (float)f->front_y);
+    glUniform2f(glGetUniformLocation(p, "u_radii"), (float)f->r_l, (float)f->r_s);
+    glUniform1f(glGetUniformLocation(p, "u_halfwidth"), (float)(0.75 * lw + 0.25));
+    glUniform3f(glGetUniformLocation(p, "u_color_l"), 0.35f, 0.85f, 1.0f);
+    glUniform3f(glGetUniformLocation(p, "u_color_s"), 1.0f, 0.65f, 0.15f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    return gl_check(e, "fronts");
+}
+
+static void draw_labels(render_ctx *r, const render_frame *f, const view *v)
+{
+    static const float yellow[4] = {1, 0.95f, 0.3f, 1};
+    for (size_t k = 0; k < f->n_labels; k++) {
+        char s[16];
+        snprintf(s, sizeof s, "%d", f->labels[k].number);
+        double tw = font_text_width(&r->font, s);
+        double px = v->left + (f->labels[k].x - v->x0) / v->mpp;
+        double py = v->top + (v->y1 - f->labels[k].y) / v->mpp;
+        double pad = 0.25 * r->fs;
+        double bx = px - 0.5 * tw - pad, by = py - 0.5 * (r->font.ascent + r->font.descent) - pad;
+        text_box(r, bx, by, s, yellow);
+    }
+}
+
+static void draw_scale_bar(render_ctx *r, const render_frame *f, const view *v)
+{
+    double mm = f->scale_bar_mm;
+    if (mm < 0)
+        return;
+    if (mm == 0) { /* about a fifth of the window, rounded to 1-2-5 */
+        double target = 0.2 * (v->x1 - v->x0) * 1e3, p = pow(10, floor(log10(target)));
+        double m = target / p;
+        mm = (m < 2 ? 1 : m < 5 ? 2 : 5) * p;
+    }
+    char s[48];
+    if (mm >= 1)
+        snprintf(s, sizeof s, "%g mm", mm);
+    else
+        snprintf(s, sizeof s, "%g \xce\xbcm", mm * 1e3);
+    double len = mm * 1e-3 / v->mpp, pad = 0.25 * r->fs, th = fmax(2, 0.2 * r->fs);
+    double tw = font_text_width(&r->font, s);
+    double boxw = fmax(len, tw) + 2 * pad;
+    double boxh = r->font.ascent + r->font.descent + th + 3 * pad;
+    double x = v->left + 0.5 * r->fs, y = v->top + v->dh - 0.5 * r->fs - boxh;
+    rect_fill(r, x, y, x + boxw, y + boxh, backdrop);
+    rect_fill(r, x + pad, y + boxh - pad - th, x + pad + len, y + boxh - pad, white);
+    text_push(r, x + pad + 0.5 * (len - tw) * (len > tw), y + pad + r->font.ascent, s);
+    quad_flush(r, 2, white, 1);
+}
+
+/* The colour bar in the pixel rectangle (x, y, w, h), y down. */
+static void draw_colorbar(render_ctx *r, const limits *l, const char *label, double x,
+                          double y, double w, double h)
+{
+    double fs = r->fs, top = y + 2.2 * fs, bottom = y + h - 1.2 * fs;
+    double bx0 = x + 0.6 * fs, bx1 = bx0 + fs;
+    if (label) {
+        double tw = font_text_width(&r->font, label);
+        double tx = fmin(x + 0.5 * (w - tw), r->w - tw - 0.25 * fs);
+        text_push(r, tx, y + 0.9 * fs + r->font.ascent * 0.5, label);
+        quad_flush(r, 2, white, 1);
+    }
+    rect_fill(r, bx0 - 1, top - 1, bx1 + 1, bottom + 1, white);
+    quad_push(r, (float)bx0, (float)top, (float)bx1, (float)bottom, 0, 1, 1, 0);
+    quad_flush(r, 1, white, l->cmap);
+    double step = nice_step(l->hi - l->lo, 5);
+    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
+        double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
+        quad_push(r, (float)bx1, (float)(py - 0.5), (float)(bx1 + 0.4 * fs), (float)(py + 0.5),
+                  0, 0, 0, 0);
+        char s[48];
+        tick_label(s, sizeof s, t, step);
+        text_push(r, bx1 + 0.6 * fs, py + 0.5 * (r->font.ascent - r->font.descent), s);
+    }
+    quad_flush(r, 2, white, 1); /* glyphs; tick marks ride along with coverage 0 */
+    /* Tick marks are solid: draw them again as mode 0. */
+    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
+        double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
+        quad_push(r, (float)bx1, (float)(py - 0.5), (float)(bx1 + 0.4 * fs), (float)(py + 0.5),
+                  0, 0, 0, 0);
+    }
+    quad_flush(r, 0, white, 1);
+}
+
+/* Everything of one frame inside the pixel rectangle (x, y, w, h), y down.  lim_in, when
+ * not NULL, overrides the frame's limits; colorbar draws the bar at the rectangle's right. */
+static render_status draw_frame_rect(render_ctx *r, const render_frame *f, double x, double y,
+                                     double w, double h, const limits *lim_in, bool colorbar,
+                                     render_error *e)
+{
+    const render_grid *g = &f->grid;
+    bool has_grid = g->cols > 0 && g->rows > 0 && (f->field.values || f->fragment_id);
+    if (has_grid && !(g->a > 0 && g->h > 0))
+        return fail(e, RENDER_ARG, "frame grid: spacing a = %g and pitch h = %g must be > 0",
+                    g->a, g->h);
+    if (g->cols > 16384 || g->rows > 16384)
+        return fail(e, RENDER_ARG, "frame grid %d x %d: at most 16384 per side", g->cols,
+                    g->rows);
+    limits l = {0, 1, RENDER_CMAP_VIRIDIS};
+    bool has_field = has_grid && !f->fragment_id;
+    if (lim_in)
+        l = *lim_in;
+    else if (has_field)
+        field_limits(f, &l);
+    double cbw = colorbar && has_field ? colorbar_width(r) : 0;
+    view v;
+    layout_view(r, f, x, y, w - cbw, h, &v);
+    double lw = fmax(1.0, r->h / 720.0);
+    render_status st = RENDER_OK;
+
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    scissor_view(r, &v);
+    if (has_grid && (st = draw_grid(r, f, &v, &l, e)) != RENDER_OK)
+        return st;
+    if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
+        return st;
+    static const float red[4] = {1, 0.15f, 0.1f, 1};
+    if (f->n_broken &&
+        (st = draw_segments(r, &v, &f->broken[0].x0, f->n_broken, 4, lw, white, e)) != RENDER_OK)
+        return st;
+    if (f->n_breaking && (st = draw_segments(r, &v, &f->breaking[0].x0, f->n_breaking, 4, 3 * lw,
+                                             red, e)) != RENDER_OK)
+        return st;
+    if (f->fronts && (st = draw_fronts(r, f, &v, lw, e)) != RENDER_OK)
+        return st;
+    glDisable(GL_SCISSOR_TEST);
+    draw_labels(r, f, &v);
+    char s[96];
+    const char *tl = f->title;
+    if (!tl && f->show_time) {
+        snprintf(s, sizeof s, "2 t c\xe1\xb5\xa3 / L = %.2f", f->t_norm);
+        tl = s;
+    }
+    if (tl)
+        text_box(r, v.left + 0.5 * r->fs, v.top + 0.5 * r->fs, tl, white);
+    draw_scale_bar(r, f, &v);
+    if (cbw > 0)
+        draw_colorbar(r, &l, f->field.label, x + w - cbw, y, cbw, h);
+    return gl_check(e, "overlays");
+}
+
+static render_status begin(render_ctx *r, render_error *e)
+{
+    render_status st = backend_make_current(r->be, e);
+    if (st != RENDER_OK)
+        return st;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glBindVertexArray(r->vao);
+    glViewport(0, 0, r->w, r->h);
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_DEPTH_TEST);
+    glClearColor(bg_rgb[0], bg_rgb[1], bg_rgb[2], 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    return RENDER_OK;
+}
+
+/* Reads the framebuffer into img, top row first. */
+static render_status finish(render_ctx *r, render_image *img, render_error *e)
+{
+    backend_read_pixels(r->be, r->w, r->h, r->rgba);
+    render_status st = gl_check(e, "readback");
+    if (st != RENDER_OK)
+        return st;
+    for (int y = 0; y < r->h; y++) {
+        const uint8_t *s = r->rgba + (size_t)(r->h - 1 - y) * (size_t)r->w * 4;
+        uint8_t *d = img->rgb + (size_t)y * (size_t)r->w * 3;
+        for (int x = 0; x < r->w; x++) {
+            d[3 * x] = s[4 * x];
+            d[3 * x + 1] = s[4 * x + 1];
+            d[3 * x + 2] = s[4 * x + 2];
+        }
+    }
+    return RENDER_OK;
+}
+
+render_status render_draw(render_ctx *r, const render_frame *f, render_image *img,
+                          render_error *e)
+{
+    if (!r || !f || !img || !img->rgb)
+        return fail(e, RENDER_ARG, "render_draw: NULL renderer, frame or image");
+    if (img->width != r->w || img->height != r->h)
+        return fail(e, RENDER_ARG, "render_draw: image %d x %d, renderer %d x %d", img->width,
+                    img->height, r->w, r->h);
+    render_status st = begin(r, e);
+    if (st == RENDER_OK)
+        st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, e);
+    if (st == RENDER_OK)
+        st = finish(r, img, e);
+    return st;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Still panels                                                                               */
+
+render_status render_panels(const render_panels_options *o, const render_frame *frames, int n,
+                            render_image *out, render_error *e)
+{
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!o || !frames || n < 1)
+        return fail(e, RENDER_ARG, "render_panels: no frames");
+    int pw = o->panel_width ? o->panel_width : 640, ph = o->panel_height ? o->panel_height : 640;
+    /* Shared limits: the union over the panels, or the first frame's fixed ones. */
+    const render_frame *f0 = &frames[0];
+    bool has_field = f0->field.values && !f0->fragment_id;
+    limits l = {0, 1, RENDER_CMAP_VIRIDIS};
+    if (has_field) {
+        field_limits(f0, &l);
+        for (int k = 1; k < n && f0->field.limits != RENDER_LIMITS_FIXED; k++) {
+            if (!frames[k].field.values)
+                continue;
+            limits lk;
+            render_frame fk = frames[k];
+            fk.field.cmap = f0->field.cmap;
+            field_limits(&fk, &lk);
+            l.lo = fmin(l.lo, lk.lo);
+            l.hi = fmax(l.hi, lk.hi);
+        }
+    }
+    int fs = (int)lround(ph / 40.0);
+    fs = fs < 11 ? 11 : fs;
+    int cbw = has_field ? 6 * fs : 0;
+    render_options ro = {.width = n * pw + cbw, .height = ph, .backend = o->backend,
+                         .font_path = o->font_path, .shader_dir = o->shader_dir};
+    render_ctx *r;
+    render_status st = render_create(&r, &ro, e);
+    if (st != RENDER_OK)
+        return st;
+    render_image img = {0};
+    if ((st = render_image_alloc(&img, ro.width, ro.height, e)) != RENDER_OK)
+        goto done;
+    if ((st = begin(r, e)) != RENDER_OK)
+        goto done;
+    for (int k = 0; k < n && st == RENDER_OK; k++)
+        st = draw_frame_rect(r, &frames[k], k * pw, 0, pw, ph, has_field ? &l : NULL, false, e);
+    if (st == RENDER_OK && has_field) {
+        draw_colorbar(r, &l, f0->field.label, n * pw, 0, cbw, ph);
+        st = gl_check(e, "colour bar");
+    }
+    if (st == RENDER_OK)
+        st = finish(r, &img, e);
+    if (st == RENDER_OK && o->png_path)
+        st = image_write_png(o->png_path, &img, 1, e);
+done:
+    render_destroy(r);
+    if (st == RENDER_OK && out)
+        *out = img;
+    else
+        render_image_free(&img);
+    return st;
+}

@@ -1,0 +1,93 @@
+// field.frag: a lattice-indexed grid drawn per pixel: plate point -> lattice coordinates ->
+// barycentric interpolation over the containing triangle (or the nearest node).
+#version 330 core
+uniform sampler2D u_field;   // R32F, width cols, height rows; NaN = no material
+uniform usampler2D u_frag;   // R32U fragment ids, same layout; 0xffffffff = none
+uniform sampler2D u_lut;     // 256 x 1 colour map
+uniform int u_mode;          // 0: field through the colour map, 1: fragment ids
+uniform vec3 u_pix;          // plate x, y at framebuffer pixel (0, 0) (y up), metres per pixel
+uniform vec4 u_grid;         // x0, y0, a, h (m)
+uniform vec2 u_rot;          // cos, sin of the lattice angle
+uniform int u_parity;        // parity of texture row 0
+uniform ivec2 u_size;        // cols, rows
+uniform vec2 u_map;          // displayed t = value * u_map.x + u_map.y
+uniform vec3 u_bg;
+out vec4 o_color;
+
+float node_value(ivec2 n)
+{
+    if (n.x < 0 || n.y < 0 || n.x >= u_size.x || n.y >= u_size.y)
+        return uintBitsToFloat(0x7fc00000u);
+    return texelFetch(u_field, n, 0).r;
+}
+
+uint node_id(ivec2 n)
+{
+    if (n.x < 0 || n.y < 0 || n.x >= u_size.x || n.y >= u_size.y)
+        return 0xffffffffu;
+    return texelFetch(u_frag, n, 0).r;
+}
+
+vec3 id_color(uint id)
+{
+    uint h = id * 0x9e3779b1u;
+    h ^= h >> 15;
+    h *= 0x85ebca77u;
+    h ^= h >> 13;
+    vec3 c = vec3(float(h & 255u), float((h >> 8) & 255u), float((h >> 16) & 255u)) / 255.0;
+    return 0.25 + 0.7 * c;
+}
+
+void main()
+{
+    vec2 p = u_pix.xy + gl_FragCoord.xy * u_pix.z;
+    vec2 c = vec2(u_rot.x * p.x + u_rot.y * p.y, -u_rot.y * p.x + u_rot.x * p.y);
+    float r = (c.y - u_grid.y) / u_grid.w;
+    float k = floor(r);
+    float f = r - k;
+    int ki = int(k);
+    float sk = float((ki + u_parity) & 1) * 0.5;
+    float d = 0.5 - 2.0 * sk;               // shift of row k+1 relative to row k: +-1/2
+    float xi = (c.x - u_grid.x) / u_grid.z - sk - d * f;
+    float i = floor(xi);
+    float fx = xi - i;
+    int ii = int(i);
+    // The containing triangle's nodes and barycentric weights (skewed unit square).
+    ivec2 n0, n1, n2;
+    vec3 w;
+    if (d > 0.0) {
+        if (fx + f <= 1.0) {
+            n0 = ivec2(ii, ki); n1 = ivec2(ii + 1, ki); n2 = ivec2(ii, ki + 1);
+            w = vec3(1.0 - fx - f, fx, f);
+        } else {
+            n0 = ivec2(ii + 1, ki); n1 = ivec2(ii + 1, ki + 1); n2 = ivec2(ii, ki + 1);
+            w = vec3(1.0 - f, fx + f - 1.0, 1.0 - fx);
+        }
+    } else {
+        if (fx >= f) {
+            n0 = ivec2(ii, ki); n1 = ivec2(ii + 1, ki); n2 = ivec2(ii + 1, ki + 1);
+            w = vec3(1.0 - fx, fx - f, f);
+        } else {
+            n0 = ivec2(ii, ki); n1 = ivec2(ii + 1, ki + 1); n2 = ivec2(ii, ki + 1);
+            w = vec3(1.0 - f, fx, f - fx);
+        }
+    }
+    ivec2 nn = (w.x >= w.y && w.x >= w.z) ? n0 : (w.y >= w.z ? n1 : n2);
+    if (u_mode == 1) {
+        uint id = node_id(nn);
+        o_color = vec4(id == 0xffffffffu ? u_bg : id_color(id), 1.0);
+        return;
+    }
+    float v0 = node_value(n0), v1 = node_value(n1), v2 = node_value(n2);
+    float v;
+    if (!isnan(v0) && !isnan(v1) && !isnan(v2))
+        v = w.x * v0 + w.y * v1 + w.z * v2;
+    else
+        v = node_value(nn);                 // edge of the material: the nearest node's cell
+    if (isnan(v)) {
+        o_color = vec4(u_bg, 1.0);
+        return;
+    }
+    float t = clamp(v * u_map.x + u_map.y, 0.0, 1.0);
+    o_color = vec4(texelFetch(u_lut, ivec2(int(t * 255.0 + 0.5), 0), 0).rgb, 1.0);
+}
