@@ -914,8 +914,62 @@ static void xdmf_item(FILE *o, const char *ref, const char *dset, size_t n, cons
     fprintf(o, ":/%s</DataItem>\n", dset);
 }
 
-/* One grid: the nodes as a point cloud and every node-length dataset of group as a nodal
- * scalar (bond_state, of length 3n, is bond data and is left out). */
+/* The node-length datasets of group as nodal scalars, named prefix + dataset name; one
+ * level of subgroups is followed (a snapshot's restart state may sit in "state/"). */
+static err_code xdmf_attrs(FILE *o, hid_t fid, const char *path, const char *ref,
+                           const char *group, const char *prefix, size_t n, int depth, err_t *e)
+{
+    hid_t g = H5Gopen2(fid, group, H5P_DEFAULT);
+    if (g < 0)
+        return h5_fail(e, ERR_IO, "%s: /%s is not a group", path, group);
+    name_list l;
+    err_code rc = list_names(g, path, group, &l, e);
+    H5Gclose(g);
+    if (rc)
+        return rc;
+    for (size_t k = 0; !rc && k < l.n; k++) {
+        char dset[512], name[256];
+        snprintf(dset, sizeof dset, "%s/%s", group, l.v[k]);
+        snprintf(name, sizeof name, "%s%s", prefix, l.v[k]);
+        H5O_info_t oi;
+        if (H5Oget_info_by_name2(fid, dset, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0)
+            continue;
+        if (oi.type == H5O_TYPE_GROUP && depth == 0) {
+            char sub[sizeof name + 1];
+            snprintf(sub, sizeof sub, "%s/", name);
+            rc = xdmf_attrs(o, fid, path, ref, dset, sub, n, 1, e);
+            continue;
+        }
+        hid_t d;
+        size_t len;
+        err_t ignore;
+        if (oi.type != H5O_TYPE_DATASET || dset_open(fid, path, dset, &d, &len, &ignore))
+            continue;
+        hid_t ft = H5Dget_type(d);
+        H5T_class_t cls = H5Tget_class(ft);
+        size_t size = H5Tget_size(ft);
+        bool sgn = cls == H5T_INTEGER && H5Tget_sign(ft) == H5T_SGN_2;
+        H5Tclose(ft);
+        H5Dclose(d);
+        /* bond_state (3n) is bond data, not nodal: left out */
+        if (len != n || (cls != H5T_FLOAT && cls != H5T_INTEGER))
+            continue;
+        const char *nt = cls == H5T_FLOAT ? "Float" : sgn ? "Int" : "UInt";
+        if (cls == H5T_INTEGER && size == 1)
+            nt = sgn ? "Char" : "UChar";
+        fprintf(o, "      <Attribute Name=\"");
+        xml_text(o, name);
+        fprintf(o, "\" AttributeType=\"Scalar\" Center=\"Node\">\n");
+        xdmf_item(o, ref, dset, n, nt, size);
+        fprintf(o, "      </Attribute>\n");
+    }
+    names_free(&l);
+    H5Eclear2(H5E_DEFAULT);
+    return rc;
+}
+
+/* One grid: the nodes as a point cloud at their reference positions, with the group's
+ * node-length datasets as attributes. */
 static err_code xdmf_grid(FILE *o, hid_t fid, const char *path, const char *ref,
                           const char *gname, const char *group, size_t n, const snap_info *time,
                           err_t *e)
@@ -929,47 +983,11 @@ static err_code xdmf_grid(FILE *o, hid_t fid, const char *path, const char *ref,
     xdmf_item(o, ref, "lattice/x", n, "Float", 8);
     xdmf_item(o, ref, "lattice/y", n, "Float", 8);
     fprintf(o, "      </Geometry>\n");
-    if (group && path_exists(fid, group)) {
-        hid_t g = H5Gopen2(fid, group, H5P_DEFAULT);
-        if (g < 0)
-            return h5_fail(e, ERR_IO, "%s: /%s is not a group", path, group);
-        name_list l;
-        err_code rc = list_names(g, path, group, &l, e);
-        H5Gclose(g);
-        if (rc)
-            return rc;
-        for (size_t k = 0; k < l.n; k++) {
-            char dset[512];
-            snprintf(dset, sizeof dset, "%s/%s", group, l.v[k]);
-            H5O_info_t oi;
-            if (H5Oget_info_by_name2(fid, dset, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
-                oi.type != H5O_TYPE_DATASET)
-                continue;
-            hid_t d;
-            size_t len;
-            err_t ignore;
-            if (dset_open(fid, path, dset, &d, &len, &ignore))
-                continue;
-            hid_t ft = H5Dget_type(d);
-            H5T_class_t cls = H5Tget_class(ft);
-            size_t size = H5Tget_size(ft);
-            bool sgn = cls == H5T_INTEGER && H5Tget_sign(ft) == H5T_SGN_2;
-            H5Tclose(ft);
-            H5Dclose(d);
-            if (len != n || (cls != H5T_FLOAT && cls != H5T_INTEGER))
-                continue;
-            const char *nt = cls == H5T_FLOAT ? "Float" : sgn ? "Int" : "UInt";
-            if (cls == H5T_INTEGER && size == 1)
-                nt = sgn ? "Char" : "UChar";
-            fprintf(o, "      <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n", l.v[k]);
-            xdmf_item(o, ref, dset, n, nt, size);
-            fprintf(o, "      </Attribute>\n");
-        }
-        names_free(&l);
-        H5Eclear2(H5E_DEFAULT);
-    }
+    err_code rc = ERR_OK;
+    if (group && path_exists(fid, group))
+        rc = xdmf_attrs(o, fid, path, ref, group, "", n, 0, e);
     fprintf(o, "    </Grid>\n");
-    return ERR_OK;
+    return rc;
 }
 
 err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e)

@@ -236,6 +236,8 @@ int main(void)
     int64_t steps[3] = {120, 0, 1000000}; /* written out of order, and one of 7 digits */
     for (int s = 0; s < 3 && !rc; s++)
         rc = write_snapshot(f, steps[s], s, n, lat.bond, s == 1, &e);
+    /* Restart state in a subgroup of a snapshot, as the dynamic stage may keep it. */
+    rc = rc ? rc : snap_write(f, "snapshots/000120/state/ux", SNAP_F64, lat.x, n, false, &e);
     /* Breaks in three batches with a flush after each, series between them. */
     break_rec br[40];
     for (int k = 0; k < 40; k++)
@@ -490,8 +492,9 @@ int main(void)
     for (const char *p = xml; (p = strstr(p, "<Grid Name=\"step_")); p++)
         grids++;
     t_check(xl > 0 && times == 3 && grids == 3 && strstr(xml, "Polyvertex") && strstr(xml, "\"run.h5:/") == NULL &&
-                strstr(xml, ">run.h5:/snapshots/000120/sigma_max<"),
-            "run.xmf has 3 time steps of a Polyvertex grid naming run.h5 relatively", "%d times, %d grids", times, grids);
+                strstr(xml, ">run.h5:/snapshots/000120/sigma_max<") &&
+                strstr(xml, "Name=\"state/ux\"") && !strstr(xml, "bond_state"),
+            "run.xmf: 3 time steps of a Polyvertex grid, run.h5 named relatively, subgroup fields in, bond data out", "%d times, %d grids", times, grids);
     free(xml);
 
     /* ---- h5py and an XML parser read what was written ---- */
