@@ -233,10 +233,15 @@ int plot_ticks(double lo, double hi, plot_scale scale, int max_ticks, double *ti
                int cap, double *step);
 /* Minor ticks for a log axis: 2..9 x 10^k inside [lo, hi]; count as for plot_ticks. */
 int plot_minor_ticks(double lo, double hi, double *ticks, int cap);
-/* Tick label for v on a linear axis with the given step: as few decimals as the step
- * needs, no float noise, "-0" printed as "0"; scientific "2e-05" style when |v| is
- * tiny or huge.  Writes into buf (size bytes), returns buf. */
+/* Tick label for v on a linear axis with the given step: the decimals the step needs
+ * ("0.3", not "0.30000000000000004"; zero as "0.0" on a 0.1-step axis, never "-0"), and
+ * "2×10^{-4}" in the markup above when the step is under 1e-3 or from 1e5 up.
+ * Writes into buf (size bytes), returns buf. */
 char *plot_format_tick(double v, double step, char *buf, size_t size);
+/* Frees cairo's and fontconfig's process-wide caches so that LeakSanitizer reports only
+ * real leaks; call once at exit, after every figure is destroyed.  No plot call may follow. */
+void plot_shutdown(void);
+
 /* Tick label for a decade on a log axis: "10^{k}" in the markup above (1 and 10 stay
  * "1" and "10"); for non-decade ticks the plain number, e.g. "2", "0.05". */
 char *plot_format_log_tick(double v, char *buf, size_t size);
