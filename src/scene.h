@@ -119,6 +119,10 @@ typedef struct scene_t {
     } analysis;
 } scene_t;
 
+/* Fills every default (glass, study profile, ...); required values (plate.size, lattice.a,
+ * ...) are left 0 and every section with an `on` flag is off. */
+void scene_defaults(scene_t *s);
+
 /* Loads and validates a scene file, then applies the overrides "key.path=value" in order
  * (a value is read as a YAML scalar or flow sequence).  Every value is range-checked; on
  * error e names the file (or "--set"), line, key, what was wrong and what was expected,
@@ -141,5 +145,12 @@ const char *scene_profile_name(profile_kind k);
 const char *scene_measure_name(strain_measure k);
 const char *scene_faces_name(crack_faces k);
 const char *scene_solver_name(solver_kind k);
+const char *scene_shape_name(plate_shape k);
+const char *scene_plane_name(plane_t k);
+const char *scene_precision_name(precision_kind k);
+
+/* The i-th key path of the schema ("material.E", ...), NULL past the last: for help
+ * texts, sweeps that check a --vary key, and the test that keeps docs/scenes.md complete. */
+const char *scene_key(int i);
 
 #endif

@@ -1,0 +1,7 @@
+# Study case 1 (MODEL §7): the slower drive, udot_r = 8 m/s.
+base: base.yaml
+scene:
+  name: paper-case1
+  description: "Study case 1: udot_r 8 m/s, m 5, eps0 0.002, eps_b / eps0 1.5"
+impact:
+  udot_r: 8

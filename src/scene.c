@@ -1,0 +1,1651 @@
+/* scene.c: reads a scene (YAML, base files, --set overrides) into a checked scene_t. */
+#include "scene.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml.h>
+
+#include "lattice.h" /* LATTICE_BYTES_PER_NODE */
+
+/* Bounds that keep a hostile or mistaken file from costing more than it is worth. */
+#define MAX_DEPTH 16          /* nesting of YAML collections */
+#define MAX_BASE_DEPTH 16     /* chain of base files */
+#define MAX_FILE_BYTES (1 << 20)
+#define ARENA_LIMIT (64u << 20)
+#define PATH_LEN 192          /* longest dotted key path we look at */
+
+/* Enumerations are written through an int: the walk is table-driven. */
+_Static_assert(sizeof(plate_shape) == sizeof(int), "enum size");
+_Static_assert(sizeof(profile_kind) == sizeof(int), "enum size");
+_Static_assert(sizeof(plane_t) == sizeof(int), "enum size");
+
+/* ---------------------------------------------------------------------------------------
+ * Arena: every node and string of one load lives here and is freed at once, so that no
+ * error path can leak. */
+
+typedef struct achunk {
+    struct achunk *next;
+    max_align_t data[];
+} achunk;
+
+typedef struct arena {
+    achunk *head;
+    size_t bytes;
+} arena;
+
+static void *aalloc(arena *A, size_t n)
+{
+    if (n > ARENA_LIMIT || A->bytes + n > ARENA_LIMIT)
+        return NULL;
+    achunk *c = calloc(1, sizeof *c + n);
+    if (!c)
+        return NULL;
+    c->next = A->head;
+    A->head = c;
+    A->bytes += n;
+    return c->data;
+}
+
+static char *astrndup(arena *A, const char *s, size_t n)
+{
+    char *d = aalloc(A, n + 1);
+    if (d) {
+        memcpy(d, s, n);
+        d[n] = '\0';
+    }
+    return d;
+}
+
+static void afree(arena *A)
+{
+    while (A->head) {
+        achunk *c = A->head;
+        A->head = c->next;
+        free(c);
+    }
+    A->bytes = 0;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * The document tree: what libyaml saw, with the file and line of every node. */
+
+typedef enum { N_NULL, N_SCALAR, N_SEQ, N_MAP } nkind;
+
+typedef struct node {
+    nkind kind;
+    bool quoted;      /* scalar written in quotes or as a block: a string, never a number */
+    int line;         /* 1-based line of the value */
+    const char *file; /* file it came from, or "--set" */
+    char *text;       /* scalar text (NUL-terminated, len bytes) */
+    size_t len;
+    char *key;        /* key when the node is a mapping value */
+    int key_line;
+    struct node *first, *last, *next; /* children of a sequence or mapping */
+    int count;
+} node;
+
+typedef struct loader {
+    arena A;
+    err_t *e;
+    size_t nodes;
+} loader;
+
+static err_code nomem(loader *L) { return err_set(L->e, ERR_NOMEM, "out of memory reading the scene"); }
+
+static node *new_node(loader *L, nkind kind, const char *file, int line)
+{
+    if (++L->nodes > 200000)
+        return NULL;
+    node *n = aalloc(&L->A, sizeof *n);
+    if (n) {
+        n->kind = kind;
+        n->file = file;
+        n->line = line;
+        n->key_line = line;
+    }
+    return n;
+}
+
+static void append(node *parent, node *child)
+{
+    child->next = NULL;
+    if (parent->last)
+        parent->last->next = child;
+    else
+        parent->first = child;
+    parent->last = child;
+    parent->count++;
+}
+
+static node *child(const node *map, const char *key)
+{
+    if (!map || map->kind != N_MAP)
+        return NULL;
+    for (node *c = map->first; c; c = c->next)
+        if (strcmp(c->key, key) == 0)
+            return c;
+    return NULL;
+}
+
+/* Replaces old (a child of map) by repl, keeping its place and key. */
+static void replace_child(node *map, node *old, node *repl)
+{
+    node *prev = NULL;
+    for (node *c = map->first; c; prev = c, c = c->next)
+        if (c == old) {
+            repl->key = old->key;
+            repl->key_line = old->key_line;
+            repl->next = old->next;
+            if (prev)
+                prev->next = repl;
+            else
+                map->first = repl;
+            if (map->last == old)
+                map->last = repl;
+            return;
+        }
+}
+
+static void remove_child(node *map, node *old)
+{
+    node *prev = NULL;
+    for (node *c = map->first; c; prev = c, c = c->next)
+        if (c == old) {
+            if (prev)
+                prev->next = c->next;
+            else
+                map->first = c->next;
+            if (map->last == c)
+                map->last = prev;
+            map->count--;
+            return;
+        }
+}
+
+/* A short description of what a value is, for "got ..." in messages. */
+static const char *describe(const node *n, char *buf, size_t size)
+{
+    switch (n->kind) {
+    case N_NULL: return "nothing";
+    case N_SEQ: return "a list";
+    case N_MAP: return "a mapping";
+    default: break;
+    }
+    if (n->len > 40)
+        snprintf(buf, size, "'%.37s...'", n->text);
+    else
+        snprintf(buf, size, "'%s'", n->text);
+    return buf;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * YAML events to tree. */
+
+typedef struct pctx {
+    loader *L;
+    yaml_parser_t *p;
+    const char *file;
+} pctx;
+
+static err_code syntax_error(pctx *c)
+{
+    yaml_parser_t *p = c->p;
+    if (p->error == YAML_MEMORY_ERROR)
+        return nomem(c->L);
+    int line = (int)p->problem_mark.line + 1;
+    return err_set_at(c->L->e, ERR_SCENE_SYNTAX, c->file, line, "",
+                      "YAML syntax error: %s%s%s; expected well-formed YAML "
+                      "(indentation with spaces, 'key: value', lists as [a, b] or '- a')",
+                      p->problem ? p->problem : "unreadable input", p->context ? ", " : "",
+                      p->context ? p->context : "");
+}
+
+static err_code next_event(pctx *c, yaml_event_t *ev)
+{
+    if (!yaml_parser_parse(c->p, ev))
+        return syntax_error(c);
+    return ERR_OK;
+}
+
+static bool is_null_word(const char *t, size_t n)
+{
+    return n == 0 || (n == 1 && t[0] == '~') || (n == 4 && (!memcmp(t, "null", 4) ||
+                                                            !memcmp(t, "Null", 4) ||
+                                                            !memcmp(t, "NULL", 4)));
+}
+
+static void join_path(char *out, size_t size, const char *prefix, const char *key)
+{
+    if (prefix && prefix[0])
+        snprintf(out, size, "%s.%s", prefix, key);
+    else
+        snprintf(out, size, "%s", key);
+}
+
+/* Consumes ev (already read) and everything nested in it. */
+static err_code parse_node(pctx *c, yaml_event_t *ev, int depth, const char *path, node **out)
+{
+    loader *L = c->L;
+    int line = (int)ev->start_mark.line + 1;
+    err_code rc = ERR_OK;
+    node *n = NULL;
+
+    if (depth > MAX_DEPTH) {
+        yaml_event_delete(ev);
+        return err_set_at(L->e, ERR_SCENE_STRUCTURE, c->file, line, path,
+                          "nesting deeper than %d levels; expected a scene's flat sections",
+                          MAX_DEPTH);
+    }
+    switch (ev->type) {
+    case YAML_SCALAR_EVENT: {
+        const char *t = (const char *)ev->data.scalar.value;
+        size_t len = ev->data.scalar.length;
+        bool plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
+        n = new_node(L, plain && is_null_word(t, len) ? N_NULL : N_SCALAR, c->file, line);
+        if (n && n->kind == N_SCALAR) {
+            n->text = astrndup(&L->A, t, len);
+            n->len = len;
+            n->quoted = !plain;
+            if (!n->text)
+                n = NULL;
+        }
+        yaml_event_delete(ev);
+        if (!n)
+            return nomem(L);
+        break;
+    }
+    case YAML_SEQUENCE_START_EVENT:
+        yaml_event_delete(ev);
+        if (!(n = new_node(L, N_SEQ, c->file, line)))
+            return nomem(L);
+        for (;;) {
+            yaml_event_t ch;
+            if ((rc = next_event(c, &ch)))
+                return rc;
+            if (ch.type == YAML_SEQUENCE_END_EVENT) {
+                yaml_event_delete(&ch);
+                break;
+            }
+            node *k;
+            if ((rc = parse_node(c, &ch, depth + 1, path, &k)))
+                return rc;
+            append(n, k);
+        }
+        break;
+    case YAML_MAPPING_START_EVENT:
+        yaml_event_delete(ev);
+        if (!(n = new_node(L, N_MAP, c->file, line)))
+            return nomem(L);
+        for (;;) {
+            yaml_event_t kev, vev;
+            if ((rc = next_event(c, &kev)))
+                return rc;
+            if (kev.type == YAML_MAPPING_END_EVENT) {
+                yaml_event_delete(&kev);
+                break;
+            }
+            int kline = (int)kev.start_mark.line + 1;
+            if (kev.type != YAML_SCALAR_EVENT) {
+                bool alias = kev.type == YAML_ALIAS_EVENT;
+                yaml_event_delete(&kev);
+                return err_set_at(L->e, alias ? ERR_SCENE_SYNTAX : ERR_SCENE_STRUCTURE, c->file,
+                                  kline, path, "a key must be a plain word; expected 'key: value'");
+            }
+            char *key = astrndup(&L->A, (const char *)kev.data.scalar.value,
+                                 kev.data.scalar.length);
+            yaml_event_delete(&kev);
+            if (!key)
+                return nomem(L);
+            char sub[PATH_LEN];
+            join_path(sub, sizeof sub, path, key);
+            if ((rc = next_event(c, &vev)))
+                return rc;
+            node *v;
+            if ((rc = parse_node(c, &vev, depth + 1, sub, &v)))
+                return rc;
+            const node *dup = child(n, key);
+            if (dup)
+                return err_set_at(L->e, ERR_SCENE_DUPLICATE_KEY, c->file, kline, sub,
+                                  "key given twice (first on line %d); expected each key once",
+                                  dup->key_line);
+            v->key = key;
+            v->key_line = kline;
+            append(n, v);
+        }
+        break;
+    case YAML_ALIAS_EVENT:
+        yaml_event_delete(ev);
+        return err_set_at(L->e, ERR_SCENE_SYNTAX, c->file, line, path,
+                          "YAML aliases (*name) are not supported; expected the value written out");
+    default:
+        yaml_event_delete(ev);
+        return err_set_at(L->e, ERR_SCENE_SYNTAX, c->file, line, path, "unexpected YAML event");
+    }
+    *out = n;
+    return ERR_OK;
+}
+
+/* One YAML document to a tree; an empty document is a null root. */
+static err_code parse_doc(loader *L, const char *text, size_t len, const char *file, node **root)
+{
+    yaml_parser_t p;
+    yaml_event_t ev;
+    err_code rc;
+    if (!yaml_parser_initialize(&p))
+        return nomem(L);
+    yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
+    pctx c = {L, &p, file};
+    *root = NULL;
+    if ((rc = next_event(&c, &ev)))
+        goto done;
+    yaml_event_delete(&ev); /* stream start */
+    if ((rc = next_event(&c, &ev)))
+        goto done;
+    if (ev.type == YAML_STREAM_END_EVENT) {
+        yaml_event_delete(&ev);
+        if (!(*root = new_node(L, N_NULL, file, 1)))
+            rc = nomem(L);
+        goto done;
+    }
+    yaml_event_delete(&ev); /* document start */
+    if ((rc = next_event(&c, &ev)) || (rc = parse_node(&c, &ev, 0, "", root)))
+        goto done;
+    if ((rc = next_event(&c, &ev)))
+        goto done;
+    yaml_event_delete(&ev); /* document end */
+    if ((rc = next_event(&c, &ev)))
+        goto done;
+    if (ev.type != YAML_STREAM_END_EVENT)
+        rc = err_set_at(L->e, ERR_SCENE_SYNTAX, file, (int)ev.start_mark.line + 1, "",
+                        "a second YAML document starts here; expected one document per scene");
+    yaml_event_delete(&ev);
+done:
+    yaml_parser_delete(&p);
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * The schema. */
+
+typedef enum { T_DOUBLE, T_INT, T_U64, T_BOOL, T_ENUM, T_WORD, T_STRING, T_TIMES, T_RANGE, T_WINDOW } ktype;
+enum { F_REQ = 1, F_LO_OPEN = 2, F_HI_OPEN = 4, F_EVEN = 8, F_NORANGE = 16 };
+
+typedef struct keydef {
+    const char *path;
+    ktype type;
+    size_t off, size;
+    const char *const *words; /* T_ENUM: index = value; T_WORD: allowed words */
+    double lo, hi;
+    unsigned flags;
+    const char *unit; /* and meaning, for messages */
+} keydef;
+
+typedef struct secdef {
+    const char *path;
+    long on_off; /* offset of the section's `on` flag, -1 when the section is always on */
+} secdef;
+
+static const char *const w_plane[] = {"strain", "stress", NULL};
+static const char *const w_shape[] = {"square", "disk", NULL};
+static const char *const w_profile[] = {"study", "uniform", "power", "erfc", NULL};
+static const char *const w_solver[] = {"pcg-mg", "pcg-jacobi", "cg", NULL};
+static const char *const w_measure[] = {"total", "elastic", NULL};
+static const char *const w_faces[] = {"free", "study", NULL};
+static const char *const w_precision[] = {"double", "single", NULL};
+static const char *const w_field[] = {"sigma_max", "sigma_min", "u_mag", "speed", "fragment", NULL};
+static const char *const w_cmap[] = {"auto", "viridis", "inferno", "coolwarm", NULL};
+static const char *const w_gl[] = {"osmesa", "egl", NULL};
+
+#define OFF(f) offsetof(scene_t, f)
+#define SZ(f) sizeof(((scene_t *)0)->f)
+#define D(p, f, lo, hi, fl, u) {p, T_DOUBLE, OFF(f), SZ(f), NULL, lo, hi, fl, u}
+#define I(p, f, lo, hi, fl, u) {p, T_INT, OFF(f), SZ(f), NULL, lo, hi, fl, u}
+#define B(p, f) {p, T_BOOL, OFF(f), SZ(f), NULL, 0, 0, 0, "true or false"}
+#define E(p, f, w) {p, T_ENUM, OFF(f), SZ(f), w, 0, 0, 0, ""}
+#define W(p, f, w) {p, T_WORD, OFF(f), SZ(f), w, 0, 0, 0, ""}
+#define S(p, f) {p, T_STRING, OFF(f), SZ(f), NULL, 0, 0, 0, "text"}
+#define INF INFINITY
+
+static const keydef keys[] = {
+    S("scene.name", name),
+    S("scene.description", description),
+    D("material.E", material.E, 0, INF, F_NORANGE, "Pa"),
+    D("material.nu", material.nu, 0, INF, F_NORANGE, ""),
+    D("material.rho", material.rho, 0, INF, F_NORANGE, "kg/m^3"),
+    E("material.plane", material.plane, w_plane),
+    E("plate.shape", plate.shape, w_shape),
+    D("plate.size", plate.size, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m"),
+    D("lattice.a", lattice.a, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m"),
+    D("lattice.angle", lattice.angle_deg, -360, 360, 0, "degrees"),
+    E("prestress.profile", prestress.profile, w_profile),
+    D("prestress.eps0", prestress.eps0, -0.05, 0.05, F_REQ, "(strain)"),
+    D("prestress.m", prestress.m, 0, 100, F_LO_OPEN, "(exponent)"),
+    D("prestress.R_over_L", prestress.R_over_L, 0, 100, F_LO_OPEN, "(R / plate.size)"),
+    D("prestress.width", prestress.width, 0, INF, F_HI_OPEN, "m (0: plate.size / 20)"),
+    D("static.tol", statics.tol, 0, 1, F_LO_OPEN | F_HI_OPEN, "(relative residual)"),
+    I("static.max_iter", statics.max_iter, 1, 1e9, 0, "(iterations)"),
+    E("static.solver", statics.solver, w_solver),
+    D("impact.hole_diameter", impact.hole_diameter, 0, INF, F_LO_OPEN | F_HI_OPEN, "m"),
+    D("impact.udot_r", impact.udot_r, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m/s"),
+    D("fracture.eps_b", fracture.eps_b, 0, 1, F_REQ | F_LO_OPEN | F_HI_OPEN, "(strain)"),
+    E("fracture.measure", fracture.measure, w_measure),
+    E("fracture.crack_faces", fracture.faces, w_faces),
+    D("fracture.eps_b_scatter", fracture.eps_b_scatter, 0, 1, F_HI_OPEN, "(fraction of eps_b)"),
+    {"fracture.seed", T_U64, OFF(fracture.seed), SZ(fracture.seed), NULL, 0, 0, 0, "(integer)"},
+    D("dynamics.dt_factor", dynamics.dt_factor, 0, 1, F_LO_OPEN, "(dt c_r / a)"),
+    D("dynamics.zeta", dynamics.zeta, 0, 1000, 0, "(units of 2 c_r / L)"),
+    D("dynamics.t_end", dynamics.t_end, 0, 10000, F_LO_OPEN, "(2 t c_r / L)"),
+    I("dynamics.series_every", dynamics.series_every, 1, 1e9, 0, "steps"),
+    E("dynamics.precision", dynamics.precision, w_precision),
+    D("output.snapshot_every", output.dt_snap, 0, 10000, 0, "(2 t c_r / L, 0: none)"),
+    {"output.snapshot_times", T_TIMES, OFF(output.times), SZ(output.times), NULL, 0, 10000, 0,
+     "(2 t c_r / L)"},
+    B("output.static_h5", output.fields_static),
+    I("render.width", render.width, 16, 16384, F_EVEN, "pixels"),
+    I("render.height", render.height, 16, 16384, F_EVEN, "pixels"),
+    D("render.fps", render.fps, 0, 1000, F_LO_OPEN, "frames/s"),
+    I("render.crf", render.crf, 0, 51, 0, "(x264 quality)"),
+    I("render.every", render.every, 1, 1e9, 0, "steps"),
+    W("render.field", render.field, w_field),
+    W("render.colormap", render.colormap, w_cmap),
+    {"render.range", T_RANGE, OFF(render.vmin), 0, NULL, 0, 0, 0, "\"auto\" or [vmin, vmax]"},
+    B("render.layers.cracks", render.cracks),
+    B("render.layers.fragments", render.fragments),
+    B("render.layers.fronts", render.fronts),
+    B("render.layers.labels", render.labels),
+    B("render.layers.scalebar", render.scalebar),
+    D("render.magnify", render.magnify, 0, 1e9, 0, "(displacement factor)"),
+    {"render.window", T_WINDOW, OFF(render.window), SZ(render.window), NULL, 0, 0, 0,
+     "[x0, y0, x1, y1] m"},
+    B("render.bonds", render.bonds_view),
+    B("render.png", render.png),
+    B("render.mp4", render.mp4),
+    W("render.gl", render.gl, w_gl),
+    D("analysis.min_fragment_area", analysis.min_fragment_area, 0, INF, F_HI_OPEN, "m^2"),
+    I("analysis.speed_window", analysis.speed_window, 1, 1e6, 0, "bonds"),
+    I("analysis.chains", analysis.chains, 0, SCENE_MAX_CHAINS, 0, "chains"),
+    I("analysis.nc_points", analysis.nc_points, 2, 1e6, 0, "radii"),
+    B("analysis.plots", analysis.plots),
+};
+#define NKEYS ((int)(sizeof keys / sizeof keys[0]))
+#undef D
+#undef I
+#undef B
+#undef E
+#undef W
+#undef S
+#undef INF
+
+static const secdef sections[] = {
+    {"scene", -1},
+    {"material", -1},
+    {"plate", -1},
+    {"lattice", -1},
+    {"prestress", (long)OFF(prestress.on)},
+    {"static", -1},
+    {"impact", (long)OFF(impact.on)},
+    {"fracture", (long)OFF(fracture.on)},
+    {"dynamics", (long)OFF(dynamics.on)},
+    {"output", -1},
+    {"render", (long)OFF(render.on)},
+    {"render.layers", -1},
+    {"analysis", (long)OFF(analysis.on)},
+};
+#define NSECS ((int)(sizeof sections / sizeof sections[0]))
+
+static int find_key(const char *path)
+{
+    for (int i = 0; i < NKEYS; i++)
+        if (strcmp(keys[i].path, path) == 0)
+            return i;
+    return -1;
+}
+
+static int find_section(const char *path)
+{
+    for (int i = 0; i < NSECS; i++)
+        if (strcmp(sections[i].path, path) == 0)
+            return i;
+    return -1;
+}
+
+/* The section a key or section path belongs to ("render.layers.cracks" -> "render.layers"). */
+static void parent_of(const char *path, char *out, size_t size)
+{
+    const char *dot = strrchr(path, '.');
+    size_t n = dot ? (size_t)(dot - path) : 0;
+    if (n >= size)
+        n = size - 1;
+    memcpy(out, path, n);
+    out[n] = '\0';
+}
+
+static bool section_on(const scene_t *s, int si)
+{
+    if (si < 0)
+        return true;
+    if (sections[si].on_off < 0) {
+        char up[PATH_LEN];
+        parent_of(sections[si].path, up, sizeof up);
+        return up[0] ? section_on(s, find_section(up)) : true;
+    }
+    return *(const bool *)((const char *)s + sections[si].on_off);
+}
+
+const char *scene_key(int i) { return i >= 0 && i < NKEYS ? keys[i].path : NULL; }
+
+/* ---------------------------------------------------------------------------------------
+ * Names. */
+
+static const char *word_of(const char *const *w, int k)
+{
+    for (int i = 0; w[i]; i++)
+        if (i == k)
+            return w[i];
+    return "?";
+}
+const char *scene_profile_name(profile_kind k) { return word_of(w_profile, (int)k); }
+const char *scene_measure_name(strain_measure k) { return word_of(w_measure, (int)k); }
+const char *scene_faces_name(crack_faces k) { return word_of(w_faces, (int)k); }
+const char *scene_solver_name(solver_kind k) { return word_of(w_solver, (int)k); }
+const char *scene_shape_name(plate_shape k) { return word_of(w_shape, (int)k); }
+const char *scene_plane_name(plane_t k) { return word_of(w_plane, (int)k); }
+const char *scene_precision_name(precision_kind k) { return word_of(w_precision, (int)k); }
+
+/* ---------------------------------------------------------------------------------------
+ * Defaults. */
+
+static void set_str(char *dst, size_t size, const char *src)
+{
+    /* Zero the whole buffer: two scenes with equal strings compare equal byte for byte. */
+    memset(dst, 0, size);
+    snprintf(dst, size, "%s", src);
+}
+
+void scene_defaults(scene_t *s)
+{
+    memset(s, 0, sizeof *s);
+    /* Field by field: a struct assignment may leave padding bytes that memcmp would see. */
+    material_t g = material_glass();
+    s->material.E = g.E;
+    s->material.nu = g.nu;
+    s->material.rho = g.rho;
+    s->material.plane = g.plane;
+    s->plate.shape = PLATE_SQUARE;
+    s->prestress.profile = PROFILE_STUDY;
+    s->prestress.m = 5.0;
+    s->prestress.R_over_L = 0.84;
+    s->statics.tol = 1e-10;
+    s->statics.max_iter = 20000;
+    s->statics.solver = SOLVER_PCG_MG;
+    s->impact.hole_diameter = 2.4e-3;
+    s->fracture.measure = MEASURE_TOTAL;
+    s->fracture.faces = FACES_FREE;
+    s->fracture.seed = 1;
+    s->dynamics.dt_factor = 0.45;
+    s->dynamics.zeta = 0.1;
+    s->dynamics.t_end = 1.2;
+    s->dynamics.series_every = 10;
+    s->dynamics.precision = PREC_DOUBLE;
+    s->output.fields_static = true;
+    s->render.width = 1280;
+    s->render.height = 720;
+    s->render.fps = 30.0;
+    s->render.crf = 20;
+    s->render.every = 10;
+    set_str(s->render.field, sizeof s->render.field, "sigma_max");
+    set_str(s->render.colormap, sizeof s->render.colormap, "auto");
+    s->render.auto_range = true;
+    s->render.cracks = s->render.fronts = s->render.labels = s->render.scalebar = true;
+    s->render.png = s->render.mp4 = true;
+    set_str(s->render.gl, sizeof s->render.gl, "osmesa");
+    s->analysis.min_fragment_area = 2e-6;
+    s->analysis.speed_window = 10;
+    s->analysis.chains = 4;
+    s->analysis.nc_points = 30;
+    s->analysis.plots = true;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Walking the tree against the schema. */
+
+typedef struct loc {
+    const char *file; /* NULL: not given */
+    int line;
+} loc;
+
+typedef struct walk {
+    scene_t *s;
+    err_t *e;
+    const char *top; /* the scene's own file name */
+    loc key[NKEYS];
+    loc sec[NSECS];
+} walk;
+
+static bool valid_name(const char *t)
+{
+    if (!t[0] || t[0] == '.')
+        return false;
+    for (; *t; t++)
+        if (!isalnum((unsigned char)*t) && *t != '.' && *t != '_' && *t != '-')
+            return false;
+    return true;
+}
+
+static int lower_eq(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++)
+        if (tolower((unsigned char)*a) != tolower((unsigned char)*b))
+            return 0;
+    return *a == *b;
+}
+
+static void list_words(const char *const *w, char *buf, size_t size)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int i = 0; w[i] && n < size; i++)
+        n += (size_t)snprintf(buf + n, size - n, "%s%s", i ? ", " : "", w[i]);
+}
+
+/* Parses a number; returns 0 on success, else the error code to report. */
+static err_code to_double(const node *n, double *out)
+{
+    if (n->kind != N_SCALAR || n->quoted || n->len == 0 || strlen(n->text) != n->len)
+        return ERR_SCENE_TYPE;
+    for (const char *t = n->text; *t; t++)
+        if (*t == 'x' || *t == 'X' || *t == '_' || isspace((unsigned char)*t))
+            return ERR_SCENE_TYPE;
+    char *end;
+    errno = 0;
+    double d = strtod(n->text, &end);
+    if (end != n->text + n->len)
+        return ERR_SCENE_TYPE;
+    if (!isfinite(d) || errno == ERANGE)
+        return ERR_SCENE_RANGE;
+    *out = d;
+    return ERR_OK;
+}
+
+static err_code bad_value(walk *w, const keydef *k, const node *n, err_code code, const char *expected)
+{
+    char buf[64];
+    int line = n->kind == N_NULL ? n->key_line : n->line;
+    if (n->kind == N_NULL)
+        return err_set_at(w->e, ERR_SCENE_MISSING, n->file, line, k->path,
+                          "no value given; expected %s", expected);
+    if (code == ERR_SCENE_RANGE)
+        return err_set_at(w->e, code, n->file, line, k->path,
+                          "%s is not a finite number; expected %s", describe(n, buf, sizeof buf),
+                          expected);
+    return err_set_at(w->e, code, n->file, line, k->path, "got %s; expected %s",
+                      describe(n, buf, sizeof buf), expected);
+}
+
+static err_code number_list(walk *w, const keydef *k, const node *n, double *out, int want,
+                            int maxn, int *count, const char *expected)
+{
+    if (n->kind != N_SEQ || (want > 0 && n->count != want))
+        return bad_value(w, k, n, ERR_SCENE_TYPE, expected);
+    if (n->count > maxn)
+        return err_set_at(w->e, ERR_SCENE_RANGE, n->file, n->line, k->path,
+                          "%d values given; expected at most %d", n->count, maxn);
+    int i = 0;
+    for (const node *c = n->first; c; c = c->next, i++) {
+        err_code rc = to_double(c, &out[i]);
+        if (rc)
+            return bad_value(w, k, c, rc, expected);
+    }
+    if (count)
+        *count = i;
+    return ERR_OK;
+}
+
+static err_code set_value(walk *w, int ki, const node *n)
+{
+    const keydef *k = &keys[ki];
+    char *field = (char *)w->s + k->off;
+    char words[160];
+    err_code rc;
+    w->key[ki] = (loc){n->file, n->kind == N_NULL ? n->key_line : n->line};
+
+    switch (k->type) {
+    case T_DOUBLE: {
+        double d;
+        if ((rc = to_double(n, &d)))
+            return bad_value(w, k, n, rc, "a number");
+        *(double *)field = d;
+        return ERR_OK;
+    }
+    case T_INT: {
+        double d;
+        if ((rc = to_double(n, &d)))
+            return bad_value(w, k, n, rc, "a whole number");
+        if (d != floor(d) || d < INT_MIN || d > INT_MAX)
+            return bad_value(w, k, n, ERR_SCENE_TYPE, "a whole number");
+        *(int *)field = (int)d;
+        return ERR_OK;
+    }
+    case T_U64: {
+        const char *t = n->kind == N_SCALAR && !n->quoted ? n->text : "";
+        bool digits = t[0] != '\0';
+        for (const char *p = t; *p; p++)
+            digits = digits && isdigit((unsigned char)*p);
+        if (!digits)
+            return bad_value(w, k, n, ERR_SCENE_TYPE, "a non-negative whole number");
+        errno = 0;
+        unsigned long long v = strtoull(t, NULL, 10);
+        if (errno == ERANGE)
+            return bad_value(w, k, n, ERR_SCENE_RANGE, "a whole number below 2^64");
+        *(uint64_t *)field = (uint64_t)v;
+        return ERR_OK;
+    }
+    case T_BOOL: {
+        static const char *const yes[] = {"true", "yes", "on"}, *const no[] = {"false", "no", "off"};
+        if (n->kind == N_SCALAR && !n->quoted)
+            for (int i = 0; i < 3; i++) {
+                if (lower_eq(n->text, yes[i]) || lower_eq(n->text, no[i])) {
+                    *(bool *)field = lower_eq(n->text, yes[i]);
+                    return ERR_OK;
+                }
+            }
+        return bad_value(w, k, n, ERR_SCENE_TYPE, "true or false");
+    }
+    case T_ENUM:
+    case T_WORD: {
+        list_words(k->words, words, sizeof words);
+        if (n->kind != N_SCALAR)
+            return bad_value(w, k, n, ERR_SCENE_TYPE, words);
+        for (int i = 0; k->words[i]; i++)
+            if (strcmp(n->text, k->words[i]) == 0) {
+                if (k->type == T_ENUM)
+                    *(int *)field = i;
+                else
+                    set_str(field, k->size, k->words[i]);
+                return ERR_OK;
+            }
+        char buf[64];
+        return err_set_at(w->e, ERR_SCENE_CHOICE, n->file, n->line, k->path,
+                          "%s is not an allowed word; expected one of: %s",
+                          describe(n, buf, sizeof buf), words);
+    }
+    case T_STRING:
+        if (n->kind != N_SCALAR)
+            return bad_value(w, k, n, ERR_SCENE_TYPE, "text");
+        if (n->len >= k->size || strlen(n->text) != n->len)
+            return err_set_at(w->e, ERR_SCENE_RANGE, n->file, n->line, k->path,
+                              "text of %zu bytes; expected at most %zu bytes without NUL", n->len,
+                              k->size - 1);
+        if (k->off == OFF(name) && !valid_name(n->text))
+            return err_set_at(w->e, ERR_SCENE_RANGE, n->file, n->line, k->path,
+                              "'%s' cannot name an output folder; expected letters, digits, "
+                              "'.', '_' or '-', not starting with '.'",
+                              n->text);
+        set_str(field, k->size, n->text);
+        return ERR_OK;
+    case T_TIMES: {
+        double t[SCENE_MAX_TIMES];
+        int cnt = 0;
+        if ((rc = number_list(w, k, n, t, 0, SCENE_MAX_TIMES, &cnt,
+                              "a list of normalised times, e.g. [0.11, 0.26]")))
+            return rc;
+        memset(w->s->output.times, 0, sizeof w->s->output.times);
+        memcpy(w->s->output.times, t, (size_t)cnt * sizeof t[0]);
+        w->s->output.n_times = cnt;
+        return ERR_OK;
+    }
+    case T_RANGE: {
+        if (n->kind == N_SCALAR && strcmp(n->text, "auto") == 0) {
+            w->s->render.auto_range = true;
+            w->s->render.vmin = w->s->render.vmax = 0.0;
+            return ERR_OK;
+        }
+        double v[2];
+        if ((rc = number_list(w, k, n, v, 2, 2, NULL, "\"auto\" or [vmin, vmax]")))
+            return rc;
+        w->s->render.auto_range = false;
+        w->s->render.vmin = v[0];
+        w->s->render.vmax = v[1];
+        return ERR_OK;
+    }
+    case T_WINDOW: {
+        double v[4];
+        if ((rc = number_list(w, k, n, v, 4, 4, NULL, "[x0, y0, x1, y1] in m from the plate centre")))
+            return rc;
+        memcpy(w->s->render.window, v, sizeof v);
+        w->s->render.window_on = true;
+        return ERR_OK;
+    }
+    }
+    return ERR_INTERNAL;
+}
+
+/* Case-insensitive edit distance, for "did you mean". */
+static int distance(const char *a, const char *b)
+{
+    int la = (int)strlen(a), lb = (int)strlen(b);
+    if (la >= PATH_LEN || lb >= PATH_LEN)
+        return INT_MAX;
+    int row[PATH_LEN + 1];
+    for (int j = 0; j <= lb; j++)
+        row[j] = j;
+    for (int i = 1; i <= la; i++) {
+        int diag = row[0];
+        row[0] = i;
+        for (int j = 1; j <= lb; j++) {
+            int up = row[j];
+            int cost = tolower((unsigned char)a[i - 1]) != tolower((unsigned char)b[j - 1]);
+            int best = diag + cost;
+            if (up + 1 < best)
+                best = up + 1;
+            if (row[j - 1] + 1 < best)
+                best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[lb];
+}
+
+/* Words people write for the one-letter keys, which spelling distance cannot find. */
+static const char *const synonyms[][2] = {
+    {"young", "material.E"},   {"modulus", "material.E"}, {"poisson", "material.nu"},
+    {"density", "material.rho"}, {"spacing", "lattice.a"}, {"speed", "impact.udot_r"},
+    {"velocity", "impact.udot_r"}, {"exponent", "prestress.m"},
+};
+
+static err_code unknown_key(walk *w, const node *n, const char *path, const char *prefix)
+{
+    const char *best = NULL;
+    int bd = INT_MAX;
+    for (int i = 0; i < NKEYS + NSECS; i++) {
+        const char *cand = i < NKEYS ? keys[i].path : sections[i - NKEYS].path;
+        int d = distance(path, cand);
+        if (d < bd)
+            bd = d, best = cand;
+    }
+    const char *last = strrchr(path, '.');
+    last = last ? last + 1 : path;
+    for (size_t i = 0; i < sizeof synonyms / sizeof synonyms[0]; i++) {
+        char low[PATH_LEN];
+        size_t j = 0;
+        for (; last[j] && j + 1 < sizeof low; j++)
+            low[j] = (char)tolower((unsigned char)last[j]);
+        low[j] = '\0';
+        if (strstr(low, synonyms[i][0]))
+            best = synonyms[i][1];
+    }
+    /* The section's own keys, so the message alone is enough to fix the file. */
+    char list[512];
+    size_t len = 0, plen = strlen(prefix);
+    list[0] = '\0';
+    for (int i = 0; i < NKEYS + NSECS && len < sizeof list; i++) {
+        const char *cand = i < NKEYS ? keys[i].path : sections[i - NKEYS].path;
+        char up[PATH_LEN];
+        parent_of(cand, up, sizeof up);
+        if (strcmp(up, prefix) == 0)
+            len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "",
+                                    cand + (plen ? plen + 1 : 0));
+    }
+    return err_set_at(w->e, ERR_SCENE_UNKNOWN_KEY, n->file, n->key_line, path,
+                      "unknown key; did you mean '%s'? Keys %s%s%s: %s", best,
+                      plen ? "of '" : "at the top level", prefix, plen ? "'" : "", list);
+}
+
+static err_code walk_map(walk *w, const node *m, const char *prefix);
+
+static err_code walk_section(walk *w, int si, const node *v, const char *path)
+{
+    const secdef *sd = &sections[si];
+    bool *on = sd->on_off >= 0 ? (bool *)((char *)w->s + sd->on_off) : NULL;
+    w->sec[si] = (loc){v->file, v->key_line};
+    if (v->kind == N_MAP || v->kind == N_NULL) {
+        if (on)
+            *on = true;
+        return v->kind == N_MAP ? walk_map(w, v, path) : ERR_OK;
+    }
+    if (on && v->kind == N_SCALAR && !v->quoted) {
+        if (lower_eq(v->text, "false") || lower_eq(v->text, "off")) {
+            *on = false;
+            return ERR_OK;
+        }
+        if (lower_eq(v->text, "true") || lower_eq(v->text, "on")) {
+            *on = true;
+            return ERR_OK;
+        }
+    }
+    char buf[64];
+    return err_set_at(w->e, ERR_SCENE_STRUCTURE, v->file, v->line, path,
+                      "'%s' is a section but holds %s; expected a mapping of its keys "
+                      "(or nothing, for its defaults%s)",
+                      path, describe(v, buf, sizeof buf), on ? "; false switches it off" : "");
+}
+
+static err_code walk_map(walk *w, const node *m, const char *prefix)
+{
+    for (const node *c = m->first; c; c = c->next) {
+        char path[PATH_LEN];
+        join_path(path, sizeof path, prefix, c->key);
+        err_code rc;
+        int si = find_section(path), ki = find_key(path);
+        if (si >= 0)
+            rc = walk_section(w, si, c, path);
+        else if (ki >= 0)
+            rc = set_value(w, ki, c);
+        else
+            rc = unknown_key(w, c, path, prefix);
+        if (rc)
+            return rc;
+    }
+    return ERR_OK;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Validation. */
+
+static loc where(const walk *w, const scene_t *s, const char *path)
+{
+    loc l = {s->path, 0};
+    if (!w)
+        return l;
+    int ki = find_key(path), si = find_section(path);
+    if (ki >= 0 && w->key[ki].file)
+        return w->key[ki];
+    if (si >= 0 && w->sec[si].file)
+        return w->sec[si];
+    /* A key not given: point at its section when that is in the file. */
+    char up[PATH_LEN];
+    parent_of(path, up, sizeof up);
+    si = find_section(up);
+    if (si >= 0 && w->sec[si].file)
+        return w->sec[si];
+    l.file = w->top;
+    return l;
+}
+
+static err_code fail(const walk *w, const scene_t *s, err_t *e, err_code code, const char *key,
+                     const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+static err_code fail(const walk *w, const scene_t *s, err_t *e, err_code code, const char *key,
+                     const char *fmt, ...)
+{
+    loc l = where(w, s, key);
+    va_list ap;
+    va_start(ap, fmt);
+    err_vset_at(e, code, l.file, l.line, key, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+static void fmt_bound(char *buf, size_t size, const keydef *k)
+{
+    char lo[32], hi[32];
+    snprintf(lo, sizeof lo, "%g", k->lo);
+    snprintf(hi, sizeof hi, "%g", k->hi);
+    snprintf(buf, size, "%c%s, %s%c", k->flags & F_LO_OPEN ? '(' : '[', lo, hi,
+             k->flags & F_HI_OPEN ? ')' : ']');
+}
+
+static bool in_range(const keydef *k, double v)
+{
+    if (!isfinite(v))
+        return false;
+    if (k->flags & F_LO_OPEN ? !(v > k->lo) : !(v >= k->lo))
+        return false;
+    if (k->flags & F_HI_OPEN ? !(v < k->hi) : !(v <= k->hi))
+        return false;
+    return true;
+}
+
+static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
+{
+    for (int i = 0; i < NKEYS; i++) {
+        const keydef *k = &keys[i];
+        char up[PATH_LEN], b[96];
+        parent_of(k->path, up, sizeof up);
+        if (!section_on(s, find_section(up)) || (k->flags & F_NORANGE))
+            continue;
+        const char *f = (const char *)s + k->off;
+        fmt_bound(b, sizeof b, k);
+        if (k->type == T_DOUBLE || k->type == T_INT) {
+            double v = k->type == T_DOUBLE ? *(const double *)f : (double)*(const int *)f;
+            if (!in_range(k, v))
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                            "%g is out of range; expected a value in %s %s", v, b, k->unit);
+            if ((k->flags & F_EVEN) && ((int)v & 1))
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                            "%g is odd; expected an even number (4:2:0 video needs even sizes)", v);
+        } else if (k->type == T_TIMES) {
+            if (s->output.n_times < 0 || s->output.n_times > SCENE_MAX_TIMES)
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path, "%d times; expected 0 to %d",
+                            s->output.n_times, SCENE_MAX_TIMES);
+            for (int j = 0; j < s->output.n_times; j++) {
+                double t = s->output.times[j];
+                if (!in_range(k, t))
+                    return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                                "time %g is out of range; expected times in %s %s", t, b, k->unit);
+                if (j > 0 && !(t > s->output.times[j - 1]))
+                    return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                                "time %g does not follow %g; expected strictly increasing times",
+                                t, s->output.times[j - 1]);
+            }
+        } else if (k->type == T_RANGE) {
+            if (!s->render.auto_range && !(isfinite(s->render.vmin) && isfinite(s->render.vmax) &&
+                                           s->render.vmin < s->render.vmax))
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                            "[%g, %g] is empty; expected vmin < vmax", s->render.vmin,
+                            s->render.vmax);
+        } else if (k->type == T_WINDOW) {
+            const double *v = s->render.window;
+            if (s->render.window_on &&
+                !(isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]) && isfinite(v[3]) &&
+                  v[0] < v[2] && v[1] < v[3]))
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                            "[%g, %g, %g, %g] is empty; expected x0 < x1 and y0 < y1", v[0], v[1],
+                            v[2], v[3]);
+        } else if (k->type == T_ENUM) {
+            int v = *(const int *)f, n = 0;
+            while (k->words[n])
+                n++;
+            if (v < 0 || v >= n)
+                return fail(w, s, e, ERR_SCENE_CHOICE, k->path, "value %d is not a known choice", v);
+        } else if (k->type == T_WORD) {
+            bool ok = false;
+            for (int j = 0; k->words[j]; j++)
+                ok = ok || strcmp(f, k->words[j]) == 0;
+            if (!ok)
+                return fail(w, s, e, ERR_SCENE_CHOICE, k->path, "'%.32s' is not an allowed word", f);
+        }
+    }
+    return ERR_OK;
+}
+
+static double physical_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    return pages > 0 && page > 0 ? (double)pages * (double)page : INFINITY;
+}
+
+static err_code validate(const walk *w, const scene_t *s, err_t *e)
+{
+    err_code rc;
+    if ((rc = check_ranges(w, s, e)))
+        return rc;
+
+    /* The material's own check, so its message is the one the engine gives elsewhere. */
+    material_props mp;
+    err_t me = {0};
+    if ((rc = material_derive(&s->material, &mp, &me))) {
+        loc l = where(w, s, me.key);
+        return err_set_at(e, rc, l.file, l.line, me.key, "%s", me.msg);
+    }
+
+    double L = s->plate.size, a = s->lattice.a;
+    if (a > L / 4)
+        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "lattice.a",
+                    "a = %g m is coarser than a quarter of plate.size = %g m; expected a <= %g m",
+                    a, L, L / 4);
+    /* Nodes from the area alone (A0 = sqrt(3)/2 a^2 each): no allocation, no row scan, and
+     * the boundary's few extra nodes do not change whether it fits. */
+    double area = s->plate.shape == PLATE_DISK ? M_PI * L * L / 4 : L * L;
+    double nodes = area / (0.86602540378443864676 * a * a);
+    double need = nodes * LATTICE_BYTES_PER_NODE, have = physical_memory();
+    if (!(need < have))
+        return fail(w, s, e, ERR_SCENE_TOO_LARGE, "lattice.a",
+                    "a = %g m on a %g m plate makes about %.3g nodes, %.3g GB at %d bytes per "
+                    "node, but the machine has %.3g GB; expected a >= %.3g m",
+                    a, L, nodes, need / 1e9, LATTICE_BYTES_PER_NODE, have / 1e9,
+                    a * sqrt(need / have));
+
+    if (s->impact.on) {
+        double D = s->impact.hole_diameter;
+        if (!s->dynamics.on)
+            return fail(w, s, e, ERR_SCENE_INCONSISTENT, "impact",
+                        "an impact needs the dynamic stage; expected a 'dynamics' section too "
+                        "(e.g. 'dynamics: {}' for its defaults)");
+        if (D >= L - 2 * a)
+            return fail(w, s, e, ERR_SCENE_HOLE_TOO_LARGE, "impact.hole_diameter",
+                        "a hole of %g m leaves no plate around it in a %g m plate; expected "
+                        "hole_diameter < plate.size - 2 a = %g m",
+                        D, L, L - 2 * a);
+        if (D < a)
+            return fail(w, s, e, ERR_SCENE_RANGE, "impact.hole_diameter",
+                        "a hole of %g m is smaller than the spacing a = %g m and may hold no "
+                        "node to drive; expected hole_diameter >= a",
+                        D, a);
+        if (!(s->impact.udot_r < mp.cl))
+            return fail(w, s, e, ERR_SCENE_RANGE, "impact.udot_r",
+                        "a drive at %g m/s outruns the P wave; expected udot_r < c_l = %.1f m/s",
+                        s->impact.udot_r, mp.cl);
+    }
+    return ERR_OK;
+}
+
+err_code scene_validate(const scene_t *s, err_t *e) { return validate(NULL, s, e); }
+
+/* ---------------------------------------------------------------------------------------
+ * Files, base inheritance, overrides. */
+
+static err_code read_text(loader *L, const char *path, char **text, size_t *len, int *err_no)
+{
+    FILE *f = fopen(path, "rb");
+    struct stat st;
+    if (!f)
+        return *err_no = errno, ERR_SCENE_IO;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > MAX_FILE_BYTES) {
+        *err_no = S_ISREG(st.st_mode) ? EFBIG : EINVAL;
+        fclose(f);
+        return ERR_SCENE_IO;
+    }
+    char *buf = aalloc(&L->A, MAX_FILE_BYTES + 1);
+    if (!buf) {
+        fclose(f);
+        return ERR_NOMEM;
+    }
+    size_t n = fread(buf, 1, MAX_FILE_BYTES + 1, f);
+    bool bad = ferror(f) || n > MAX_FILE_BYTES;
+    fclose(f);
+    if (bad)
+        return *err_no = EFBIG, ERR_SCENE_IO;
+    buf[n] = '\0';
+    *text = buf;
+    *len = n;
+    return ERR_OK;
+}
+
+/* Top-level name: and description: are the same keys as scene.name and scene.description. */
+static err_code normalise(loader *L, node *root)
+{
+    static const char *const alias[] = {"name", "description"};
+    for (int i = 0; i < 2; i++) {
+        node *v = child(root, alias[i]);
+        if (!v)
+            continue;
+        node *sc = child(root, "scene");
+        if (sc && sc->kind == N_NULL) {
+            node *m = new_node(L, N_MAP, sc->file, sc->line);
+            if (!m)
+                return nomem(L);
+            replace_child(root, sc, m);
+            sc = m;
+        }
+        if (!sc) {
+            if (!(sc = new_node(L, N_MAP, v->file, v->key_line)))
+                return nomem(L);
+            if (!(sc->key = astrndup(&L->A, "scene", 5)))
+                return nomem(L);
+            append(root, sc);
+        }
+        if (sc->kind != N_MAP)
+            continue; /* the walk reports the malformed section */
+        char path[32];
+        snprintf(path, sizeof path, "scene.%s", alias[i]);
+        const node *d = child(sc, alias[i]);
+        if (d)
+            return err_set_at(L->e, ERR_SCENE_DUPLICATE_KEY, v->file, v->key_line, path,
+                              "given both as '%s' and as 'scene.%s' (line %d); expected one",
+                              alias[i], alias[i], d->key_line);
+        remove_child(root, v);
+        append(sc, v);
+    }
+    return ERR_OK;
+}
+
+/* Overlays src on dst: mappings merge key by key, anything else replaces.  A null section
+ * over a mapping keeps the mapping: null only says "on, with defaults". */
+static void merge(node *dst, node *src)
+{
+    for (node *c = src->first, *next; c; c = next) {
+        next = c->next;
+        node *d = child(dst, c->key);
+        if (!d)
+            append(dst, c);
+        else if (d->kind == N_MAP && c->kind == N_MAP)
+            merge(d, c);
+        else if (!(d->kind == N_MAP && c->kind == N_NULL))
+            replace_child(dst, d, c);
+    }
+}
+
+typedef struct chain {
+    const char *real[MAX_BASE_DEPTH + 1];
+    int n;
+} chain;
+
+static err_code load_tree(loader *L, const char *text, size_t len, const char *file, chain *ch,
+                          node **out);
+
+static err_code load_base(loader *L, node *root, node *b, const char *file, chain *ch, node **out)
+{
+    err_t *e = L->e;
+    if (b->kind != N_SCALAR || b->len == 0)
+        return err_set_at(e, ERR_SCENE_TYPE, b->file, b->line, "base",
+                          "expected the path of a scene file, relative to this one");
+    if (ch->n >= MAX_BASE_DEPTH)
+        return err_set_at(e, ERR_SCENE_STRUCTURE, b->file, b->line, "base",
+                          "base files nest deeper than %d; expected a short chain", MAX_BASE_DEPTH);
+    /* Relative to the including file's folder. */
+    const char *slash = strrchr(file, '/');
+    size_t dl = slash && b->text[0] != '/' ? (size_t)(slash - file) + 1 : 0;
+    char *path = aalloc(&L->A, dl + b->len + 1);
+    if (!path)
+        return nomem(L);
+    memcpy(path, file, dl);
+    memcpy(path + dl, b->text, b->len + 1);
+
+    char *real = aalloc(&L->A, PATH_MAX);
+    if (!real)
+        return nomem(L);
+    if (!realpath(path, real))
+        return err_set_at(e, ERR_SCENE_IO, b->file, b->line, "base",
+                          "cannot read base scene '%s' (%s); expected an existing file", path,
+                          strerror(errno));
+    for (int i = 0; i < ch->n; i++)
+        if (strcmp(ch->real[i], real) == 0)
+            return err_set_at(e, ERR_SCENE_STRUCTURE, b->file, b->line, "base",
+                              "base '%s' is already being read: the base files form a cycle; "
+                              "expected a chain that ends",
+                              path);
+    char *text;
+    size_t len;
+    int en = 0;
+    err_code rc = read_text(L, path, &text, &len, &en);
+    if (rc == ERR_NOMEM)
+        return nomem(L);
+    if (rc)
+        return err_set_at(e, ERR_SCENE_IO, b->file, b->line, "base",
+                          "cannot read base scene '%s' (%s); expected a YAML file under %d bytes",
+                          path, strerror(en), MAX_FILE_BYTES);
+    ch->real[ch->n++] = real;
+    node *base;
+    rc = load_tree(L, text, len, path, ch, &base);
+    ch->n--;
+    if (rc)
+        return rc;
+    /* A scene names itself: its output folder must not be its base's. */
+    node *sc = child(base, "scene");
+    node *nm = sc ? child(sc, "name") : NULL;
+    if (nm)
+        remove_child(sc, nm);
+    remove_child(root, b);
+    merge(base, root);
+    *out = base;
+    return ERR_OK;
+}
+
+static err_code load_tree(loader *L, const char *text, size_t len, const char *file, chain *ch,
+                          node **out)
+{
+    node *root;
+    err_code rc = parse_doc(L, text, len, file, &root);
+    if (rc)
+        return rc;
+    if (root->kind == N_NULL)
+        root->kind = N_MAP;
+    if (root->kind != N_MAP)
+        return err_set_at(L->e, ERR_SCENE_STRUCTURE, file, root->line, "",
+                          "the scene is not a mapping; expected sections such as 'plate:' and "
+                          "'lattice:'");
+    if ((rc = normalise(L, root)))
+        return rc;
+    node *b = child(root, "base");
+    if (b)
+        return load_base(L, root, b, file, ch, out);
+    *out = root;
+    return ERR_OK;
+}
+
+static void set_lines(node *n, int line)
+{
+    n->line = n->key_line = line;
+    for (node *c = n->first; c; c = c->next)
+        set_lines(c, line);
+}
+
+static err_code apply_set(loader *L, node *root, const char *arg, int index)
+{
+    err_t *e = L->e;
+    const char *eq = strchr(arg, '=');
+    size_t kl = eq ? (size_t)(eq - arg) : strlen(arg);
+    char key[PATH_LEN];
+    bool ok = eq && kl > 0 && kl < sizeof key;
+    if (ok) {
+        memcpy(key, arg, kl);
+        key[kl] = '\0';
+        for (size_t i = 0; i < kl && ok; i++) {
+            char c = key[i];
+            ok = isalnum((unsigned char)c) || c == '_' ||
+                 (c == '.' && i > 0 && i + 1 < kl && key[i + 1] != '.');
+        }
+    }
+    if (!ok) {
+        char shown[64];
+        snprintf(shown, sizeof shown, "%.*s", (int)(kl < 60 ? kl : 60), arg);
+        return err_set_at(e, ERR_SCENE_SET, "--set", index, shown,
+                          "cannot read '%.80s'; expected KEY=VALUE with a dotted key, e.g. "
+                          "render.width=640",
+                          arg);
+    }
+    /* name= and description= are the scene section's keys, as at a file's top level. */
+    char path[PATH_LEN];
+    if (!strcmp(key, "name") || !strcmp(key, "description"))
+        snprintf(path, sizeof path, "%s", key[0] == 'n' ? "scene.name" : "scene.description");
+    else
+        snprintf(path, sizeof path, "%s", key);
+    int ki = find_key(path), si = find_section(path);
+    if (ki < 0 && si < 0) {
+        node fake = {.file = "--set", .line = index, .key_line = index};
+        walk w = {.e = e};
+        char up[PATH_LEN];
+        parent_of(path, up, sizeof up);
+        return unknown_key(&w, &fake, path, find_section(up) >= 0 ? up : "");
+    }
+
+    const char *val = eq + 1;
+    node *v;
+    if (ki >= 0 && keys[ki].type == T_STRING) {
+        /* Text is taken as written: "Case 2: fast" must not turn into a mapping. */
+        if (!(v = new_node(L, N_SCALAR, "--set", index)) || !(v->text = astrndup(&L->A, val, strlen(val))))
+            return nomem(L);
+        v->len = strlen(val);
+        v->quoted = true;
+    } else {
+        err_code rc = parse_doc(L, val, strlen(val), "--set", &v);
+        if (rc == ERR_NOMEM)
+            return rc;
+        if (rc) {
+            char why[sizeof e->msg];
+            snprintf(why, sizeof why, "%s", e->msg);
+            return err_set_at(e, ERR_SCENE_SET, "--set", index, path,
+                              "cannot read the value '%.80s' (%.200s); expected a YAML scalar "
+                              "or a flow list such as [0, 0, 1e-3, 1e-3]",
+                              val, why);
+        }
+    }
+    set_lines(v, index);
+
+    /* Walk down, creating sections: a --set can switch a section on. */
+    node *cur = root;
+    char *part = path, *dot;
+    while ((dot = strchr(part, '.'))) {
+        *dot = '\0';
+        node *c = child(cur, part);
+        bool is_switch = c && c->kind == N_SCALAR && !c->quoted &&
+                         (lower_eq(c->text, "false") || lower_eq(c->text, "off") ||
+                          lower_eq(c->text, "true") || lower_eq(c->text, "on"));
+        if (!c || c->kind == N_NULL || is_switch) {
+            node *m = new_node(L, N_MAP, "--set", index);
+            if (!m)
+                return nomem(L);
+            if (c) {
+                replace_child(cur, c, m);
+            } else {
+                if (!(m->key = astrndup(&L->A, part, strlen(part))))
+                    return nomem(L);
+                append(cur, m);
+            }
+            c = m;
+        } else if (c->kind != N_MAP) {
+            *dot = '.';
+            return err_set_at(e, ERR_SCENE_STRUCTURE, c->file, c->line, path,
+                              "cannot set a key inside '%s', which is not a mapping; expected "
+                              "that section to be a mapping",
+                              part);
+        }
+        *dot = '.';
+        cur = c;
+        part = dot + 1;
+    }
+    node *old = child(cur, part);
+    if (old) {
+        replace_child(cur, old, v);
+        v->key_line = index;
+    } else {
+        if (!(v->key = astrndup(&L->A, part, strlen(part))))
+            return nomem(L);
+        append(cur, v);
+    }
+    return ERR_OK;
+}
+
+static void default_name(scene_t *s)
+{
+    const char *base = strrchr(s->path, '/');
+    base = base ? base + 1 : s->path;
+    char buf[sizeof s->name];
+    size_t n = strlen(base) < sizeof buf - 1 ? strlen(base) : sizeof buf - 1;
+    memcpy(buf, base, n);
+    buf[n] = '\0';
+    char *ext = strrchr(buf, '.');
+    if (ext && ext != buf)
+        *ext = '\0';
+    for (char *p = buf; *p; p++)
+        if (!isalnum((unsigned char)*p) && *p != '.' && *p != '_' && *p != '-')
+            *p = '_';
+    if (!buf[0] || buf[0] == '.')
+        buf[0] = '_';
+    set_str(s->name, sizeof s->name, buf[0] ? buf : "scene");
+}
+
+static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, const char *name,
+                          const char *const *sets, int nsets, err_t *e)
+{
+    chain ch = {.n = 0};
+    char *real = aalloc(&L->A, PATH_MAX);
+    if (!real)
+        return nomem(L);
+    if (!realpath(name, real))
+        snprintf(real, PATH_MAX, "%s", name);
+    ch.real[ch.n++] = real;
+
+    node *root;
+    err_code rc = load_tree(L, text, len, name, &ch, &root);
+    for (int i = 0; !rc && i < nsets; i++)
+        rc = sets[i] ? apply_set(L, root, sets[i], i + 1)
+                     : err_set_at(e, ERR_SCENE_SET, "--set", i + 1, "", "empty override");
+    if (rc)
+        return rc;
+
+    walk w;
+    memset(&w, 0, sizeof w);
+    scene_t *tmp = malloc(sizeof *tmp);
+    if (!tmp)
+        return nomem(L);
+    scene_defaults(tmp);
+    set_str(tmp->path, sizeof tmp->path, name);
+    w.s = tmp;
+    w.e = e;
+    w.top = name;
+    rc = walk_map(&w, root, "");
+
+    /* Required values, in schema order, pointing at their section when it is in the file. */
+    for (int i = 0; !rc && i < NKEYS; i++) {
+        char up[PATH_LEN];
+        parent_of(keys[i].path, up, sizeof up);
+        if ((keys[i].flags & F_REQ) && !w.key[i].file && section_on(tmp, find_section(up)))
+            rc = fail(&w, tmp, e, ERR_SCENE_MISSING, keys[i].path,
+                      "required value missing; expected '%s: <value>' %s in section '%s'",
+                      strrchr(keys[i].path, '.') + 1, keys[i].unit, up);
+    }
+    if (!rc) {
+        if (!w.key[find_key("scene.name")].file)
+            default_name(tmp);
+        if (tmp->prestress.width == 0.0)
+            tmp->prestress.width = tmp->plate.size / 20;
+        if (!strcmp(tmp->render.colormap, "auto")) {
+            /* Signed stress fields read best on a diverging map, magnitudes on a sequential one. */
+            const char *f = tmp->render.field;
+            set_str(tmp->render.colormap, sizeof tmp->render.colormap,
+                    !strcmp(f, "sigma_max") || !strcmp(f, "sigma_min") ? "coolwarm"
+                    : !strcmp(f, "fragment")                           ? "viridis"
+                                                                       : "inferno");
+        }
+        rc = validate(&w, tmp, e);
+    }
+    if (!rc)
+        memcpy(s, tmp, sizeof *s); /* padding too: equal scenes compare equal with memcmp */
+    free(tmp);
+    return rc;
+}
+
+err_code scene_load_text(scene_t *s, const char *text, size_t len, const char *name,
+                         const char *const *sets, int nsets, err_t *e)
+{
+    err_t local;
+    if (!e)
+        e = &local;
+    loader L = {.e = e};
+    if (!name)
+        name = "<text>";
+    err_code rc = load_core(s, &L, text, len, name, sets, nsets, e);
+    afree(&L.A);
+    if (!rc)
+        e->code = ERR_OK;
+    return rc;
+}
+
+err_code scene_load(scene_t *s, const char *path, const char *const *sets, int nsets, err_t *e)
+{
+    err_t local;
+    if (!e)
+        e = &local;
+    loader L = {.e = e};
+    char *text;
+    size_t len;
+    int en = 0;
+    err_code rc = read_text(&L, path, &text, &len, &en);
+    if (rc == ERR_NOMEM)
+        rc = nomem(&L);
+    else if (rc)
+        rc = err_set_at(e, ERR_SCENE_IO, path, 0, "",
+                        "cannot read the scene (%s); expected a YAML file under %d bytes",
+                        strerror(en), MAX_FILE_BYTES);
+    else
+        rc = load_core(s, &L, text, len, path, sets, nsets, e);
+    afree(&L.A);
+    if (!rc)
+        e->code = ERR_OK;
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Writing. */
+
+/* Shortest text that reads back to the same double. */
+static void fmt_double(char *buf, size_t size, double v)
+{
+    for (int prec = 6; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    /* A bare integer reads as a number either way; keep it short. */
+}
+
+static void write_quoted(FILE *f, const char *t)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)t; *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p == '\n')
+            fputs("\\n", f);
+        else if (*p == '\t')
+            fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7f)
+            fprintf(f, "\\x%02x", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+static void write_value(FILE *f, const scene_t *s, const keydef *k)
+{
+    const char *p = (const char *)s + k->off;
+    char b[40];
+    switch (k->type) {
+    case T_DOUBLE: fmt_double(b, sizeof b, *(const double *)p); fputs(b, f); break;
+    case T_INT: fprintf(f, "%d", *(const int *)p); break;
+    case T_U64: fprintf(f, "%llu", (unsigned long long)*(const uint64_t *)p); break;
+    case T_BOOL: fputs(*(const bool *)p ? "true" : "false", f); break;
+    case T_ENUM: fputs(word_of(k->words, *(const int *)p), f); break;
+    case T_WORD: fputs(p, f); break;
+    case T_STRING: write_quoted(f, p); break;
+    case T_TIMES:
+        fputc('[', f);
+        for (int i = 0; i < s->output.n_times; i++) {
+            fmt_double(b, sizeof b, s->output.times[i]);
+            fprintf(f, "%s%s", i ? ", " : "", b);
+        }
+        fputc(']', f);
+        break;
+    case T_RANGE:
+        if (s->render.auto_range) {
+            fputs("auto", f);
+        } else {
+            fmt_double(b, sizeof b, s->render.vmin);
+            fprintf(f, "[%s, ", b);
+            fmt_double(b, sizeof b, s->render.vmax);
+            fprintf(f, "%s]", b);
+        }
+        break;
+    case T_WINDOW:
+        fputc('[', f);
+        for (int i = 0; i < 4; i++) {
+            fmt_double(b, sizeof b, s->render.window[i]);
+            fprintf(f, "%s%s", i ? ", " : "", b);
+        }
+        fputc(']', f);
+        break;
+    }
+}
+
+static void write_section(FILE *f, const scene_t *s, const char *prefix, int indent)
+{
+    size_t plen = strlen(prefix);
+    for (int i = 0; i < NKEYS; i++) {
+        char up[PATH_LEN];
+        parent_of(keys[i].path, up, sizeof up);
+        if (strcmp(up, prefix) != 0)
+            continue;
+        if (keys[i].type == T_WINDOW && !s->render.window_on) {
+            fprintf(f, "%*s# %s: not set (the whole plate)\n", indent, "", keys[i].path + plen + 1);
+            continue;
+        }
+        fprintf(f, "%*s%s: ", indent, "", keys[i].path + plen + 1);
+        write_value(f, s, &keys[i]);
+        fputc('\n', f);
+    }
+    for (int i = 0; i < NSECS; i++) {
+        char up[PATH_LEN];
+        parent_of(sections[i].path, up, sizeof up);
+        if (strcmp(up, prefix) != 0)
+            continue;
+        const char *name = sections[i].path + (plen ? plen + 1 : 0);
+        if (!section_on(s, i)) {
+            fprintf(f, "%*s# %s: absent, so off\n", indent, "", name);
+            continue;
+        }
+        fprintf(f, "%*s%s:\n", indent, "", name);
+        write_section(f, s, sections[i].path, indent + 2);
+    }
+}
+
+void scene_write_yaml(const scene_t *s, void *file)
+{
+    FILE *f = file;
+    /* The path goes into a comment: a control character in it must not end the comment. */
+    fputs("# resolved scene from ", f);
+    for (const char *p = s->path; *p; p++)
+        fputc((unsigned char)*p < 0x20 || *p == 0x7f ? '?' : *p, f);
+    fputs(": every default filled in\n", f);
+    write_section(f, s, "", 0);
+}

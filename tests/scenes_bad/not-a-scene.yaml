@@ -1,0 +1,3 @@
+# A list, not a mapping of sections.
+- plate
+- lattice

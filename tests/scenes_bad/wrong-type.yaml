@@ -1,0 +1,5 @@
+# A word where a number belongs.
+plate:
+  size: 0.06
+lattice:
+  a: fine
