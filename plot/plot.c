@@ -918,34 +918,50 @@ static void auto_range(bounds b, plot_scale sc, bool tight, int max_ticks, doubl
         *hi = sc == PLOT_LOG10 ? 10 : 1;
         return;
     }
-    double nlo = b.lo, nhi = b.hi;
     if (tight && b.hi > b.lo) {
-        nlo = b.lo;
-        nhi = b.hi;
-    } else if (sc == PLOT_LOG10) {
-        plot_nice_range(b.lo, b.hi, sc, &nlo, &nhi);
-    } else {
-        double l = b.lo, h = b.hi;
-        if (h == l) {
-            double w = l == 0 ? 1.0 : 0.1 * fabs(l);
-            l -= w;
-            h += w;
-        }
-        int m, e;
-        lin_step(l, h, max_ticks, &m, &e);
-        double st = scaled(m, e);
-        nlo = scaled(floor(l / st + TICK_EPS) * m, e);
-        nhi = scaled(ceil(h / st - TICK_EPS) * m, e);
-    }
-    if (tight) {
-        *lo = nlo;
-        *hi = nhi;
+        *lo = b.lo;
+        *hi = b.hi;
         return;
     }
-    double ul = fwd(nlo, sc), uh = fwd(nhi, sc), span = uh - ul;
-    double dl = fwd(b.lo, sc), dh = fwd(b.hi, sc);
-    if (dl - ul < 0.01 * span) ul -= margin * span;
-    if (uh - dh < 0.01 * span) uh += margin * span;
+    double nlo = b.lo, nhi = b.hi;
+    if (sc == PLOT_LOG10) plot_nice_range(b.lo, b.hi, sc, &nlo, &nhi);
+    double l = b.lo, h = b.hi;
+    if (sc == PLOT_LINEAR && h == l) {
+        double w = l == 0 ? 1.0 : 0.1 * fabs(l);
+        l -= w;
+        h += w;
+    }
+    double ul = 0, uh = 1, st_prev = 0;
+    /* Round to the tick step, add the margins, and repeat if the margins changed the
+     * step that the ticks of the final range will use. */
+    for (int pass = 0; pass < 4; pass++) {
+        if (sc == PLOT_LINEAR) {
+            int m, e;
+            double st;
+            if (pass == 0) {
+                lin_step(l, h, max_ticks, &m, &e);
+                st = scaled(m, e);
+            } else {
+                st = st_prev;
+                e = (int)floor(log10(st) + TICK_EPS);
+                m = (int)nearbyint(st / pow10i(e));
+            }
+            nlo = scaled(floor(l / st + TICK_EPS) * m, e);
+            nhi = scaled(ceil(h / st - TICK_EPS) * m, e);
+            st_prev = st;
+        }
+        ul = fwd(nlo, sc);
+        uh = fwd(nhi, sc);
+        double span = uh - ul, dl = fwd(b.lo, sc), dh = fwd(b.hi, sc);
+        if (dl - ul < 0.01 * span) ul -= margin * span;
+        if (uh - dh < 0.01 * span) uh += margin * span;
+        if (sc == PLOT_LOG10) break;
+        int m2, e2;
+        lin_step(ul, uh, max_ticks, &m2, &e2);
+        double st2 = scaled(m2, e2);
+        if (st2 <= st_prev * (1 + 1e-12)) break;
+        st_prev = st2;
+    }
     *lo = sc == PLOT_LOG10 ? pow(10, ul) : ul;
     *hi = sc == PLOT_LOG10 ? pow(10, uh) : uh;
 }
@@ -1049,6 +1065,13 @@ static double map_y(const plot_fig *f, double y)
 static size_t crowding(const plot_fig *f, double x0, double y0, double x1, double y1)
 {
     size_t n = 0;
+    for (size_t i = 0; i < f->ninsets; i++) {
+        const inset *in = &f->insets[i];
+        double bw = f->bx1 - f->bx0, bh = f->by1 - f->by0;
+        double ix0 = f->bx0 + in->fx0 * bw, ix1 = f->bx0 + in->fx1 * bw;
+        double iy0 = f->by1 - in->fy1 * bh, iy1 = f->by1 - in->fy0 * bh;
+        if (ix1 > x0 && ix0 < x1 && iy1 > y0 && iy0 < y1) n += 100000;
+    }
     plot_scale xs = f->d.xscale, ys = f->d.yscale;
     for (size_t i = 0; i < f->ns; i++) {
         const series *s = &f->s[i];
@@ -1067,6 +1090,19 @@ static size_t crowding(const plot_fig *f, double x0, double y0, double x1, doubl
         if (s->kind == S_NOTE) {
             double nx = f->bx0 + s->x[0] * (f->bx1 - f->bx0), ny = f->by1 - s->y[0] * (f->by1 - f->by0);
             if (nx + 20 > x0 && nx < x1 && ny + 10 > y0 && ny < y1) n += 50;
+            continue;
+        }
+        if (s->kind == S_TEXT || s->kind == S_LABELS) {
+            /* Text extends to the right of its anchor: about 0.55 em per byte. */
+            double em = f->d.font_size;
+            for (size_t k = 0; k < s->n; k++) {
+                if (!usable(s->x[k], xs) || !usable(s->y[k], ys)) continue;
+                const char *t = s->kind == S_TEXT ? s->text : s->texts[k];
+                double tx = map_x(f, s->x[k]), ty = map_y(f, s->y[k]);
+                double tw = 0.55 * em * (double)strlen(t) + (s->kind == S_LABELS ? 0.6 * em : 0);
+                double ty0 = s->kind == S_TEXT ? ty - 0.5 * em : ty - 1.4 * em;
+                if (tx + tw > x0 && tx < x1 && ty + 0.5 * em > y0 && ty0 < y1) n += 50;
+            }
             continue;
         }
         double px = 0, py = 0;
