@@ -1,0 +1,300 @@
+/* test_crack.c: crack chains, branch points, micro-branches, apparent speeds, sequences. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "crack.h"
+#include "lattice.h"
+#include "testlib.h"
+
+static const double A = 0.1e-3;  /* lattice spacing, m */
+static const double CR = 3000.0; /* Rayleigh speed of the test, m/s */
+#define DT (0.45 * A / CR)       /* the study's step */
+
+static scene_t plate(double size)
+{
+    scene_t s;
+    memset(&s, 0, sizeof s);
+    s.plate.shape = PLATE_SQUARE;
+    s.plate.size = size;
+    s.lattice.a = A;
+    s.material = material_glass();
+    return s;
+}
+
+static void make_plate(lattice_t *lat, double size, double hole_r)
+{
+    scene_t s = plate(size);
+    lattice_create(lat, &s, NULL);
+    for (size_t i = 0; i < lat->n; i++)
+        if (hypot(lat->x[i], lat->y[i]) < hole_r)
+            lattice_remove_node(lat, i);
+}
+
+/* Parameter u along segment P0 P1 where it crosses segment Q0 Q1, or -1. */
+static double cross(double px, double py, double qx, double qy, double ax, double ay, double bx,
+                    double by)
+{
+    double rx = qx - px, ry = qy - py, sx = bx - ax, sy = by - ay;
+    double den = rx * sy - ry * sx;
+    if (fabs(den) < 1e-30)
+        return -1;
+    double t = ((ax - px) * sy - (ay - py) * sx) / den; /* along the bond */
+    double u = ((ax - px) * ry - (ay - py) * rx) / den; /* along the cut */
+    return t >= 0 && t <= 1 && u >= 0 && u <= 1 ? u : -1;
+}
+
+typedef struct cut {
+    size_t n;
+    int64_t bond[400];
+    double u[400]; /* distance from the cut's start, m */
+} cut;
+
+/* Every intact bond crossing the segment (ax, ay)-(bx, by), ordered by the crossing point's
+ * distance from the start. */
+static void find_cut(const lattice_t *lat, double ax, double ay, double bx, double by, cut *c)
+{
+    c->n = 0;
+    double len = hypot(bx - ax, by - ay);
+    for (size_t b = 0; b < 3 * lat->n; b++) {
+        if (lat->bond[b] != BOND_INTACT)
+            continue;
+        size_t i, j;
+        lattice_bond_nodes(lat, b, &i, &j);
+        double u = cross(lat->x[i], lat->y[i], lat->x[j], lat->y[j], ax, ay, bx, by);
+        if (u < 0)
+            continue;
+        size_t k = c->n++;
+        while (k > 0 && c->u[k - 1] > u * len) {
+            c->u[k] = c->u[k - 1];
+            c->bond[k] = c->bond[k - 1];
+            k--;
+        }
+        c->u[k] = u * len;
+        c->bond[k] = (int64_t)b;
+    }
+}
+
+static void add_breaks(break_rec *br, size_t *nbr, const cut *c, const int64_t *steps)
+{
+    for (size_t k = 0; k < c->n; k++) {
+        break_rec r;
+        memset(&r, 0, sizeof r);
+        r.bond = c->bond[k];
+        r.step = steps[k];
+        r.t = (double)steps[k] * DT;
+        r.tn = r.t; /* the tests read speeds from t; tn only has to be monotone */
+        br[(*nbr)++] = r;
+    }
+}
+
+static long chain_of(const crack_net *net, int64_t bond)
+{
+    long m = crack_find_bond(net, bond);
+    return m < 0 ? -1 : net->chain[m];
+}
+
+/* Position of bond on chain c, or -1. */
+static long pos_on(const crack_net *net, long c, int64_t bond)
+{
+    const crack_chain *ch = &net->chains[c];
+    for (size_t k = 0; k < ch->count; k++)
+        if (net->bond[net->order[ch->first + k]] == bond)
+            return (long)k;
+    return -1;
+}
+
+/* A straight crack from the hole along y = h/2, two steps per bond, with bonds 10 and 11
+ * (counted from the first bond past the hole) swapped in time. */
+static void test_straight(void)
+{
+    lattice_t lat;
+    make_plate(&lat, 4e-3, 0.3e-3);
+    cut c;
+    find_cut(&lat, 0.0, 0.5 * lat.h, 1.9e-3, 0.5 * lat.h, &c);
+    int64_t steps[400];
+    for (size_t k = 0; k < c.n; k++)
+        steps[k] = 2 * (int64_t)k;
+    const size_t K = 12; /* the swapped pair is K, K+1, well past the hole */
+    steps[K] = 2 * (int64_t)(K + 1);
+    steps[K + 1] = 2 * (int64_t)K;
+    break_rec br[400];
+    size_t nbr = 0;
+    add_breaks(br, &nbr, &c, steps);
+    crack_net net;
+    err_code rc = crack_trace(&lat, br, nbr, NULL, &net, NULL);
+    t_check(rc == ERR_OK && c.n > 30, "straight: traced", "%zu bonds", c.n);
+    long ch = chain_of(&net, c.bond[c.n - 1]);
+    t_check(ch >= 0 && net.chains[ch].primary && net.primary == 1 && net.branches == 0 &&
+                net.nmicro == 0,
+            "straight: one primary crack, no branch, no micro-branch",
+            "primary %zu branches %zu micro %zu", net.primary, net.branches, net.nmicro);
+    /* the chain runs outward in x order from the last bond touching the hole */
+    long p0 = pos_on(&net, ch, c.bond[K]);
+    bool ordered = p0 >= 0;
+    for (size_t k = K; k < c.n && ordered; k++)
+        ordered = pos_on(&net, ch, c.bond[k]) == p0 + (long)(k - K);
+    t_check(ordered && net.chains[ch].count + 4 > c.n,
+            "straight: chain bonds ordered by arc length along x", "chain %zu of %zu bonds",
+            net.chains[ch].count, c.n);
+    crack_speed *sg, *wn, *tp;
+    size_t ns, nw, nt;
+    crack_speeds(&net, (size_t)ch, CR, 10, &sg, &ns, &wn, &nw, &tp, &nt, NULL);
+    const double v0 = 0.5 * A / (2 * DT) / CR; /* a/2 per two steps: 0.5556 c_r */
+    t_close(sg[p0 - 1].v, v0 / 2, 1e-9, "straight: speed into the late bond is halved (4 steps)");
+    t_close(sg[p0].v, -v0, 1e-9, "straight: downstream bond broken first gives a negative speed");
+    t_close(sg[p0 + 1].v, v0 / 2, 1e-9, "straight: speed out of the early bond is halved");
+    t_close(sg[p0 + 3].v, v0, 1e-9, "straight: steady bonds move at a/2 per 2 dt = 0.556 c_r");
+    t_close(wn[0].v, v0, 1e-9, "straight: 10-bond window away from the swap at 0.556 c_r");
+    bool tip_steady = nt > 0;
+    for (size_t k = 0; k < nt; k++)
+        tip_steady &= fabs(tp[k].v - v0) < 1e-9;
+    t_check(tip_steady && nt + 1 == ns, "straight: the connected tip never goes negative (0.556 c_r)",
+            "%zu tip advances for %zu bond pairs (the swapped pair is one advance)", nt, ns);
+
+    /* sequence in a window around the swap */
+    double x0 = net.x[crack_find_bond(&net, c.bond[K - 2])] - 0.01e-3;
+    double x1 = net.x[crack_find_bond(&net, c.bond[K + 3])] + 0.01e-3;
+    double box[4] = {x0, -lat.h, x1, 2 * lat.h};
+    crack_seq *sq;
+    size_t nq;
+    crack_sequence(&net, ch, box, &sq, &nq, NULL);
+    int lab_late = 0, lab_early = 0, nooo = 0;
+    bool ooo_right = true;
+    for (size_t q = 0; q < nq; q++) {
+        if (net.bond[sq[q].m] == c.bond[K])
+            lab_late = sq[q].label;
+        if (net.bond[sq[q].m] == c.bond[K + 1])
+            lab_early = sq[q].label, ooo_right &= sq[q].out_of_order;
+        nooo += sq[q].out_of_order;
+    }
+    t_check(nq == 6 && lab_early == 3 && lab_late == 4 && nooo == 1 && ooo_right,
+            "sequence: 6 failures labelled by time, the early downstream bond alone out of order",
+            "n %zu, labels early %d late %d, out of order %d", nq, lab_early, lab_late, nooo);
+    free(sq);
+    free(sg);
+    free(wn);
+    free(tp);
+    crack_free(&net);
+    lattice_destroy(&lat);
+}
+
+/* A main crack from the hole, a branch leaving it at x = 0.8 mm, and a short side crack that
+ * stopped at x = 1.3 mm. */
+static void test_branching(void)
+{
+    lattice_t lat;
+    make_plate(&lat, 4e-3, 0.3e-3);
+    double yc = 0.5 * lat.h, xb = 0.8e-3 + 0.013e-3, xm = 1.3e-3 + 0.021e-3;
+    double ang = 50 * M_PI / 180, angm = -55 * M_PI / 180;
+    cut main_c, br_c, mi_c;
+    find_cut(&lat, 0.0, yc, 1.9e-3, yc, &main_c);
+    find_cut(&lat, xb, yc + 0.2 * lat.h, xb + 0.7e-3 * cos(ang), yc + 0.7e-3 * sin(ang), &br_c);
+    find_cut(&lat, xm, yc - 0.2 * lat.h, xm + 0.2e-3 * cos(angm), yc + 0.2e-3 * sin(angm), &mi_c);
+    break_rec br[1200];
+    size_t nbr = 0;
+    int64_t steps[400];
+    for (size_t k = 0; k < main_c.n; k++)
+        steps[k] = 2 * (int64_t)k;
+    add_breaks(br, &nbr, &main_c, steps);
+    for (size_t k = 0; k < br_c.n; k++)
+        steps[k] = 40 + 2 * (int64_t)k;
+    add_breaks(br, &nbr, &br_c, steps);
+    for (size_t k = 0; k < mi_c.n; k++)
+        steps[k] = 60 + 2 * (int64_t)k;
+    add_breaks(br, &nbr, &mi_c, steps);
+    crack_opts o = {.micro_max = 0.5e-3};
+    crack_net net;
+    crack_trace(&lat, br, nbr, &o, &net, NULL);
+    long cm = chain_of(&net, main_c.bond[main_c.n - 1]);
+    long cb = chain_of(&net, br_c.bond[br_c.n - 1]);
+    t_check(cm >= 0 && cb >= 0 && cb != cm && net.chains[cb].parent == cm && net.branches == 1 &&
+                net.primary == 1,
+            "branching: one primary crack and one branch that leaves it",
+            "main %ld branch %ld (parent %ld), branches %zu primary %zu", cm, cb,
+            cb >= 0 ? net.chains[cb].parent : -9, net.branches, net.primary);
+    if (cb >= 0 && net.chains[cb].attach >= 0) {
+        long at = net.chains[cb].attach;
+        t_check(hypot(net.x[at] - xb, net.y[at] - yc) < A,
+                "branching: the branch point is where the branch was cut (within a)",
+                "at (%.4f, %.4f) mm, cut at (%.4f, %.4f) mm", net.x[at] * 1e3, net.y[at] * 1e3,
+                xb * 1e3, yc * 1e3);
+    }
+    size_t mi_own = 0; /* side-crack bonds not shared with the main crack */
+    for (size_t k = 0; k < mi_c.n; k++) {
+        bool shared = false;
+        for (size_t q = 0; q < main_c.n; q++)
+            shared |= main_c.bond[q] == mi_c.bond[k];
+        mi_own += !shared;
+    }
+    bool micro_ok = net.nmicro == 1;
+    if (micro_ok) {
+        const crack_micro *mb = &net.micros[0];
+        micro_ok = mb->chain == cm && mb->bonds == mi_own && mb->length < 0.5e-3 &&
+                   mb->length >= 0.5 * A * (double)mi_own &&
+                   hypot(net.x[mb->attach] - xm, net.y[mb->attach] - yc) < A;
+    }
+    t_check(micro_ok, "branching: one arrested side crack, a micro-branch of the main chain at x = 1.3 mm",
+            "micro %zu, bonds %zu/%zu, length %.3f mm", net.nmicro,
+            net.nmicro ? net.micros[0].bonds : 0, mi_own, net.nmicro ? net.micros[0].length * 1e3 : 0);
+    crack_free(&net);
+
+    /* the same without the micro-branch threshold: the side crack becomes a branch */
+    o.micro_max = 0.1e-3;
+    crack_trace(&lat, br, nbr, &o, &net, NULL);
+    t_check(net.branches == 2 && net.nmicro == 0,
+            "branching: with a shorter micro_max the side crack counts as a branch",
+            "branches %zu micro %zu", net.branches, net.nmicro);
+    crack_free(&net);
+    lattice_destroy(&lat);
+}
+
+/* A crack nucleated in the bulk grows both ways, 1.7 mm each (beyond micro_max = 1 mm): two
+ * arms, no branch, not primary. */
+static void test_bulk(void)
+{
+    lattice_t lat;
+    make_plate(&lat, 4e-3, 0.3e-3);
+    cut c;
+    find_cut(&lat, -1.7e-3, 1.0e-3 + 0.5 * lat.h, 1.7e-3, 1.0e-3 + 0.5 * lat.h, &c);
+    int64_t steps[400];
+    size_t mid = c.n / 2;
+    for (size_t k = 0; k < c.n; k++)
+        steps[k] = 2 * (int64_t)(k > mid ? k - mid : mid - k);
+    break_rec br[400];
+    size_t nbr = 0;
+    add_breaks(br, &nbr, &c, steps);
+    crack_net net;
+    crack_trace(&lat, br, nbr, NULL, &net, NULL);
+    bool arms = net.nchains == 2 && net.branches == 0 && net.primary == 0 &&
+                (net.chains[0].arm || net.chains[1].arm);
+    t_check(arms, "bulk crack: two arms from its first bond, no branch, not primary",
+            "chains %zu branches %zu primary %zu", net.nchains, net.branches, net.primary);
+    crack_speed *sg, *wn, *tp;
+    size_t ns, nw, nt;
+    bool pos = true;
+    for (size_t ch = 0; ch < net.nchains; ch++) {
+        crack_speeds(&net, ch, CR, 10, &sg, &ns, &wn, &nw, &tp, &nt, NULL);
+        for (size_t k = 0; k < ns; k++)
+            pos &= sg[k].v > 0;
+        free(sg);
+        free(wn);
+        free(tp);
+    }
+    t_check(pos, "bulk crack: both arms run away from the nucleation point (v > 0)", " ");
+    long near = crack_nearest_chain(&net, net.x[crack_find_bond(&net, c.bond[2])], 1.0e-3);
+    t_check(near >= 0 && near == chain_of(&net, c.bond[1]),
+            "chain selection: a point near the crack picks the chain through the nearest bond",
+            "chain %ld", near);
+    crack_free(&net);
+    lattice_destroy(&lat);
+}
+
+int main(void)
+{
+    test_straight();
+    test_branching();
+    test_bulk();
+    return t_done();
+}
