@@ -1,0 +1,70 @@
+/* solve.h: the static equilibrium of the pre-stressed network, A u = b (docs/model.md §4).
+ *
+ * A is the network stiffness per unit mass, (A u)_i = -sum_(j intact) K_ij (u_j - u_i) with
+ * K_ij = (k_n - k_t) r_ij r_ij + k_t I, exactly lattice_apply_stiffness().  It is symmetric
+ * positive semi-definite.  Its null space on a connected plate is the two rigid
+ * translations, and also the rigid rotation when k_t = 0 (nu = 1/4 in plane strain): a
+ * rotation u_ij = w x (x_j - x_i) is perpendicular to r_ij, so central springs do not feel
+ * it.  A pre-stress load carries no net force or torque, so the system is consistent; the
+ * solver projects b, every preconditioned residual and the answer onto the complement of
+ * the null space, and returns the solution with zero mean displacement (and zero mean
+ * rotation when k_t = 0).
+ *
+ * Solvers (solver_kind, scene.h):
+ *  SOLVER_PCG_MG      conjugate gradients preconditioned by one symmetric geometric
+ *                     multigrid V-cycle: coarse lattice = every other node of every other
+ *                     row, linear interpolation on the lattice triangles, Galerkin coarse
+ *                     operators, Chebyshev smoothing on 2x2 block-Jacobi, a dense Cholesky
+ *                     solve on the coarsest level.  Iterations stay flat as the lattice
+ *                     grows.
+ *  SOLVER_PCG_JACOBI  conjugate gradients with the 2x2 block-Jacobi preconditioner.
+ *  SOLVER_CG          plain conjugate gradients, the study's method.
+ * The fine level is matrix-free (the row_off stencil).  Every loop runs over rows with a
+ * static schedule and every sum is formed per row and added in row order, so the answer
+ * is bit-identical for any thread count.
+ */
+#ifndef RUPERT_SOLVE_H
+#define RUPERT_SOLVE_H
+
+#include <stddef.h>
+
+#include "error.h"
+#include "lattice.h"
+#include "scene.h"
+
+/* The zero value means the defaults. */
+typedef struct solve_opts {
+    solver_kind kind; /* SOLVER_PCG_MG (default), SOLVER_PCG_JACOBI, SOLVER_CG */
+    double tol;       /* target relative residual |b - A u| / |b| (0: 1e-10) */
+    int max_iter;     /* iteration limit (0: 20000) */
+    int threads_hint; /* OpenMP threads (0: the OpenMP default); never changes the answer */
+} solve_opts;
+
+/* What a solve did. */
+typedef struct solve_stats {
+    const char *method;       /* "pcg-mg", "pcg-jacobi" or "cg" (static string) */
+    int iterations;           /* conjugate-gradient iterations */
+    double residual_initial;  /* |b - A u0| / |b| of the initial guess */
+    double relative_residual; /* |b - A u| / |b| of the answer, recomputed from scratch */
+    double seconds;           /* wall time of the whole call, set-up included, s */
+    double setup_seconds;     /* of which multigrid set-up, s */
+    int levels;               /* multigrid levels, the fine one included (1 otherwise) */
+    size_t bytes;             /* heap the solver allocated (all of it is live at the peak), bytes */
+} solve_stats;
+
+/* Solves A u = b for the intact network of lat with bond stiffnesses kn, kt (per unit
+ * mass, 1/s^2; kt >= 0).  bx, by: the load per unit mass (m/s^2), n each.  ux, uy: on entry
+ * the initial guess (zeros are fine), on exit the solution (m), n each; caller-owned.  o may
+ * be NULL (defaults); st may be NULL.  Returns ERR_SOLVE (with iterations and residual in
+ * the message, and st filled) when the tolerance is not reached in max_iter iterations;
+ * ux, uy then hold the last iterate.  ERR_NOMEM when the work space cannot be allocated.
+ * The plate is assumed connected (a piece cut loose adds rigid modes that are not
+ * projected out). */
+err_code solve_static(const lattice_t *lat, double kn, double kt, const double *bx,
+                      const double *by, double *ux, double *uy, const solve_opts *o,
+                      solve_stats *st, err_t *e);
+
+/* Name of a solver kind as solve_stats.method gives it. */
+const char *solve_method_name(solver_kind kind);
+
+#endif
