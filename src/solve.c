@@ -19,7 +19,7 @@
  * Blocks of absent neighbours are zero and their reads land in zero padding around every
  * vector, so the inner loop has no branch and vectorises over runs of equal stencils. */
 #define ST 28
-#define PAR_MIN 4096   /* levels with fewer nodes run on one thread (no change in the answer) */
+#define PAR_MIN 20000  /* levels with fewer nodes run on one thread (no change in the answer) */
 #define COARSE_MAX 160 /* nodes on the coarsest level, solved by dense Cholesky */
 #define DENSE_MAX 1500 /* beyond this the coarsest level is only smoothed */
 #define MAX_LEVELS 24
@@ -49,12 +49,7 @@ typedef struct level {
     double *dense;       /* coarsest: Cholesky factor of A + sigma Z Z^T, (2n)^2 */
     double *zmode;       /* coarsest: orthonormal null modes, nz * 2n */
     int nz;
-    /* storage owned by this level (the fine level borrows the lattice's row arrays) */
-    int *own_row_g, *own_row_c0, *own_row_of;
-    size_t *own_row_start;
-    long (*own_row_off)[6];
-    uint8_t *own_nb;
-    uint32_t *own_sid;
+    uint8_t *on;         /* coarsest: 1 for a node coupled to others */
 } level;
 
 typedef struct ctx {
@@ -69,6 +64,7 @@ typedef struct ctx {
     const double *fx, *fy; /* fine node positions (rotation mode) */
     double cx, cy, rnorm;  /* centroid and 1/|rotation mode| */
     double *part3;         /* per-row partial sums of the projection */
+    double nact;           /* nodes with at least one intact bond */
     size_t peak_extra;     /* largest transient set-up buffer, bytes */
 } ctx;
 
@@ -626,7 +622,8 @@ static err_code coarsest_setup(ctx *c, level *L, int lev, err_t *e)
     L->nz = c->rot_null ? 3 : 2;
     L->dense = c_alloc(c, N * N, sizeof(double));
     L->zmode = c_alloc(c, (size_t)L->nz * N, sizeof(double));
-    if (!L->dense || !L->zmode)
+    L->on = c_alloc(c, n, 1);
+    if (!L->dense || !L->zmode || !L->on)
         return err_set(e, ERR_NOMEM, "cannot allocate the coarsest multigrid level");
     double *M = L->dense, *Z = L->zmode;
     for (size_t i = 0; i < n; i++) {
@@ -648,12 +645,22 @@ static err_code coarsest_setup(ctx *c, level *L, int lev, err_t *e)
             M[i * N + j] = M[j * N + i] = 0.5 * (M[i * N + j] + M[j * N + i]);
     for (size_t i = 0; i < N; i++)
         tr += M[i * N + i];
-    double sigma = tr / (double)N;
+    /* nodes with a zero diagonal block are decoupled (their fine children have no bond):
+     * they stay out of the modes, their rows stay zero and their pivots are dropped */
+    uint8_t *on = L->on;
+    double nc = 0;
+    for (size_t i = 0; i < n; i++) {
+        on[i] = M[2 * i * N + 2 * i] + M[(2 * i + 1) * N + 2 * i + 1] > 0.0;
+        nc += on[i];
+    }
+    if (nc == 0)
+        nc = 1;
+    double sigma = tr / (2.0 * nc);
     double scale = ldexp(1.0, lev); /* level spacing in fine spacings */
     double mx = 0, my = 0;
     for (size_t i = 0; i < n; i++) {
-        Z[2 * i] = 1.0 / sqrt((double)n);
-        Z[N + 2 * i + 1] = 1.0 / sqrt((double)n);
+        Z[2 * i] = on[i] / sqrt(nc);
+        Z[N + 2 * i + 1] = on[i] / sqrt(nc);
     }
     if (c->rot_null) {
         double *R = Z + 2 * N, nr = 0;
@@ -662,15 +669,16 @@ static err_code coarsest_setup(ctx *c, level *L, int lev, err_t *e)
             double xi = ((double)node_col(L, i) + 0.5 * parity(L->row_g[k])) * scale;
             double yi = (double)L->row_g[k] * 0.86602540378443864676 * scale;
             R[2 * i] = -yi, R[2 * i + 1] = xi;
-            mx += xi, my += yi;
+            mx += on[i] * xi, my += on[i] * yi;
         }
-        mx /= (double)n, my /= (double)n;
+        mx /= nc, my /= nc;
         for (size_t i = 0; i < n; i++) {
-            R[2 * i] += my, R[2 * i + 1] -= mx;
+            R[2 * i] = on[i] ? R[2 * i] + my : 0.0;
+            R[2 * i + 1] = on[i] ? R[2 * i + 1] - mx : 0.0;
             nr += R[2 * i] * R[2 * i] + R[2 * i + 1] * R[2 * i + 1];
         }
         for (size_t i = 0; i < N; i++)
-            R[i] /= sqrt(nr);
+            R[i] = nr > 0 ? R[i] / sqrt(nr) : 0.0;
     }
     for (int z = 0; z < L->nz; z++)
         for (size_t i = 0; i < N; i++)
@@ -786,19 +794,23 @@ static void vcycle(const ctx *c, int l)
 /* ---- conjugate gradients ------------------------------------------------------------------ */
 
 /* Removes the null-space components of v: the mean of each component, and, when k_t = 0,
- * the rigid rotation about the centroid.  Sums per row, added in row order. */
+ * the rigid rotation about the centroid, over the nodes that keep a bond; a node with no
+ * intact bond is no unknown and is set to 0.  Sums per row, added in row order. */
 static void project(const ctx *c, double *v[2])
 {
     const level *L = &c->lv[0];
     const int par = L->n >= PAR_MIN, nt = c->nt;
     double *part = c->part3;
     const double *X = c->fx, *Y = c->fy;
+    const uint8_t *act = L->nb;
     const double cx = c->cx, cy = c->cy;
     const int rot = c->rot_null;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
     for (int k = 0; k < L->nrows; k++) {
         double sx = 0.0, sy = 0.0, sr = 0.0;
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
+            if (!act[i])
+                continue;
             sx += v[0][i], sy += v[1][i];
             if (rot)
                 sr += -(Y[i] - cy) * v[0][i] + (X[i] - cx) * v[1][i];
@@ -808,11 +820,15 @@ static void project(const ctx *c, double *v[2])
     double sx = 0.0, sy = 0.0, sr = 0.0;
     for (int k = 0; k < L->nrows; k++)
         sx += part[3 * k], sy += part[3 * k + 1], sr += part[3 * k + 2];
-    const double mx = sx / (double)L->n, my = sy / (double)L->n;
-    const double w = sr * c->rnorm * c->rnorm; /* component along the unit rotation, over its norm */
+    const double mx = sx / c->nact, my = sy / c->nact;
+    const double w = sr * c->rnorm * c->rnorm; /* component along the rotation, over its norm squared */
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
     for (int k = 0; k < L->nrows; k++)
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
+            if (!act[i]) {
+                v[0][i] = v[1][i] = 0.0;
+                continue;
+            }
             v[0][i] -= mx, v[1][i] -= my;
             if (rot) {
                 v[0][i] -= w * -(Y[i] - cy);
@@ -927,13 +943,16 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     fine_stencils(&c, L);
     L->b[0] = r[0], L->b[1] = r[1]; /* the V-cycle's fine right-hand side is the residual */
 
-    if (c.rot_null) { /* centroid and norm of the rotation mode (-(y - cy), x - cx) */
-        double sx = 0, sy = 0, s2 = 0;
+    { /* active nodes; centroid and norm of the rotation mode (-(y - cy), x - cx) */
+        double sx = 0, sy = 0, s2 = 0, na = 0;
         for (size_t i = 0; i < L->n; i++)
-            sx += lat->x[i], sy += lat->y[i];
-        c.cx = sx / (double)L->n, c.cy = sy / (double)L->n;
+            if (lat->mask[i])
+                sx += lat->x[i], sy += lat->y[i], na += 1;
+        c.nact = na > 0 ? na : 1;
+        c.cx = sx / c.nact, c.cy = sy / c.nact;
         for (size_t i = 0; i < L->n; i++)
-            s2 += (lat->x[i] - c.cx) * (lat->x[i] - c.cx) + (lat->y[i] - c.cy) * (lat->y[i] - c.cy);
+            if (lat->mask[i])
+                s2 += (lat->x[i] - c.cx) * (lat->x[i] - c.cx) + (lat->y[i] - c.cy) * (lat->y[i] - c.cy);
         c.rnorm = s2 > 0 ? 1.0 / sqrt(s2) : 0.0;
     }
 

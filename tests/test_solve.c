@@ -17,7 +17,7 @@ typedef struct problem {
     double *bx, *by, *ux, *uy;
 } problem;
 
-static int make(problem *pb, plate_shape shape, double size, double a, double nu)
+static int make(problem *pb, plate_shape shape, double size, double a, double nu, double angle)
 {
     memset(pb, 0, sizeof *pb);
     scene_t s;
@@ -25,6 +25,7 @@ static int make(problem *pb, plate_shape shape, double size, double a, double nu
     s.plate.shape = shape;
     s.plate.size = size;
     s.lattice.a = a;
+    s.lattice.angle_deg = angle;
     s.material = material_glass();
     s.material.nu = nu;
     err_t e = {0};
@@ -91,9 +92,9 @@ static double kappa_scale(const problem *pb, double L)
 
 static void manufactured(void)
 {
-    const double L = 0.01, a = 1e-4, tol = 1e-10;
+    const double L = 0.006, a = 1e-4, tol = 1e-10;
     problem pb;
-    if (make(&pb, PLATE_SQUARE, L, a, 0.2))
+    if (make(&pb, PLATE_SQUARE, L, a, 0.2, 0))
         return;
     size_t n = pb.lat.n;
     double *sx = malloc(n * sizeof *sx), *sy = malloc(n * sizeof *sy);
@@ -135,7 +136,7 @@ static void manufactured(void)
         t_check(err <= kap * tol, name, "%.3e <= %.3e (kappa ~ %.3g)", err, kap * tol, kap);
         iters[kind] = st.iterations;
     }
-    /* (5) Measured on this 101 x 117 plate: cg ~1000+, pcg-mg ~10 iterations. */
+    /* (5) Measured on this 61 x 70 plate: cg 5xx, pcg-jacobi 5xx, pcg-mg 10 iterations. */
     t_check(iters[SOLVER_PCG_MG] * 20 <= iters[SOLVER_CG], "multigrid needs at least 20x fewer iterations than plain CG",
             "pcg-mg %d, pcg-jacobi %d, cg %d", iters[SOLVER_PCG_MG], iters[SOLVER_PCG_JACOBI], iters[SOLVER_CG]);
     t_check(iters[SOLVER_PCG_JACOBI] <= iters[SOLVER_CG], "block Jacobi does not need more iterations than plain CG",
@@ -158,12 +159,16 @@ static void manufactured(void)
  * s = p / (a k_n), at every node, corners and rim included.  With p = 4 (lambda + mu) e/(3 a rho)
  * and a^2 k_n = (lambda + 5 mu/3)/rho this is s = 4 (lambda + mu) e / (3 lambda + 5 mu),
  * the closed form 2 (lambda + mu) e / (2 (lambda + mu) + kappa) of docs/model.md §3b. */
-static void uniform(plate_shape shape, double nu, solver_kind kind, const char *what)
+static void uniform(plate_shape shape, double nu, solver_kind kind, const char *what, double L,
+                    double angle, double hole)
 {
-    const double L = 0.01, a = 1e-4, eps = 0.002, tol = 1e-10;
+    const double a = 1e-4, eps = 0.002, tol = 1e-10;
     problem pb;
-    if (make(&pb, shape, L, a, nu))
+    if (make(&pb, shape, L, a, nu, angle))
         return;
+    for (size_t i = 0; i < pb.lat.n; i++) /* a hole: its rim is a free surface too */
+        if (hypot(pb.lat.x[i], pb.lat.y[i]) < 0.5 * hole)
+            lattice_remove_node(&pb.lat, i);
     uniform_load(&pb, eps);
     double lm = pb.mp.lambda + pb.mp.mu;
     double s = 2.0 * lm * eps / (2.0 * lm + pb.mp.kappa);
@@ -176,11 +181,16 @@ static void uniform(plate_shape shape, double nu, solver_kind kind, const char *
     t_check(rc == ERR_OK, name, "%zu nodes, %d iterations, residual %.3e, %.3g s %s", pb.lat.n,
             st.iterations, st.relative_residual, st.seconds, rc ? e.msg : "");
     size_t n = pb.lat.n;
-    double cx = 0, cy = 0, rmax = 0, err = 0;
+    double cx = 0, cy = 0, na = 0, rmax = 0, err = 0, gone = 0;
     for (size_t i = 0; i < n; i++)
-        cx += pb.lat.x[i], cy += pb.lat.y[i];
-    cx /= (double)n, cy /= (double)n;
+        if (pb.lat.mask[i])
+            cx += pb.lat.x[i], cy += pb.lat.y[i], na++;
+    cx /= na, cy /= na;
     for (size_t i = 0; i < n; i++) {
+        if (!pb.lat.mask[i]) {
+            gone = fmax(gone, fabs(pb.ux[i]) + fabs(pb.uy[i]));
+            continue;
+        }
         double dx = pb.lat.x[i] - cx, dy = pb.lat.y[i] - cy;
         rmax = fmax(rmax, hypot(dx, dy));
         err = fmax(err, hypot(pb.ux[i] - s * dx, pb.uy[i] - s * dy));
@@ -189,7 +199,7 @@ static void uniform(plate_shape shape, double nu, solver_kind kind, const char *
     snprintf(name, sizeof name,
              "uniform eigenstrain, %s, %s: u = s x at every node, s = 2(l+m)e/(2(l+m)+kappa) (MODEL 3b)",
              what, st.method);
-    t_check(err <= bound * s * rmax, name, "s = %.6e, max |u - s x| / (s r_max) = %.3e <= kappa tol = %.3e",
+    t_check(err <= bound * s * rmax && gone == 0.0, name, "s = %.6e, max |u - s x| / (s r_max) = %.3e <= kappa tol = %.3e",
             s, err / (s * rmax), bound);
     double rr = relres(&pb);
     snprintf(name, sizeof name, "uniform eigenstrain, %s, %s: recomputed residual <= tol", what, st.method);
@@ -198,10 +208,10 @@ static void uniform(plate_shape shape, double nu, solver_kind kind, const char *
 }
 
 /* (3) Bit-identical answers for one and two threads. */
-static void determinism(void)
+static void determinism(solver_kind kind, double size)
 {
     problem pb;
-    if (make(&pb, PLATE_DISK, 0.02, 1e-4, 0.2))
+    if (make(&pb, PLATE_DISK, size, 1e-4, 0.2, 0))
         return;
     size_t n = pb.lat.n;
     /* a non-uniform, torque-free load: a radial pre-stress growing outwards */
@@ -218,11 +228,11 @@ static void determinism(void)
         }
         pb.bx[i] = fx, pb.by[i] = fy;
     }
-    for (int kind = 0; kind < 2; kind++) {
+    {
         double *u1[2] = {calloc(n, sizeof(double)), calloc(n, sizeof(double))};
         solve_stats s1, s2;
         err_t e = {0};
-        solve_opts o = {.kind = (solver_kind)kind, .threads_hint = 1};
+        solve_opts o = {.kind = kind, .threads_hint = 1};
         err_code r1 = solve_static(&pb.lat, pb.kn, pb.kt, pb.bx, pb.by, u1[0], u1[1], &o, &s1, &e);
         o.threads_hint = 2;
         memset(pb.ux, 0, n * sizeof(double));
@@ -248,7 +258,7 @@ static void determinism(void)
 static void tiny(void)
 {
     problem pb;
-    if (make(&pb, PLATE_SQUARE, 1e-3, 1e-4, 0.2))
+    if (make(&pb, PLATE_SQUARE, 1e-3, 1e-4, 0.2, 0))
         return;
     uniform_load(&pb, 0.002);
     solve_stats st;
@@ -270,13 +280,17 @@ static void tiny(void)
 int main(void)
 {
     manufactured();
-    uniform(PLATE_SQUARE, 0.2, SOLVER_PCG_MG, "square");
-    uniform(PLATE_DISK, 0.2, SOLVER_PCG_MG, "disk");
-    uniform(PLATE_SQUARE, 0.25, SOLVER_PCG_MG, "square, k_t = 0");
-    uniform(PLATE_DISK, 0.25, SOLVER_PCG_MG, "disk, k_t = 0");
-    uniform(PLATE_DISK, 0.2, SOLVER_PCG_JACOBI, "disk");
-    uniform(PLATE_SQUARE, 0.25, SOLVER_CG, "square, k_t = 0");
-    determinism();
+    uniform(PLATE_SQUARE, 0.2, SOLVER_PCG_MG, "square", 0.01, 0, 0);
+    uniform(PLATE_DISK, 0.2, SOLVER_PCG_MG, "disk", 0.01, 0, 0);
+    uniform(PLATE_SQUARE, 0.25, SOLVER_PCG_MG, "square, k_t = 0", 0.01, 0, 0);
+    uniform(PLATE_DISK, 0.25, SOLVER_PCG_MG, "disk, k_t = 0", 0.01, 0, 0);
+    uniform(PLATE_SQUARE, 0.2, SOLVER_PCG_MG, "square, lattice rotated 15 deg", 0.01, 15, 0);
+    uniform(PLATE_SQUARE, 0.2, SOLVER_PCG_MG, "square with a 2.4 mm hole", 0.01, 0, 2.4e-3);
+    uniform(PLATE_DISK, 0.25, SOLVER_PCG_MG, "disk with a 2.4 mm hole, k_t = 0", 0.01, 0, 2.4e-3);
+    uniform(PLATE_DISK, 0.2, SOLVER_PCG_JACOBI, "disk", 0.006, 0, 0);
+    uniform(PLATE_SQUARE, 0.25, SOLVER_CG, "square, k_t = 0", 0.006, 0, 0);
+    determinism(SOLVER_PCG_MG, 0.02);
+    determinism(SOLVER_PCG_JACOBI, 0.016);
     tiny();
     return t_done();
 }
