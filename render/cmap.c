@@ -80,11 +80,19 @@ void render_cmap_rgb(render_cmap m, double t, uint8_t out[3])
             l[c] = la[c] + s * (lb[c] - la[c]);
         lab_to_rgb(l, rgb);
     } else {
-        const double(*c)[3] = m == RENDER_CMAP_INFERNO ? inferno_c : viridis_c;
+        /* The fit, with a linear correction pinning both ends to the published colours. */
+        static const double ends[2][2][3] = {
+            {{0.267004, 0.004874, 0.329415}, {0.993248, 0.906157, 0.143936}},
+            {{0.001462, 0.000466, 0.013866}, {0.988362, 0.998364, 0.644924}}};
+        bool inf = m == RENDER_CMAP_INFERNO;
+        const double(*c)[3] = inf ? inferno_c : viridis_c;
         for (int ch = 0; ch < 3; ch++) {
-            double v = c[6][ch];
+            double v = c[6][ch], v1 = 0;
             for (int k = 5; k >= 0; k--)
                 v = v * t + c[k][ch];
+            for (int k = 0; k < 7; k++)
+                v1 += c[k][ch];
+            v += (ends[inf][0][ch] - c[0][ch]) * (1 - t) + (ends[inf][1][ch] - v1) * t;
             rgb[ch] = 255 * v;
         }
     }

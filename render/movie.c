@@ -72,6 +72,7 @@ render_status movie_open(movie **out, const char *path, int width, int height,
         }
         return RENDER_ARG;
     }
+    av_log_set_level(AV_LOG_QUIET); /* the library prints nothing; errors come back in e */
     const AVCodec *codec = avcodec_find_encoder_by_name("libx264");
     if (!codec)
         return movie_fail(e, 0, "movie %s: libavcodec has no libx264 encoder", path);

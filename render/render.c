@@ -19,7 +19,7 @@ struct render_ctx {
     int w, h;
     int fs;                      /* font size, pixels */
     GLuint fbo, rb, vao;
-    GLuint p_field, p_fronts, p_seg, p_quad, p_mesh;
+    GLuint p_field, p_seg, p_quad, p_mesh;
     GLuint t_field, t_frag, t_ux, t_uy, t_lut[4], t_atlas;
     int tex_cols, tex_rows;
     GLuint vbo_seg, vbo_quad, ibo_mesh;
@@ -27,6 +27,8 @@ struct render_ctx {
     size_t mesh_count;
     font font;
     uint8_t *rgba;
+    uint8_t *mask;               /* w x h coverage of the broken bonds, framebuffer rows (y up) */
+    GLuint t_mask;
     float *q;                    /* pending quads: 8 floats each (rect, uv) */
     size_t nq, capq;
     float *segbuf;
@@ -156,13 +158,17 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
     if (r->fs < 11)
         r->fs = 11;
     r->rgba = malloc((size_t)r->w * (size_t)r->h * 4);
-    if (!r->rgba) {
+    r->mask = calloc((size_t)r->w * (size_t)r->h, 1);
+    if (!r->rgba || !r->mask) {
+        free(r->rgba);
+        free(r->mask);
         free(r);
         return fail(e, RENDER_NOMEM, "renderer: out of memory");
     }
     render_status st = backend_create(&r->be, opt.backend, e);
     if (st != RENDER_OK) {
         free(r->rgba);
+        free(r->mask);
         free(r);
         return st;
     }
@@ -170,7 +176,6 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         goto fail;
     const char *d = opt.shader_dir;
     if ((st = shader_program(d, "view.vert", "field.frag", &r->p_field, e)) != RENDER_OK ||
-        (st = shader_program(d, "view.vert", "fronts.frag", &r->p_fronts, e)) != RENDER_OK ||
         (st = shader_program(d, "seg.vert", "seg.frag", &r->p_seg, e)) != RENDER_OK ||
         (st = shader_program(d, "quad.vert", "quad.frag", &r->p_quad, e)) != RENDER_OK ||
         (st = shader_program(d, "mesh.vert", "mesh.frag", &r->p_mesh, e)) != RENDER_OK)
@@ -208,6 +213,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         r->t_lut[m] = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 256, 1, lut);
     }
     r->t_lut[0] = r->t_lut[1];
+    r->t_mask = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->w, r->h, r->mask);
     r->t_atlas = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->font.atlas_w, r->font.atlas_h,
                           r->font.atlas);
     if ((st = gl_check(e, "renderer setup")) != RENDER_OK)
@@ -224,13 +230,13 @@ void render_destroy(render_ctx *r)
     if (!r)
         return;
     if (r->be && backend_make_current(r->be, NULL) == RENDER_OK && r->vao) {
-        GLuint progs[] = {r->p_field, r->p_fronts, r->p_seg, r->p_quad, r->p_mesh};
-        for (int k = 0; k < 5; k++)
+        GLuint progs[] = {r->p_field, r->p_seg, r->p_quad, r->p_mesh};
+        for (int k = 0; k < 4; k++)
             if (progs[k])
                 glDeleteProgram(progs[k]);
         GLuint tex[] = {r->t_field, r->t_frag, r->t_ux, r->t_uy,
-                        r->t_lut[1], r->t_lut[2], r->t_lut[3], r->t_atlas};
-        glDeleteTextures(8, tex);
+                        r->t_lut[1], r->t_lut[2], r->t_lut[3], r->t_atlas, r->t_mask};
+        glDeleteTextures(9, tex);
         GLuint bufs[] = {r->vbo_seg, r->vbo_quad, r->ibo_mesh};
         glDeleteBuffers(3, bufs);
         glDeleteVertexArrays(1, &r->vao);
@@ -240,6 +246,7 @@ void render_destroy(render_ctx *r)
     backend_destroy(r->be);
     font_destroy(&r->font);
     free(r->rgba);
+    free(r->mask);
     free(r->q);
     free(r->segbuf);
     free(r);
@@ -555,9 +562,9 @@ static void grid_uniforms(GLuint p, const render_grid *g)
 
 static void bind_grid_textures(render_ctx *r, GLuint p, int cmap)
 {
-    const char *names[5] = {"u_field", "u_frag", "u_ux", "u_uy", "u_lut"};
-    GLuint tex[5] = {r->t_field, r->t_frag, r->t_ux, r->t_uy, r->t_lut[cmap]};
-    for (int k = 0; k < 5; k++) {
+    const char *names[6] = {"u_field", "u_frag", "u_ux", "u_uy", "u_lut", "u_mask"};
+    GLuint tex[6] = {r->t_field, r->t_frag, r->t_ux, r->t_uy, r->t_lut[cmap], r->t_mask};
+    for (int k = 0; k < 6; k++) {
         glActiveTexture(GL_TEXTURE0 + (GLenum)k);
         glBindTexture(GL_TEXTURE_2D, tex[k]);
         glUniform1i(glGetUniformLocation(p, names[k]), k);
@@ -565,7 +572,7 @@ static void bind_grid_textures(render_ctx *r, GLuint p, int cmap)
 }
 
 static render_status draw_grid(render_ctx *r, const render_frame *f, const view *v,
-                               const limits *l, render_error *e)
+                               const limits *l, bool mask_on, render_error *e)
 {
     render_status st = upload_grid(r, f, e);
     if (st != RENDER_OK)
@@ -591,6 +598,8 @@ static render_status draw_grid(render_ctx *r, const render_frame *f, const view 
         glDrawElements(GL_TRIANGLES, (GLsizei)r->mesh_count, GL_UNSIGNED_INT, (void *)0);
     } else {
         glUniform3fv(glGetUniformLocation(p, "u_bg"), 1, bg_rgb);
+        glUniform1i(glGetUniformLocation(p, "u_mask_on"), mask_on);
+        glUniform3f(glGetUniformLocation(p, "u_mask_color"), 1, 1, 1);
         glUniform4f(glGetUniformLocation(p, "u_rect"), (float)v->left, (float)v->top,
                     (float)(v->left + v->dw), (float)(v->top + v->dh));
         glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
@@ -620,6 +629,53 @@ static render_status draw_segments(render_ctx *r, const view *v, const float *se
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)n);
     glDisableVertexAttribArray(0);
     return gl_check(e, "segments");
+}
+
+/* Rasterises the broken bonds into the coverage mask on the CPU: a hundred thousand short
+ * segments cost about a millisecond here, against tens of milliseconds as GL primitives on
+ * llvmpipe.  Each segment is sampled at pixel steps from end to end (no gaps), the pixels
+ * hit get full coverage, and widths of 2 pixels or more stamp a square.  Returns whether
+ * any pixel was set. */
+static bool raster_mask(render_ctx *r, const view *v, const render_segment *seg, size_t n,
+                        double lw)
+{
+    int x0 = (int)floor(v->left), x1 = (int)ceil(v->left + v->dw);
+    int yb = r->h - (int)ceil(v->top + v->dh), yt = r->h - (int)floor(v->top);
+    x0 = x0 < 0 ? 0 : x0, yb = yb < 0 ? 0 : yb;
+    x1 = x1 > r->w ? r->w : x1, yt = yt > r->h ? r->h : yt;
+    int stamp = lw >= 2 ? (int)lround(lw) : 1, lo = -(stamp - 1) / 2;
+    double px = v->pix[0], py = v->pix[1], inv = 1 / v->mpp;
+    bool any = false;
+    for (size_t k = 0; k < n; k++) {
+        double ax = (seg[k].x0 - px) * inv, ay = (seg[k].y0 - py) * inv;
+        double bx = (seg[k].x1 - px) * inv, by = (seg[k].y1 - py) * inv;
+        if (!(fmax(ax, bx) >= x0 && fmin(ax, bx) < x1 && fmax(ay, by) >= yb && fmin(ay, by) < yt))
+            continue; /* outside the view, or NaN */
+        double len = fmax(fabs(bx - ax), fabs(by - ay));
+        int steps = (int)ceil(len);
+        if (steps > 4 * (r->w + r->h))
+            steps = 4 * (r->w + r->h);
+        for (int s = 0; s <= steps; s++) {
+            double t = steps ? (double)s / steps : 0;
+            int cx = (int)floor(ax + t * (bx - ax)), cy = (int)floor(ay + t * (by - ay));
+            for (int dy = lo; dy < lo + stamp; dy++)
+                for (int dx = lo; dx < lo + stamp; dx++) {
+                    int qx = cx + dx, qy = cy + dy;
+                    if (qx >= x0 && qx < x1 && qy >= yb && qy < yt) {
+                        r->mask[(size_t)qy * (size_t)r->w + (size_t)qx] = 255;
+                        any = true;
+                    }
+                }
+        }
+    }
+    return any;
+}
+
+static void upload_mask(render_ctx *r)
+{
+    glBindTexture(GL_TEXTURE_2D, r->t_mask);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, r->w, r->h, GL_RED, GL_UNSIGNED_BYTE, r->mask);
 }
 
 static render_status draw_bonds(render_ctx *r, const render_frame *f, const view *v,
@@ -658,22 +714,37 @@ static render_status draw_bonds(render_ctx *r, const render_frame *f, const view
     return RENDER_OK;
 }
 
+/* Wave fronts as closed polygons of chords at most 3 pixels long (the sagitta is below a
+ * hundredth of a pixel for radii up to 100 pixels); P front light blue, S front orange. */
 static render_status draw_fronts(render_ctx *r, const render_frame *f, const view *v,
                                  double lw, render_error *e)
 {
-    GLuint p = r->p_fronts;
-    glUseProgram(p);
-    glUniform3fv(glGetUniformLocation(p, "u_pix"), 1, v->pix);
-    glUniform2f(glGetUniformLocation(p, "u_fb"), (float)r->w, (float)r->h);
-    glUniform4f(glGetUniformLocation(p, "u_rect"), (float)v->left, (float)v->top,
-                (float)(v->left + v->dw), (float)(v->top + v->dh));
-    glUniform2f(glGetUniformLocation(p, "u_center"), (float)f->front_x, (float)f->front_y);
-    glUniform2f(glGetUniformLocation(p, "u_radii"), (float)f->r_l, (float)f->r_s);
-    glUniform1f(glGetUniformLocation(p, "u_halfwidth"), (float)(0.75 * lw + 0.25));
-    glUniform3f(glGetUniformLocation(p, "u_color_l"), 0.35f, 0.85f, 1.0f);
-    glUniform3f(glGetUniformLocation(p, "u_color_s"), 1.0f, 0.65f, 0.15f);
-    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
-    return gl_check(e, "fronts");
+    static const float colors[2][4] = {{0.35f, 0.85f, 1.0f, 1}, {1.0f, 0.65f, 0.15f, 1}};
+    double radii[2] = {f->r_l, f->r_s};
+    for (int c = 0; c < 2; c++) {
+        double rad = radii[c];
+        if (!(rad > 0) || !isfinite(rad))
+            continue;
+        size_t n = (size_t)ceil(2 * M_PI * rad / v->mpp / 3);
+        n = n < 64 ? 64 : n > 8192 ? 8192 : n;
+        if (r->capseg < n) {
+            float *b = realloc(r->segbuf, n * 4 * sizeof *b);
+            if (!b)
+                return fail(e, RENDER_NOMEM, "fronts: out of memory");
+            r->segbuf = b;
+            r->capseg = n;
+        }
+        for (size_t k = 0; k < n; k++) {
+            double t0 = 2 * M_PI * (double)k / (double)n, t1 = 2 * M_PI * (double)(k + 1) / (double)n;
+            float *s = r->segbuf + 4 * k;
+            s[0] = (float)(f->front_x + rad * cos(t0)), s[1] = (float)(f->front_y + rad * sin(t0));
+            s[2] = (float)(f->front_x + rad * cos(t1)), s[3] = (float)(f->front_y + rad * sin(t1));
+        }
+        render_status st = draw_segments(r, v, r->segbuf, n, 4, 1.5 * lw, colors[c], e);
+        if (st != RENDER_OK)
+            return st;
+    }
+    return RENDER_OK;
 }
 
 static void draw_labels(render_ctx *r, const render_frame *f, const view *v)
@@ -780,14 +851,29 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     scissor_view(r, &v);
-    if (has_grid && (st = draw_grid(r, f, &v, &l, e)) != RENDER_OK)
+    bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
+    bool mesh = f->magnify > 0 && f->ux && f->uy;
+    if (mask)
+        upload_mask(r);
+    if (has_grid && (st = draw_grid(r, f, &v, &l, mask && !mesh, e)) != RENDER_OK)
         return st;
+    if (mask && (!has_grid || mesh)) { /* the mask on its own, blended */
+        glUseProgram(r->p_field);
+        glActiveTexture(GL_TEXTURE5);
+        glBindTexture(GL_TEXTURE_2D, r->t_mask);
+        glUniform1i(glGetUniformLocation(r->p_field, "u_mask"), 5);
+        glUniform1i(glGetUniformLocation(r->p_field, "u_mode"), 2);
+        glUniform3f(glGetUniformLocation(r->p_field, "u_mask_color"), 1, 1, 1);
+        glUniform2f(glGetUniformLocation(r->p_field, "u_fb"), (float)r->w, (float)r->h);
+        glUniform4f(glGetUniformLocation(r->p_field, "u_rect"), (float)v.left, (float)v.top,
+                    (float)(v.left + v.dw), (float)(v.top + v.dh));
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    }
+    if (mask)
+        memset(r->mask, 0, (size_t)r->w * (size_t)r->h);
     if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
         return st;
     static const float red[4] = {1, 0.15f, 0.1f, 1};
-    if (f->n_broken &&
-        (st = draw_segments(r, &v, &f->broken[0].x0, f->n_broken, 4, lw, white, e)) != RENDER_OK)
-        return st;
     if (f->n_breaking && (st = draw_segments(r, &v, &f->breaking[0].x0, f->n_breaking, 4, 3 * lw,
                                              red, e)) != RENDER_OK)
         return st;

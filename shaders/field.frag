@@ -4,7 +4,10 @@
 uniform sampler2D u_field;   // R32F, width cols, height rows; NaN = no material
 uniform usampler2D u_frag;   // R32U fragment ids, same layout; 0xffffffff = none
 uniform sampler2D u_lut;     // 256 x 1 colour map
-uniform int u_mode;          // 0: field through the colour map, 1: fragment ids
+uniform sampler2D u_mask;    // R8 framebuffer-sized coverage of the broken bonds
+uniform int u_mode;          // 0: field through the colour map, 1: fragment ids, 2: mask only
+uniform int u_mask_on;       // composite the mask over the grid
+uniform vec3 u_mask_color;
 uniform vec3 u_pix;          // plate x, y at framebuffer pixel (0, 0) (y up), metres per pixel
 uniform vec4 u_grid;         // x0, y0, a, h (m)
 uniform vec2 u_rot;          // cos, sin of the lattice angle
@@ -38,8 +41,23 @@ vec3 id_color(uint id)
     return 0.25 + 0.7 * c;
 }
 
+vec4 with_mask(vec3 c)
+{
+    if (u_mask_on == 0)
+        return vec4(c, 1.0);
+    float m = texelFetch(u_mask, ivec2(gl_FragCoord.xy), 0).r;
+    return vec4(mix(c, u_mask_color, m), 1.0);
+}
+
 void main()
 {
+    if (u_mode == 2) {
+        float m = texelFetch(u_mask, ivec2(gl_FragCoord.xy), 0).r;
+        if (m == 0.0)
+            discard;
+        o_color = vec4(u_mask_color, m);
+        return;
+    }
     vec2 p = u_pix.xy + gl_FragCoord.xy * u_pix.z;
     vec2 c = vec2(u_rot.x * p.x + u_rot.y * p.y, -u_rot.y * p.x + u_rot.x * p.y);
     float r = (c.y - u_grid.y) / u_grid.w;
@@ -75,7 +93,7 @@ void main()
     ivec2 nn = (w.x >= w.y && w.x >= w.z) ? n0 : (w.y >= w.z ? n1 : n2);
     if (u_mode == 1) {
         uint id = node_id(nn);
-        o_color = vec4(id == 0xffffffffu ? u_bg : id_color(id), 1.0);
+        o_color = with_mask(id == 0xffffffffu ? u_bg : id_color(id));
         return;
     }
     float v0 = node_value(n0), v1 = node_value(n1), v2 = node_value(n2);
@@ -85,9 +103,9 @@ void main()
     else
         v = node_value(nn);                 // edge of the material: the nearest node's cell
     if (isnan(v)) {
-        o_color = vec4(u_bg, 1.0);
+        o_color = with_mask(u_bg);
         return;
     }
     float t = clamp(v * u_map.x + u_map.y, 0.0, 1.0);
-    o_color = vec4(texelFetch(u_lut, ivec2(int(t * 255.0 + 0.5), 0), 0).rgb, 1.0);
+    o_color = with_mask(texelFetch(u_lut, ivec2(int(t * 255.0 + 0.5), 0), 0).rgb);
 }

@@ -1,0 +1,324 @@
+/* stream.c: render_stream_*: a render thread with a bounded queue of deep-copied frames,
+ * writing PNG frames and the movie off the engine's thread. */
+#include "render.h"
+
+#include "image.h"
+#include "movie.h"
+
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+typedef struct job {
+    render_frame f;          /* every pointer points into mem */
+    void *mem;
+} job;
+
+struct render_stream {
+    render_stream_options o;
+    char *png_pattern, *mp4_path;
+    pthread_t thread;
+    pthread_mutex_t lock;
+    pthread_cond_t not_empty, not_full, started;
+    job *q;
+    int cap, head, count;
+    bool closing, ready, failed;
+    render_status status;    /* first error of the thread */
+    render_error err;
+    render_stream_stats stats;
+};
+
+static double now_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+static render_status fail(render_error *e, render_status code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static render_status fail(render_error *e, render_status code, const char *fmt, ...)
+{
+    if (e) {
+        va_list ap;
+        va_start(ap, fmt);
+        e->code = code;
+        vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+static char *dup_str(const char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+/* One allocation holding copies of every array and string the frame points at. */
+static render_status copy_frame(const render_frame *f, job *j, render_error *e)
+{
+    size_t n = f->grid.cols > 0 && f->grid.rows > 0
+                   ? (size_t)f->grid.cols * (size_t)f->grid.rows : 0;
+    size_t sz[8] = {
+        f->field.values ? n * sizeof(float) : 0, f->fragment_id ? n * sizeof(uint32_t) : 0,
+        f->ux ? n * sizeof(float) : 0, f->uy ? n * sizeof(float) : 0,
+        f->n_broken * sizeof(render_segment), f->n_breaking * sizeof(render_segment),
+        f->n_bonds * sizeof(render_bond), f->n_labels * sizeof(render_label)};
+    size_t lab = f->field.label ? strlen(f->field.label) + 1 : 0;
+    size_t tit = f->title ? strlen(f->title) + 1 : 0;
+    size_t total = lab + tit;
+    for (int k = 0; k < 8; k++)
+        total += (sz[k] + 15) & ~(size_t)15;
+    char *mem = malloc(total ? total : 1);
+    if (!mem)
+        return fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
+                    total);
+    const void *src[8] = {f->field.values, f->fragment_id, f->ux, f->uy,
+                          f->broken, f->breaking, f->bonds, f->labels};
+    void *dst[8];
+    char *p = mem;
+    for (int k = 0; k < 8; k++) {
+        dst[k] = sz[k] ? p : NULL;
+        if (sz[k])
+            memcpy(p, src[k], sz[k]);
+        p += (sz[k] + 15) & ~(size_t)15;
+    }
+    j->f = *f;
+    j->f.field.values = dst[0];
+    j->f.fragment_id = dst[1];
+    j->f.ux = dst[2];
+    j->f.uy = dst[3];
+    j->f.broken = dst[4];
+    j->f.breaking = dst[5];
+    j->f.bonds = dst[6];
+    j->f.labels = dst[7];
+    if (lab) {
+        memcpy(p, f->field.label, lab);
+        j->f.field.label = p;
+        p += lab;
+    }
+    if (tit) {
+        memcpy(p, f->title, tit);
+        j->f.title = p;
+    }
+    j->mem = mem;
+    return RENDER_OK;
+}
+
+static void set_failed(render_stream *s, render_status st, const render_error *e)
+{
+    pthread_mutex_lock(&s->lock);
+    if (!s->failed) {
+        s->failed = true;
+        s->status = st;
+        s->err = *e;
+    }
+    pthread_cond_broadcast(&s->not_full);
+    pthread_mutex_unlock(&s->lock);
+}
+
+static void *stream_main(void *arg)
+{
+    render_stream *s = arg;
+    render_error e = {0};
+    render_ctx *r = NULL;
+    movie *m = NULL;
+    render_image img = {0};
+    render_status st = render_create(&r, &s->o.render, &e);
+    int w = 0, h = 0;
+    if (st == RENDER_OK) {
+        render_size(r, &w, &h);
+        st = render_image_alloc(&img, w, h, &e);
+    }
+    if (st == RENDER_OK && s->mp4_path) {
+        movie_options mo = {.fps = s->o.fps, .crf = s->o.crf, .preset = s->o.preset};
+        st = movie_open(&m, s->mp4_path, w, h, &mo, &e);
+    }
+    pthread_mutex_lock(&s->lock);
+    s->ready = true;
+    if (st != RENDER_OK) {
+        s->failed = true;
+        s->status = st;
+        s->err = e;
+    }
+    pthread_cond_broadcast(&s->started);
+    pthread_mutex_unlock(&s->lock);
+
+    int frame = 0;
+    for (;;) {
+        pthread_mutex_lock(&s->lock);
+        while (s->count == 0 && !s->closing)
+            pthread_cond_wait(&s->not_empty, &s->lock);
+        if (s->count == 0) {
+            pthread_mutex_unlock(&s->lock);
+            break;
+        }
+        job j = s->q[s->head];
+        s->head = (s->head + 1) % s->cap;
+        s->count--;
+        bool failed = s->failed;
+        pthread_cond_signal(&s->not_full);
+        pthread_mutex_unlock(&s->lock);
+        if (!failed) { /* after a failure the queue is drained without work */
+            double t0 = now_ms();
+            st = render_draw(r, &j.f, &img, &e);
+            double t1 = now_ms();
+            s->stats.render_ms += t1 - t0;
+            if (st == RENDER_OK && s->png_pattern) {
+                char path[1024];
+                snprintf(path, sizeof path, s->png_pattern, frame);
+                st = image_write_png(path, &img, s->o.png_level > 0 ? s->o.png_level : 1, &e);
+            }
+            double t2 = now_ms();
+            s->stats.png_ms += t2 - t1;
+            if (st == RENDER_OK && m)
+                st = movie_write(m, img.rgb, &e);
+            s->stats.encode_ms += now_ms() - t2;
+            if (st == RENDER_OK)
+                s->stats.frames++;
+            else
+                set_failed(s, st, &e);
+            frame++;
+        }
+        free(j.mem);
+    }
+    if (m) {
+        double t0 = now_ms();
+        st = movie_close(m, &e);
+        s->stats.encode_ms += now_ms() - t0;
+        if (st != RENDER_OK)
+            set_failed(s, st, &e);
+    }
+    render_image_free(&img);
+    render_destroy(r);
+    return NULL;
+}
+
+static void stream_free(render_stream *s)
+{
+    pthread_mutex_destroy(&s->lock);
+    pthread_cond_destroy(&s->not_empty);
+    pthread_cond_destroy(&s->not_full);
+    pthread_cond_destroy(&s->started);
+    free(s->png_pattern);
+    free(s->mp4_path);
+    free(s->q);
+    free(s);
+}
+
+render_status render_stream_start(render_stream **out, const render_stream_options *o,
+                                  render_error *e)
+{
+    *out = NULL;
+    if (!o)
+        return fail(e, RENDER_ARG, "render stream: no options");
+    render_stream *s = calloc(1, sizeof *s);
+    if (!s)
+        return fail(e, RENDER_NOMEM, "render stream: out of memory");
+    s->o = *o;
+    s->cap = o->queue > 0 ? o->queue : 3;
+    s->q = calloc((size_t)s->cap, sizeof *s->q);
+    s->png_pattern = dup_str(o->png_pattern);
+    s->mp4_path = dup_str(o->mp4_path);
+    s->o.png_pattern = s->png_pattern;
+    s->o.mp4_path = s->mp4_path;
+    pthread_mutex_init(&s->lock, NULL);
+    pthread_cond_init(&s->not_empty, NULL);
+    pthread_cond_init(&s->not_full, NULL);
+    pthread_cond_init(&s->started, NULL);
+    char *font = dup_str(o->render.font_path), *shaders = dup_str(o->render.shader_dir);
+    s->o.render.font_path = font;
+    s->o.render.shader_dir = shaders;
+    if (!s->q || (o->png_pattern && !s->png_pattern) || (o->mp4_path && !s->mp4_path) ||
+        (o->render.font_path && !font) || (o->render.shader_dir && !shaders)) {
+        free(font);
+        free(shaders);
+        stream_free(s);
+        return fail(e, RENDER_NOMEM, "render stream: out of memory");
+    }
+    if (pthread_create(&s->thread, NULL, stream_main, s) != 0) {
+        free(font);
+        free(shaders);
+        stream_free(s);
+        return fail(e, RENDER_THREAD, "render stream: cannot start the render thread");
+    }
+    pthread_mutex_lock(&s->lock);
+    while (!s->ready)
+        pthread_cond_wait(&s->started, &s->lock);
+    bool failed = s->failed;
+    pthread_mutex_unlock(&s->lock);
+    if (failed) {
+        render_status st = s->status;
+        if (e)
+            *e = s->err;
+        pthread_mutex_lock(&s->lock);
+        s->closing = true;
+        pthread_cond_signal(&s->not_empty);
+        pthread_mutex_unlock(&s->lock);
+        pthread_join(s->thread, NULL);
+        free(font);
+        free(shaders);
+        stream_free(s);
+        return st;
+    }
+    *out = s;
+    return RENDER_OK;
+}
+
+render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e)
+{
+    if (!s || !f)
+        return fail(e, RENDER_ARG, "render stream: NULL stream or frame");
+    job j;
+    render_status st = copy_frame(f, &j, e);
+    if (st != RENDER_OK)
+        return st;
+    double t0 = now_ms();
+    pthread_mutex_lock(&s->lock);
+    while (s->count == s->cap && !s->failed)
+        pthread_cond_wait(&s->not_full, &s->lock);
+    if (s->failed) {
+        st = s->status;
+        if (e)
+            *e = s->err;
+        pthread_mutex_unlock(&s->lock);
+        free(j.mem);
+        return st;
+    }
+    s->q[(s->head + s->count) % s->cap] = j;
+    s->count++;
+    s->stats.submit_wait_ms += now_ms() - t0;
+    pthread_cond_signal(&s->not_empty);
+    pthread_mutex_unlock(&s->lock);
+    return RENDER_OK;
+}
+
+render_status render_stream_finish(render_stream *s, render_stream_stats *stats,
+                                   render_error *e)
+{
+    if (!s)
+        return RENDER_OK;
+    pthread_mutex_lock(&s->lock);
+    s->closing = true;
+    pthread_cond_signal(&s->not_empty);
+    pthread_mutex_unlock(&s->lock);
+    pthread_join(s->thread, NULL);
+    render_status st = s->failed ? s->status : RENDER_OK;
+    if (st != RENDER_OK && e)
+        *e = s->err;
+    if (stats)
+        *stats = s->stats;
+    free((char *)s->o.render.font_path);
+    free((char *)s->o.render.shader_dir);
+    stream_free(s);
+    return st;
+}

@@ -1,0 +1,12 @@
+# Renderer tests: golden images, geometry, determinism and errors on both GL backends; the
+# render stream and its MP4 checked with ffprobe.
+rupert_test(test_render SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render.c
+            LIBS rupert_render ARGS osmesa TIMEOUT 120 LABELS render)
+add_test(NAME test_render_egl COMMAND test_render egl WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(test_render_egl PROPERTIES TIMEOUT 120 LABELS render)
+rupert_test(test_render_movie SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_movie.c
+            LIBS rupert_render TIMEOUT 120 LABELS render)
+if(RUPERT_SANITIZE)
+  set_tests_properties(test_render test_render_egl test_render_movie PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+endif()

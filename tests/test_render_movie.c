@@ -1,0 +1,156 @@
+/* test_render_movie.c: the render stream (deep copies, PNG frames, MP4) and the MP4 as
+ * ffprobe sees it: codec, size, frame count, duration. */
+#include "image.h"
+#include "movie.h"
+#include "render.h"
+#include "render_scene.h"
+#include "testlib.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t checksum(const void *p, size_t n)
+{
+    const uint8_t *b = p;
+    uint64_t h = 1469598103934665603ull;
+    for (size_t k = 0; k < n; k++)
+        h = (h ^ b[k]) * 1099511628211ull;
+    return h;
+}
+
+/* Runs ffprobe on path and reads "key=value" lines into the given buffers. */
+static bool probe(const char *path, char *codec, int *w, int *h, long *frames, double *dur,
+                  char *pixfmt)
+{
+    char cmd[800];
+    snprintf(cmd, sizeof cmd,
+             "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+             "stream=codec_name,width,height,nb_read_frames,duration,pix_fmt "
+             "-of default=noprint_wrappers=1 '%s'", path);
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return false;
+    char line[256];
+    while (fgets(line, sizeof line, p)) {
+        line[strcspn(line, "\n")] = 0;
+        char *v = strchr(line, '=');
+        if (!v)
+            continue;
+        *v++ = 0;
+        if (!strcmp(line, "codec_name"))
+            snprintf(codec, 32, "%s", v);
+        else if (!strcmp(line, "pix_fmt"))
+            snprintf(pixfmt, 32, "%s", v);
+        else if (!strcmp(line, "width"))
+            *w = atoi(v);
+        else if (!strcmp(line, "height"))
+            *h = atoi(v);
+        else if (!strcmp(line, "nb_read_frames"))
+            *frames = atol(v);
+        else if (!strcmp(line, "duration"))
+            *dur = atof(v);
+    }
+    return pclose(p) == 0;
+}
+
+static void test_stream(render_backend backend)
+{
+    const int nframes = 12, fps = 10;
+    char mp4[128];
+    snprintf(mp4, sizeof mp4, "render_stream_%s.mp4", render_backend_name(backend));
+    render_error e = {0};
+    render_stream *s = NULL;
+    /* 161 x 121: odd on purpose, the movie must come out 160 x 120. */
+    render_stream_options o = {.render = {.width = 161, .height = 121, .backend = backend},
+                               .queue = 2, .png_pattern = "render_stream_%03d.png",
+                               .mp4_path = mp4, .fps = fps};
+    render_status st = render_stream_start(&s, &o, &e);
+    if (!t_check(st == RENDER_OK, "the render stream starts", "%s", e.msg))
+        return;
+    scene sc;
+    scene_make(&sc, 0);
+    size_t n = (size_t)sc.f.grid.cols * sc.f.grid.rows;
+    bool unchanged = true, submitted = true;
+    for (int k = 0; k < nframes; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        uint64_t before = checksum(sc.field, n * sizeof(float)) ^ checksum(sc.broken, sizeof sc.broken);
+        submitted &= render_stream_submit(s, &sc.f, &e) == RENDER_OK;
+        /* the engine goes on at once: overwrite the arrays while the thread renders */
+        uint64_t after = checksum(sc.field, n * sizeof(float)) ^ checksum(sc.broken, sizeof sc.broken);
+        unchanged &= before == after;
+        if (k == 5) {
+            for (size_t m = 0; m < n; m++)
+                sc.field[m] = 0;
+        }
+    }
+    t_check(submitted, "every frame is accepted", "%s", e.msg);
+    t_check(unchanged, "submitting never changes the caller's data", "%d frames", nframes);
+    render_stream_stats stats;
+    st = render_stream_finish(s, &stats, &e);
+    t_check(st == RENDER_OK && stats.frames == nframes, "the stream renders every frame",
+            "%d frames, %.1f ms rendering, %.1f ms PNG, %.1f ms encoding; %s", stats.frames,
+            stats.render_ms, stats.png_ms, stats.encode_ms, e.msg);
+
+    /* Frame 5 was zeroed right after submission: the PNG must show the submitted state. */
+    scene_free(&sc);
+    scene_make(&sc, 0.25 * 5);
+    render_ctx *r = NULL;
+    render_image direct, png;
+    if (render_create(&r, &o.render, &e) == RENDER_OK &&
+        render_image_alloc(&direct, 161, 121, &e) == RENDER_OK &&
+        render_draw(r, &sc.f, &direct, &e) == RENDER_OK &&
+        image_read_png("render_stream_005.png", &png, &e) == RENDER_OK) {
+        t_check(png.width == 161 && memcmp(png.rgb, direct.rgb, 161 * 121 * 3) == 0,
+                "a streamed PNG frame equals the frame rendered directly", "frame %d", 5);
+        render_image_free(&png);
+        render_image_free(&direct);
+    } else {
+        t_check(false, "a streamed PNG frame equals the frame rendered directly", "%s", e.msg);
+    }
+    render_destroy(r);
+    scene_free(&sc);
+
+    char codec[32] = "", pixfmt[32] = "";
+    int w = 0, h = 0;
+    long frames = 0;
+    double dur = 0;
+    bool ok = probe(mp4, codec, &w, &h, &frames, &dur, pixfmt);
+    t_check(ok, "ffprobe reads the movie", "%s", mp4);
+    t_check(!strcmp(codec, "h264") && !strcmp(pixfmt, "yuv420p"), "the movie is H.264 yuv420p",
+            "%s %s", codec, pixfmt);
+    t_check(w == 160 && h == 120, "odd 161 x 121 frames are cropped to even 160 x 120",
+            "%d x %d", w, h);
+    t_check(frames == nframes, "the movie has every frame", "%ld", frames);
+    t_close(dur, (double)nframes / fps, 0.5 / fps, "the movie lasts frames / fps seconds");
+    for (int k = 0; k < nframes; k++) {
+        char p[64];
+        snprintf(p, sizeof p, "render_stream_%03d.png", k);
+        remove(p);
+    }
+    remove(mp4);
+}
+
+static void test_movie_errors(void)
+{
+    render_error e = {0};
+    movie *m = NULL;
+    render_status st = movie_open(&m, "/nonexistent-dir/x.mp4", 64, 64, NULL, &e);
+    t_check(st == RENDER_VIDEO && m == NULL, "an unwritable movie path is a VIDEO error", "%s",
+            e.msg);
+    render_stream *s = NULL;
+    render_stream_options o = {.render = {.width = 64, .height = 64, .shader_dir = "/nonexistent"}};
+    st = render_stream_start(&s, &o, &e);
+    t_check(st == RENDER_SHADER && s == NULL, "a stream whose renderer fails reports it at start",
+            "%s %s", render_status_name(st), e.msg);
+}
+
+int main(int argc, char **argv)
+{
+    test_movie_errors();
+    test_stream(RENDER_BACKEND_OSMESA);
+    test_stream(RENDER_BACKEND_EGL);
+    return t_done();
+}
