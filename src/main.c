@@ -1,3 +1,51 @@
 /* main.c: the rupert command line; the one place that wires engine, renderer and plots. */
 #include <stdio.h>
-int main(int argc, char **argv) { (void)argc; (void)argv; puts("rupert"); return 0; }
+#include <string.h>
+
+#include "cli/cli.h"
+
+static const char help[] =
+    "rupert: how residually stressed (chemically toughened) glass shatters, on a triangular\n"
+    "bond network of the plate's tensile mid-plane.\n"
+    "\n"
+    "usage: rupert COMMAND [options]     (rupert COMMAND --help for each)\n"
+    "\n"
+    "commands:\n"
+    "  run SCENE       static stage (residual stress) and impact; writes outputs/<name>/\n"
+    "  check SCENE     validate a scene, print it resolved with derived quantities\n"
+    "  analyze RUN...  fragments, crack chains, crack speeds, N_c(r), figure panels\n"
+    "  bench WHAT      time the static solve (static), the time step (step), the\n"
+    "                  renderer (render)\n"
+    "\n"
+    "examples:\n"
+    "  rupert run scenes/case2.yaml                    the study's case 2, movie and figures\n"
+    "  rupert run scenes/case2.yaml --set lattice.a=4e-4 --out outputs/case2-coarse\n"
+    "  rupert check scenes/paper/case4.yaml\n"
+    "  rupert analyze outputs/case2\n"
+    "\n"
+    "Scenes are YAML (docs/scenes.md); outputs are HDF5, CSV, PNG/PDF and MP4 (docs/output.md).\n"
+    "Exit status: 0 success, 2 bad input (scene or command line), 1 failure at run time.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        fputs(help, argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        puts("rupert 0.1.0");
+        return 0;
+    }
+    static const struct {
+        const char *name;
+        int (*fn)(int, char **);
+    } cmds[] = {
+        {"run", cmd_run}, {"check", cmd_check}, {"analyze", cmd_analyze}, {"bench", cmd_bench},
+    };
+    for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
+        if (!strcmp(argv[1], cmds[k].name))
+            return cmds[k].fn(argc - 1, argv + 1);
+    fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, bench; see rupert --help)\n",
+            argv[1]);
+    return 2;
+}

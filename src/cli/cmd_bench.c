@@ -1,0 +1,197 @@
+/* cmd_bench.c: `rupert bench static|step|render`: timings with medians, not tests. */
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#include "cli.h"
+#include "lattice.h"
+#include "prestress.h"
+#include "render.h"
+#include "scene.h"
+#include "step.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static long peak_rss_kb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_maxrss;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static const char help[] =
+    "usage: rupert bench static|step|render [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
+    "                    [--steps N]\n"
+    "\n"
+    "  static  the static stage of case 2 (417,094 nodes) to relative residual 1e-10:\n"
+    "          seconds, iterations, peak memory (median of --repeat runs, default 3)\n"
+    "  step    the dynamic stage of case 2 (prestress, drive and fracture on) for --steps\n"
+    "          steps (default 200) with 1 and 2 threads: million node-steps per second,\n"
+    "          parallel efficiency, bytes per node\n"
+    "  render  a 1920x1080 frame of the case-2 plate with 100,000 broken bonds, fronts and\n"
+    "          labels, and MP4 encoding of 120 frames\n"
+    "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
+    ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
+
+int cmd_bench(int argc, char **argv)
+{
+    const char *what = NULL, *scene = NULL;
+    const char *sets[64];
+    int nsets = 0, repeat = 3, steps = 200;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(help, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--scene") && i + 1 < argc) {
+            scene = argv[++i];
+        } else if (!strcmp(argv[i], "--set") && i + 1 < argc && nsets < 64) {
+            sets[nsets++] = argv[++i];
+        } else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) {
+            repeat = atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
+            steps = atoi(argv[++i]);
+        } else if (argv[i][0] != '-' && !what) {
+            what = argv[i];
+        } else {
+            fprintf(stderr, "rupert: error: unknown option '%s' (see rupert bench --help)\n", argv[i]);
+            return 2;
+        }
+    }
+    if (!what || (strcmp(what, "static") && strcmp(what, "step") && strcmp(what, "render"))) {
+        fputs(help, stderr);
+        return 2;
+    }
+    if (repeat < 1 || steps < 1) {
+        fprintf(stderr, "rupert: error: --repeat and --steps want positive numbers\n");
+        return 2;
+    }
+    if (!strcmp(what, "render")) {
+        render_bench_options o = {0};
+        render_bench_result r;
+        render_error re = {0};
+        if (render_bench(&o, &r, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: error: render benchmark failed: %s\n", re.msg);
+            return 1;
+        }
+        printf("bench render: %d nodes, %d broken-bond segments, 1920x1080\n", r.nodes, r.segments);
+        printf("  frame: median %.1f ms, min %.1f ms (target <= 40 ms)\n", r.ms_per_frame_median, r.ms_per_frame_min);
+        printf("  encode: %.1f frames/s, %.1f ms/frame (target >= 60 fps)\n", r.encode_fps, r.encode_ms_per_frame);
+        printf("  renderer creation %.0f ms, peak RSS %.1f MB\n", r.create_ms, r.peak_rss_kb / 1024.0);
+        return 0;
+    }
+    scene_t s;
+    err_t e = {0};
+    char def[1100];
+    snprintf(def, sizeof def, "%s/scenes/paper/case2.yaml", RUPERT_SOURCE_DIR);
+    if (scene_load(&s, scene ? scene : def, sets, nsets, &e)) {
+        cli_print_error(&e);
+        return 2;
+    }
+    material_props mp;
+    if (material_derive(&s.material, &mp, &e)) {
+        cli_print_error(&e);
+        return 2;
+    }
+    lattice_t lat;
+    if (lattice_create(&lat, &s, &e)) {
+        cli_print_error(&e);
+        return 1;
+    }
+    if (!strcmp(what, "static")) {
+        double *t = malloc((size_t)repeat * sizeof *t);
+        prestress_t ps;
+        int it = 0;
+        double res = 0;
+        for (int k = 0; k < repeat; k++) {
+            double t0 = now();
+            if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+                cli_print_error(&e);
+                return 1;
+            }
+            t[k] = now() - t0;
+            it = ps.stats.iterations;
+            res = ps.stats.relative_residual;
+            if (k < repeat - 1)
+                prestress_free(&ps);
+        }
+        printf("bench static: %s, %zu nodes, %d threads\n", s.name, lat.n, omp_get_max_threads());
+        printf("  solver %s, %d iterations, relative residual %.3g (target 1e-10)\n", ps.stats.method, it, res);
+        printf("  static stage (loads, solve, stresses, bond strains): median %.3f s over %d runs (target < 3 s)\n",
+               median(t, repeat), repeat);
+        printf("  of which solve %.3f s (multigrid set-up %.3f s), solver memory %.1f MB\n", ps.stats.seconds,
+               ps.stats.setup_seconds, ps.stats.bytes / 1048576.0);
+        printf("  peak RSS %.1f MB (target < 300 MB)\n", peak_rss_kb() / 1024.0);
+        printf("  sigma_e max %.3f MPa, bond strain max %.6f\n", ps.ext.smax * 1e-6, ps.bond_strain_max);
+        prestress_free(&ps);
+        free(t);
+        lattice_destroy(&lat);
+        return 0;
+    }
+    /* step: the static state first (not timed), then steps with 1 and 2 threads. */
+    prestress_t ps;
+    if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+        cli_print_error(&e);
+        return 1;
+    }
+    long rss0 = peak_rss_kb();
+    double rate[3] = {0};
+    size_t bytes_node = 0;
+    int maxt = omp_get_max_threads() >= 2 ? 2 : 1;
+    for (int th = 1; th <= maxt; th++) {
+        omp_set_num_threads(th);
+        double samples[16];
+        int nrep = repeat > 16 ? 16 : repeat;
+        for (int k = 0; k < nrep; k++) {
+            lattice_t l2;
+            lattice_create(&l2, &s, &e);
+            step_state st;
+            if (step_init(&st, &l2, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e)) {
+                cli_print_error(&e);
+                return 1;
+            }
+            series_rec rec;
+            size_t nb;
+            for (int q = 0; q < 5; q++)
+                step_advance(&st, false, &rec, &nb, &e);
+            double t0 = now();
+            for (int q = 0; q < steps; q++)
+                step_advance(&st, q % 10 == 0, &rec, &nb, &e);
+            samples[k] = (double)steps * (double)l2.n / (now() - t0);
+            bytes_node = (size_t)(8 * 4 + (st.fcx ? 16 : 0) + (st.fex ? 16 : 0) + (st.T ? 16 : 0) + 4 + 1 + 1 + 3 + 16 + 4);
+            step_free(&st);
+            lattice_destroy(&l2);
+        }
+        rate[th] = median(samples, nrep);
+    }
+    printf("bench step: %s, %zu nodes, %d steps after 5 warm-up, median of %d\n", s.name, lat.n, steps, repeat);
+    printf("  1 thread : %.1f M node-steps/s (target >= 65)\n", rate[1] * 1e-6);
+    if (maxt >= 2)
+        printf("  2 threads: %.1f M node-steps/s (target >= 120), parallel efficiency %.0f%%\n", rate[2] * 1e-6,
+               100.0 * rate[2] / (2.0 * rate[1]));
+    printf("  state arrays %zu bytes/node (target <= 300); peak RSS %.1f MB (static stage %.1f MB)\n", bytes_node,
+           peak_rss_kb() / 1024.0, rss0 / 1024.0);
+    prestress_free(&ps);
+    lattice_destroy(&lat);
+    return 0;
+}

@@ -1,0 +1,433 @@
+/* cmd_run.c: `rupert run` and `rupert check`. */
+#define _XOPEN_SOURCE 700
+#include <dirent.h>
+#include <errno.h>
+#include <ftw.h>
+#include <libgen.h>
+#include <math.h>
+#include <omp.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "frames.h"
+#include "lattice.h"
+#include "material.h"
+#include "progress.h"
+#include "render.h"
+#include "run.h"
+#include "scene.h"
+
+#define MAX_SETS 128
+
+static volatile sig_atomic_t stop_flag;
+static void on_signal(int sig) { stop_flag = 1; (void)sig; }
+
+typedef struct run_args {
+    const char *scene;
+    const char *sets[MAX_SETS];
+    int nsets;
+    const char *out;
+    int threads;
+    bool force, no_cache, static_only, no_frames;
+    const char *restart;
+    const char *gl;
+} run_args;
+
+static const char run_help[] =
+    "usage: rupert run SCENE [options]\n"
+    "\n"
+    "Runs a scene: the static stage (residual stress of the pre-stressed plate) and, when the\n"
+    "scene has a dynamics section, the impact (hole, drive, waves, fracture), with snapshots,\n"
+    "break log, time series, frames and movie as the scene asks.\n"
+    "\n"
+    "options:\n"
+    "  --set KEY=VALUE    override a scene value (repeatable), e.g. --set lattice.a=2e-4\n"
+    "  --out DIR          output folder (default outputs/<scene name>/)\n"
+    "  --force            replace an existing output folder of an earlier run\n"
+    "  --threads N        OpenMP threads (results are identical for any N)\n"
+    "  --stage static     stop after the static stage\n"
+    "  --no-cache         do not use or fill the static-solution cache (outputs/.cache)\n"
+    "  --no-frames        skip rendering even if the scene has a render section\n"
+    "  --gl osmesa|egl    OpenGL backend for frames (default: the scene's render.gl)\n"
+    "  --restart FILE:STEP  continue from the snapshot at STEP of FILE (a run.h5)\n"
+    "  --quiet            no progress bar or log\n"
+    "\n"
+    "writes: summary.json, scene.yaml (resolved), static.h5, run.h5, frames/, movie.mp4,\n"
+    "analysis/ (when the scene has an analysis section).  Exit status: 0 done, 2 bad input,\n"
+    "1 failure at run time (outputs keep everything computed up to it).\n";
+
+static const char check_help[] =
+    "usage: rupert check SCENE [--set KEY=VALUE]...\n"
+    "\n"
+    "Validates the scene and prints it resolved (every default filled in) with the derived\n"
+    "quantities: wave speeds, bond stiffnesses, time step and its stability limit, node and\n"
+    "bond counts.  Exit status 0 when the scene is valid, 2 otherwise.\n";
+
+/* Parses the options run and check share; returns 0, or the exit status to leave with. */
+static int parse_args(int argc, char **argv, run_args *a, bool is_run)
+{
+    memset(a, 0, sizeof *a);
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        bool more = i + 1 < argc;
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            fputs(is_run ? run_help : check_help, stdout);
+            return -1;
+        } else if (!strcmp(s, "--set") && more) {
+            if (a->nsets == MAX_SETS) {
+                fprintf(stderr, "rupert: error: at most %d --set options\n", MAX_SETS);
+                return 2;
+            }
+            a->sets[a->nsets++] = argv[++i];
+        } else if (!strncmp(s, "--set=", 6)) {
+            if (a->nsets < MAX_SETS)
+                a->sets[a->nsets++] = s + 6;
+        } else if (is_run && !strcmp(s, "--out") && more) {
+            a->out = argv[++i];
+        } else if (is_run && !strcmp(s, "--threads") && more) {
+            char *end;
+            long t = strtol(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 1024) {
+                fprintf(stderr, "rupert: error: --threads wants a whole number from 1 to 1024, got '%s'\n", argv[i]);
+                return 2;
+            }
+            a->threads = (int)t;
+        } else if (is_run && !strcmp(s, "--stage") && more) {
+            const char *v = argv[++i];
+            if (strcmp(v, "static") != 0) {
+                fprintf(stderr, "rupert: error: --stage takes 'static' (got '%s')\n", v);
+                return 2;
+            }
+            a->static_only = true;
+        } else if (is_run && !strcmp(s, "--force")) {
+            a->force = true;
+        } else if (is_run && !strcmp(s, "--no-cache")) {
+            a->no_cache = true;
+        } else if (is_run && !strcmp(s, "--no-frames")) {
+            a->no_frames = true;
+        } else if (is_run && !strcmp(s, "--restart") && more) {
+            a->restart = argv[++i];
+        } else if (is_run && !strcmp(s, "--gl") && more) {
+            a->gl = argv[++i];
+        } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
+            cli_quiet = true;
+            progress_quiet(1);
+        } else if (s[0] == '-') {
+            fprintf(stderr, "rupert: error: unknown or incomplete option '%s' (see rupert %s --help)\n", s,
+                    is_run ? "run" : "check");
+            return 2;
+        } else if (!a->scene) {
+            a->scene = s;
+        } else {
+            fprintf(stderr, "rupert: error: one scene at a time (got '%s' and '%s')\n", a->scene, s);
+            return 2;
+        }
+    }
+    if (!a->scene) {
+        fprintf(stderr, "rupert: error: no scene given (usage: rupert %s SCENE)\n", is_run ? "run" : "check");
+        return 2;
+    }
+    return 0;
+}
+
+static char *scene_text(const scene_t *s)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    scene_write_yaml(s, f);
+    fclose(f);
+    return buf;
+}
+
+static int rm_entry(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb, (void)flag, (void)ftw;
+    return remove(p);
+}
+
+/* An output folder is ours to replace only when it holds a previous run. */
+static err_code prepare_out(const char *dir, bool force, err_t *e)
+{
+    struct stat sb;
+    if (stat(dir, &sb) == 0) {
+        if (!S_ISDIR(sb.st_mode))
+            return err_set(e, ERR_OUTPUT_EXISTS, "%s exists and is not a folder", dir);
+        char probe[1100];
+        bool empty = true, ours = false;
+        static const char *marks[] = {"summary.json", "static.h5", "run.h5", "scene.yaml"};
+        for (int k = 0; k < 4; k++) {
+            snprintf(probe, sizeof probe, "%s/%s", dir, marks[k]);
+            if (access(probe, F_OK) == 0)
+                ours = true, empty = false;
+        }
+        if (empty) {
+            DIR *dp = opendir(dir);
+            struct dirent *de;
+            while (dp && (de = readdir(dp)))
+                if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
+                    empty = false;
+            if (dp)
+                closedir(dp);
+        }
+        if (!empty && !force)
+            return err_set(e, ERR_OUTPUT_EXISTS, "output folder %s holds an earlier run; it is not overwritten", dir);
+        if (!empty && force) {
+            if (!ours)
+                return err_set(e, ERR_OUTPUT_EXISTS, "%s does not look like a rupert run folder; not removed", dir);
+            if (nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
+                return err_set(e, ERR_IO, "cannot clear %s: %s", dir, strerror(errno));
+        }
+    }
+    return cli_mkdirs(dir, e);
+}
+
+static int load_scene(const run_args *a, scene_t *s)
+{
+    err_t e = {0};
+    if (scene_load(s, a->scene, a->sets, a->nsets, &e)) {
+        cli_print_error(&e);
+        return err_exit_status(e.code);
+    }
+    return 0;
+}
+
+/* --- frames during a run ---------------------------------------------------------------- */
+
+typedef struct stream_ctx {
+    const scene_t *s;
+    frame_buf fb;
+    render_stream *rs;
+    double rho_cr2, cl, cs;
+    bool failed;
+    char msg[512];
+} stream_ctx;
+
+static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
+{
+    stream_ctx *c = ctx;
+    if (c->failed)
+        return ERR_OK;
+    err_code rc = frames_add_breaks(&c->fb, fr->lat, fr->new_breaks, fr->n_new_breaks, true, e);
+    if (rc)
+        return rc;
+    frames_set_field(&c->fb, fr->lat, fr->smax);
+    render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, fr->t, fr->tn);
+    render_error re = {0};
+    if (render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
+        /* A renderer failure costs the movie, never the run: report it at the end. */
+        c->failed = true;
+        snprintf(c->msg, sizeof c->msg, "%s", re.msg);
+    }
+    return ERR_OK;
+}
+
+static void on_progress(void *ctx, const char *stage, int64_t done, int64_t total, double tn, int64_t broken)
+{
+    char extra[128];
+    if (!strcmp(stage, "static"))
+        snprintf(extra, sizeof extra, "solving equilibrium");
+    else
+        snprintf(extra, sizeof extra, "step %lld/%lld  2tc_r/L %.3f  broken %lld", (long long)done,
+                 (long long)total, tn, (long long)broken);
+    progress_update(stage, done, total, extra);
+}
+
+int cmd_run(int argc, char **argv)
+{
+    run_args a;
+    int rc0 = parse_args(argc, argv, &a, true);
+    if (rc0)
+        return rc0 < 0 ? 0 : rc0;
+    scene_t s;
+    if ((rc0 = load_scene(&a, &s)))
+        return rc0;
+    if (a.threads)
+        omp_set_num_threads(a.threads);
+    char out[1024], cache[1100];
+    if (a.out)
+        snprintf(out, sizeof out, "%s", a.out);
+    else
+        snprintf(out, sizeof out, "outputs/%s", s.name);
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s", out);
+    snprintf(cache, sizeof cache, "%s/.cache", dirname(tmp));
+    err_t e = {0};
+    int64_t rstep = 0;
+    char rpath[1024] = "";
+    if (a.restart) {
+        const char *colon = strrchr(a.restart, ':');
+        char *end = NULL;
+        if (colon)
+            rstep = strtoll(colon + 1, &end, 10);
+        if (!colon || !end || *end || rstep < 0) {
+            fprintf(stderr, "rupert: error: --restart wants FILE:STEP, e.g. outputs/case2/run.h5:400 (got '%s')\n", a.restart);
+            return 2;
+        }
+        snprintf(rpath, sizeof rpath, "%.*s", (int)(colon - a.restart), a.restart);
+        if (access(rpath, R_OK) != 0) {
+            fprintf(stderr, "rupert: error: cannot read restart file %s\n", rpath);
+            return 2;
+        }
+    }
+    if (prepare_out(out, a.force, &e)) {
+        cli_print_error(&e);
+        return err_exit_status(e.code);
+    }
+    char *yaml = scene_text(&s);
+    char path[1100];
+    snprintf(path, sizeof path, "%s/scene.yaml", out);
+    FILE *sf = fopen(path, "w");
+    if (sf) {
+        fputs(yaml ? yaml : "", sf);
+        fclose(sf);
+    }
+    cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
+
+    stream_ctx sc = {.s = &s};
+    run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
+                  .static_only = a.static_only, .restart_h5 = a.restart ? rpath : NULL,
+                  .restart_step = rstep, .stop = &stop_flag};
+    o.hooks.progress = cli_quiet ? NULL : on_progress;
+    bool frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames;
+    material_props mp;
+    material_derive(&s.material, &mp, &e);
+    if (frames) {
+        lattice_t lat;
+        if (lattice_create(&lat, &s, &e) == ERR_OK) {
+            frames_init(&sc.fb, &lat, &e);
+            lattice_destroy(&lat);
+        }
+        sc.rho_cr2 = s.material.rho * mp.cr * mp.cr;
+        sc.cl = mp.cl, sc.cs = mp.cs;
+        char pat[1100], mp4[1100];
+        snprintf(pat, sizeof pat, "%s/frames", out);
+        cli_mkdirs(pat, &e);
+        snprintf(pat, sizeof pat, "%s/frames/frame_%%05d.png", out);
+        snprintf(mp4, sizeof mp4, "%s/movie.mp4", out);
+        render_stream_options so = {.render = {.width = s.render.width, .height = s.render.height},
+                                    .png_pattern = s.render.png ? pat : NULL,
+                                    .mp4_path = s.render.mp4 ? mp4 : NULL,
+                                    .fps = (int)lround(s.render.fps), .crf = s.render.crf};
+        render_error re = {0};
+        const char *gl = a.gl ? a.gl : s.render.gl;
+        if (render_backend_parse(gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: error: %s\n", re.msg);
+            return 2;
+        }
+        if (render_stream_start(&sc.rs, &so, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: warning: no frames: the renderer did not start: %s\n", re.msg);
+            frames = false;
+        } else {
+            o.hooks.ctx = &sc;
+            o.hooks.frame = on_frame;
+            o.hooks.frame_every = s.render.every;
+        }
+    }
+    if (o.hooks.progress && !o.hooks.ctx)
+        o.hooks.ctx = &sc;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    run_result r;
+    err_code rc = run_scene(&s, &o, &r, &e);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    progress_clear();
+    if (frames) {
+        render_stream_stats ss = {0};
+        render_error re = {0};
+        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
+            fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
+        else
+            cli_log("rendered %d frames (%.1f ms each)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0);
+        frames_free(&sc.fb);
+    }
+    err_t e2 = {0};
+    if (rc == ERR_OK || r.nodes > 0)
+        run_write_summary(&s, &r, out, &e2);
+    if (rc == ERR_OK) {
+        cli_log("static: sigma_e max %.2f MPa, min %.2f MPa, bond strain max %.5f, %s %d iterations, "
+                "residual %.2e, %.2f s%s",
+                r.ps.ext.smax * 1e-6, r.ps.ext.smin * 1e-6, r.ps.bond_strain_max,
+                r.ps.stats.method ? r.ps.stats.method : "-", r.ps.stats.iterations,
+                r.ps.stats.relative_residual, r.seconds_static, r.ps.from_cache ? " (cached solution)" : "");
+        if (r.dynamic)
+            cli_log("dynamic: %lld steps, %lld bonds broken, %.2f s, %.1f M node-steps/s, energy budget residual %.2e",
+                    (long long)r.steps, (long long)r.broken, r.seconds_dynamic,
+                    r.node_steps_per_second * 1e-6, r.budget_residual);
+    }
+    if (rc == ERR_OK && s.analysis.on && r.dynamic) {
+        cli_analyze_opts ao = {.at = -1.0, .plots = s.analysis.plots, .quiet = cli_quiet};
+        err_t ea = {0};
+        if (cli_analyze_dir(out, &ao, &ea)) {
+            cli_print_error(&ea);
+            rc = ea.code;
+            e = ea;
+        }
+    }
+    run_result_free(&r);
+    free(yaml);
+    if (rc) {
+        cli_print_error(&e);
+        return err_exit_status(rc);
+    }
+    return 0;
+}
+
+int cmd_check(int argc, char **argv)
+{
+    run_args a;
+    int rc0 = parse_args(argc, argv, &a, false);
+    if (rc0)
+        return rc0 < 0 ? 0 : rc0;
+    scene_t s;
+    if ((rc0 = load_scene(&a, &s)))
+        return rc0;
+    err_t e = {0};
+    material_props mp;
+    if (material_derive(&s.material, &mp, &e)) {
+        cli_print_error(&e);
+        return 2;
+    }
+    scene_write_yaml(&s, stdout);
+    double kn, kt;
+    material_bond_stiffness(&mp, s.lattice.a, &kn, &kt);
+    size_t n = lattice_count_nodes(&s);
+    lattice_t lat;
+    size_t nb = 0;
+    if (lattice_create(&lat, &s, &e) == ERR_OK) {
+        nb = lat.nbonds;
+        lattice_destroy(&lat);
+    }
+    double wmax = material_omega_max(kn, kt), dt = s.dynamics.dt_factor * s.lattice.a / mp.cr;
+    printf("derived:\n");
+    printf("  lambda_Pa: %.6g\n  mu_Pa: %.6g\n  kappa_Pa: %.6g\n", mp.lambda, mp.mu, mp.kappa);
+    printf("  c_l: %.6f   # m/s\n  c_s: %.6f   # m/s\n  c_r: %.6f   # m/s\n  c_r_over_c_s: %.6f\n",
+           mp.cl, mp.cs, mp.cr, mp.eta);
+    printf("  k_n: %.6g   # 1/s^2\n  k_t: %.6g   # 1/s^2\n", kn, kt);
+    printf("  rho_cr2_Pa: %.6g   # stress unit of the normalised output\n", s.material.rho * mp.cr * mp.cr);
+    printf("  nodes: %zu\n  bonds: %zu\n", n, nb);
+    printf("  node_area_m2: %.6g\n", 0.86602540378443864676 * s.lattice.a * s.lattice.a);
+    if (s.dynamics.on) {
+        double per = 2.0 * dt * mp.cr / s.plate.size;
+        printf("  dt_s: %.6g\n  dt_max_s: %.6g   # Verlet limit 2/omega_max\n  dt_factor_max: %.6f\n", dt,
+               2.0 / wmax, 2.0 / wmax * mp.cr / s.lattice.a);
+        printf("  steps: %.0f\n  zeta_per_s: %.6g\n", ceil(s.dynamics.t_end / per - 1e-9),
+               s.dynamics.zeta * 2.0 * mp.cr / s.plate.size);
+        if (dt >= 2.0 / wmax) {
+            err_set_at(&e, ERR_DT_UNSTABLE, s.path, 0, "dynamics.dt_factor",
+                       "dt_factor %.4g is beyond the Verlet stability limit %.4f", s.dynamics.dt_factor,
+                       2.0 / wmax * mp.cr / s.lattice.a);
+            cli_print_error(&e);
+            return 2;
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,87 @@
+/* common.c: what every subcommand shares: errors, logging, lists, folders, progress. */
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "progress.h"
+
+bool cli_quiet;
+
+void cli_log(const char *fmt, ...)
+{
+    if (cli_quiet)
+        return;
+    progress_clear();
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("rupert: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+static const char *hint(err_code c)
+{
+    switch (c) {
+    case ERR_OUTPUT_EXISTS: return "give --force to replace it, or --out DIR for another folder";
+    case ERR_EPS_B_TOO_LOW: return "raise fracture.eps_b, or lower prestress.eps0";
+    case ERR_DT_UNSTABLE: return "lower dynamics.dt_factor";
+    case ERR_SCENE_UNSTABLE_NETWORK: return "the triangular network needs nu <= 1/4 (plane strain) or 1/3 (plane stress)";
+    case ERR_SCENE_TOO_LARGE: return "use a coarser lattice.a";
+    case ERR_CLI: return "see rupert --help";
+    case ERR_SOLVE: return "raise static.max_iter or loosen static.tol";
+    default: return NULL;
+    }
+}
+
+void cli_print_error(const err_t *e)
+{
+    progress_clear();
+    char buf[2048];
+    err_format(e, buf, sizeof buf);
+    fprintf(stderr, "rupert: error [%s]: %s\n", err_name(e->code), buf);
+    const char *h = hint(e->code);
+    if (h)
+        fprintf(stderr, "rupert: hint: %s\n", h);
+}
+
+bool cli_parse_list(const char *s, double *v, int n)
+{
+    const char *p = s;
+    for (int k = 0; k < n; k++) {
+        char *end;
+        errno = 0;
+        v[k] = strtod(p, &end);
+        if (end == p || errno)
+            return false;
+        p = end;
+        if (k < n - 1) {
+            if (*p != ',')
+                return false;
+            p++;
+        }
+    }
+    return *p == '\0';
+}
+
+err_code cli_mkdirs(const char *path, err_t *e)
+{
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s", path);
+    for (char *p = tmp + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+                return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
+            *p = '/';
+        }
+    if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+        return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
+    return ERR_OK;
+}

@@ -1,0 +1,148 @@
+/* frames.c: lattice state to renderer frame data. */
+#include "frames.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e)
+{
+    memset(fb, 0, sizeof *fb);
+    int cmin = lat->row_c0[0], cmax = lat->row_c0[0];
+    for (int k = 0; k < lat->nrows; k++) {
+        int c0 = lat->row_c0[k], c1 = c0 + (int)(lat->row_start[k + 1] - lat->row_start[k]);
+        if (c0 < cmin)
+            cmin = c0;
+        if (c1 > cmax)
+            cmax = c1;
+    }
+    fb->cmin = cmin;
+    render_grid *g = &fb->grid;
+    g->cols = cmax - cmin;
+    g->rows = lat->nrows;
+    g->a = lat->a;
+    g->h = lat->h;
+    g->row0_parity = ((lat->row_g[0] % 2) + 2) % 2;
+    /* texel (0, 0) unshifted: node (row 0, column c0[0]) moved back to column cmin */
+    g->x0 = lat->x[lat->row_start[0]] - lat->a * (lat->row_c0[0] - cmin) - 0.5 * lat->a * g->row0_parity;
+    g->y0 = lat->y[lat->row_start[0]];
+    g->angle = lat->angle;
+    fb->cells = (size_t)g->cols * (size_t)g->rows;
+    fb->values = malloc(fb->cells * sizeof(float));
+    if (!fb->values)
+        return err_set(e, ERR_NOMEM, "cannot allocate a frame grid of %zu cells", fb->cells);
+    return ERR_OK;
+}
+
+void frames_free(frame_buf *fb)
+{
+    free(fb->values);
+    free(fb->frag);
+    free(fb->broken);
+    free(fb->breaking);
+    memset(fb, 0, sizeof *fb);
+}
+
+void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *v)
+{
+    for (size_t c = 0; c < fb->cells; c++)
+        fb->values[c] = NAN;
+    for (int k = 0; k < lat->nrows; k++) {
+        size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
+            fb->values[base + (i - lat->row_start[k])] =
+                (lat->flag[i] & NODE_REMOVED) ? NAN : v[i];
+    }
+}
+
+render_segment frames_segment(const lattice_t *lat, size_t i, size_t j)
+{
+    double x0, y0, x1, y1;
+    lattice_to_plate(lat, lat->x[i], lat->y[i], &x0, &y0);
+    lattice_to_plate(lat, lat->x[j], lat->y[j], &x1, &y1);
+    return (render_segment){(float)x0, (float)y0, (float)x1, (float)y1};
+}
+
+static err_code push(render_segment **a, size_t *n, size_t *cap, render_segment s, err_t *e)
+{
+    if (*n == *cap) {
+        size_t nc = *cap ? 2 * *cap : 4096;
+        render_segment *p = realloc(*a, nc * sizeof *p);
+        if (!p)
+            return err_set(e, ERR_NOMEM, "cannot keep broken bonds for frames");
+        *a = p, *cap = nc;
+    }
+    (*a)[(*n)++] = s;
+    return ERR_OK;
+}
+
+err_code frames_add_breaks(frame_buf *fb, const lattice_t *lat, const break_rec *b, size_t n,
+                           bool current, err_t *e)
+{
+    if (current)
+        fb->n_breaking = 0;
+    for (size_t q = 0; q < n; q++) {
+        render_segment s = frames_segment(lat, (size_t)b[q].i, (size_t)b[q].j);
+        err_code rc = push(&fb->broken, &fb->n_broken, &fb->cap_broken, s, e);
+        if (!rc && current)
+            rc = push(&fb->breaking, &fb->n_breaking, &fb->cap_breaking, s, e);
+        if (rc)
+            return rc;
+    }
+    return ERR_OK;
+}
+
+err_code frames_set_broken(frame_buf *fb, const lattice_t *lat, err_t *e)
+{
+    fb->n_broken = fb->n_breaking = 0;
+    for (size_t b = 0; b < 3 * lat->n; b++)
+        if (lat->bond[b] == BOND_BROKEN) {
+            size_t i, j;
+            lattice_bond_nodes(lat, b, &i, &j);
+            err_code rc = push(&fb->broken, &fb->n_broken, &fb->cap_broken, frames_segment(lat, i, j), e);
+            if (rc)
+                return rc;
+        }
+    return ERR_OK;
+}
+
+static render_cmap cmap_of(const char *name)
+{
+    if (!strcmp(name, "inferno"))
+        return RENDER_CMAP_INFERNO;
+    if (!strcmp(name, "coolwarm"))
+        return RENDER_CMAP_COOLWARM;
+    if (!strcmp(name, "viridis"))
+        return RENDER_CMAP_VIRIDIS;
+    return RENDER_CMAP_DEFAULT;
+}
+
+render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2, double cl,
+                          double cs, double t, double tn)
+{
+    render_frame f;
+    memset(&f, 0, sizeof f);
+    f.grid = fb->grid;
+    f.field.values = fb->values;
+    f.field.scale = rho_cr2;
+    f.field.label = "\xcf\x83_max / \xcf\x81 c_r\xc2\xb2";
+    f.field.cmap = cmap_of(s->render.colormap);
+    f.field.limits = s->render.auto_range ? RENDER_LIMITS_AUTO : RENDER_LIMITS_FIXED;
+    f.field.vmin = s->render.vmin;
+    f.field.vmax = s->render.vmax;
+    if (!s->render.on || s->render.cracks) {
+        f.broken = fb->broken;
+        f.n_broken = fb->n_broken;
+        f.breaking = fb->breaking;
+        f.n_breaking = fb->n_breaking;
+    }
+    f.fronts = !s->render.on || s->render.fronts;
+    f.r_l = cl * t;
+    f.r_s = cs * t;
+    f.show_time = !s->render.on || s->render.labels;
+    f.t_norm = tn;
+    f.scale_bar_mm = (!s->render.on || s->render.scalebar) ? 0.0 : -1.0;
+    if (s->render.on && s->render.window_on)
+        memcpy(f.window, s->render.window, sizeof f.window);
+    return f;
+}

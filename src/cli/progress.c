@@ -1,0 +1,63 @@
+/* progress.c: the progress bar: redrawn in place on a terminal, a line every 5 s otherwise. */
+#include "progress.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static int quiet, drawn;
+static double t_start, t_last;
+static char cur_stage[32];
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void progress_quiet(int q) { quiet = q; }
+
+void progress_clear(void)
+{
+    if (drawn) {
+        fputs("\r\033[K", stderr);
+        drawn = 0;
+    }
+}
+
+void progress_update(const char *stage, int64_t done, int64_t total, const char *extra)
+{
+    if (quiet)
+        return;
+    double t = now();
+    if (strcmp(stage, cur_stage) != 0) {
+        snprintf(cur_stage, sizeof cur_stage, "%s", stage);
+        t_start = t;
+        t_last = 0;
+    }
+    double frac = total > 0 ? (double)done / (double)total : 0.0;
+    double el = t - t_start;
+    char eta[32] = "--";
+    if (frac > 0.01 && frac < 1.0)
+        snprintf(eta, sizeof eta, "%.0fs", el * (1.0 - frac) / frac);
+    else if (frac >= 1.0)
+        snprintf(eta, sizeof eta, "done in %.1fs", el);
+    if (isatty(2)) {
+        char bar[31];
+        int w = (int)(frac * 30.0 + 0.5);
+        for (int i = 0; i < 30; i++)
+            bar[i] = i < w ? '#' : '.';
+        bar[30] = '\0';
+        fprintf(stderr, "\r\033[K%-8s [%s] %3.0f%% %s ETA %s", stage, bar, 100.0 * frac,
+                extra ? extra : "", eta);
+        drawn = 1;
+        if (frac >= 1.0)
+            progress_clear(), fprintf(stderr, "%s: %s %s\n", stage, extra ? extra : "", eta);
+    } else if (t - t_last >= 5.0 || frac >= 1.0) {
+        fprintf(stderr, "rupert: %s %3.0f%% %s ETA %s\n", stage, 100.0 * frac, extra ? extra : "", eta);
+        t_last = t;
+    }
+    fflush(stderr);
+}

@@ -1,0 +1,221 @@
+/* field.c: strain, residual stress, principal values and energies of a displacement field. */
+#include "field.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+static void node_H(const lattice_t *lat, const double *ux, const double *uy, size_t i,
+                   unsigned m, double H[4])
+{
+    const long *off = lat->row_off[lat->row_of[i]];
+    H[0] = H[1] = H[2] = H[3] = 0.0;
+    for (int d = 0; d < 6; d++)
+        if (m >> d & 1) {
+            size_t j = (size_t)((long)i + off[d]);
+            double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
+            H[0] += dx * lattice_dir_x[d];
+            H[1] += dx * lattice_dir_y[d];
+            H[2] += dy * lattice_dir_x[d];
+            H[3] += dy * lattice_dir_y[d];
+        }
+}
+
+bool field_node_strain(const lattice_t *lat, const double *ux, const double *uy, size_t i,
+                       double *exx, double *eyy, double *exy)
+{
+    unsigned m = lat->mask[i];
+    const lattice_lsq *t = &lattice_lsq_table[m];
+    if (!t->spans) {
+        *exx = *eyy = *exy = 0.0;
+        return false;
+    }
+    double H[4];
+    node_H(lat, ux, uy, i, m, H);
+    double ia = 1.0 / lat->a;
+    double gxx = (H[0] * t->mxx + H[1] * t->mxy) * ia;
+    double gxy = (H[0] * t->mxy + H[1] * t->myy) * ia;
+    double gyx = (H[2] * t->mxx + H[3] * t->mxy) * ia;
+    double gyy = (H[2] * t->mxy + H[3] * t->myy) * ia;
+    *exx = gxx;
+    *eyy = gyy;
+    *exy = 0.5 * (gxy + gyx);
+    return true;
+}
+
+double field_max_principal(double sxx, double syy, double sxy)
+{
+    double c = 0.5 * (sxx + syy), r = hypot(0.5 * (sxx - syy), sxy);
+    return c + r;
+}
+
+void field_principal(double sxx, double syy, double sxy, double *smax, double *smin, double *angle)
+{
+    double c = 0.5 * (sxx + syy), r = hypot(0.5 * (sxx - syy), sxy);
+    *smax = c + r;
+    *smin = c - r;
+    *angle = 0.5 * atan2(2.0 * sxy, sxx - syy);
+}
+
+double field_bond_strain(const lattice_t *lat, const double *ux, const double *uy,
+                         const double *e, size_t b)
+{
+    size_t i, j;
+    lattice_bond_nodes(lat, b, &i, &j);
+    double a[3], c[3];
+    bool si = field_node_strain(lat, ux, uy, i, &a[0], &a[1], &a[2]);
+    bool sj = field_node_strain(lat, ux, uy, j, &c[0], &c[1], &c[2]);
+    if (e) {
+        a[0] -= e[i], a[1] -= e[i];
+        c[0] -= e[j], c[1] -= e[j];
+    }
+    if (si && sj)
+        return field_max_principal(0.5 * (a[0] + c[0]), 0.5 * (a[1] + c[1]), 0.5 * (a[2] + c[2]));
+    if (si)
+        return field_max_principal(a[0], a[1], a[2]);
+    if (sj)
+        return field_max_principal(c[0], c[1], c[2]);
+    /* Neither end spans the plane: the bond's own elongation along r is its only strain. */
+    int k = (int)(b % 3);
+    double el = ((ux[j] - ux[i]) * lattice_dir_x[k] + (uy[j] - uy[i]) * lattice_dir_y[k]) / lat->a;
+    if (e)
+        el -= 0.5 * (e[i] + e[j]);
+    return el > 0.0 ? el : 0.0;
+}
+
+void field_compute(const lattice_t *lat, const material_props *mp, const double *ux,
+                   const double *uy, const double *e, const field_out *o)
+{
+    double lam = mp->lambda, mu2 = 2.0 * mp->mu;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < lat->n; i++) {
+        double exx, eyy, exy;
+        bool own = field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy);
+        if (o->exx)
+            o->exx[i] = exx, o->eyy[i] = eyy, o->exy[i] = exy;
+        if (o->no_strain)
+            o->no_strain[i] = !own;
+        double ei = e ? e[i] : 0.0;
+        double axx = exx - ei, ayy = eyy - ei;
+        double tr = axx + ayy;
+        double sxx = own ? lam * tr + mu2 * axx : 0.0;
+        double syy = own ? lam * tr + mu2 * ayy : 0.0;
+        double sxy = own ? mu2 * exy : 0.0;
+        if (o->sxx)
+            o->sxx[i] = sxx, o->syy[i] = syy, o->sxy[i] = sxy;
+        if (o->smax) {
+            double smax, smin, ang;
+            field_principal(sxx, syy, sxy, &smax, &smin, &ang);
+            o->smax[i] = (float)smax;
+            o->smin[i] = (float)smin;
+            o->angle[i] = (float)(ang + lat->angle); /* to the plate frame */
+        }
+    }
+}
+
+field_extremes field_stress_extremes(const lattice_t *lat, const float *smax, const float *smin)
+{
+    field_extremes x = {.smax = -INFINITY, .smin = INFINITY};
+    for (size_t i = 0; i < lat->n; i++) {
+        if (!(lat->flag[i] & NODE_ACTIVE))
+            continue;
+        if (smax[i] > x.smax)
+            x.smax = smax[i], x.smax_node = i;
+        if (smin[i] < x.smin)
+            x.smin = smin[i], x.smin_node = i;
+    }
+    x.smax_x = lat->x[x.smax_node], x.smax_y = lat->y[x.smax_node];
+    x.smin_x = lat->x[x.smin_node], x.smin_y = lat->y[x.smin_node];
+    return x;
+}
+
+double field_bond_strain_max(const lattice_t *lat, const double *ux, const double *uy,
+                             const double *e, size_t *bond)
+{
+    double *row_best = malloc((size_t)lat->nrows * sizeof *row_best);
+    size_t *row_bond = malloc((size_t)lat->nrows * sizeof *row_bond);
+    if (!row_best || !row_bond) {
+        free(row_best);
+        free(row_bond);
+        return NAN;
+    }
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < lat->nrows; k++) {
+        double best = -INFINITY;
+        size_t bb = 0;
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
+            for (int d = 0; d < 3; d++)
+                if (lat->bond[3 * i + d] == BOND_INTACT) {
+                    double s = field_bond_strain(lat, ux, uy, e, 3 * i + (size_t)d);
+                    if (s > best)
+                        best = s, bb = 3 * i + (size_t)d;
+                }
+        row_best[k] = best;
+        row_bond[k] = bb;
+    }
+    double best = -INFINITY;
+    size_t bb = 0;
+    for (int k = 0; k < lat->nrows; k++)
+        if (row_best[k] > best)
+            best = row_best[k], bb = row_bond[k];
+    free(row_best);
+    free(row_bond);
+    if (bond)
+        *bond = bb;
+    return best;
+}
+
+double field_stored_energy(const lattice_t *lat, const material_props *mp, const double *ux,
+                           const double *uy, const double *e)
+{
+    double *rs = calloc((size_t)lat->nrows, sizeof *rs);
+    if (!rs)
+        return NAN;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < lat->nrows; k++) {
+        double s = 0.0;
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+            double exx, eyy, exy;
+            if (!field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy))
+                continue;
+            double ei = e ? e[i] : 0.0;
+            double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+            s += 0.5 * (mp->lambda * tr * tr + 2.0 * mp->mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
+        }
+        rs[k] = s;
+    }
+    double U = 0.0;
+    for (int k = 0; k < lat->nrows; k++)
+        U += rs[k];
+    free(rs);
+    return U * lat->node_area;
+}
+
+double field_spring_energy(const lattice_t *lat, double rho, double kn, double kt,
+                           const double *ux, const double *uy)
+{
+    double *rs = calloc((size_t)lat->nrows, sizeof *rs);
+    if (!rs)
+        return NAN;
+    double kd = kn - kt;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < lat->nrows; k++) {
+        const long *off = lat->row_off[k];
+        double s = 0.0;
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+            unsigned m = lat->mask[i];
+            for (int d = 0; d < 3; d++)
+                if (m >> d & 1) {
+                    size_t j = (size_t)((long)i + off[d]);
+                    double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
+                    double dn = dx * lattice_dir_x[d] + dy * lattice_dir_y[d];
+                    s += kd * dn * dn + kt * (dx * dx + dy * dy);
+                }
+        }
+        rs[k] = s;
+    }
+    double U = 0.0;
+    for (int k = 0; k < lat->nrows; k++)
+        U += rs[k];
+    free(rs);
+    return 0.5 * rho * lat->node_area * U;
+}

@@ -1,0 +1,63 @@
+/* field.h: nodal strain, residual stress, principal values and energies (docs/model.md §5-6). */
+#ifndef RUPERT_FIELD_H
+#define RUPERT_FIELD_H
+
+#include <stdbool.h>
+
+#include "lattice.h"
+#include "material.h"
+
+/* Least-squares displacement gradient over node i's intact bonds,
+ * G = (sum_j u_ij (x) r_ij)(a sum_j r_ij (x) r_ij)^-1, and its symmetric part.  Returns
+ * false (and zero strain) when the intact bonds do not span the plane: the node has no
+ * strain of its own. */
+bool field_node_strain(const lattice_t *lat, const double *ux, const double *uy, size_t i,
+                       double *exx, double *eyy, double *exy);
+
+/* Largest and smallest eigenvalue of a symmetric 2x2 tensor, and the angle of the largest
+ * eigenvector to the x axis (rad, in (-pi/2, pi/2]). */
+double field_max_principal(double sxx, double syy, double sxy);
+void field_principal(double sxx, double syy, double sxy, double *smax, double *smin, double *angle);
+
+/* The strain of bond b (MODEL §5): the mean of its end nodes' tensors; an end without a
+ * strain of its own contributes nothing (the other end's tensor alone); with neither, the
+ * bond's own elongation (u_ij . r)/a along r.  With e != NULL the eigenstrain e_i I is
+ * subtracted at each end first (the elastic measure).  Returns the maximum principal value. */
+double field_bond_strain(const lattice_t *lat, const double *ux, const double *uy,
+                         const double *e, size_t b);
+
+/* Whole fields (arrays of lat->n, caller-owned, any may be NULL):
+ * strain exx, eyy, exy; residual stress sigma_e = C : (eps - e I) as sxx, syy, sxy (Pa);
+ * principal residual stresses and angle; the flag of nodes without strain of their own. */
+typedef struct field_out {
+    double *exx, *eyy, *exy;
+    double *sxx, *syy, *sxy;
+    float *smax, *smin, *angle;
+    unsigned char *no_strain;
+} field_out;
+void field_compute(const lattice_t *lat, const material_props *mp, const double *ux,
+                   const double *uy, const double *e, const field_out *out);
+
+/* Summary of the residual stress over active nodes: the largest maximum principal value
+ * and where, the most compressive principal value and where (computational frame, m). */
+typedef struct field_extremes {
+    double smax, smax_x, smax_y;
+    double smin, smin_x, smin_y;
+    size_t smax_node, smin_node;
+} field_extremes;
+field_extremes field_stress_extremes(const lattice_t *lat, const float *smax, const float *smin);
+
+/* Largest maximum-principal bond strain over intact bonds (total strain when e == NULL,
+ * elastic otherwise), with the bond that has it. */
+double field_bond_strain_max(const lattice_t *lat, const double *ux, const double *uy,
+                             const double *e, size_t *bond);
+
+/* Energies per unit thickness (J/m):
+ * U = sum_i 1/2 (eps_i - e_i I) : C : (eps_i - e_i I) A0 (nodes with strain of their own);
+ * U_spring = sum_{intact ij} 1/2 rho A0 u_ij . K_ij u_ij.  Fixed-order sums. */
+double field_stored_energy(const lattice_t *lat, const material_props *mp, const double *ux,
+                           const double *uy, const double *e);
+double field_spring_energy(const lattice_t *lat, double rho, double kn, double kt,
+                           const double *ux, const double *uy);
+
+#endif

@@ -1,0 +1,192 @@
+/* prestress.c: the static stage: eigenstrain loads, equilibrium, residual stress, cache. */
+#include "prestress.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "eigen.h"
+#include "snap.h"
+
+static uint64_t fnv1a(const char *s)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    return h;
+}
+
+void prestress_cache_key(const scene_t *s, char key[17])
+{
+    char t[1024];
+    snprintf(t, sizeof t,
+             "rupert-static-v1|E=%.17g|nu=%.17g|rho=%.17g|plane=%d|shape=%d|size=%.17g|a=%.17g|"
+             "angle=%.17g|on=%d|profile=%d|eps0=%.17g|m=%.17g|R=%.17g|w=%.17g|tol=%.17g|solver=%d",
+             s->material.E, s->material.nu, s->material.rho, (int)s->material.plane,
+             (int)s->plate.shape, s->plate.size, s->lattice.a, s->lattice.angle_deg,
+             (int)s->prestress.on, (int)s->prestress.profile, s->prestress.eps0, s->prestress.m,
+             s->prestress.R_over_L, s->prestress.width, s->statics.tol, (int)s->statics.solver);
+    snprintf(key, 17, "%016llx", (unsigned long long)fnv1a(t));
+}
+
+void prestress_free(prestress_t *ps)
+{
+    free(ps->ux), free(ps->uy), free(ps->T), free(ps->e);
+    free(ps->sxx), free(ps->syy), free(ps->sxy);
+    free(ps->smax), free(ps->smin), free(ps->angle);
+    memset(ps, 0, sizeof *ps);
+}
+
+static err_code cache_load(prestress_t *ps, const char *path, size_t n)
+{
+    err_t e = {0};
+    size_t len = 0;
+    if (access(path, R_OK) != 0 || snap_dataset_length(path, "ux", &len, &e) || len != n)
+        return ERR_IO;
+    if (snap_read(path, "ux", SNAP_F64, ps->ux, n, &e) || snap_read(path, "uy", SNAP_F64, ps->uy, n, &e))
+        return ERR_IO;
+    double it = 0, res = 0, sec = 0;
+    snap_read_attr_f64(path, "iterations", &it, &e);
+    snap_read_attr_f64(path, "relative_residual", &res, &e);
+    snap_read_attr_f64(path, "seconds", &sec, &e);
+    ps->stats.iterations = (int)it;
+    ps->stats.relative_residual = res;
+    ps->stats.seconds = sec;
+    return ERR_OK;
+}
+
+static void cache_store(const prestress_t *ps, const char *dir, const char *path, size_t n)
+{
+    err_t e = {0};
+    mkdir(dir, 0777);
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
+    snap_file *f = NULL;
+    if (snap_create(&f, tmp, &e))
+        return;
+    bool ok = !snap_write(f, "ux", SNAP_F64, ps->ux, n, false, &e) &&
+              !snap_write(f, "uy", SNAP_F64, ps->uy, n, false, &e) &&
+              !snap_attr_f64(f, "iterations", ps->stats.iterations, &e) &&
+              !snap_attr_f64(f, "relative_residual", ps->stats.relative_residual, &e) &&
+              !snap_attr_f64(f, "seconds", ps->stats.seconds, &e) &&
+              !snap_attr_str(f, "method", ps->stats.method ? ps->stats.method : "", &e);
+    ok = !snap_close(f, &e) && ok;
+    if (ok)
+        rename(tmp, path); /* atomic: concurrent runs never see half a cache entry */
+    else
+        unlink(tmp);
+}
+
+err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
+                         const char *cache_dir, prestress_t *ps, err_t *e)
+{
+    memset(ps, 0, sizeof *ps);
+    size_t n = lat->n;
+    ps->n = n;
+    ps->ux = calloc(n, sizeof(double)), ps->uy = calloc(n, sizeof(double));
+    ps->T = calloc(n, sizeof(double)), ps->e = calloc(n, sizeof(double));
+    ps->sxx = calloc(n, sizeof(double)), ps->syy = calloc(n, sizeof(double));
+    ps->sxy = calloc(n, sizeof(double));
+    ps->smax = calloc(n, sizeof(float)), ps->smin = calloc(n, sizeof(float));
+    ps->angle = calloc(n, sizeof(float));
+    if (!ps->ux || !ps->uy || !ps->T || !ps->e || !ps->sxx || !ps->syy || !ps->sxy || !ps->smax ||
+        !ps->smin || !ps->angle) {
+        prestress_free(ps);
+        return err_set(e, ERR_NOMEM, "cannot allocate the static fields of %zu nodes", n);
+    }
+    double kn, kt;
+    material_bond_stiffness(mp, lat->a, &kn, &kt);
+    if (s->prestress.on) {
+        eigen_profile prof = eigen_profile_of(s);
+        eigen_nodal(lat, mp, &prof, ps->T, ps->e);
+        if (cache_dir) {
+            char key[17];
+            prestress_cache_key(s, key);
+            snprintf(ps->cache_path, sizeof ps->cache_path, "%s/static-%s.h5", cache_dir, key);
+            if (cache_load(ps, ps->cache_path, n) == ERR_OK) {
+                ps->from_cache = true;
+                ps->stats.method = solve_method_name(s->statics.solver);
+            }
+        }
+        if (!ps->from_cache) {
+            double *bx = calloc(n, sizeof(double)), *by = calloc(n, sizeof(double));
+            if (!bx || !by) {
+                free(bx), free(by);
+                prestress_free(ps);
+                return err_set(e, ERR_NOMEM, "cannot allocate the static load");
+            }
+            /* Equilibrium sum_j [K_ij u_ij - (T_i + T_j)/(3 a rho) r_ij] = 0 is A u = fc. */
+            eigen_bond_loads(lat, s->material.rho, ps->T, bx, by);
+            solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter};
+            err_code rc = solve_static(lat, kn, kt, bx, by, ps->ux, ps->uy, &o, &ps->stats, e);
+            free(bx), free(by);
+            if (rc) {
+                prestress_free(ps);
+                return rc;
+            }
+            if (cache_dir)
+                cache_store(ps, cache_dir, ps->cache_path, n);
+        }
+    } else {
+        ps->stats.method = "none";
+    }
+    field_out fo = {.sxx = ps->sxx, .syy = ps->syy, .sxy = ps->sxy,
+                    .smax = ps->smax, .smin = ps->smin, .angle = ps->angle};
+    field_compute(lat, mp, ps->ux, ps->uy, ps->e, &fo);
+    ps->ext = field_stress_extremes(lat, ps->smax, ps->smin);
+    ps->bond_strain_max = field_bond_strain_max(lat, ps->ux, ps->uy, NULL, &ps->bond_strain_max_bond);
+    ps->bond_strain_max_elastic = field_bond_strain_max(lat, ps->ux, ps->uy, ps->e, NULL);
+    ps->U = field_stored_energy(lat, mp, ps->ux, ps->uy, ps->e);
+    ps->U_spring = field_spring_energy(lat, s->material.rho, kn, kt, ps->ux, ps->uy);
+    return ERR_OK;
+}
+
+err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_t *lat,
+                         const material_props *mp, const char *scene_yaml, const char *path,
+                         err_t *e)
+{
+    size_t n = lat->n;
+    snap_file *f = NULL;
+    err_code rc = snap_create(&f, path, e);
+    if (rc)
+        return rc;
+    double *px = malloc(n * sizeof(double)), *py = malloc(n * sizeof(double));
+    double *txx = malloc(n * sizeof(double)), *tyy = malloc(n * sizeof(double));
+    double *txy = malloc(n * sizeof(double));
+    if (!px || !py || !txx || !txy) {
+        rc = err_set(e, ERR_NOMEM, "cannot write %s", path);
+        goto done;
+    }
+    /* Vectors and tensors to the plate frame, like the positions. */
+    for (size_t i = 0; i < n; i++) {
+        lattice_vec_to_plate(lat, ps->ux[i], ps->uy[i], &px[i], &py[i]);
+        lattice_tensor_to_plate(lat, ps->sxx[i], ps->syy[i], ps->sxy[i], &txx[i], &tyy[i], &txy[i]);
+    }
+    if ((rc = snap_write_lattice(f, lat, e)) || (rc = snap_attr_str(f, "scene_yaml", scene_yaml, e)) ||
+        (rc = snap_attr_f64(f, "c_l", mp->cl, e)) || (rc = snap_attr_f64(f, "c_s", mp->cs, e)) ||
+        (rc = snap_attr_f64(f, "c_r", mp->cr, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
+        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) ||
+        (rc = snap_write(f, "static/ux", SNAP_F64, px, n, false, e)) ||
+        (rc = snap_write(f, "static/uy", SNAP_F64, py, n, false, e)) ||
+        (rc = snap_write(f, "static/sxx", SNAP_F64, txx, n, false, e)) ||
+        (rc = snap_write(f, "static/syy", SNAP_F64, tyy, n, false, e)) ||
+        (rc = snap_write(f, "static/sxy", SNAP_F64, txy, n, false, e)) ||
+        (rc = snap_write(f, "static/sigma_max", SNAP_F32, ps->smax, n, false, e)) ||
+        (rc = snap_write(f, "static/sigma_min", SNAP_F32, ps->smin, n, false, e)) ||
+        (rc = snap_write(f, "static/sigma_angle", SNAP_F32, ps->angle, n, false, e)) ||
+        (rc = snap_write(f, "static/eigenstrain", SNAP_F64, ps->e, n, false, e)) ||
+        (rc = snap_write(f, "static/T_star", SNAP_F64, ps->T, n, false, e)) ||
+        (rc = snap_write(f, "static/bond_state", SNAP_U8, lat->bond, 3 * n, false, e)))
+        goto done;
+    rc = snap_group_attr_f64(f, "static", "iterations", ps->stats.iterations, e);
+    if (!rc)
+        rc = snap_group_attr_f64(f, "static", "relative_residual", ps->stats.relative_residual, e);
+done:
+    free(px), free(py), free(txx), free(tyy), free(txy);
+    err_t e2 = {0};
+    err_code rc2 = snap_close(f, rc ? &e2 : e);
+    return rc ? rc : rc2;
+}

@@ -1,0 +1,45 @@
+/* prestress.h: the static stage, the residually stressed plate (docs/model.md §3-4). */
+#ifndef RUPERT_PRESTRESS_H
+#define RUPERT_PRESTRESS_H
+
+#include <stdbool.h>
+
+#include "field.h"
+#include "lattice.h"
+#include "material.h"
+#include "scene.h"
+#include "solve.h"
+
+typedef struct prestress_t {
+    size_t n;
+    double *ux, *uy;           /* equilibrium displacement, m (computational frame) */
+    double *T, *e;             /* T*_i = 2 (lambda + mu) e_i (Pa) and e_i */
+    double *sxx, *syy, *sxy;   /* residual stress, Pa (computational frame) */
+    float *smax, *smin, *angle;/* principal residual stresses (Pa), angle to the plate x axis */
+    field_extremes ext;        /* extremes (positions in the computational frame) */
+    double bond_strain_max;    /* largest max-principal total bond strain */
+    double bond_strain_max_elastic; /* the same for the elastic strain */
+    size_t bond_strain_max_bond;
+    solve_stats stats;         /* of the solve (or of the cached solve) */
+    bool from_cache;
+    char cache_path[1024];
+    double U, U_spring;        /* stored and spring energy of the static state, J/m */
+} prestress_t;
+
+/* Key of everything the static solution depends on (material, plate, lattice, profile,
+ * solver and tolerance), as 16 hex digits. */
+void prestress_cache_key(const scene_t *s, char key[17]);
+
+/* Solves the static stage of the scene on the (intact) lattice.  cache_dir: where solutions
+ * are kept and looked up (NULL: no cache).  Everything is owned by ps; prestress_free. */
+err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
+                         const char *cache_dir, prestress_t *ps, err_t *e);
+void prestress_free(prestress_t *ps);
+
+/* Writes static.h5 (positions, displacement, residual stress tensor and principal values,
+ * eigenstrain, bonds with states, scene parameters as attributes) at path. */
+err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_t *lat,
+                         const material_props *mp, const char *scene_yaml, const char *path,
+                         err_t *e);
+
+#endif

@@ -1,0 +1,558 @@
+/* run.c: a scene from start to end, with its outputs on a schedule of events. */
+#include "run.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "eigen.h"
+#include "field.h"
+#include "snap.h"
+#include "summary.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void run_result_free(run_result *r) { prestress_free(&r->ps); }
+
+/* Every scalar of the resolved scene as a root attribute with its dotted name, read back
+ * from the YAML that scene_write_yaml produced (one "key: value" per line, two-space
+ * indentation per level). */
+static err_code write_scene_attrs(snap_file *f, const char *yaml, err_t *e)
+{
+    char path[8][64] = {{0}};
+    const char *p = yaml;
+    while (*p) {
+        const char *eol = strchr(p, '\n');
+        size_t len = eol ? (size_t)(eol - p) : strlen(p);
+        char line[512];
+        if (len >= sizeof line)
+            len = sizeof line - 1;
+        memcpy(line, p, len);
+        line[len] = '\0';
+        p += len + (eol != NULL);
+        int ind = 0;
+        while (line[ind] == ' ')
+            ind++;
+        if (!line[ind] || line[ind] == '#' || line[ind] == '-')
+            continue;
+        char *colon = strchr(line + ind, ':');
+        if (!colon)
+            continue;
+        *colon = '\0';
+        int level = ind / 2;
+        if (level >= 8)
+            continue;
+        snprintf(path[level], sizeof path[level], "%s", line + ind);
+        char *val = colon + 1;
+        while (*val == ' ')
+            val++;
+        if (!*val)
+            continue; /* a section header */
+        char key[600] = "";
+        for (int l = 0; l <= level; l++) {
+            strcat(key, path[l]);
+            if (l < level)
+                strcat(key, ".");
+        }
+        char *end;
+        double v = strtod(val, &end);
+        err_code rc = (*end == '\0' && end != val) ? snap_attr_f64(f, key, v, e)
+                                                   : snap_attr_str(f, key, val, e);
+        if (rc)
+            return rc;
+    }
+    return ERR_OK;
+}
+
+static err_code write_common_attrs(snap_file *f, const scene_t *s, const run_result *r,
+                                   const char *yaml, err_t *e)
+{
+    err_code rc;
+    if ((rc = snap_attr_str(f, "scene_yaml", yaml ? yaml : "", e)) ||
+        (rc = snap_attr_str(f, "rupert_version", "0.1.0", e)) ||
+        (rc = snap_attr_f64(f, "c_l", r->mp.cl, e)) || (rc = snap_attr_f64(f, "c_s", r->mp.cs, e)) ||
+        (rc = snap_attr_f64(f, "c_r", r->mp.cr, e)) || (rc = snap_attr_f64(f, "k_n", r->kn, e)) ||
+        (rc = snap_attr_f64(f, "k_t", r->kt, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
+        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) || (rc = snap_attr_f64(f, "dt", r->dt, e)))
+        return rc;
+    return yaml ? write_scene_attrs(f, yaml, e) : ERR_OK;
+}
+
+/* --- the dynamic stage ---------------------------------------------------------------- */
+
+typedef struct dyn {
+    const scene_t *s;
+    const run_opts *o;
+    run_result *r;
+    step_state st;
+    snap_file *f;
+    int64_t nsteps;
+    int64_t *snap_steps;
+    size_t nsnap, next_snap;
+    float *smax, *smin, *ang;   /* stress at snapshot/frame times */
+    double *tmp[4];
+    break_rec *bbuf;            /* breaks not yet in the file */
+    size_t nbbuf, cap_bbuf;
+    break_rec *fbuf;            /* breaks since the last frame */
+    size_t nfbuf, cap_fbuf;
+    series_rec *sbuf;
+    size_t nsbuf;
+    double V0;
+    bool have_V0;
+    double last_flush, last_progress;
+} dyn;
+
+static err_code flush_tables(dyn *d, err_t *e)
+{
+    err_code rc = ERR_OK;
+    if (d->nbbuf)
+        rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
+    d->nbbuf = 0;
+    if (!rc && d->nsbuf)
+        rc = snap_append_series(d->f, d->sbuf, d->nsbuf, e);
+    d->nsbuf = 0;
+    if (!rc)
+        rc = snap_flush(d->f, e);
+    d->last_flush = now();
+    return rc;
+}
+
+static void stress_now(dyn *d)
+{
+    const lattice_t *lat = d->st.lat;
+    field_out fo = {.sxx = d->tmp[0], .syy = d->tmp[1], .sxy = d->tmp[2],
+                    .smax = d->smax, .smin = d->smin, .angle = d->ang};
+    field_compute(lat, &d->r->mp, d->st.ux, d->st.uy, d->st.e, &fo);
+    d->r->counts.stress_field++;
+}
+
+static err_code write_snapshot(dyn *d, err_t *e)
+{
+    step_state *st = &d->st;
+    const lattice_t *lat = st->lat;
+    size_t n = lat->n;
+    char g[64], p[128];
+    snprintf(g, sizeof g, "snapshots/%06lld", (long long)st->step);
+    stress_now(d);
+    double *ux = d->tmp[0], *uy = d->tmp[1], *vx = d->tmp[2], *vy = d->tmp[3];
+    step_velocity(st, vx, vy);
+    for (size_t i = 0; i < n; i++) {
+        lattice_vec_to_plate(lat, st->ux[i], st->uy[i], &ux[i], &uy[i]);
+        double a = vx[i], b = vy[i];
+        lattice_vec_to_plate(lat, a, b, &vx[i], &vy[i]);
+    }
+    err_code rc = ERR_OK;
+#define W(name, type, ptr, cnt)                                                            \
+    if (!rc) {                                                                             \
+        snprintf(p, sizeof p, "%s/%s", g, name);                                           \
+        rc = snap_write(d->f, p, type, ptr, cnt, false, e);                                \
+    }
+    W("ux", SNAP_F64, ux, n)
+    W("uy", SNAP_F64, uy, n)
+    W("vx", SNAP_F64, vx, n)
+    W("vy", SNAP_F64, vy, n)
+    W("sigma_max", SNAP_F32, d->smax, n)
+    W("sigma_min", SNAP_F32, d->smin, n)
+    W("sigma_angle", SNAP_F32, d->ang, n)
+    W("bond_state", SNAP_U8, lat->bond, 3 * n)
+#undef W
+    if (!rc) rc = snap_group_attr_i64(d->f, g, "step", st->step, e);
+    if (!rc) rc = snap_group_attr_f64(d->f, g, "t", (double)st->step * st->dt, e);
+    if (!rc) rc = snap_group_attr_f64(d->f, g, "tn", step_tn(st, st->step), e);
+    if (!rc) rc = snap_group_attr_f64(d->f, g, "V0", d->V0, e);
+    if (!rc) rc = step_save(st, d->f, g, e);
+    if (!rc)
+        rc = flush_tables(d, e);
+    d->r->counts.snapshot++;
+    return rc;
+}
+
+static err_code emit_frame(dyn *d, err_t *e)
+{
+    if (!d->o->hooks.frame)
+        return ERR_OK;
+    stress_now(d);
+    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .smin = d->smin,
+                    .angle = d->ang, .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf,
+                    .step = d->st.step, .t = (double)d->st.step * d->st.dt,
+                    .tn = step_tn(&d->st, d->st.step)};
+    err_code rc = d->o->hooks.frame(d->o->hooks.ctx, &fr, e);
+    d->nfbuf = 0;
+    d->r->counts.frame++;
+    return rc;
+}
+
+static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
+{
+    for (size_t q = 0; q < nb; q++) {
+        if (d->nbbuf == d->cap_bbuf) {
+            err_code rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
+            if (rc)
+                return rc;
+            d->nbbuf = 0;
+        }
+        step_break_record(&d->st, q, step, &d->bbuf[d->nbbuf]);
+        if (d->o->hooks.frame) {
+            if (d->nfbuf == d->cap_fbuf) {
+                size_t nc = d->cap_fbuf ? 2 * d->cap_fbuf : 4096;
+                break_rec *b = realloc(d->fbuf, nc * sizeof *b);
+                if (!b)
+                    return err_set(e, ERR_NOMEM, "cannot keep the breaks of a frame");
+                d->fbuf = b, d->cap_fbuf = nc;
+            }
+            d->fbuf[d->nfbuf++] = d->bbuf[d->nbbuf];
+        }
+        d->nbbuf++;
+    }
+    return ERR_OK;
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+static err_code schedule_snapshots(dyn *d, err_t *e)
+{
+    const scene_t *s = d->s;
+    double per = step_tn(&d->st, 1);
+    size_t cap = (size_t)s->output.n_times + 2;
+    if (s->output.dt_snap > 0)
+        cap += (size_t)(s->dynamics.t_end / s->output.dt_snap) + 2;
+    d->snap_steps = malloc(cap * sizeof *d->snap_steps);
+    if (!d->snap_steps)
+        return err_set(e, ERR_NOMEM, "cannot schedule snapshots");
+    size_t k = 0;
+    for (int i = 0; i < s->output.n_times; i++)
+        d->snap_steps[k++] = llround(s->output.times[i] / per);
+    if (s->output.dt_snap > 0)
+        for (double t = 0; t <= s->dynamics.t_end + 1e-12 && k < cap - 1; t += s->output.dt_snap)
+            d->snap_steps[k++] = llround(t / per);
+    d->snap_steps[k++] = d->nsteps; /* the final state, always: restart and analysis need it */
+    for (size_t i = 0; i < k; i++)
+        if (d->snap_steps[i] > d->nsteps)
+            d->snap_steps[i] = d->nsteps;
+    qsort(d->snap_steps, k, sizeof *d->snap_steps, cmp_i64);
+    size_t u = 0;
+    for (size_t i = 0; i < k; i++)
+        if (u == 0 || d->snap_steps[i] != d->snap_steps[u - 1])
+            d->snap_steps[u++] = d->snap_steps[i];
+    d->nsnap = u;
+    d->next_snap = 0;
+    while (d->next_snap < d->nsnap && d->snap_steps[d->next_snap] < d->st.step)
+        d->next_snap++;
+    return ERR_OK;
+}
+
+static err_code copy_history(dyn *d, err_t *e)
+{
+    break_rec *b = NULL;
+    series_rec *sr = NULL;
+    size_t nb = 0, ns = 0;
+    err_code rc = snap_read_breaks(d->o->restart_h5, &b, &nb, e);
+    if (!rc)
+        rc = snap_read_series(d->o->restart_h5, &sr, &ns, e);
+    size_t kb = 0, ks = 0;
+    while (!rc && kb < nb && b[kb].step < d->o->restart_step)
+        kb++;
+    while (!rc && ks < ns && sr[ks].step < d->o->restart_step)
+        ks++;
+    if (!rc && kb)
+        rc = snap_append_breaks(d->f, b, kb, e);
+    if (!rc && ks)
+        rc = snap_append_series(d->f, sr, ks, e);
+    free(b);
+    free(sr);
+    return rc;
+}
+
+static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *lat, run_result *r,
+                              err_t *e)
+{
+    dyn d = {.s = s, .o = o, .r = r, .cap_bbuf = 4096};
+    err_code rc = step_init(&d.st, lat, s, &r->mp, r->ps.T, r->ps.e, r->ps.ux, r->ps.uy, e);
+    if (rc)
+        return rc;
+    step_state *st = &d.st;
+    double per = step_tn(st, 1);
+    d.nsteps = (int64_t)ceil(s->dynamics.t_end / per - 1e-9);
+    r->dt = st->dt;
+    r->t_end = s->dynamics.t_end;
+    size_t n = lat->n;
+    d.bbuf = malloc(d.cap_bbuf * sizeof *d.bbuf);
+    d.sbuf = malloc(64 * sizeof *d.sbuf);
+    d.smax = malloc(n * sizeof(float)), d.smin = malloc(n * sizeof(float)), d.ang = malloc(n * sizeof(float));
+    for (int k = 0; k < 4; k++)
+        d.tmp[k] = malloc(n * sizeof(double));
+    if (!d.bbuf || !d.sbuf || !d.smax || !d.smin || !d.ang || !d.tmp[0] || !d.tmp[1] || !d.tmp[2] || !d.tmp[3]) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate output buffers");
+        goto done;
+    }
+    if (o->restart_h5) {
+        if ((rc = step_load(st, o->restart_h5, o->restart_step, e)))
+            goto done;
+        char g[64];
+        snprintf(g, sizeof g, "snapshots/%06lld", (long long)o->restart_step);
+        /* V0 of the original run, so the energy budget continues where it was. */
+        if ((rc = step_read_attr(o->restart_h5, g, "V0", &d.V0, e)))
+            goto done;
+        d.have_V0 = true;
+    }
+    char path[1100];
+    snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
+    if ((rc = snap_create(&d.f, path, e)) || (rc = write_common_attrs(d.f, s, r, o->scene_yaml, e)) ||
+        (rc = snap_write_lattice(d.f, lat, e)))
+        goto done;
+    if (o->restart_h5 && (rc = copy_history(&d, e)))
+        goto done;
+    if ((rc = schedule_snapshots(&d, e)))
+        goto done;
+    r->U0 = r->ps.U;
+    r->Us0 = r->ps.U_spring;
+    int every = s->dynamics.series_every > 0 ? s->dynamics.series_every : 10;
+    int fevery = o->hooks.frame ? (o->hooks.frame_every > 0 ? o->hooks.frame_every : 10) : 0;
+    double t0 = now();
+    d.last_flush = d.last_progress = t0;
+    int64_t first = st->step;
+    for (; st->step < d.nsteps; ) {
+        int64_t n0 = st->step;
+        if (d.next_snap < d.nsnap && d.snap_steps[d.next_snap] == n0) {
+            if ((rc = write_snapshot(&d, e)))
+                goto done;
+            d.next_snap++;
+        }
+        if (fevery && n0 % fevery == 0 && (rc = emit_frame(&d, e)))
+            goto done;
+        bool energy = n0 % every == 0 || n0 == d.nsteps - 1;
+        series_rec rec;
+        size_t nb = 0;
+        if ((rc = step_advance(st, energy, &rec, &nb, e)))
+            goto done;
+        if (energy) {
+            if (!d.have_V0) {
+                d.V0 = rec.V;
+                d.have_V0 = true;
+            }
+            rec.residual = (rec.V + rec.K + rec.W_damp + rec.E_broken) - (d.V0 + rec.W_drive + rec.W_faces);
+            double scale = r->U0 > 0 ? r->U0 : (fabs(d.V0) + fabs(rec.W_drive) > 0 ? fabs(d.V0) + fabs(rec.W_drive) : 1.0);
+            double rel = fabs(rec.residual) / scale;
+            if (!isfinite(rec.K) || !isfinite(rec.V)) {
+                rc = err_set(e, ERR_NONFINITE, "the state became non-finite at step %lld (2 t c_r / L = %.4f)",
+                             (long long)n0, rec.tn);
+                goto done;
+            }
+            if (rel > r->budget_residual)
+                r->budget_residual = rel;
+            d.sbuf[d.nsbuf++] = rec;
+            r->counts.series++;
+            if (d.nsbuf == 64) {
+                if ((rc = snap_append_series(d.f, d.sbuf, d.nsbuf, e)))
+                    goto done;
+                d.nsbuf = 0;
+            }
+        }
+        if (nb && (rc = keep_breaks(&d, nb, n0, e)))
+            goto done;
+        double tw = now();
+        if (tw - d.last_flush > 2.0 && (rc = flush_tables(&d, e)))
+            goto done;
+        if (o->hooks.progress && tw - d.last_progress > 0.5) {
+            o->hooks.progress(o->hooks.ctx, "dynamic", st->step, d.nsteps, step_tn(st, st->step), st->broken);
+            d.last_progress = tw;
+        }
+        if (o->stop && *o->stop) {
+            r->interrupted = true;
+            break;
+        }
+    }
+    /* The final state: snapshot (a restart point), frame, energies. */
+    if ((rc = write_snapshot(&d, e)))
+        goto done;
+    if (fevery && (rc = emit_frame(&d, e)))
+        goto done;
+    r->seconds_dynamic = now() - t0;
+    r->steps = st->step;
+    r->broken = st->broken;
+    r->node_steps_per_second = r->seconds_dynamic > 0 ? (double)(st->step - first) * (double)n / r->seconds_dynamic : 0;
+    r->U1 = field_stored_energy(lat, &r->mp, st->ux, st->uy, st->e);
+    r->Us1 = field_spring_energy(lat, s->material.rho, r->kn, r->kt, st->ux, st->uy);
+    r->counts.step = st->counts;
+    if (o->hooks.progress)
+        o->hooks.progress(o->hooks.ctx, "dynamic", st->step, d.nsteps, step_tn(st, st->step), st->broken);
+    if (r->interrupted)
+        rc = err_set(e, ERR_INTERRUPTED, "interrupted at step %lld of %lld; outputs hold everything up to it",
+                     (long long)st->step, (long long)d.nsteps);
+done:
+    if (d.f) {
+        err_t e2 = {0};
+        if (rc == ERR_OK || rc == ERR_INTERRUPTED)
+            rc = flush_tables(&d, rc ? &e2 : e) ? (rc ? rc : ERR_HDF5) : rc;
+        else
+            flush_tables(&d, &e2);
+        snap_close(d.f, &e2);
+    }
+    r->counts.step = st->counts;
+    r->steps = st->step;
+    r->broken = st->broken;
+    free(d.bbuf), free(d.fbuf), free(d.sbuf), free(d.snap_steps);
+    free(d.smax), free(d.smin), free(d.ang);
+    for (int k = 0; k < 4; k++)
+        free(d.tmp[k]);
+    step_free(st);
+    return rc;
+}
+
+err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
+{
+    memset(r, 0, sizeof *r);
+    err_code rc = material_derive(&s->material, &r->mp, e);
+    if (rc)
+        return rc;
+    lattice_t lat;
+    if ((rc = lattice_create(&lat, s, e)))
+        return rc;
+    r->nodes = lat.n;
+    r->bonds = lat.nbonds;
+    material_bond_stiffness(&r->mp, lat.a, &r->kn, &r->kt);
+    bool dynamic = s->dynamics.on && !o->static_only;
+    if (dynamic) {
+        /* Verlet is stable for dt < 2 / omega_max (undamped). */
+        double wmax = material_omega_max(r->kn, r->kt), dt = s->dynamics.dt_factor * lat.a / r->mp.cr;
+        double dtmax = 2.0 / wmax;
+        if (dt >= dtmax) {
+            lattice_destroy(&lat);
+            return err_set_at(e, ERR_DT_UNSTABLE, s->path, 0, "dynamics.dt_factor",
+                              "dt = %.4g s (dt_factor %.4g) is beyond the Verlet stability limit "
+                              "2/omega_max = %.4g s (omega_max = %.4g rad/s, dt_factor %.4f); "
+                              "expected dt_factor below %.4f",
+                              dt, s->dynamics.dt_factor, dtmax, wmax, dtmax * r->mp.cr / lat.a,
+                              dtmax * r->mp.cr / lat.a);
+        }
+    }
+    if (o->hooks.progress)
+        o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
+    double t0 = now();
+    rc = prestress_solve(s, &lat, &r->mp, o->cache_dir, &r->ps, e);
+    r->seconds_static = now() - t0;
+    if (rc)
+        goto done;
+    if (s->fracture.on) {
+        bool el = s->fracture.measure == MEASURE_ELASTIC;
+        double smax = el ? r->ps.bond_strain_max_elastic : r->ps.bond_strain_max;
+        double eb = s->fracture.eps_b * (1.0 - fabs(s->fracture.eps_b_scatter));
+        if (eb <= smax) {
+            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, "fracture.eps_b",
+                            "the breaking strain %.6g%s is at or below the largest %s bond strain "
+                            "of the pre-stressed plate, %.6g: the plate would break before it is "
+                            "struck; expected fracture.eps_b above %.6g",
+                            eb, s->fracture.eps_b_scatter != 0 ? " (lowest with scatter)" : "",
+                            el ? "elastic" : "total", smax, smax);
+            goto done;
+        }
+    }
+    if (s->output.fields_static) {
+        char path[1100];
+        snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
+        if ((rc = prestress_write(&r->ps, s, &lat, &r->mp, o->scene_yaml, path, e)))
+            goto done;
+    }
+    if (dynamic) {
+        r->dynamic = true;
+        rc = dynamic_stage(s, o, &lat, r, e);
+    }
+done:
+    lattice_destroy(&lat);
+    return rc;
+}
+
+static void put_xy(json_buf *j, const char *key, double x, double y)
+{
+    json_arr_begin(j, key);
+    json_num(j, NULL, x);
+    json_num(j, NULL, y);
+    json_arr_end(j);
+}
+
+err_code run_write_summary(const scene_t *s, const run_result *r, const char *dir, err_t *e)
+{
+    /* Positions in the plate frame. */
+    double ang = s->lattice.angle_deg * M_PI / 180.0, c = cos(ang), sn = sin(ang);
+    if (s->lattice.angle_deg == 0.0)
+        c = 1.0, sn = 0.0;
+    const field_extremes *x = &r->ps.ext;
+    char buf[256];
+    err_code rc;
+#define TOP(key, fmt, val)                                                                 \
+    snprintf(buf, sizeof buf, fmt, val);                                                   \
+    if ((rc = summary_put(dir, key, buf, e)))                                              \
+        return rc;
+    TOP("scene", "\"%s\"", s->name)
+    TOP("nodes", "%zu", r->nodes)
+    TOP("bonds", "%zu", r->bonds)
+    TOP("c_l", "%.10g", r->mp.cl)
+    TOP("c_s", "%.10g", r->mp.cs)
+    TOP("c_r", "%.10g", r->mp.cr)
+    TOP("k_n", "%.10g", r->kn)
+    TOP("k_t", "%.10g", r->kt)
+    TOP("interrupted", "%s", r->interrupted ? "true" : "false")
+#undef TOP
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_num(&j, "sigma_e_max_MPa", x->smax * 1e-6);
+    put_xy(&j, "sigma_e_max_at_m", c * x->smax_x - sn * x->smax_y, sn * x->smax_x + c * x->smax_y);
+    json_num(&j, "sigma_e_min_MPa", x->smin * 1e-6);
+    put_xy(&j, "sigma_e_min_at_m", c * x->smin_x - sn * x->smin_y, sn * x->smin_x + c * x->smin_y);
+    json_num(&j, "bond_strain_max", r->ps.bond_strain_max);
+    json_num(&j, "bond_strain_max_elastic", r->ps.bond_strain_max_elastic);
+    json_str(&j, "solver", r->ps.stats.method ? r->ps.stats.method : "none");
+    json_int(&j, "iterations", r->ps.stats.iterations);
+    json_num(&j, "relative_residual", r->ps.stats.relative_residual);
+    json_num(&j, "seconds", r->seconds_static);
+    json_num(&j, "solver_seconds", r->ps.stats.seconds);
+    json_bool(&j, "from_cache", r->ps.from_cache);
+    json_num(&j, "stored_energy_J_per_m", r->ps.U);
+    json_num(&j, "spring_energy_J_per_m", r->ps.U_spring);
+    json_obj_end(&j);
+    rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "static", j.s, e);
+    json_free(&j);
+    if (rc || !r->dynamic)
+        return rc;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_int(&j, "steps", r->steps);
+    json_num(&j, "dt_s", r->dt);
+    json_int(&j, "bonds_broken", r->broken);
+    json_num(&j, "t_end", r->t_end);
+    json_num(&j, "seconds", r->seconds_dynamic);
+    json_num(&j, "node_steps_per_second", r->node_steps_per_second);
+    json_num(&j, "stored_energy_initial_J_per_m", r->U0);
+    json_num(&j, "stored_energy_final_J_per_m", r->U1);
+    json_num(&j, "spring_energy_initial_J_per_m", r->Us0);
+    json_num(&j, "spring_energy_final_J_per_m", r->Us1);
+    json_num(&j, "energy_budget_residual", r->budget_residual);
+    json_obj_begin(&j, "stage_counts");
+    json_int(&j, "bond_forces", r->counts.step.bond_forces);
+    json_int(&j, "inelastic_loads", r->counts.step.inelastic_loads);
+    json_int(&j, "strain", r->counts.step.strain);
+    json_int(&j, "break_check", r->counts.step.break_check);
+    json_int(&j, "drive", r->counts.step.drive);
+    json_int(&j, "energy", r->counts.step.energy);
+    json_int(&j, "stress_field", r->counts.stress_field);
+    json_int(&j, "snapshot", r->counts.snapshot);
+    json_int(&j, "series", r->counts.series);
+    json_int(&j, "frame", r->counts.frame);
+    json_obj_end(&j);
+    json_obj_end(&j);
+    rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "dynamic", j.s, e);
+    json_free(&j);
+    return rc;
+}

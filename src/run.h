@@ -1,0 +1,79 @@
+/* run.h: a scene from start to end: static stage, dynamic stage, outputs on a schedule. */
+#ifndef RUPERT_RUN_H
+#define RUPERT_RUN_H
+
+#include <signal.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "lattice.h"
+#include "prestress.h"
+#include "scene.h"
+#include "step.h"
+
+/* What the time loop hands to a frame consumer (the renderer, wired by the CLI).  All
+ * pointers are valid during the call only; fields are in the computational frame. */
+typedef struct run_frame {
+    const step_state *st;
+    const lattice_t *lat;
+    const float *smax, *smin, *angle; /* principal residual stresses, Pa (plate-frame angle) */
+    const break_rec *new_breaks;      /* bonds broken since the previous frame */
+    size_t n_new_breaks;
+    int64_t step;
+    double t, tn;
+} run_frame;
+
+typedef struct run_hooks {
+    void *ctx;
+    int frame_every; /* steps between frames; 0: no frames */
+    err_code (*frame)(void *ctx, const run_frame *fr, err_t *e);
+    /* Progress: called about every half second and at the end (may be NULL). */
+    void (*progress)(void *ctx, const char *stage, int64_t done, int64_t total, double tn,
+                     int64_t broken);
+} run_hooks;
+
+typedef struct run_opts {
+    const char *out_dir;    /* existing, empty folder */
+    const char *cache_dir;  /* static-solution cache (NULL: none) */
+    const char *scene_yaml; /* resolved scene text, stored in the HDF5 files */
+    bool static_only;       /* --stage static */
+    const char *restart_h5; /* continue from this file's snapshot ... */
+    int64_t restart_step;   /* ... at this step */
+    volatile sig_atomic_t *stop; /* set to non-zero to stop after the current step */
+    run_hooks hooks;
+} run_opts;
+
+/* Stage counts of the whole run, stage name to number of times it ran. */
+typedef struct run_counts {
+    step_counts step;
+    int64_t stress_field, snapshot, frame, series;
+} run_counts;
+
+typedef struct run_result {
+    size_t nodes, bonds;
+    material_props mp;
+    double kn, kt;
+    prestress_t ps;
+    bool dynamic;
+    int64_t steps;
+    double dt, t_end;
+    int64_t broken;
+    double seconds_static, seconds_dynamic;
+    double node_steps_per_second;
+    double U0, U1, Us0, Us1; /* stored and spring energy at the start and the end, J/m */
+    double budget_residual;  /* largest |residual| / U0 over the run */
+    run_counts counts;
+    bool interrupted;
+} run_result;
+
+/* Runs the scene into opts->out_dir: static.h5 (unless output.static_h5 is false),
+ * run.h5 when the scene has dynamics, summary.json.  Returns the first error; outputs
+ * written so far stay valid (HDF5 files are flushed and closed, summary.json says how far
+ * the run got). */
+err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e);
+void run_result_free(run_result *r);
+
+/* Writes the summary.json sections "static" and "dynamic" and the top-level keys. */
+err_code run_write_summary(const scene_t *s, const run_result *r, const char *dir, err_t *e);
+
+#endif

@@ -1,0 +1,739 @@
+/* step.c: damped Verlet with simultaneous strain-based bond breaking (docs/model.md §5-6). */
+#include "step.h"
+
+#include <math.h>
+#include <hdf5.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eigen.h"
+#include "field.h"
+
+#define SQ3_2 0.86602540378443864676
+
+/* Padded node array: valid indices -pad .. n + pad - 1, zero outside the plate, so that the
+ * constant-offset loads of the hot loop never leave the allocation at row ends. */
+static double *padded(size_t n, size_t pad)
+{
+    double *p = lattice_alloc(n + 2 * pad, sizeof(double));
+    return p ? p + pad : NULL;
+}
+
+static void padded_free(double *p, size_t pad)
+{
+    if (p)
+        free(p - pad);
+}
+
+/* A deterministic per-bond scatter of eps_b in [-1, 1] (splitmix64 of bond id and seed):
+ * no storage, the same for any thread count and on restart. */
+static double bond_scatter(uint64_t b, uint64_t seed)
+{
+    uint64_t z = b * 0x9E3779B97F4A7C15ull + seed * 0xBF58476D1CE4E5B9ull + 0x94D049BB133111EBull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+static double bond_threshold(const step_state *st, size_t b)
+{
+    if (st->scatter == 0.0)
+        return st->eps_b;
+    return st->eps_b * (1.0 + st->scatter * bond_scatter(b, st->seed));
+}
+
+double step_tn(const step_state *st, int64_t n) { return 2.0 * (double)n * st->dt * st->cr / st->L; }
+
+/* Node i's constant loads from the current bond states (§3a, §3c): the free-face part
+ * -sum_{j intact} (T_i + T_j)/(3 a rho) r_ij, and, under crack_faces: study, the extra
+ * -2 T_i/(3 a rho) r_ij of every broken bond.  Recomputed, never accumulated: a node that
+ * loses all its bonds carries exactly no free-face load. */
+static void node_loads(const step_state *st, size_t i, double *fx, double *fy, double *ex, double *ey)
+{
+    const lattice_t *lat = st->lat;
+    const long *off = lat->row_off[lat->row_of[i]];
+    double s = 1.0 / (3.0 * lat->a * st->rho);
+    double x = 0, y = 0, qx = 0, qy = 0;
+    for (int d = 0; d < 6; d++) {
+        if (lat->mask[i] >> d & 1) {
+            double p = (st->T[i] + st->T[(size_t)((long)i + off[d])]) * s;
+            x -= p * lattice_dir_x[d];
+            y -= p * lattice_dir_y[d];
+        } else if (st->fex) {
+            long b = lattice_bond_id(lat, i, d);
+            if (b >= 0 && lat->bond[b] == BOND_BROKEN) {
+                qx -= 2.0 * st->T[i] * s * lattice_dir_x[d];
+                qy -= 2.0 * st->T[i] * s * lattice_dir_y[d];
+            }
+        }
+    }
+    *fx = x, *fy = y, *ex = qx, *ey = qy;
+}
+
+/* Cuts bond b (i -> j along direction k) at u_n with the given state, updates the loads of
+ * both ends, and, when book is true, books the energy it carries off and the offset of the
+ * crack-face work.  dfi/dfj get the change of each end's force per unit mass (spring force
+ * removed plus load change), for the Verlet correction. */
+static void cut_bond(step_state *st, size_t b, uint8_t state, bool book, double dfi[2], double dfj[2])
+{
+    lattice_t *lat = st->lat;
+    size_t i, j;
+    lattice_bond_nodes(lat, b, &i, &j);
+    int k = (int)(b % 3);
+    double rx = lattice_dir_x[k], ry = lattice_dir_y[k];
+    double dx = st->ux[j] - st->ux[i], dy = st->uy[j] - st->uy[i];
+    double dn = (st->kn - st->kt) * (dx * rx + dy * ry);
+    double Fx = dn * rx + st->kt * dx, Fy = dn * ry + st->kt * dy; /* on i; -F on j */
+    double m = st->rho * lat->node_area;
+    double wi = (lat->flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, wj = (lat->flag[j] & NODE_DRIVEN) ? 0.0 : 1.0;
+    double jump = 0.5 * m * (Fx * dx + Fy * dy); /* the bond's spring energy */
+    lattice_cut_bond(lat, b, state);
+    dfi[0] = -Fx, dfi[1] = -Fy, dfj[0] = Fx, dfj[1] = Fy;
+    if (st->prestress) {
+        size_t ends[2] = {i, j};
+        double w[2] = {wi, wj};
+        for (int q = 0; q < 2; q++) {
+            size_t n = ends[q];
+            double fx, fy, ex, ey;
+            node_loads(st, n, &fx, &fy, &ex, &ey);
+            double ox = st->fcx[n], oy = st->fcy[n];
+            double oex = st->fex ? st->fex[n] : 0.0, oey = st->fex ? st->fey[n] : 0.0;
+            double nx = fx + ex, ny = fy + ey; /* the total load the integrator applies */
+            double *df = q == 0 ? dfi : dfj;
+            df[0] += nx - ox, df[1] += ny - oy;
+            /* The potential of the free-face loads changes by -m (new - old) . u. */
+            jump += m * w[q] * ((fx - (ox - oex)) * st->ux[n] + (fy - (oy - oey)) * st->uy[n]);
+            if (st->fex) {
+                if (book)
+                    st->W_faces_offset += m * w[q] * ((ex - oex) * st->ux[n] + (ey - oey) * st->uy[n]);
+                st->fex[n] = ex, st->fey[n] = ey;
+            }
+            st->fcx[n] = nx, st->fcy[n] = ny;
+        }
+    }
+    if (book)
+        st->E_broken += jump;
+}
+
+err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const material_props *mp,
+                   const double *T, const double *e, const double *u0x, const double *u0y,
+                   err_t *err)
+{
+    memset(st, 0, sizeof *st);
+    st->lat = lat;
+    st->n = lat->n;
+    size_t maxrow = 0;
+    for (int k = 0; k < lat->nrows; k++) {
+        size_t len = lat->row_start[k + 1] - lat->row_start[k];
+        if (len > maxrow)
+            maxrow = len;
+    }
+    st->pad = maxrow + 16;
+    size_t n = lat->n, pad = st->pad;
+    material_bond_stiffness(mp, lat->a, &st->kn, &st->kt);
+    st->rho = s->material.rho;
+    st->mp = *mp;
+    st->cr = mp->cr;
+    st->L = s->plate.size;
+    st->dt = s->dynamics.dt_factor * lat->a / mp->cr;
+    st->zeta = s->dynamics.zeta * 2.0 * mp->cr / s->plate.size;
+    st->prestress = s->prestress.on;
+    st->fracture = s->fracture.on;
+    st->elastic = s->fracture.on && s->fracture.measure == MEASURE_ELASTIC && s->prestress.on;
+    st->faces = s->fracture.faces;
+    st->eps_b = s->fracture.eps_b;
+    st->scatter = s->fracture.eps_b_scatter;
+    st->seed = s->fracture.seed;
+    st->impact = s->impact.on;
+    st->udot = s->impact.udot_r;
+    st->nthreads = omp_get_max_threads();
+
+    st->ux = padded(n, pad), st->uy = padded(n, pad);
+    st->uxp = padded(n, pad), st->uyp = padded(n, pad);
+    st->lam = lattice_alloc(n + 2 * pad, sizeof(float));
+    st->row_acc = lattice_alloc((size_t)lat->nrows * 4, sizeof(double));
+    st->cand_cap = 1024;
+    st->cand = malloc(st->cand_cap * sizeof *st->cand);
+    st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
+    if (st->prestress) {
+        st->fcx = lattice_alloc(n, sizeof(double)), st->fcy = lattice_alloc(n, sizeof(double));
+        st->T = lattice_alloc(n, sizeof(double)), st->e = lattice_alloc(n, sizeof(double));
+        if (st->faces == FACES_STUDY)
+            st->fex = lattice_alloc(n, sizeof(double)), st->fey = lattice_alloc(n, sizeof(double));
+    }
+    if (!st->ux || !st->uy || !st->uxp || !st->uyp || !st->lam || !st->row_acc || !st->cand ||
+        !st->cand_strain || (st->prestress && (!st->fcx || !st->fcy || !st->T || !st->e)) ||
+        (st->prestress && st->faces == FACES_STUDY && (!st->fex || !st->fey))) {
+        step_free(st);
+        return err_set(err, ERR_NOMEM, "cannot allocate the dynamic state of %zu nodes", n);
+    }
+    if (u0x) {
+        memcpy(st->ux, u0x, n * sizeof(double));
+        memcpy(st->uy, u0y, n * sizeof(double));
+    }
+    if (st->prestress) {
+        memcpy(st->T, T, n * sizeof(double));
+        memcpy(st->e, e, n * sizeof(double));
+    }
+
+    /* Excise the hole: nodes with r < D/2 go with their bonds (removed, not broken: the hole
+     * edge is a free surface in both crack-face readings, and it is driven anyway). */
+    if (st->impact) {
+        double R = 0.5 * s->impact.hole_diameter;
+        uint8_t *edge = calloc(n, 1);
+        if (!edge) {
+            step_free(st);
+            return err_set(err, ERR_NOMEM, "cannot allocate the hole");
+        }
+        for (size_t i = 0; i < n; i++) {
+            if (hypot(lat->x[i], lat->y[i]) >= R)
+                continue;
+            for (int d = 0; d < 6; d++) {
+                long j = lattice_neighbor(lat, i, d);
+                long b = lattice_bond_id(lat, i, d);
+                if (b < 0 || lat->bond[b] != BOND_INTACT)
+                    continue;
+                lattice_cut_bond(lat, (size_t)b, BOND_REMOVED);
+                if (hypot(lat->x[j], lat->y[j]) >= R)
+                    edge[j] = 1;
+            }
+            lat->flag[i] = NODE_REMOVED;
+        }
+        for (size_t i = 0; i < n; i++)
+            st->ndrive += edge[i];
+        st->drive = malloc((st->ndrive + 1) * sizeof *st->drive);
+        double *buf = malloc((st->ndrive + 1) * 6 * sizeof(double));
+        if (!st->drive || !buf) {
+            free(edge);
+            free(buf);
+            step_free(st);
+            return err_set(err, ERR_NOMEM, "cannot allocate the drive");
+        }
+        st->drive_x0 = buf, st->drive_y0 = buf + st->ndrive, st->drive_rx = buf + 2 * st->ndrive;
+        st->drive_ry = buf + 3 * st->ndrive, st->drive_fx = buf + 4 * st->ndrive;
+        st->drive_fy = buf + 5 * st->ndrive;
+        size_t q = 0;
+        for (size_t i = 0; i < n; i++)
+            if (edge[i]) {
+                double r = hypot(lat->x[i], lat->y[i]);
+                st->drive[q] = i;
+                st->drive_x0[q] = st->ux[i], st->drive_y0[q] = st->uy[i];
+                st->drive_rx[q] = lat->x[i] / r, st->drive_ry[q] = lat->y[i] / r;
+                st->drive_fx[q] = st->drive_fy[q] = 0.0;
+                lat->flag[i] |= NODE_DRIVEN;
+                q++;
+            }
+        free(edge);
+    }
+    if (st->prestress) {
+        /* Loads of the plate as excised; removed nodes carry none. */
+        eigen_bond_loads(lat, st->rho, st->T, st->fcx, st->fcy);
+        for (size_t i = 0; i < n; i++)
+            if (lat->flag[i] & NODE_REMOVED)
+                st->fcx[i] = st->fcy[i] = 0.0;
+    }
+    /* At rest: u_{-1} = u_0. */
+    memcpy(st->uxp, st->ux, n * sizeof(double));
+    memcpy(st->uyp, st->uy, n * sizeof(double));
+    return ERR_OK;
+}
+
+void step_free(step_state *st)
+{
+    padded_free(st->ux, st->pad), padded_free(st->uy, st->pad);
+    padded_free(st->uxp, st->pad), padded_free(st->uyp, st->pad);
+    free(st->lam);
+    free(st->row_acc);
+    free(st->cand);
+    free(st->cand_strain);
+    free(st->fcx), free(st->fcy), free(st->fex), free(st->fey);
+    free(st->T), free(st->e);
+    free(st->drive);
+    free(st->drive_x0);
+    memset(st, 0, sizeof *st);
+}
+
+/* One row of pass 1.  The flags are compile-time constants at every call site, so each
+ * combination of effects becomes its own loop with nothing of the others in it. */
+static inline __attribute__((always_inline)) void
+row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const bool elastic,
+         const bool energy, const bool damp)
+{
+    const lattice_t *lat = st->lat;
+    const long *off = lat->row_off[k];
+    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
+    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
+    const double *restrict ux = st->ux, *restrict uy = st->uy;
+    double *restrict px = st->uxp, *restrict py = st->uyp;
+    const uint8_t *restrict mask = lat->mask, *restrict flag = lat->flag;
+    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
+    const double *restrict fex = st->fex, *restrict fey = st->fey;
+    const double *restrict ee = st->e;
+    float *restrict lam = st->lam;
+    const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
+    const double zeta = st->zeta, ia = 1.0 / lat->a, ih = 0.5 / dt;
+    const bool study = st->fex != NULL;
+    double a_damp = 0.0, a_spring = 0.0, a_load = 0.0, a_kin = 0.0;
+
+#pragma omp simd reduction(+ : a_damp, a_spring, a_load, a_kin)
+    for (size_t i = i0; i < i1; i++) {
+        const unsigned m = mask[i];
+        const double uxi = ux[i], uyi = uy[i];
+        double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0, sxx = 0, syy = 0, sxy = 0;
+        double es = 0;
+#define BOND(d, o, rx, ry)                                                                 \
+    {                                                                                      \
+        const bool b = (m >> d) & 1u;                                                      \
+        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
+        const double dn = kd * (dx * (rx) + dy * (ry));                                    \
+        fx += dn * (rx) + kt * dx;                                                         \
+        fy += dn * (ry) + kt * dy;                                                         \
+        if (frac) {                                                                        \
+            hxx += dx * (rx), hxy += dx * (ry), hyx += dy * (rx), hyy += dy * (ry);        \
+            const double w = b ? 1.0 : 0.0;                                                \
+            sxx += w * ((rx) * (rx)), syy += w * ((ry) * (ry)), sxy += w * ((rx) * (ry));  \
+        }                                                                                  \
+        if (energy && d < 3)                                                               \
+            es += dn * (dx * (rx) + dy * (ry)) + kt * (dx * dx + dy * dy);                 \
+    }
+        BOND(0, o0, 1.0, 0.0)
+        BOND(1, o1, 0.5, SQ3_2)
+        BOND(2, o2, -0.5, SQ3_2)
+        BOND(3, o3, -1.0, 0.0)
+        BOND(4, o4, -0.5, -SQ3_2)
+        BOND(5, o5, 0.5, -SQ3_2)
+#undef BOND
+        if (frac) {
+            /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (MODEL §5). */
+            const double det = sxx * syy - sxy * sxy;
+            const bool spans = det > 1e-9;
+            const double id = spans ? ia / det : 0.0;
+            const double gxx = (hxx * syy - hxy * sxy) * id, gxy = (hxy * sxx - hxx * sxy) * id;
+            const double gyx = (hyx * syy - hyy * sxy) * id, gyy = (hyy * sxx - hyx * sxy) * id;
+            double exx = gxx, eyy = gyy;
+            const double exy = 0.5 * (gxy + gyx);
+            if (elastic)
+                exx -= ee[i], eyy -= ee[i];
+            const double c = 0.5 * (exx + eyy), dd = 0.5 * (exx - eyy);
+            const double l = c + sqrt(dd * dd + exy * exy);
+            lam[i] = spans ? (float)l : INFINITY;
+        }
+        const double free_w = (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0;
+        double ax = fx, ay = fy;
+        if (pre)
+            ax += fcx[i], ay += fcy[i];
+        const double pxi = px[i], pyi = py[i];
+        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
+        if (damp)
+            ax -= zeta * vx, ay -= zeta * vy;
+        const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
+        if (damp)
+            a_damp += free_w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
+        if (energy) {
+            a_spring += 0.5 * es;
+            if (pre) {
+                double lx = fcx[i], ly = fcy[i];
+                if (study)
+                    lx -= fex[i], ly -= fey[i];
+                a_load -= free_w * (lx * uxi + ly * uyi);
+            }
+            const double cx = (nx - pxi) * ih, cy = (ny - pyi) * ih;
+            a_kin += free_w * 0.5 * (cx * cx + cy * cy);
+        }
+        px[i] = nx;
+        py[i] = ny;
+    }
+    double *acc = st->row_acc + 4 * (size_t)k;
+    acc[0] = a_damp, acc[1] = a_spring, acc[2] = a_load, acc[3] = a_kin;
+}
+
+#define PASS(frac, pre, el, en, dm)                                                         \
+    _Pragma("omp parallel for schedule(static)") for (int k = 0; k < nrows; k++)            \
+        row_pass(st, k, frac, pre, el, en, dm)
+
+static void pass_one(step_state *st, bool energy)
+{
+    const int nrows = st->lat->nrows;
+    const bool fr = st->fracture, pr = st->prestress, el = st->elastic, dm = st->zeta != 0.0;
+    /* Every combination the scenes can ask for, each compiled on its own. */
+    unsigned key = (unsigned)fr | (unsigned)pr << 1 | (unsigned)el << 2 | (unsigned)energy << 3 |
+                   (unsigned)dm << 4;
+    switch (key) {
+    case 0: PASS(false, false, false, false, false); break;
+    case 1: PASS(true, false, false, false, false); break;
+    case 2: PASS(false, true, false, false, false); break;
+    case 3: PASS(true, true, false, false, false); break;
+    case 7: PASS(true, true, true, false, false); break;
+    case 8: PASS(false, false, false, true, false); break;
+    case 9: PASS(true, false, false, true, false); break;
+    case 10: PASS(false, true, false, true, false); break;
+    case 11: PASS(true, true, false, true, false); break;
+    case 15: PASS(true, true, true, true, false); break;
+    case 16: PASS(false, false, false, false, true); break;
+    case 17: PASS(true, false, false, false, true); break;
+    case 18: PASS(false, true, false, false, true); break;
+    case 19: PASS(true, true, false, false, true); break;
+    case 23: PASS(true, true, true, false, true); break;
+    case 24: PASS(false, false, false, true, true); break;
+    case 25: PASS(true, false, false, true, true); break;
+    case 26: PASS(false, true, false, true, true); break;
+    case 27: PASS(true, true, false, true, true); break;
+    case 31: PASS(true, true, true, true, true); break;
+    default: PASS(fr, pr, el, energy, dm); break;
+    }
+}
+
+/* Pass 2: every intact bond whose strain reaches its threshold.  The per-node maximum
+ * principal values bound the bond's: lambda_max((A + B)/2) <= (lambda_max A + lambda_max B)/2,
+ * so only bonds passing that bound are evaluated exactly.  Rows are split among threads in
+ * order and the lists joined in thread order, so the result is in bond order for any thread
+ * count. */
+static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
+{
+    const lattice_t *lat = st->lat;
+    const int nrows = lat->nrows;
+    double thr = 2.0 * st->eps_b * (1.0 - fabs(st->scatter)) * (1.0 - 1e-6);
+    size_t counts[256] = {0};
+    int nt = st->nthreads > 256 ? 256 : st->nthreads;
+    bool overflow = false;
+    size_t cap = st->cand_cap;
+#pragma omp parallel num_threads(nt)
+    {
+        int t = omp_get_thread_num(), T = omp_get_num_threads();
+        int k0 = (int)((long)nrows * t / T), k1 = (int)((long)nrows * (t + 1) / T);
+        /* First count, then fill: thread t's slice of the list starts after threads < t. */
+        size_t c = 0;
+        for (int k = k0; k < k1; k++) {
+            const long *off = lat->row_off[k];
+            for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+                unsigned m = lat->mask[i];
+                for (int d = 0; d < 3; d++) {
+                    if (!(m >> d & 1))
+                        continue;
+                    size_t j = (size_t)((long)i + off[d]);
+                    if ((double)st->lam[i] + (double)st->lam[j] < thr)
+                        continue;
+                    size_t b = 3 * i + (size_t)d;
+                    double s = field_bond_strain(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b);
+                    if (s >= bond_threshold(st, b))
+                        c++;
+                }
+            }
+        }
+        counts[t] = c;
+#pragma omp barrier
+        size_t start = 0;
+        for (int q = 0; q < t; q++)
+            start += counts[q];
+        size_t total = 0;
+        for (int q = 0; q < T; q++)
+            total += counts[q];
+        if (total > cap) {
+#pragma omp single
+            overflow = true;
+        } else {
+            size_t w = start;
+            for (int k = k0; k < k1; k++) {
+                const long *off = lat->row_off[k];
+                for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+                    unsigned m = lat->mask[i];
+                    for (int d = 0; d < 3; d++) {
+                        if (!(m >> d & 1))
+                            continue;
+                        size_t j = (size_t)((long)i + off[d]);
+                        if ((double)st->lam[i] + (double)st->lam[j] < thr)
+                            continue;
+                        size_t b = 3 * i + (size_t)d;
+                        double s = field_bond_strain(lat, st->ux, st->uy,
+                                                     st->elastic ? st->e : NULL, b);
+                        if (s >= bond_threshold(st, b)) {
+                            st->cand[w] = b;
+                            st->cand_strain[w] = s;
+                            w++;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    size_t total = 0;
+    for (int q = 0; q < nt; q++)
+        total += counts[q];
+    if (overflow) {
+        /* Grow (rare: a step that breaks more bonds than ever before) and search again. */
+        size_t nc = st->cand_cap;
+        while (nc < total)
+            nc *= 2;
+        size_t *c2 = realloc(st->cand, nc * sizeof *c2);
+        if (!c2)
+            return err_set(e, ERR_NOMEM, "cannot grow the break list to %zu", nc);
+        st->cand = c2;
+        double *s2 = realloc(st->cand_strain, nc * sizeof *s2);
+        if (!s2)
+            return err_set(e, ERR_NOMEM, "cannot grow the break list to %zu", nc);
+        st->cand_strain = s2;
+        st->cand_cap = nc;
+        return find_breaks(st, ncand, e);
+    }
+    *ncand = total;
+    return ERR_OK;
+}
+
+/* Work of the drive over u_{n-1} -> u_n, trapezoidal in the bond force on the driven nodes
+ * (exact for the linear bonds while the free nodes stand still; their constant loads do no
+ * work: the drive holds them). */
+static void drive_work(step_state *st)
+{
+    const lattice_t *lat = st->lat;
+    double m = st->rho * lat->node_area, w = 0.0;
+    for (size_t q = 0; q < st->ndrive; q++) {
+        size_t i = st->drive[q];
+        const long *off = lat->row_off[lat->row_of[i]];
+        double fx = 0, fy = 0;
+        for (int d = 0; d < 6; d++)
+            if (lat->mask[i] >> d & 1) {
+                size_t j = (size_t)((long)i + off[d]);
+                double dx = st->ux[j] - st->ux[i], dy = st->uy[j] - st->uy[i];
+                double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
+                double dn = (st->kn - st->kt) * (dx * rx + dy * ry);
+                fx += dn * rx + st->kt * dx;
+                fy += dn * ry + st->kt * dy;
+            }
+        double dux = st->ux[i] - st->uxp[i], duy = st->uy[i] - st->uyp[i];
+        w -= m * 0.5 * ((fx + st->drive_fx[q]) * dux + (fy + st->drive_fy[q]) * duy);
+        st->drive_fx[q] = fx, st->drive_fy[q] = fy;
+    }
+    st->W_drive += w;
+}
+
+err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk, err_t *e)
+{
+    lattice_t *lat = st->lat;
+    const int nrows = lat->nrows;
+    const double m = st->rho * lat->node_area;
+    *nbrk = 0;
+    st->last_breaks = 0;
+    if (st->impact) {
+        drive_work(st);
+        st->counts.drive++;
+    }
+    pass_one(st, energy);
+    st->counts.bond_forces++;
+    if (st->fracture)
+        st->counts.strain++;
+    double d_damp = 0, spring = 0, load = 0, kin = 0;
+    for (int k = 0; k < nrows; k++) {
+        const double *a = st->row_acc + 4 * (size_t)k;
+        d_damp += a[0], spring += a[1], load += a[2], kin += a[3];
+    }
+    if (energy) {
+        st->counts.energy++;
+        out->step = st->step;
+        out->t = (double)st->step * st->dt;
+        out->tn = step_tn(st, st->step);
+        out->broken = st->broken;
+        out->U_spring = m * spring;
+        out->V = m * (spring + load);
+        out->K = m * kin;
+        out->W_drive = st->W_drive;
+        out->W_damp = st->W_damp + 0.5 * m * d_damp;
+        out->E_broken = st->E_broken;
+        double wf = 0.0;
+        if (st->fex) {
+            double *rs = st->row_acc;
+#pragma omp parallel for schedule(static)
+            for (int k = 0; k < nrows; k++) {
+                double s = 0.0;
+                for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
+                    if (!(lat->flag[i] & NODE_DRIVEN))
+                        s += st->fex[i] * st->ux[i] + st->fey[i] * st->uy[i];
+                rs[4 * (size_t)k] = s;
+            }
+            for (int k = 0; k < nrows; k++)
+                wf += rs[4 * (size_t)k];
+            wf = m * wf - st->W_faces_offset;
+        }
+        out->W_faces = wf;
+        out->U = field_stored_energy(lat, &st->mp, st->ux, st->uy, st->e);
+        out->residual = 0.0; /* completed by the caller, who knows V0 */
+    }
+    st->W_damp += m * d_damp;
+
+    if (st->fracture) {
+        st->counts.break_check++;
+        size_t nc = 0;
+        err_code rc = find_breaks(st, &nc, e);
+        if (rc)
+            return rc;
+        double dt2 = st->dt * st->dt;
+        for (size_t q = 0; q < nc; q++) {
+            size_t b = st->cand[q], i, j;
+            lattice_bond_nodes(lat, b, &i, &j);
+            double dfi[2], dfj[2];
+            cut_bond(st, b, BOND_BROKEN, true, dfi, dfj);
+            /* u_{n+1} as if the force of step n had been evaluated without the bond. */
+            st->uxp[i] += dt2 * dfi[0], st->uyp[i] += dt2 * dfi[1];
+            st->uxp[j] += dt2 * dfj[0], st->uyp[j] += dt2 * dfj[1];
+        }
+        if (nc > 0 && st->prestress)
+            st->counts.inelastic_loads++;
+        st->broken += (int64_t)nc;
+        st->last_breaks = nc;
+        *nbrk = nc;
+    }
+    if (st->impact) {
+        double t1 = (double)(st->step + 1) * st->dt;
+        for (size_t q = 0; q < st->ndrive; q++) {
+            size_t i = st->drive[q];
+            st->uxp[i] = st->drive_x0[q] + st->udot * t1 * st->drive_rx[q];
+            st->uyp[i] = st->drive_y0[q] + st->udot * t1 * st->drive_ry[q];
+        }
+    }
+    /* u_{n+1} now sits in the "previous" buffers: swap so that (ux, uxp) = (u_{n+1}, u_n). */
+    double *tx = st->ux, *ty = st->uy;
+    st->ux = st->uxp, st->uy = st->uyp;
+    st->uxp = tx, st->uyp = ty;
+    st->step++;
+    return ERR_OK;
+}
+
+void step_velocity(const step_state *st, double *vx, double *vy)
+{
+    double idt = 1.0 / st->dt;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < st->n; i++) {
+        vx[i] = (st->ux[i] - st->uxp[i]) * idt;
+        vy[i] = (st->uy[i] - st->uyp[i]) * idt;
+    }
+}
+
+void step_momentum(const step_state *st, const uint8_t *select, double *px, double *py)
+{
+    double m = st->rho * st->lat->node_area, sx = 0, sy = 0;
+    for (size_t i = 0; i < st->n; i++)
+        if (!select || select[i]) {
+            sx += (st->ux[i] - st->uxp[i]) / st->dt;
+            sy += (st->uy[i] - st->uyp[i]) / st->dt;
+        }
+    *px = m * sx, *py = m * sy;
+}
+
+/* The restart point: everything step_advance reads, in the computational frame, so that a
+ * continued run is bit-identical to an uninterrupted one. */
+err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e)
+{
+    char p[256];
+    size_t n = st->n;
+    err_code rc = ERR_OK;
+#define W(name, type, ptr, cnt)                                                            \
+    if (!rc) {                                                                             \
+        snprintf(p, sizeof p, "%s/state/%s", group, name);                                 \
+        rc = snap_write(f, p, type, ptr, cnt, false, e);                                   \
+    }
+    W("ux", SNAP_F64, st->ux, n)
+    W("uy", SNAP_F64, st->uy, n)
+    W("ux_prev", SNAP_F64, st->uxp, n)
+    W("uy_prev", SNAP_F64, st->uyp, n)
+    W("bond_state", SNAP_U8, st->lat->bond, 3 * n)
+    if (st->fcx) {
+        W("fcx", SNAP_F64, st->fcx, n)
+        W("fcy", SNAP_F64, st->fcy, n)
+    }
+    if (st->fex) {
+        W("fex", SNAP_F64, st->fex, n)
+        W("fey", SNAP_F64, st->fey, n)
+    }
+    if (st->ndrive) {
+        W("drive_fx", SNAP_F64, st->drive_fx, st->ndrive)
+        W("drive_fy", SNAP_F64, st->drive_fy, st->ndrive)
+    }
+#undef W
+    snprintf(p, sizeof p, "%s/state", group);
+    if (!rc) rc = snap_group_attr_i64(f, p, "step", st->step, e);
+    if (!rc) rc = snap_group_attr_i64(f, p, "broken", st->broken, e);
+    if (!rc) rc = snap_group_attr_f64(f, p, "W_drive", st->W_drive, e);
+    if (!rc) rc = snap_group_attr_f64(f, p, "W_damp", st->W_damp, e);
+    if (!rc) rc = snap_group_attr_f64(f, p, "E_broken", st->E_broken, e);
+    if (!rc) rc = snap_group_attr_f64(f, p, "W_faces_offset", st->W_faces_offset, e);
+    return rc;
+}
+
+/* A numeric attribute of a group (the snap reader covers root attributes only). */
+err_code step_read_attr(const char *path, const char *group, const char *name, double *v, err_t *e)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+        return err_set(e, ERR_RESTART, "cannot open %s", path);
+    err_code rc = ERR_OK;
+    hid_t a = H5Aexists_by_name(f, group, name, H5P_DEFAULT) > 0
+                  ? H5Aopen_by_name(f, group, name, H5P_DEFAULT, H5P_DEFAULT)
+                  : -1;
+    if (a < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0)
+        rc = err_set(e, ERR_RESTART, "%s: %s has no attribute %s", path, group, name);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Fclose(f);
+    return rc;
+}
+
+err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
+{
+    char g[128], p[256];
+    snprintf(g, sizeof g, "snapshots/%06lld/state", (long long)step);
+    size_t n = st->n, len = 0;
+    snprintf(p, sizeof p, "%s/ux", g);
+    err_code rc = snap_dataset_length(h5path, p, &len, e);
+    if (rc)
+        return err_set(e, ERR_RESTART, "%s has no restart point at step %lld (%s)", h5path,
+                       (long long)step, e->msg);
+    if (len != n)
+        return err_set(e, ERR_RESTART, "%s holds %zu nodes at step %lld, the scene has %zu: not the same scene",
+                       h5path, len, (long long)step, n);
+#define R(name, type, ptr, cnt)                                                            \
+    if (!rc) {                                                                             \
+        snprintf(p, sizeof p, "%s/%s", g, name);                                           \
+        rc = snap_read(h5path, p, type, ptr, cnt, e);                                      \
+    }
+    R("ux", SNAP_F64, st->ux, n)
+    R("uy", SNAP_F64, st->uy, n)
+    R("ux_prev", SNAP_F64, st->uxp, n)
+    R("uy_prev", SNAP_F64, st->uyp, n)
+    R("bond_state", SNAP_U8, st->lat->bond, 3 * n)
+    if (st->fcx) {
+        R("fcx", SNAP_F64, st->fcx, n)
+        R("fcy", SNAP_F64, st->fcy, n)
+    }
+    if (st->fex) {
+        R("fex", SNAP_F64, st->fex, n)
+        R("fey", SNAP_F64, st->fey, n)
+    }
+    if (st->ndrive) {
+        R("drive_fx", SNAP_F64, st->drive_fx, st->ndrive)
+        R("drive_fy", SNAP_F64, st->drive_fy, st->ndrive)
+    }
+#undef R
+    if (rc)
+        return rc;
+    lattice_rebuild_masks(st->lat);
+    double v;
+    if (!(rc = step_read_attr(h5path, g, "step", &v, e))) st->step = (int64_t)v;
+    if (!rc && !(rc = step_read_attr(h5path, g, "broken", &v, e))) st->broken = (int64_t)v;
+    if (!rc) rc = step_read_attr(h5path, g, "W_drive", &st->W_drive, e);
+    if (!rc) rc = step_read_attr(h5path, g, "W_damp", &st->W_damp, e);
+    if (!rc) rc = step_read_attr(h5path, g, "E_broken", &st->E_broken, e);
+    if (!rc) rc = step_read_attr(h5path, g, "W_faces_offset", &st->W_faces_offset, e);
+    return rc;
+}
+
+void step_break_record(const step_state *st, size_t q, int64_t step, break_rec *r)
+{
+    const lattice_t *lat = st->lat;
+    size_t b = st->cand[q], i, j;
+    lattice_bond_nodes(lat, b, &i, &j);
+    r->bond = (int64_t)b, r->i = (int64_t)i, r->j = (int64_t)j, r->step = step;
+    r->t = (double)step * st->dt, r->tn = step_tn(st, step);
+    lattice_to_plate(lat, 0.5 * (lat->x[i] + lat->x[j]), 0.5 * (lat->y[i] + lat->y[j]), &r->x, &r->y);
+    r->strain = st->cand_strain[q];
+}

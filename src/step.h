@@ -1,0 +1,116 @@
+/* step.h: the dynamic state of the network and one damped-Verlet step (docs/model.md §5-6).
+ *
+ * One step from u_n:
+ *   1. one pass over the rows computes, per node, the bond force of the intact bonds, the
+ *      least-squares strain and its maximum principal value (only when fracture is on), and
+ *      the tentative Verlet update u_{n+1} = 2 u_n - u_{n-1} + dt^2 (f - zeta v_n),
+ *      v_n = (u_n - u_{n-1}) / dt (backward difference);
+ *   2. bonds whose strain reaches eps_b at u_n are found (all of them, from the strains of
+ *      pass 1, none applied until all are found);
+ *   3. they break together: their forces and pre-stress leave the two end nodes, whose
+ *      u_{n+1} is corrected by dt^2 times that change (Verlet is linear in f, so this is the
+ *      step the new topology gives);
+ *   4. driven hole-edge nodes are set to u0 + udot_r t_{n+1} r_hat.
+ * So the breaking criterion is applied after every step, on the new state, before the next
+ * force evaluation, exactly as MODEL §6 orders it, with one pass over memory instead of two.
+ */
+#ifndef RUPERT_STEP_H
+#define RUPERT_STEP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "lattice.h"
+#include "material.h"
+#include "scene.h"
+#include "snap.h"
+
+/* How often each part of the step ran: what `summary.json` reports as stage_counts. */
+typedef struct step_counts {
+    int64_t bond_forces;     /* force passes */
+    int64_t inelastic_loads; /* steps whose breaks updated the constant pre-stress loads */
+    int64_t strain;          /* strain passes (fracture on) */
+    int64_t break_check;     /* bond checks (fracture on) */
+    int64_t energy;          /* energy evaluations */
+    int64_t drive;           /* drive updates */
+} step_counts;
+
+typedef struct step_state {
+    lattice_t *lat;        /* the network, its bond states change as bonds break */
+    size_t n;
+    double *ux, *uy;       /* u_n, m (padded: valid from index -pad to n + pad) */
+    double *uxp, *uyp;     /* u_{n-1}, m */
+    double *fcx, *fcy;     /* total constant load per unit mass the integrator applies, m/s^2
+                            * (NULL without prestress) */
+    double *fex, *fey;     /* its crack-face part under crack_faces: study (NULL otherwise) */
+    double *T, *e;         /* T*_i (Pa) and e_i, NULL without prestress */
+    float *lam;            /* per-node maximum principal strain (the breaking measure) */
+    size_t pad;
+
+    size_t ndrive;         /* hole-edge nodes */
+    size_t *drive;
+    double *drive_x0, *drive_y0;  /* their displacement at t = 0, m */
+    double *drive_rx, *drive_ry;  /* outward radial unit vectors */
+    double *drive_fx, *drive_fy;  /* bond force per unit mass at the previous step */
+
+    /* parameters */
+    double dt, zeta;       /* s, 1/s */
+    double kn, kt, rho;    /* 1/s^2, 1/s^2, kg/m^3 */
+    material_props mp;
+    double udot;           /* m/s */
+    double eps_b, scatter; /* breaking strain and its relative scatter */
+    uint64_t seed;
+    double cr, L;          /* for normalised time */
+    bool prestress, fracture, elastic, impact;
+    crack_faces faces;
+
+    /* the clock */
+    int64_t step;          /* n */
+
+    /* energy accounts, J/m (per metre of thickness) */
+    double W_drive, W_damp, E_broken, W_faces_offset;
+    int64_t broken;        /* bonds broken so far */
+
+    /* scratch, allocated once */
+    double *row_acc;       /* nrows x 4 partial sums */
+    int nthreads;
+    size_t *cand;          /* bonds that broke in the last step, in bond order */
+    size_t last_breaks;
+    size_t cand_cap;
+    double *cand_strain;
+
+    step_counts counts;
+} step_state;
+
+/* Sets up the dynamic stage from the static solution (u0x, u0y may be NULL: at rest,
+ * unstressed): excises the hole, finds the drive nodes, loads, at rest.  The state borrows
+ * lat (which it modifies) and owns everything else. */
+err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const material_props *mp,
+                   const double *T, const double *e, const double *u0x, const double *u0y,
+                   err_t *e_out);
+void step_free(step_state *st);
+
+/* Advances one step; *nbrk gets the number of bonds that broke in it (listed in bond order
+ * until the next step: step_break_record).  When energy is true, *energy_out gets the
+ * series sample at u_n (before this step's breaks; residual left for the caller). */
+err_code step_advance(step_state *st, bool energy, series_rec *energy_out, size_t *nbrk, err_t *e);
+/* Record q (< *nbrk) of the last step's breaks, which happened at step `step`. */
+void step_break_record(const step_state *st, size_t q, int64_t step, break_rec *r);
+
+/* Normalised time 2 t c_r / L of step n. */
+double step_tn(const step_state *st, int64_t n);
+
+/* Central velocity estimate at u_n, (u_n - u_{n-1}) / dt for snapshots, m/s. */
+void step_velocity(const step_state *st, double *vx, double *vy);
+
+/* Total mechanical energy check helpers for tests: momentum of the free nodes (kg m/s per m). */
+void step_momentum(const step_state *st, const uint8_t *select, double *px, double *py);
+
+/* Writes / reads the complete state (restart point) as datasets and attributes of group. */
+err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e);
+err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e);
+
+/* A numeric attribute of a group of an HDF5 file (restart bookkeeping). */
+err_code step_read_attr(const char *path, const char *group, const char *name, double *v, err_t *e);
+
+#endif
