@@ -19,7 +19,7 @@
  * Blocks of absent neighbours are zero and their reads land in zero padding around every
  * vector, so the inner loop has no branch and vectorises over runs of equal stencils. */
 #define ST 28
-#define PAR_MIN 20000  /* levels with fewer nodes run on one thread (no change in the answer) */
+#define PAR_MIN 60000  /* levels with fewer nodes run on one thread: fewer barriers, same answer */
 #define COARSE_MAX 160 /* nodes on the coarsest level, solved by dense Cholesky */
 #define DENSE_MAX 1500 /* beyond this the coarsest level is only smoothed */
 #define MAX_LEVELS 24
@@ -428,7 +428,7 @@ static err_code coarsen(ctx *c, level *F, level *C, err_t *e)
     if (!acc)
         return err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
     int bad = 0;
-    const int par = C->n >= PAR_MIN / 4, nt = c->nt;
+    const int par = C->n >= PAR_MIN, nt = c->nt;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par) reduction(| : bad)
     for (int r = 0; r < nr; r++)
         for (size_t P = rs[r]; P < rs[r + 1]; P++) {
@@ -548,8 +548,10 @@ static void level_dinv(const ctx *c, const level *L, double *const t[2], double 
         }
 }
 
-/* Largest eigenvalue of D^-1 A by power iteration from a fixed pseudo-random vector, as the
- * Rayleigh quotient v.Av / v.Dv (a lower bound; the smoother allows for that). */
+/* Largest eigenvalue of D^-1 A by power iteration from a fixed pseudo-random vector.  The
+ * estimate (Av).D^-1(Av) / v.Av is the Rayleigh quotient of A^1/2 D^-1 A^1/2 (same spectrum)
+ * at A^1/2 v: a lower bound.  The smoother's interval reaches 1.1 times it, and a degree-2
+ * Chebyshev sweep still damps up to about 1.25 times that. */
 static void estimate_lmax(const ctx *c, level *L)
 {
     for (size_t i = 0; i < L->n; i++) {
@@ -562,7 +564,7 @@ static void estimate_lmax(const ctx *c, level *L)
         double vav = level_dot(c, L, L->x, L->t);
         level_dinv(c, L, L->t, L->d); /* d = D^-1 A v */
         double vdv = level_dot(c, L, L->t, L->d); /* (Av).D^-1(Av) */
-        lam = vdv > 0 && vav > 0 ? vdv / vav : lam; /* Rayleigh quotient of D^-1/2 A D^-1/2 at D^1/2 v */
+        lam = vdv > 0 && vav > 0 ? vdv / vav : lam;
         double nrm = sqrt(level_dot(c, L, L->d, L->d));
         if (!(nrm > 0))
             break;

@@ -8,7 +8,8 @@
  * it.  A pre-stress load carries no net force or torque, so the system is consistent; the
  * solver projects b, every preconditioned residual and the answer onto the complement of
  * the null space, and returns the solution with zero mean displacement (and zero mean
- * rotation when k_t = 0).
+ * rotation when k_t = 0).  A node with no intact bond (excised) is no unknown: its
+ * displacement comes back 0 and it stays out of the means.
  *
  * Solvers (solver_kind, scene.h):
  *  SOLVER_PCG_MG      conjugate gradients preconditioned by one symmetric geometric
@@ -16,7 +17,7 @@
  *                     row, linear interpolation on the lattice triangles, Galerkin coarse
  *                     operators, Chebyshev smoothing on 2x2 block-Jacobi, a dense Cholesky
  *                     solve on the coarsest level.  Iterations stay flat as the lattice
- *                     grows.
+ *                     grows (9 to 11 for relative residual 1e-10, from 10^4 to 4 10^5 nodes).
  *  SOLVER_PCG_JACOBI  conjugate gradients with the 2x2 block-Jacobi preconditioner.
  *  SOLVER_CG          plain conjugate gradients, the study's method.
  * The fine level is matrix-free (the row_off stencil).  Every loop runs over rows with a

@@ -207,8 +207,8 @@ static void uniform(plate_shape shape, double nu, solver_kind kind, const char *
     drop(&pb);
 }
 
-/* (3) Bit-identical answers for one and two threads. */
-static void determinism(solver_kind kind, double size)
+/* (3) Bit-identical answers (or iterates) for one and two threads. */
+static void determinism(solver_kind kind, double size, int max_iter)
 {
     problem pb;
     if (make(&pb, PLATE_DISK, size, 1e-4, 0.2, 0))
@@ -232,7 +232,7 @@ static void determinism(solver_kind kind, double size)
         double *u1[2] = {calloc(n, sizeof(double)), calloc(n, sizeof(double))};
         solve_stats s1, s2;
         err_t e = {0};
-        solve_opts o = {.kind = kind, .threads_hint = 1};
+        solve_opts o = {.kind = kind, .threads_hint = 1, .max_iter = max_iter};
         err_code r1 = solve_static(&pb.lat, pb.kn, pb.kt, pb.bx, pb.by, u1[0], u1[1], &o, &s1, &e);
         o.threads_hint = 2;
         memset(pb.ux, 0, n * sizeof(double));
@@ -240,13 +240,13 @@ static void determinism(solver_kind kind, double size)
         err_code r2 = solve_static(&pb.lat, pb.kn, pb.kt, pb.bx, pb.by, pb.ux, pb.uy, &o, &s2, &e);
         char name[160];
         snprintf(name, sizeof name, "%s: 1 and 2 threads give bit-identical answers", s1.method);
-        t_check(r1 == ERR_OK && r2 == ERR_OK && s1.iterations == s2.iterations &&
+        t_check(r1 == r2 && (r1 == ERR_OK || max_iter > 0) && s1.iterations == s2.iterations &&
                     !memcmp(u1[0], pb.ux, n * sizeof(double)) && !memcmp(u1[1], pb.uy, n * sizeof(double)),
                 name, "%zu nodes, %d and %d iterations, %.3g s and %.3g s", n, s1.iterations,
                 s2.iterations, s1.seconds, s2.seconds);
         if (kind == SOLVER_PCG_MG) {
             /* multigrid iterations stay flat as the lattice grows (compare the 1 cm plates) */
-            t_check(s1.iterations <= 20, "pcg-mg on a 2 cm disk at a = 0.1 mm needs <= 20 iterations",
+            t_check(s1.iterations <= 20, "pcg-mg on a 3 cm disk at a = 0.1 mm needs <= 20 iterations",
                     "%d iterations, %d levels, %zu bytes", s1.iterations, s1.levels, s1.bytes);
         }
         free(u1[0]), free(u1[1]);
@@ -289,8 +289,10 @@ int main(void)
     uniform(PLATE_DISK, 0.25, SOLVER_PCG_MG, "disk with a 2.4 mm hole, k_t = 0", 0.01, 0, 2.4e-3);
     uniform(PLATE_DISK, 0.2, SOLVER_PCG_JACOBI, "disk", 0.006, 0, 0);
     uniform(PLATE_SQUARE, 0.25, SOLVER_CG, "square, k_t = 0", 0.006, 0, 0);
-    determinism(SOLVER_PCG_MG, 0.02);
-    determinism(SOLVER_PCG_JACOBI, 0.016);
+    /* above the solver's 60000-node threshold for threading a level; pcg-jacobi's iterate
+     * after 60 iterations */
+    determinism(SOLVER_PCG_MG, 0.03, 0);
+    determinism(SOLVER_PCG_JACOBI, 0.03, 60);
     tiny();
     return t_done();
 }
