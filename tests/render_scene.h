@@ -4,8 +4,16 @@
 
 #include "render.h"
 
+#include <dlfcn.h>
 #include <math.h>
 #include <stdlib.h>
+
+/* Keeps Mesa's DRI driver mapped after eglTerminate, so that LeakSanitizer can name the
+ * module of Mesa's own exit-time allocations and tests/lsan.supp can match them. */
+static inline void scene_pin_mesa_driver(void)
+{
+    (void)dlopen("/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so", RTLD_NOW | RTLD_GLOBAL);
+}
 
 /* A 40 mm plate on a 41 x 48 lattice (a = 1 mm) with a hole of radius 4 mm, a signed field,
  * fragment ids by quadrant, displacements, broken bonds along two cracks, fronts. */

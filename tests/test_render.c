@@ -334,6 +334,7 @@ static void test_errors(void)
 
 int main(int argc, char **argv)
 {
+    scene_pin_mesa_driver();
     if (argc > 1 && render_backend_parse(argv[1], &backend, NULL) != RENDER_OK) {
         fprintf(stderr, "usage: %s [osmesa|egl] [dump FILE]\n", argv[0]);
         return 2;

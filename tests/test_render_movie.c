@@ -149,6 +149,7 @@ static void test_movie_errors(void)
 
 int main(int argc, char **argv)
 {
+    scene_pin_mesa_driver();
     test_movie_errors();
     test_stream(RENDER_BACKEND_OSMESA);
     test_stream(RENDER_BACKEND_EGL);
