@@ -1,0 +1,831 @@
+/* analysis.c: fragments, crack chains and crack speeds of a run, written as CSV, HDF5, JSON. */
+#include "analysis.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "material.h"
+
+/* ---- loading ---------------------------------------------------------------------------- */
+
+void analysis_input_free(analysis_input *in)
+{
+    lattice_destroy(&in->lat);
+    free(in->state0);
+    free(in->breaks);
+    free(in->series);
+    memset(in, 0, sizeof *in);
+}
+
+err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e)
+{
+    memset(in, 0, sizeof *in);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/run.h5", run_dir);
+    char *text = NULL;
+    err_code rc = snap_read_scene_text(path, &text, e);
+    if (rc)
+        return rc;
+    rc = scene_load_text(&in->scene, text, strlen(text), path, NULL, 0, e);
+    free(text);
+    if (rc)
+        return rc;
+    const char *base = strrchr(run_dir, '/');
+    base = base && base[1] ? base + 1 : run_dir;
+    snprintf(in->name, sizeof in->name, "%s", in->scene.name[0] ? in->scene.name : base);
+    material_props mp;
+    if ((rc = material_derive(&in->scene.material, &mp, e)))
+        return rc;
+    in->cr = mp.cr;
+    in->dt = in->scene.dynamics.dt_factor * in->scene.lattice.a / mp.cr;
+    if ((rc = lattice_create(&in->lat, &in->scene, e)))
+        return rc;
+    size_t n3 = 3 * in->lat.n, len = 0;
+    if ((rc = snap_dataset_length(path, "lattice/bond_state0", &len, e)))
+        goto fail;
+    if (len != n3) {
+        rc = err_set(e, ERR_IO, "%s: lattice/bond_state0 holds %zu bond slots, the scene's lattice has %zu",
+                     path, len, n3);
+        goto fail;
+    }
+    in->state0 = malloc(n3);
+    if (!in->state0) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate %zu bond states", n3);
+        goto fail;
+    }
+    if ((rc = snap_read(path, "lattice/bond_state0", SNAP_U8, in->state0, n3, e)))
+        goto fail;
+    snap_apply_bond_state(&in->lat, in->state0);
+    if ((rc = snap_read_breaks(path, &in->breaks, &in->nbreaks, e)))
+        goto fail;
+    if ((rc = snap_read_series(path, &in->series, &in->nseries, e)))
+        goto fail;
+    return ERR_OK;
+fail:
+    analysis_input_free(in);
+    return rc;
+}
+
+/* ---- running ---------------------------------------------------------------------------- */
+
+void analysis_free(analysis_t *a)
+{
+    free(a->state);
+    fragment_free(&a->frag);
+    free(a->areas);
+    free(a->hist_tn);
+    free(a->hist_all);
+    free(a->hist_retained);
+    free(a->r);
+    free(a->nc);
+    free(a->nc_all);
+    crack_free(&a->net);
+    for (size_t k = 0; k < SCENE_MAX_CHAINS; k++) {
+        free(a->sp_single[k]);
+        free(a->sp_window[k]);
+        free(a->sp_tip[k]);
+    }
+    free(a->seq);
+    memset(a, 0, sizeof *a);
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* Linear-interpolated quantile of sorted v[0..n-1]. */
+static double quantile(const double *v, size_t n, double q)
+{
+    if (n == 0)
+        return NAN;
+    double p = q * (double)(n - 1);
+    size_t k = (size_t)floor(p);
+    if (k + 1 >= n)
+        return v[n - 1];
+    return v[k] + (p - (double)k) * (v[k + 1] - v[k]);
+}
+
+static err_code speed_stats(analysis_t *a, double cr, err_t *e)
+{
+    const crack_net *net = &a->net;
+    double *v = malloc((net->n ? net->n : 1) * sizeof *v);
+    if (!v)
+        return err_set(e, ERR_NOMEM, "cannot allocate %zu speeds", net->n);
+    size_t nf = 0, nall = 0, nsim = 0, nabove = 0, nneg = 0;
+    for (size_t c = 0; c < net->nchains; c++) {
+        const crack_chain *ch = &net->chains[c];
+        for (size_t k = 0; k + 1 < ch->count; k++) {
+            size_t p = net->order[ch->first + k], q = net->order[ch->first + k + 1];
+            double ds = net->s[q] - net->s[p], dt = net->t[q] - net->t[p];
+            nall++;
+            if (dt == 0.0) {
+                nsim++;
+                nabove++;
+                continue;
+            }
+            double s = ds / dt / cr;
+            v[nf++] = s;
+            nabove += s > 1.0;
+            nneg += s < 0.0;
+        }
+    }
+    qsort(v, nf, sizeof *v, cmp_double);
+    a->n_speeds = nall;
+    a->n_simultaneous = nsim;
+    a->v_median = quantile(v, nf, 0.5);
+    a->v_p95 = quantile(v, nf, 0.95);
+    a->frac_above_cr = nall ? (double)nabove / (double)nall : NAN;
+    a->frac_negative = nall ? (double)nneg / (double)nall : NAN;
+    free(v);
+    return ERR_OK;
+}
+
+/* Default sequence window: a box of 10 a around the first negative single-bond speed of the
+ * first traced chain (where bonds broke out of order), else around the chain's middle. */
+static void default_window(analysis_t *a, double spacing)
+{
+    a->seq_chain = a->nsel ? a->sel[0] : -1;
+    double cx = 0, cy = 0;
+    if (a->seq_chain >= 0) {
+        const crack_chain *ch = &a->net.chains[a->seq_chain];
+        size_t pick = ch->count / 2;
+        for (size_t k = 0; k < a->n_single[0]; k++)
+            if (a->sp_single[0][k].v < 0) {
+                pick = k + 1;
+                break;
+            }
+        size_t m = a->net.order[ch->first + pick];
+        cx = a->net.x[m];
+        cy = a->net.y[m];
+    }
+    double h = 5 * spacing;
+    a->window[0] = cx - h;
+    a->window[1] = cy - h;
+    a->window[2] = cx + h;
+    a->window[3] = cy + h;
+}
+
+err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis_t *a, err_t *e)
+{
+    memset(a, 0, sizeof *a);
+    analysis_opts d = o ? *o : (analysis_opts){0};
+    const scene_t *sc = &in->scene;
+    const lattice_t *lat = &in->lat;
+    a->A_min = d.min_fragment_area > 0   ? d.min_fragment_area
+               : sc->analysis.min_fragment_area > 0 ? sc->analysis.min_fragment_area
+                                                    : 2e-6;
+    int window = d.speed_window > 0 ? d.speed_window
+                 : sc->analysis.speed_window > 0 ? sc->analysis.speed_window : 10;
+    int nchains = d.chains > 0 ? d.chains : sc->analysis.chains > 0 ? sc->analysis.chains : 4;
+    if (nchains > SCENE_MAX_CHAINS)
+        nchains = SCENE_MAX_CHAINS;
+    int npts = d.nc_points > 0 ? d.nc_points : sc->analysis.nc_points > 0 ? sc->analysis.nc_points : 30;
+    double L = lat->size;
+    err_code rc;
+
+    /* the breaks up to the analysed time (the log is in break order) */
+    size_t nb = in->nbreaks;
+    if (d.have_at)
+        while (nb > 0 && in->breaks[nb - 1].tn > d.at)
+            nb--;
+    a->nbreaks = nb;
+    a->t_last_break = nb ? in->breaks[nb - 1].tn : NAN;
+    if (d.have_at)
+        a->tn = d.at;
+    else
+        a->tn = in->nseries ? fmax(in->series[in->nseries - 1].tn, nb ? a->t_last_break : 0)
+                            : (nb ? a->t_last_break : 0);
+
+    size_t n3 = 3 * lat->n;
+    a->state = malloc(n3 ? n3 : 1);
+    int64_t *bonds = malloc((nb ? nb : 1) * sizeof *bonds);
+    a->hist_tn = malloc((nb + 1) * sizeof *a->hist_tn);
+    a->hist_all = malloc((nb + 1) * sizeof *a->hist_all);
+    a->hist_retained = malloc((nb + 1) * sizeof *a->hist_retained);
+    if (!a->state || !bonds || !a->hist_tn || !a->hist_all || !a->hist_retained) {
+        free(bonds);
+        analysis_free(a);
+        return err_set(e, ERR_NOMEM, "cannot allocate the analysis of %zu bonds", n3);
+    }
+    memcpy(a->state, in->state0, n3);
+    for (size_t k = 0; k < nb; k++) {
+        bonds[k] = in->breaks[k].bond;
+        if (bonds[k] >= 0 && (size_t)bonds[k] < n3)
+            a->state[bonds[k]] = BOND_BROKEN;
+    }
+
+    /* fragments and their statistics */
+    if ((rc = fragment_find(lat, a->state, &a->frag, e)))
+        goto fail;
+    a->retained = fragment_retained(&a->frag, a->A_min, &a->excluded);
+    a->areas = malloc((a->retained ? a->retained : 1) * sizeof *a->areas);
+    if (!a->areas) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate fragment areas");
+        goto fail;
+    }
+    for (size_t k = 0, q = 0; k < a->frag.count; k++)
+        if (a->frag.area[k] >= a->A_min * (1.0 - 1e-12))
+            a->areas[q++] = a->frag.area[k];
+    {
+        err_t fe;
+        a->fit_ok = fragment_fit_exp(a->areas, a->retained, &a->fit, &fe) == ERR_OK;
+    }
+    a->nhist = nb + 1;
+    a->hist_tn[0] = 0.0;
+    for (size_t k = 0; k < nb; k++)
+        a->hist_tn[k + 1] = in->breaks[k].tn;
+    if ((rc = fragment_history(lat, a->state, bonds, nb, a->A_min, a->hist_all, a->hist_retained, e)))
+        goto fail;
+
+    a->nr = (size_t)npts;
+    a->r = malloc(a->nr * sizeof *a->r);
+    a->nc = malloc(a->nr * sizeof *a->nc);
+    a->nc_all = malloc(a->nr * sizeof *a->nc_all);
+    if (!a->r || !a->nc || !a->nc_all) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the N_c grid");
+        goto fail;
+    }
+    for (size_t k = 0; k < a->nr; k++)
+        a->r[k] = ((double)k + 0.5) / (double)a->nr * 0.5 * L;
+    if ((rc = fragment_nc(lat, a->state, &a->frag, a->A_min, a->r, a->nr, a->nc, a->nc_all, e)))
+        goto fail;
+
+    /* cracks */
+    crack_opts co = {.micro_max = d.micro_max};
+    if ((rc = crack_trace(lat, in->breaks, nb, &co, &a->net, e)))
+        goto fail;
+    if (d.have_chain) {
+        long c = crack_nearest_chain(&a->net, d.chain_x, d.chain_y);
+        if (c >= 0)
+            a->sel[a->nsel++] = c;
+    } else {
+        a->nsel = crack_longest(&a->net, (size_t)nchains, a->sel);
+    }
+    for (size_t k = 0; k < a->nsel; k++)
+        if ((rc = crack_speeds(&a->net, (size_t)a->sel[k], in->cr, window, &a->sp_single[k],
+                               &a->n_single[k], &a->sp_window[k], &a->n_window[k], &a->sp_tip[k],
+                               &a->n_tip[k], e)))
+            goto fail;
+    if ((rc = speed_stats(a, in->cr, e)))
+        goto fail;
+    if (d.have_window) {
+        memcpy(a->window, d.window, sizeof a->window);
+        a->seq_chain = a->nsel ? a->sel[0] : -1;
+        /* the chain the window sits on: the one nearest the window's centre */
+        long c = crack_nearest_chain(&a->net, 0.5 * (d.window[0] + d.window[2]),
+                                     0.5 * (d.window[1] + d.window[3]));
+        if (c >= 0)
+            a->seq_chain = c;
+    } else {
+        default_window(a, lat->a);
+    }
+    if ((rc = crack_sequence(&a->net, a->seq_chain, a->window, &a->seq, &a->nseq, e)))
+        goto fail;
+    free(bonds);
+    return ERR_OK;
+fail:
+    free(bonds);
+    analysis_free(a);
+    return rc;
+}
+
+/* ---- summary ---------------------------------------------------------------------------- */
+
+void analysis_summary_json(const analysis_t *a, const analysis_input *in, json_buf *j, const char *key)
+{
+    const double MM2 = 1e6;
+    json_obj_begin(j, key);
+    json_int(j, "fragments", (long long)a->retained);
+    json_int(j, "fragments_excluded", (long long)a->excluded);
+    json_int(j, "fragments_all", (long long)a->frag.count);
+    json_num(j, "A_min_mm2", a->A_min * MM2);
+    json_num(j, "A_mean_mm2", a->fit.A_mean * MM2);
+    json_num(j, "b_per_mm2", a->fit.b / MM2);
+    json_num(j, "alpha", a->fit.alpha);
+    json_num(j, "R2", a->fit.R2);
+    json_int(j, "primary_cracks", (long long)a->net.primary);
+    json_int(j, "branches", (long long)a->net.branches);
+    json_int(j, "micro_branches", (long long)a->net.nmicro);
+    json_int(j, "chains", (long long)a->net.nchains);
+    json_int(j, "broken_bonds", (long long)a->net.n);
+    json_num(j, "v_over_cr_median", a->v_median);
+    json_num(j, "v_over_cr_p95", a->v_p95);
+    json_num(j, "frac_v_above_cr", a->frac_above_cr);
+    json_num(j, "frac_v_negative", a->frac_negative);
+    json_num(j, "frac_v_simultaneous", a->n_speeds ? (double)a->n_simultaneous / (double)a->n_speeds : NAN);
+    json_int(j, "speed_pairs", (long long)a->n_speeds);
+    json_num(j, "t_last_break", a->t_last_break);
+    json_num(j, "t_analysed", a->tn);
+    json_obj_begin(j, "Nc");
+    for (size_t k = 0; k < a->nr; k++) {
+        char kk[32];
+        snprintf(kk, sizeof kk, "%.4g", 2.0 * a->r[k] / in->lat.size);
+        json_int(j, kk, a->nc[k]);
+    }
+    json_obj_end(j);
+    json_obj_end(j);
+}
+
+/* ---- tables ----------------------------------------------------------------------------- */
+
+static bool table_init(analysis_table *t, const char *name, size_t nrow, int ncol, const char *const *cols)
+{
+    memset(t, 0, sizeof *t);
+    snprintf(t->name, sizeof t->name, "%s", name);
+    t->ncol = ncol;
+    for (int c = 0; c < ncol; c++)
+        t->col[c] = cols[c];
+    t->nrow = nrow;
+    t->v = calloc(nrow * (size_t)ncol + 1, sizeof *t->v);
+    return t->v != NULL;
+}
+
+#define ROW(t, r) (&(t)->v[(size_t)(r) * (size_t)(t)->ncol])
+
+static err_code table_write(const analysis_table *t, const char *dir, snap_file *h5, err_t *e)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s.csv", dir, t->name);
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    for (int c = 0; c < t->ncol; c++)
+        fprintf(f, "%s%s", c ? "," : "", t->col[c]);
+    fputc('\n', f);
+    for (size_t r = 0; r < t->nrow; r++) {
+        const double *row = ROW(t, r);
+        for (int c = 0; c < t->ncol; c++)
+            fprintf(f, "%s%.10g", c ? "," : "", row[c]);
+        fputc('\n', f);
+    }
+    if (fclose(f) != 0)
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (!h5)
+        return ERR_OK;
+    double *col = malloc((t->nrow ? t->nrow : 1) * sizeof *col);
+    if (!col)
+        return err_set(e, ERR_NOMEM, "cannot allocate a column of %zu rows", t->nrow);
+    err_code rc = ERR_OK;
+    for (int c = 0; c < t->ncol && !rc; c++) {
+        for (size_t r = 0; r < t->nrow; r++)
+            col[r] = ROW(t, r)[c];
+        char ds[256];
+        snprintf(ds, sizeof ds, "%s/%s", t->name, t->col[c]);
+        rc = snap_write(h5, ds, SNAP_F64, col, t->nrow, false, e);
+    }
+    free(col);
+    return rc;
+}
+
+static err_code ensure_dir(const char *path, err_t *e)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (char *p = buf + 1; *p; p++)
+        if (*p == '/') {
+            *p = 0;
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return err_set(e, ERR_IO, "cannot create %s: %s", buf, strerror(errno));
+            *p = '/';
+        }
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+        return err_set(e, ERR_IO, "cannot create %s: %s", buf, strerror(errno));
+    return ERR_OK;
+}
+
+/* Builds and writes one table; the filler writes row r. */
+typedef void (*row_fn)(const void *ctx, size_t r, double *row);
+
+static err_code emit(const char *dir, snap_file *h5, const char *name, size_t nrow, int ncol,
+                     const char *const *cols, row_fn fn, const void *ctx, err_t *e)
+{
+    analysis_table t;
+    if (!table_init(&t, name, nrow, ncol, cols))
+        return err_set(e, ERR_NOMEM, "cannot allocate table %s", name);
+    for (size_t r = 0; r < nrow; r++)
+        fn(ctx, r, ROW(&t, r));
+    err_code rc = table_write(&t, dir, h5, e);
+    free(t.v);
+    return rc;
+}
+
+typedef struct ctx_t {
+    const analysis_t *a;
+    const analysis_input *in;
+    const double *x, *y; /* per-table scratch */
+    const size_t *idx;
+    long chain;
+    size_t k;
+} ctx_t;
+
+static void row_fragment(const void *c, size_t r, double *v)
+{
+    const analysis_t *a = ((const ctx_t *)c)->a;
+    const fragment_set *f = &a->frag;
+    v[0] = (double)r;
+    v[1] = (double)f->nodes[r];
+    v[2] = f->area[r] * 1e6;
+    v[3] = f->cx[r] * 1e3;
+    v[4] = f->cy[r] * 1e3;
+    v[5] = f->rmin[r] * 1e3;
+    v[6] = f->rmax[r] * 1e3;
+    v[7] = f->area[r] >= a->A_min * (1.0 - 1e-12);
+    v[8] = (double)f->first[r];
+}
+
+static void row_dist(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    const analysis_t *a = x->a;
+    v[0] = x->x[r] * 1e6;
+    v[1] = x->y[r];
+    v[2] = a->fit_ok ? a->fit.alpha * exp(-a->fit.b * x->x[r]) : NAN;
+}
+
+static void row_norm(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    v[0] = x->x[r] / x->a->fit.A_mean;
+    v[1] = x->y[r];
+    v[2] = x->a->fit_ok ? x->a->fit.alpha * exp(-x->a->fit.b * x->a->fit.A_mean * v[0]) : NAN;
+}
+
+static void row_hist(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    size_t k = x->idx[r];
+    v[0] = x->a->hist_tn[k];
+    v[1] = (double)x->a->hist_all[k];
+    v[2] = (double)x->a->hist_retained[k];
+}
+
+static void row_nc(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    v[0] = 2.0 * x->a->r[r] / x->in->lat.size;
+    v[1] = x->a->r[r] * 1e3;
+    v[2] = x->a->nc[r];
+    v[3] = x->a->nc_all[r];
+}
+
+static void row_energy(const void *c, size_t r, double *v)
+{
+    const series_rec *s = &((const ctx_t *)c)->in->series[r];
+    v[0] = s->tn;
+    v[1] = s->U;
+    v[2] = s->U_spring;
+    v[3] = s->V;
+    v[4] = s->K;
+    v[5] = s->W_drive;
+    v[6] = s->W_damp;
+    v[7] = s->E_broken;
+    v[8] = s->W_faces;
+    v[9] = s->residual;
+    v[10] = (double)s->broken;
+}
+
+static void row_chain(const void *c, size_t r, double *v)
+{
+    const crack_net *n = &((const ctx_t *)c)->a->net;
+    const crack_chain *ch = &n->chains[r];
+    size_t m0 = n->order[ch->first], m1 = n->order[ch->first + ch->count - 1];
+    v[0] = (double)r;
+    v[1] = (double)ch->parent;
+    v[2] = ch->attach >= 0 ? (double)n->bond[ch->attach] : -1;
+    v[3] = (double)ch->cluster;
+    v[4] = ch->primary;
+    v[5] = ch->arm;
+    v[6] = (double)ch->count;
+    v[7] = ch->length * 1e3;
+    v[8] = n->x[m0] * 1e3;
+    v[9] = n->y[m0] * 1e3;
+    v[10] = n->x[m1] * 1e3;
+    v[11] = n->y[m1] * 1e3;
+    v[12] = n->tn[m0];
+    v[13] = n->tn[m1];
+}
+
+static void row_bond(const void *c, size_t r, double *v)
+{
+    const crack_net *n = &((const ctx_t *)c)->a->net;
+    v[0] = (double)n->bond[r];
+    v[1] = (double)n->chain[r];
+    v[2] = (double)n->micro[r];
+    v[3] = n->s[r] * 1e3;
+    v[4] = n->tn[r];
+    v[5] = (double)n->step[r];
+    v[6] = n->x[r] * 1e3;
+    v[7] = n->y[r] * 1e3;
+}
+
+static void row_micro(const void *c, size_t r, double *v)
+{
+    const crack_net *n = &((const ctx_t *)c)->a->net;
+    const crack_micro *mb = &n->micros[r];
+    v[0] = (double)r;
+    v[1] = (double)mb->chain;
+    v[2] = (double)n->bond[mb->attach];
+    v[3] = (double)mb->bonds;
+    v[4] = mb->length * 1e3;
+    v[5] = mb->x * 1e3;
+    v[6] = mb->y * 1e3;
+    v[7] = n->tn[mb->attach];
+}
+
+static void row_branch(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    const crack_net *n = &x->a->net;
+    const crack_chain *ch = &n->chains[x->idx[r]];
+    v[0] = (double)x->idx[r];
+    v[1] = (double)ch->parent;
+    v[2] = (double)n->bond[ch->attach];
+    v[3] = n->x[ch->attach] * 1e3;
+    v[4] = n->y[ch->attach] * 1e3;
+    v[5] = n->tn[ch->attach];
+}
+
+static void row_speed(const void *c, size_t r, double *v)
+{
+    const crack_speed *s = (const crack_speed *)((const ctx_t *)c)->x;
+    v[0] = s[r].tn;
+    v[1] = s[r].s * 1e3;
+    v[2] = s[r].v;
+}
+
+static void row_path(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    const crack_net *n = &x->a->net;
+    size_t m = x->idx[r];
+    v[0] = (double)n->bond[m];
+    v[1] = n->micro[m] >= 0;
+    v[2] = (double)n->micro[m];
+    v[3] = n->x[m] * 1e3;
+    v[4] = n->y[m] * 1e3;
+    v[5] = n->s[m] * 1e3;
+    v[6] = n->tn[m];
+}
+
+static void row_seq(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    const crack_net *n = &x->a->net;
+    const crack_seq *q = &x->a->seq[r];
+    v[0] = q->label;
+    v[1] = (double)n->bond[q->m];
+    v[2] = n->tn[q->m];
+    v[3] = (double)n->step[q->m];
+    v[4] = n->x[q->m] * 1e3;
+    v[5] = n->y[q->m] * 1e3;
+    v[6] = n->s[q->m] * 1e3;
+    v[7] = q->on_chain;
+    v[8] = q->out_of_order;
+}
+
+err_code analysis_write(const analysis_t *a, const analysis_input *in, const char *out_dir,
+                        const char *summary_dir, err_t *e)
+{
+    err_code rc = ensure_dir(out_dir, e);
+    if (rc)
+        return rc;
+    char h5path[1200];
+    snprintf(h5path, sizeof h5path, "%s/analysis.h5", out_dir);
+    unlink(h5path);
+    snap_file *h5 = NULL;
+    if ((rc = snap_create(&h5, h5path, e)))
+        return rc;
+    ctx_t cx = {.a = a, .in = in};
+    const crack_net *net = &a->net;
+    double *A = NULL, *P = NULL;
+    size_t *idx = NULL;
+
+    {
+        static const char *cols[] = {"label", "nodes", "area_mm2", "cx_mm", "cy_mm", "rmin_mm",
+                                     "rmax_mm", "retained", "first_node"};
+        if ((rc = emit(out_dir, h5, "fragments", a->frag.count, 9, cols, row_fragment, &cx, e)))
+            goto done;
+    }
+    A = malloc((a->retained + 1) * sizeof *A);
+    P = malloc((a->retained + 1) * sizeof *P);
+    size_t nmax = a->nhist > net->n ? a->nhist : net->n;
+    idx = malloc((nmax + net->nchains + 1) * sizeof *idx);
+    if (!A || !P || !idx) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate output tables");
+        goto done;
+    }
+    size_t nd = fragment_cumulative(a->areas, a->retained, A, P);
+    cx.x = A;
+    cx.y = P;
+    {
+        static const char *cols[] = {"A_mm2", "P", "P_fit"};
+        if ((rc = emit(out_dir, h5, "fig3_area_distribution", nd, 3, cols, row_dist, &cx, e)))
+            goto done;
+        static const char *ncols[] = {"A_over_Amean", "P", "P_fit"};
+        if ((rc = emit(out_dir, h5, "fig9_normalised_distribution", a->fit_ok ? nd : 0, 3, ncols,
+                       row_norm, &cx, e)))
+            goto done;
+    }
+    {
+        /* the counts change at few of the breaks: keep the first row, each change, the last */
+        size_t nh = 0;
+        for (size_t k = 0; k < a->nhist; k++)
+            if (k == 0 || k + 1 == a->nhist || a->hist_all[k] != a->hist_all[k - 1] ||
+                a->hist_retained[k] != a->hist_retained[k - 1])
+                idx[nh++] = k;
+        cx.idx = idx;
+        static const char *cols[] = {"tn", "fragments", "fragments_retained"};
+        if ((rc = emit(out_dir, h5, "fragments_vs_time", nh, 3, cols, row_hist, &cx, e)))
+            goto done;
+    }
+    {
+        static const char *cols[] = {"two_r_over_L", "r_mm", "Nc", "Nc_all"};
+        if ((rc = emit(out_dir, h5, "fig4_Nc", a->nr, 4, cols, row_nc, &cx, e)))
+            goto done;
+    }
+    {
+        static const char *cols[] = {"tn", "U_J_per_m", "U_spring_J_per_m", "V_J_per_m",
+                                     "K_J_per_m", "W_drive_J_per_m", "W_damp_J_per_m",
+                                     "E_broken_J_per_m", "W_faces_J_per_m", "residual_J_per_m",
+                                     "broken"};
+        if ((rc = emit(out_dir, h5, "fig6_energy", in->nseries, 11, cols, row_energy, &cx, e)))
+            goto done;
+    }
+    {
+        static const char *cols[] = {"chain", "parent", "attach_bond", "cluster", "primary", "arm",
+                                     "bonds", "length_mm", "x0_mm", "y0_mm", "x1_mm", "y1_mm",
+                                     "tn_first", "tn_last"};
+        if ((rc = emit(out_dir, h5, "crack_chains", net->nchains, 14, cols, row_chain, &cx, e)))
+            goto done;
+        static const char *bcols[] = {"bond", "chain", "micro", "s_mm", "tn", "step", "x_mm", "y_mm"};
+        if ((rc = emit(out_dir, h5, "crack_bonds", net->n, 8, bcols, row_bond, &cx, e)))
+            goto done;
+        static const char *mcols[] = {"micro", "chain", "attach_bond", "bonds", "length_mm",
+                                      "x_mm", "y_mm", "tn_attach"};
+        if ((rc = emit(out_dir, h5, "micro_branches", net->nmicro, 8, mcols, row_micro, &cx, e)))
+            goto done;
+        size_t nbp = 0;
+        for (size_t c = 0; c < net->nchains; c++)
+            if (net->chains[c].parent >= 0)
+                idx[nbp++] = c;
+        cx.idx = idx;
+        static const char *pcols[] = {"chain", "parent", "bond", "x_mm", "y_mm", "tn"};
+        if ((rc = emit(out_dir, h5, "branch_points", nbp, 6, pcols, row_branch, &cx, e)))
+            goto done;
+    }
+    for (size_t k = 0; k < a->nsel; k++) {
+        static const char *cols[] = {"tn", "s_mm", "v_over_cr"};
+        char name[64];
+        const struct {
+            const char *what;
+            const crack_speed *s;
+            size_t n;
+        } tr[3] = {{"single", a->sp_single[k], a->n_single[k]},
+                   {"window", a->sp_window[k], a->n_window[k]},
+                   {"tip", a->sp_tip[k], a->n_tip[k]}};
+        for (int q = 0; q < 3; q++) {
+            snprintf(name, sizeof name, "fig8_speed_%s_chain%ld", tr[q].what, a->sel[k]);
+            cx.x = (const double *)tr[q].s;
+            if ((rc = emit(out_dir, h5, name, tr[q].n, 3, cols, row_speed, &cx, e)))
+                goto done;
+        }
+    }
+    {
+        /* the traced chain's bonds, then its micro-branches */
+        size_t np = 0;
+        long c0 = a->seq_chain;
+        if (c0 >= 0) {
+            const crack_chain *ch = &net->chains[c0];
+            for (size_t k = 0; k < ch->count; k++)
+                idx[np++] = net->order[ch->first + k];
+            for (size_t m = 0; m < net->n; m++)
+                if (net->micro[m] >= 0 && net->chain[m] == c0)
+                    idx[np++] = m;
+        }
+        cx.idx = idx;
+        static const char *cols[] = {"bond", "on_micro_branch", "micro", "x_mm", "y_mm", "s_mm", "tn"};
+        if ((rc = emit(out_dir, h5, "fig7_crack_path", np, 7, cols, row_path, &cx, e)))
+            goto done;
+        static const char *scols[] = {"label", "bond", "tn", "step", "x_mm", "y_mm", "s_mm",
+                                      "on_chain", "out_of_order"};
+        if ((rc = emit(out_dir, h5, "fig7_sequence", a->nseq, 9, scols, row_seq, &cx, e)))
+            goto done;
+    }
+    rc = snap_attr_f64(h5, "t_analysed", a->tn, e);
+    if (!rc)
+        rc = snap_attr_f64(h5, "A_min_m2", a->A_min, e);
+done:
+    {
+        err_t e2;
+        err_code rc2 = snap_close(h5, rc ? &e2 : e);
+        if (!rc)
+            rc = rc2;
+    }
+    free(A);
+    free(P);
+    free(idx);
+    if (rc || !summary_dir)
+        return rc;
+    json_buf j;
+    json_init(&j);
+    analysis_summary_json(a, in, &j, NULL);
+    if (j.failed)
+        rc = err_set(e, ERR_NOMEM, "cannot build the analysis summary");
+    else
+        rc = summary_put(summary_dir, "analysis", j.s, e);
+    json_free(&j);
+    return rc;
+}
+
+/* ---- across runs ------------------------------------------------------------------------ */
+
+err_code analysis_compare(const analysis_t *const *runs, const analysis_input *const *ins, size_t n,
+                          const char *out_dir, fragment_line *line, err_t *e)
+{
+    err_code rc = ensure_dir(out_dir, e);
+    if (rc)
+        return rc;
+    char path[1200];
+    double *x = malloc((n + 1) * sizeof *x), *y = malloc((n + 1) * sizeof *y);
+    if (!x || !y) {
+        free(x);
+        free(y);
+        return err_set(e, ERR_NOMEM, "cannot allocate the run comparison");
+    }
+    size_t m = 0;
+    snprintf(path, sizeof path, "%s/fig9_inv_b_vs_Amean.csv", out_dir);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        free(x);
+        free(y);
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    }
+    fprintf(f, "run,A_mean_mm2,inv_b_mm2,b_per_mm2,alpha,R2,fragments\n");
+    for (size_t k = 0; k < n; k++) {
+        const analysis_t *a = runs[k];
+        fprintf(f, "%s,%.10g,%.10g,%.10g,%.10g,%.10g,%zu\n", ins[k]->name, a->fit.A_mean * 1e6,
+                1e6 / a->fit.b, a->fit.b / 1e6, a->fit.alpha, a->fit.R2, a->retained);
+        if (a->fit_ok) {
+            x[m] = a->fit.A_mean * 1e6;
+            y[m] = 1e6 / a->fit.b;
+            m++;
+        }
+    }
+    err_t le;
+    if (fragment_fit_line(x, y, m, line, &le) == ERR_OK)
+        fprintf(f, "# line: inv_b_mm2 = %.10g + %.10g A_mean_mm2, R2 %.6g\n", line->intercept,
+                line->slope, line->R2);
+    fclose(f);
+    free(x);
+    free(y);
+
+    snprintf(path, sizeof path, "%s/fig9_collapse.csv", out_dir);
+    if (!(f = fopen(path, "w")))
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    fprintf(f, "run,A_over_Amean,P\n");
+    for (size_t k = 0; k < n; k++) {
+        const analysis_t *a = runs[k];
+        double *A = malloc((a->retained + 1) * sizeof *A), *P = malloc((a->retained + 1) * sizeof *P);
+        if (!A || !P) {
+            free(A);
+            free(P);
+            fclose(f);
+            return err_set(e, ERR_NOMEM, "cannot allocate a distribution");
+        }
+        size_t nd = fragment_cumulative(a->areas, a->retained, A, P);
+        for (size_t q = 0; q < nd && a->fit_ok; q++)
+            fprintf(f, "%s,%.10g,%.10g\n", ins[k]->name, A[q] / a->fit.A_mean, P[q]);
+        free(A);
+        free(P);
+    }
+    fclose(f);
+
+    snprintf(path, sizeof path, "%s/fig4_Nc_runs.csv", out_dir);
+    if (!(f = fopen(path, "w")))
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    fprintf(f, "run,two_r_over_L,Nc,Nc_all\n");
+    for (size_t k = 0; k < n; k++)
+        for (size_t q = 0; q < runs[k]->nr; q++)
+            fprintf(f, "%s,%.10g,%d,%d\n", ins[k]->name, 2 * runs[k]->r[q] / ins[k]->lat.size,
+                    runs[k]->nc[q], runs[k]->nc_all[q]);
+    fclose(f);
+
+    snprintf(path, sizeof path, "%s/fig6_energy_runs.csv", out_dir);
+    if (!(f = fopen(path, "w")))
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    fprintf(f, "run,tn,U_J_per_m,U_spring_J_per_m,K_J_per_m\n");
+    for (size_t k = 0; k < n; k++)
+        for (size_t q = 0; q < ins[k]->nseries; q++) {
+            const series_rec *s = &ins[k]->series[q];
+            fprintf(f, "%s,%.10g,%.10g,%.10g,%.10g\n", ins[k]->name, s->tn, s->U, s->U_spring, s->K);
+        }
+    fclose(f);
+    return ERR_OK;
+}

@@ -1,0 +1,130 @@
+/* analysis.h: the measurements of docs/model.md §8 on one run, written as CSV, HDF5 and the
+ * "analysis" section of summary.json; and the comparisons across runs.
+ *
+ * Units: areas in m^2 inside the structs (mm^2 in files and the summary, as the names say),
+ * lengths in m (mm in files), speeds in units of c_r, times normalised as 2 t c_r / L.
+ */
+#ifndef RUPERT_ANALYSIS_H
+#define RUPERT_ANALYSIS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "crack.h"
+#include "error.h"
+#include "fragment.h"
+#include "lattice.h"
+#include "scene.h"
+#include "snap.h"
+#include "summary.h"
+
+/* Options; the zero value of each field means its default. */
+typedef struct analysis_opts {
+    double min_fragment_area; /* A_min, m^2 (2e-6) */
+    int speed_window;         /* bonds in the sliding speed window (10) */
+    int chains;               /* longest chains traced when none is picked (4) */
+    int nc_points;            /* radii on the N_c grid, 2r/L = (k + 1/2)/nc_points (30) */
+    double micro_max;         /* m: side clusters shorter than this are micro-branches (10 a) */
+    bool have_at;             /* analyse the state at normalised time `at` (else the last) */
+    double at;
+    bool have_chain;          /* pick the chain nearest (chain_x, chain_y), plate frame, m */
+    double chain_x, chain_y;
+    bool have_window;         /* sequence window x0, y0, x1, y1, plate frame, m (else one */
+    double window[4];         /* 2 mm box on the first chain, around its first negative speed) */
+} analysis_opts;
+
+/* Everything a run supplies.  Loaded by analysis_load, or built by hand (tests). */
+typedef struct analysis_input {
+    char name[128];           /* run name, for legends */
+    scene_t scene;
+    lattice_t lat;            /* NODE_REMOVED set on the hole */
+    uint8_t *state0;          /* 3 n bond states after the hole excision, before any break */
+    break_rec *breaks;        /* in break order */
+    size_t nbreaks;
+    series_rec *series;
+    size_t nseries;
+    double cr;                /* Rayleigh speed, m/s */
+    double dt;                /* time step, s */
+} analysis_input;
+
+/* Reads RUN_DIR/run.h5 (scene, lattice, bond states after excision, breaks, series).  A run
+ * interrupted part way is fine: whatever the log holds is analysed.  Free with
+ * analysis_input_free. */
+err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e);
+void analysis_input_free(analysis_input *in);
+
+/* Results of one run.  Owns every array; free with analysis_free. */
+typedef struct analysis_t {
+    double tn;                /* normalised time analysed */
+    size_t nbreaks;           /* breaks up to tn */
+    double t_last_break;      /* normalised time of the last break up to tn (NaN: none) */
+    double A_min;             /* m^2 */
+    uint8_t *state;           /* 3 n bond states at tn */
+
+    fragment_set frag;
+    size_t retained, excluded;
+    double *areas;            /* retained areas, m^2 (retained entries) */
+    fragment_fit fit;         /* on the retained areas */
+    bool fit_ok;
+
+    size_t nhist;             /* fragment counts after each break: nbreaks + 1 points */
+    double *hist_tn;
+    size_t *hist_all, *hist_retained;
+
+    size_t nr;                /* N_c grid */
+    double *r;                /* m */
+    int *nc, *nc_all;
+
+    crack_net net;
+    size_t nsel;              /* chains traced for the speed plots */
+    long sel[SCENE_MAX_CHAINS];
+    crack_speed *sp_single[SCENE_MAX_CHAINS], *sp_window[SCENE_MAX_CHAINS], *sp_tip[SCENE_MAX_CHAINS];
+    size_t n_single[SCENE_MAX_CHAINS], n_window[SCENE_MAX_CHAINS], n_tip[SCENE_MAX_CHAINS];
+
+    /* consecutive-bond speeds of every chain (v / c_r) */
+    size_t n_speeds;          /* all pairs */
+    size_t n_simultaneous;    /* pairs broken in the same step (infinite apparent speed) */
+    double v_median, v_p95;   /* over the finite speeds */
+    double frac_above_cr;     /* v > 1, the simultaneous pairs included */
+    double frac_negative;     /* v < 0 */
+
+    double window[4];         /* the sequence window, plate frame, m */
+    long seq_chain;           /* chain the sequence follows, -1 */
+    crack_seq *seq;
+    size_t nseq;
+} analysis_t;
+
+/* Runs every measurement on in with options o.  c_r, L and A0 come from in. */
+err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis_t *a, err_t *e);
+void analysis_free(analysis_t *a);
+
+/* The "analysis" section as one JSON object (keys: fragments, fragments_excluded,
+ * A_mean_mm2, b_per_mm2, alpha, R2, primary_cracks, branches, micro_branches,
+ * v_over_cr_median, v_over_cr_p95, frac_v_above_cr, frac_v_negative, t_last_break, Nc, and
+ * a few more).  key as for json_obj_begin. */
+void analysis_summary_json(const analysis_t *a, const analysis_input *in, json_buf *j, const char *key);
+
+/* Writes OUT_DIR (created) /TABLE.csv for every table, OUT_DIR/analysis.h5 (one group per table, one dataset
+ * per column), and the "analysis" section of SUMMARY_DIR/summary.json (summary_dir NULL:
+ * not written).  Overwrites earlier analysis files. */
+err_code analysis_write(const analysis_t *a, const analysis_input *in, const char *out_dir,
+                        const char *summary_dir, err_t *e);
+
+/* Across runs: 1/b against A_mean (both in mm^2) with its least-squares line, and CSVs in
+ * out_dir: fig9_collapse.csv (run, A/A_mean, P), fig9_inv_b_vs_Amean.csv, fig4_Nc_runs.csv,
+ * fig6_energy_runs.csv.  Runs without a fit are left out of the line. */
+err_code analysis_compare(const analysis_t *const *runs, const analysis_input *const *ins, size_t n,
+                          const char *out_dir, fragment_line *line, err_t *e);
+
+/* A table of named double columns: the unit of every CSV and HDF5 output.  analysis_write
+ * builds them; exposed so that the figure code reads the same numbers the files hold. */
+typedef struct analysis_table {
+    char name[64];            /* file stem, e.g. "fig4_Nc" */
+    int ncol;
+    const char *col[16];      /* column names with units, e.g. "r_mm" */
+    size_t nrow;
+    double *v;                /* nrow x ncol, row-major; owned */
+} analysis_table;
+
+#endif

@@ -1,0 +1,200 @@
+/* cmd_analyze.c: `rupert analyze`: fragments, crack chains, speeds and figure panels of runs. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "analysis.h"
+#include "cli.h"
+#include "figures.h"
+
+static const char help[] =
+    "usage: rupert analyze RUN_DIR [RUN_DIR...] [options]\n"
+    "\n"
+    "Measures a finished (or interrupted) run from RUN_DIR/run.h5: fragments and their area\n"
+    "distribution with its exponential fit, N_c(r), crack chains, branches, micro-branches,\n"
+    "apparent crack speeds and a bond-level failure sequence.  Writes RUN_DIR/analysis/ (CSV,\n"
+    "analysis.h5, PNG and PDF panels) and the \"analysis\" section of RUN_DIR/summary.json.\n"
+    "With several runs it also overlays N_c(r), U(t) and the collapse of the distributions\n"
+    "with 1/b against A_mean, in the first run's analysis folder (or --out DIR).\n"
+    "\n"
+    "options:\n"
+    "  --at TIME          analyse the state at normalised time 2 t c_r / L = TIME (default: last)\n"
+    "  --chain X,Y        trace the chain nearest the point (m from the plate centre)\n"
+    "  --window X0,Y0,X1,Y1  box (m) for the bond-level sequence (default: 10 a around the\n"
+    "                     first out-of-order break of the first chain)\n"
+    "  --out DIR          where the overlays of several runs go\n"
+    "  --no-plots         CSV, HDF5 and summary only\n"
+    "  --quiet            no progress messages\n"
+    "  --help             this text\n"
+    "\n"
+    "example:\n"
+    "  rupert analyze outputs/case2 --chain 0.01,0.002\n";
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static analysis_opts to_opts(const cli_analyze_opts *o)
+{
+    analysis_opts ao = {0};
+    if (o->at >= 0)
+        ao.have_at = true, ao.at = o->at;
+    if (o->have_chain)
+        ao.have_chain = true, ao.chain_x = o->chain_x, ao.chain_y = o->chain_y;
+    if (o->have_window) {
+        ao.have_window = true;
+        memcpy(ao.window, o->window, sizeof ao.window);
+    }
+    return ao;
+}
+
+/* One run: load, measure, write, draw.  Keeps in and a for the overlays. */
+static err_code analyze_one(const char *dir, const cli_analyze_opts *o, analysis_input *in,
+                            analysis_t *a, err_t *e)
+{
+    double t0 = now();
+    err_code rc = analysis_load(dir, in, e);
+    if (rc)
+        return rc;
+    analysis_opts ao = to_opts(o);
+    if ((rc = analysis_run(in, &ao, a, e))) {
+        analysis_input_free(in);
+        return rc;
+    }
+    char out[1100];
+    snprintf(out, sizeof out, "%s/analysis", dir);
+    if (!(rc = analysis_write(a, in, out, dir, e)) && o->plots)
+        rc = figures_run(a, in, out, e);
+    if (rc) {
+        analysis_free(a);
+        analysis_input_free(in);
+        return rc;
+    }
+    if (!o->quiet)
+        cli_log("%s: %zu fragments (%zu below A_min), A_mean %.4g mm^2, b %.4g /mm^2, "
+                "%zu primary cracks, %zu branches, %zu micro-branches, v/c_r median %.3g p95 %.3g; "
+                "%.2f s\n",
+                dir, a->retained, a->excluded, a->fit.A_mean * 1e6, a->fit.b / 1e6, a->net.primary,
+                a->net.branches, a->net.nmicro, a->v_median, a->v_p95, now() - t0);
+    return ERR_OK;
+}
+
+err_code cli_analyze_dir(const char *run_dir, const cli_analyze_opts *o, err_t *e)
+{
+    analysis_input in;
+    analysis_t a;
+    err_code rc = analyze_one(run_dir, o, &in, &a, e);
+    if (rc)
+        return rc;
+    analysis_free(&a);
+    analysis_input_free(&in);
+    return ERR_OK;
+}
+
+int cmd_analyze(int argc, char **argv)
+{
+    cli_analyze_opts o = {.at = -1, .plots = true};
+    const char *out = NULL;
+    const char **dirs = calloc((size_t)argc + 1, sizeof *dirs);
+    int nd = 0;
+    err_t e;
+    memset(&e, 0, sizeof e);
+    if (!dirs)
+        return 1;
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        bool more = i + 1 < argc;
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            fputs(help, stdout);
+            free(dirs);
+            return 0;
+        } else if (!strcmp(s, "--at") && more) {
+            char *end;
+            o.at = strtod(argv[++i], &end);
+            if (*end || !(o.at >= 0)) {
+                err_set(&e, ERR_CLI, "--at %s: expected a normalised time >= 0", argv[i]);
+                goto bad;
+            }
+        } else if (!strcmp(s, "--chain") && more) {
+            double v[2];
+            if (!cli_parse_list(argv[++i], v, 2)) {
+                err_set(&e, ERR_CLI, "--chain %s: expected X,Y in m", argv[i]);
+                goto bad;
+            }
+            o.have_chain = true, o.chain_x = v[0], o.chain_y = v[1];
+        } else if (!strcmp(s, "--window") && more) {
+            if (!cli_parse_list(argv[++i], o.window, 4)) {
+                err_set(&e, ERR_CLI, "--window %s: expected X0,Y0,X1,Y1 in m", argv[i]);
+                goto bad;
+            }
+            o.have_window = true;
+        } else if (!strcmp(s, "--out") && more) {
+            out = argv[++i];
+        } else if (!strcmp(s, "--no-plots")) {
+            o.plots = false;
+        } else if (!strcmp(s, "--quiet")) {
+            o.quiet = true;
+            cli_quiet = true;
+        } else if (s[0] == '-') {
+            err_set(&e, ERR_CLI, "%s: unknown option (rupert analyze --help lists them)", s);
+            goto bad;
+        } else {
+            dirs[nd++] = s;
+        }
+    }
+    if (nd == 0) {
+        err_set(&e, ERR_CLI, "no run folder given: rupert analyze RUN_DIR [RUN_DIR...]");
+        goto bad;
+    }
+    analysis_input *ins = calloc((size_t)nd, sizeof *ins);
+    analysis_t *as = calloc((size_t)nd, sizeof *as);
+    int done = 0;
+    err_code rc = ins && as ? ERR_OK : err_set(&e, ERR_NOMEM, "cannot allocate %d runs", nd);
+    for (; done < nd && !rc; done++)
+        if ((rc = analyze_one(dirs[done], &o, &ins[done], &as[done], &e)))
+            break;
+    if (!rc && nd > 1) {
+        const analysis_t **ra = malloc((size_t)nd * sizeof *ra);
+        const analysis_input **ri = malloc((size_t)nd * sizeof *ri);
+        char dir[1100];
+        snprintf(dir, sizeof dir, "%s/analysis", dirs[0]);
+        if (out)
+            snprintf(dir, sizeof dir, "%s", out);
+        if (!ra || !ri) {
+            rc = err_set(&e, ERR_NOMEM, "cannot allocate the comparison");
+        } else {
+            for (int k = 0; k < nd; k++)
+                ra[k] = &as[k], ri[k] = &ins[k];
+            fragment_line line;
+            rc = analysis_compare(ra, ri, (size_t)nd, dir, &line, &e);
+            if (!rc && o.plots)
+                rc = figures_compare(ra, ri, (size_t)nd, &line, dir, &e);
+            if (!rc && !o.quiet)
+                cli_log("%d runs: 1/b = %.4g + %.4g A_mean (mm^2), R^2 %.4f; overlays in %s\n", nd,
+                        line.intercept, line.slope, line.R2, dir);
+        }
+        free(ra);
+        free(ri);
+    }
+    for (int k = 0; k < done && ins && as; k++) {
+        analysis_free(&as[k]);
+        analysis_input_free(&ins[k]);
+    }
+    free(ins);
+    free(as);
+    free(dirs);
+    if (rc) {
+        cli_print_error(&e);
+        return err_exit_status(rc);
+    }
+    return 0;
+bad:
+    cli_print_error(&e);
+    free(dirs);
+    return 2;
+}

@@ -1,0 +1,17 @@
+/* figures.h: the figure panels of `rupert analyze` (docs/analysis.md), drawn with plot/. */
+#ifndef RUPERT_CLI_FIGURES_H
+#define RUPERT_CLI_FIGURES_H
+
+#include "analysis.h"
+
+/* Draws every single-run panel (fig3_pattern, fig3_area_distribution, fig4_Nc, fig6_energy,
+ * fig7_crack_path, fig7_sequence, fig8_crack_speed, fig9_collapse, fragments_vs_time) as
+ * DIR/NAME.png and .pdf.  ERR_PLOT on a drawing failure. */
+err_code figures_run(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e);
+
+/* Overlays of several runs in DIR: fig4_Nc_runs, fig6_energy_runs, fig9_collapse_runs (with
+ * the 1/b against A_mean inset and its line). */
+err_code figures_compare(const analysis_t *const *runs, const analysis_input *const *ins, size_t n,
+                         const fragment_line *line, const char *dir, err_t *e);
+
+#endif
