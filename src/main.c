@@ -14,6 +14,7 @@ static const char help[] =
     "  run SCENE       static stage (residual stress) and impact; writes outputs/<name>/\n"
     "  check SCENE     validate a scene, print it resolved with derived quantities\n"
     "  analyze RUN...  fragments, crack chains, crack speeds, N_c(r), figure panels\n"
+    "  render RUN      frames, movie and figure panels again from a run's snapshots\n"
     "  bench WHAT      time the static solve (static), the time step (step), the\n"
     "                  renderer (render)\n"
     "\n"
@@ -40,12 +41,12 @@ int main(int argc, char **argv)
         const char *name;
         int (*fn)(int, char **);
     } cmds[] = {
-        {"run", cmd_run}, {"check", cmd_check}, {"analyze", cmd_analyze}, {"bench", cmd_bench},
+        {"run", cmd_run}, {"check", cmd_check}, {"analyze", cmd_analyze}, {"render", cmd_render}, {"bench", cmd_bench},
     };
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(argv[1], cmds[k].name))
             return cmds[k].fn(argc - 1, argv + 1);
-    fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, bench; see rupert --help)\n",
+    fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, render, bench; see rupert --help)\n",
             argv[1]);
     return 2;
 }

@@ -32,6 +32,10 @@ typedef struct cli_analyze_opts {
  * and the "analysis" section of RUN_DIR/summary.json. */
 err_code cli_analyze_dir(const char *run_dir, const cli_analyze_opts *o, err_t *e);
 
+/* Draws the still figure panels of a run folder: fig1_residual_stress.png (static.h5) and
+ * fig5_evolution.png (the strip of snapshots at the scene's listed times, run.h5). */
+err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e);
+
 /* Prints an error the way every command does: "rupert: file:line: key: message" and a hint. */
 void cli_print_error(const err_t *e);
 /* Logging on stderr, silenced by --quiet. */

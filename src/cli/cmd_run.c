@@ -363,6 +363,12 @@ int cmd_run(int argc, char **argv)
                     (long long)r.steps, (long long)r.broken, r.seconds_dynamic,
                     r.node_steps_per_second * 1e-6, r.budget_residual);
     }
+    if (rc == ERR_OK && s.render.on && !a.no_frames) {
+        err_t ep = {0};
+        const char *gl = a.gl ? a.gl : s.render.gl;
+        if (cli_render_panels(out, gl, &ep))
+            fprintf(stderr, "rupert: warning: figure panels not drawn: %s\n", ep.msg);
+    }
     if (rc == ERR_OK && s.analysis.on && r.dynamic) {
         cli_analyze_opts ao = {.at = -1.0, .plots = s.analysis.plots, .quiet = cli_quiet};
         err_t ea = {0};

@@ -1,0 +1,337 @@
+/* cmd_render.c: `rupert render`: frames, movies and still panels from a run's HDF5 files. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "frames.h"
+#include "lattice.h"
+#include "material.h"
+#include "progress.h"
+#include "render.h"
+#include "scene.h"
+#include "snap.h"
+
+static const char help[] =
+    "usage: rupert render RUN_DIR [options]\n"
+    "\n"
+    "Renders a run's snapshots (RUN_DIR/run.h5) again: one PNG per snapshot and, with --mp4,\n"
+    "a movie of them; and the figure panels: the residual stress after the static stage\n"
+    "(fig1_residual_stress.png, from static.h5) and the strip of the fracture evolution at\n"
+    "the scene's snapshot times (fig5_evolution.png).\n"
+    "\n"
+    "options:\n"
+    "  --field NAME        sigma_max (default), sigma_min, u_mag, speed\n"
+    "  --window X0,Y0,X1,Y1  a window in m from the plate centre (default: the whole plate)\n"
+    "  --size WxH          frame size in pixels (default the scene's render size or 1280x720)\n"
+    "  --out DIR           where frames go (default RUN_DIR/render)\n"
+    "  --mp4               also write DIR/movie.mp4 (H.264)\n"
+    "  --panels-only       only the figure panels\n"
+    "  --gl osmesa|egl     OpenGL backend (default osmesa)\n"
+    "  --quiet\n";
+
+typedef struct rctx {
+    const char *h5;
+    scene_t s;
+    lattice_t lat;
+    material_props mp;
+    frame_buf fb;
+    float *field;
+    double *tmpa, *tmpb;
+    uint8_t *state;
+} rctx;
+
+static err_code load_run(rctx *c, const char *h5, err_t *e)
+{
+    memset(c, 0, sizeof *c);
+    c->h5 = h5;
+    char *text = NULL;
+    err_code rc = snap_read_scene_text(h5, &text, e);
+    if (rc)
+        return rc;
+    rc = scene_load_text(&c->s, text, strlen(text), h5, NULL, 0, e);
+    free(text);
+    if (rc || (rc = material_derive(&c->s.material, &c->mp, e)) || (rc = lattice_create(&c->lat, &c->s, e)))
+        return rc;
+    size_t n = c->lat.n;
+    c->field = malloc(n * sizeof(float));
+    c->tmpa = malloc(n * sizeof(double));
+    c->tmpb = malloc(n * sizeof(double));
+    c->state = malloc(3 * n);
+    if (!c->field || !c->tmpa || !c->tmpb || !c->state)
+        return err_set(e, ERR_NOMEM, "cannot allocate fields of %zu nodes", n);
+    return frames_init(&c->fb, &c->lat, e);
+}
+
+static void free_run(rctx *c)
+{
+    frames_free(&c->fb);
+    lattice_destroy(&c->lat);
+    free(c->field), free(c->tmpa), free(c->tmpb), free(c->state);
+}
+
+/* The chosen field of a snapshot at step into c->field (physical units), and its scale. */
+static err_code read_field(rctx *c, int64_t step, const char *field, double *scale, const char **label,
+                           err_t *e)
+{
+    size_t n = c->lat.n;
+    double rc2 = c->s.material.rho * c->mp.cr * c->mp.cr;
+    err_code rc;
+    if (!strcmp(field, "sigma_max") || !strcmp(field, "sigma_min")) {
+        rc = snap_read_field(c->h5, step, field, c->field, n, e);
+        *scale = rc2;
+        *label = !strcmp(field, "sigma_max") ? "\xcf\x83_max / \xcf\x81 c_r\xc2\xb2" : "\xcf\x83_min / \xcf\x81 c_r\xc2\xb2";
+        return rc;
+    }
+    bool speed = !strcmp(field, "speed");
+    if ((rc = snap_read_field(c->h5, step, speed ? "vx" : "ux", c->tmpa, n, e)) ||
+        (rc = snap_read_field(c->h5, step, speed ? "vy" : "uy", c->tmpb, n, e)))
+        return rc;
+    for (size_t i = 0; i < n; i++)
+        c->field[i] = (float)hypot(c->tmpa[i], c->tmpb[i]);
+    *scale = speed ? c->mp.cr : c->lat.a;
+    *label = speed ? "|v| / c_r" : "|u| / a";
+    return ERR_OK;
+}
+
+static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, const double *window,
+                               render_frame *f, err_t *e)
+{
+    double scale;
+    const char *label;
+    err_code rc = read_field(c, si->step, field, &scale, &label, e);
+    if (!rc)
+        rc = snap_read_field(c->h5, si->step, "bond_state", c->state, 3 * c->lat.n, e);
+    if (rc)
+        return rc;
+    snap_apply_bond_state(&c->lat, c->state);
+    frames_set_field(&c->fb, &c->lat, c->field);
+    if ((rc = frames_set_broken(&c->fb, &c->lat, e)))
+        return rc;
+    *f = frames_frame(&c->fb, &c->s, scale, c->mp.cl, c->mp.cs, si->t, si->tn);
+    f->field.label = label;
+    if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min"))
+        f->field.limits = RENDER_LIMITS_AUTO;
+    if (window)
+        memcpy(f->window, window, sizeof f->window);
+    return ERR_OK;
+}
+
+/* fig1: the residual stress of the static stage; fig5: the strip of snapshots at the scene's
+ * listed times (or four evenly spaced ones). */
+err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
+{
+    char h5[1100], png[1100];
+    render_panels_options po = {.panel_width = 800, .panel_height = 800};
+    render_error re = {0};
+    if (render_backend_parse(gl && gl[0] ? gl : "osmesa", &po.backend, &re) != RENDER_OK)
+        return err_set(e, ERR_CLI, "%s", re.msg);
+    snprintf(h5, sizeof h5, "%s/static.h5", run_dir);
+    err_code rc = ERR_OK;
+    if (access(h5, R_OK) == 0) {
+        rctx c;
+        rc = load_run(&c, h5, e);
+        if (!rc)
+            rc = snap_read(h5, "static/sigma_max", SNAP_F32, c.field, c.lat.n, e);
+        if (!rc) {
+            frames_set_field(&c.fb, &c.lat, c.field);
+            render_frame f = frames_frame(&c.fb, &c.s, c.s.material.rho * c.mp.cr * c.mp.cr, 0, 0, 0, 0);
+            f.fronts = false;
+            f.show_time = false;
+            f.title = "residual stress after static equilibration";
+            f.field.limits = RENDER_LIMITS_AUTO;
+            f.field.cmap = RENDER_CMAP_COOLWARM;
+            f.n_broken = f.n_breaking = 0;
+            snprintf(png, sizeof png, "%s/fig1_residual_stress.png", run_dir);
+            po.png_path = png;
+            if (render_panels(&po, &f, 1, NULL, &re) != RENDER_OK)
+                rc = err_set(e, ERR_GL, "fig1: %s", re.msg);
+        }
+        free_run(&c);
+        if (rc)
+            return rc;
+    }
+    snprintf(h5, sizeof h5, "%s/run.h5", run_dir);
+    if (access(h5, R_OK) != 0)
+        return ERR_OK;
+    rctx c;
+    snap_info *si = NULL;
+    size_t ns = 0;
+    if ((rc = load_run(&c, h5, e)) || (rc = snap_list(h5, &si, &ns, e)) || ns == 0) {
+        free_run(&c);
+        free(si);
+        return rc;
+    }
+    /* The snapshots nearest the scene's listed times, else four spread over the run. */
+    int want = c.s.output.n_times > 0 ? c.s.output.n_times : 4;
+    if (want > 8)
+        want = 8;
+    render_frame frames[8];
+    frame_buf fbs[8];
+    float *vals[8] = {0};
+    int nf = 0;
+    for (int k = 0; k < want && !rc; k++) {
+        double target = c.s.output.n_times > 0 ? c.s.output.times[k] : si[ns - 1].tn * (k + 1) / want;
+        size_t best = 0;
+        for (size_t q = 0; q < ns; q++)
+            if (fabs(si[q].tn - target) < fabs(si[best].tn - target))
+                best = q;
+        render_frame f;
+        if ((rc = snapshot_frame(&c, &si[best], "sigma_max", NULL, &f, e)))
+            break;
+        /* each panel keeps its own copy of the field and segments */
+        fbs[nf] = c.fb;
+        vals[nf] = malloc(c.fb.cells * sizeof(float));
+        render_segment *seg = malloc((c.fb.n_broken + 1) * sizeof *seg);
+        if (!vals[nf] || !seg) {
+            free(seg);
+            rc = err_set(e, ERR_NOMEM, "panels");
+            break;
+        }
+        memcpy(vals[nf], c.fb.values, c.fb.cells * sizeof(float));
+        memcpy(seg, c.fb.broken, c.fb.n_broken * sizeof *seg);
+        f.field.values = vals[nf];
+        f.broken = seg;
+        f.breaking = NULL;
+        f.n_breaking = 0;
+        frames[nf++] = f;
+    }
+    if (!rc && nf > 0) {
+        snprintf(png, sizeof png, "%s/fig5_evolution.png", run_dir);
+        po.png_path = png;
+        po.panel_width = 600, po.panel_height = 600;
+        if (render_panels(&po, frames, nf, NULL, &re) != RENDER_OK)
+            rc = err_set(e, ERR_GL, "fig5: %s", re.msg);
+    }
+    for (int k = 0; k < nf; k++) {
+        free(vals[k]);
+        free((void *)frames[k].broken);
+    }
+    (void)fbs;
+    free(si);
+    free_run(&c);
+    return rc;
+}
+
+int cmd_render(int argc, char **argv)
+{
+    const char *dir = NULL, *field = "sigma_max", *out = NULL, *gl = "osmesa";
+    double window[4];
+    bool have_window = false, mp4 = false, panels_only = false;
+    int w = 0, h = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        bool more = i + 1 < argc;
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            fputs(help, stdout);
+            return 0;
+        } else if (!strcmp(s, "--field") && more) {
+            field = argv[++i];
+            if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min") && strcmp(field, "u_mag") &&
+                strcmp(field, "speed")) {
+                fprintf(stderr, "rupert: error: --field takes sigma_max, sigma_min, u_mag or speed (got '%s')\n", field);
+                return 2;
+            }
+        } else if (!strcmp(s, "--window") && more) {
+            if (!cli_parse_list(argv[++i], window, 4) || window[2] <= window[0] || window[3] <= window[1]) {
+                fprintf(stderr, "rupert: error: --window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')\n", argv[i]);
+                return 2;
+            }
+            have_window = true;
+        } else if (!strcmp(s, "--size") && more) {
+            if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w % 2 || h % 2) {
+                fprintf(stderr, "rupert: error: --size wants WxH with even sides >= 16 (got '%s')\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(s, "--out") && more) {
+            out = argv[++i];
+        } else if (!strcmp(s, "--gl") && more) {
+            gl = argv[++i];
+        } else if (!strcmp(s, "--mp4")) {
+            mp4 = true;
+        } else if (!strcmp(s, "--panels-only")) {
+            panels_only = true;
+        } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
+            cli_quiet = true;
+            progress_quiet(1);
+        } else if (s[0] != '-' && !dir) {
+            dir = s;
+        } else {
+            fprintf(stderr, "rupert: error: unknown option '%s' (see rupert render --help)\n", s);
+            return 2;
+        }
+    }
+    if (!dir) {
+        fputs(help, stderr);
+        return 2;
+    }
+    err_t e = {0};
+    char h5[1100], odir[1100], pat[1200], movie[1200];
+    snprintf(h5, sizeof h5, "%s/run.h5", dir);
+    if (access(h5, R_OK) != 0) {
+        snprintf(h5, sizeof h5, "%s/static.h5", dir);
+        if (access(h5, R_OK) != 0) {
+            fprintf(stderr, "rupert: error: %s holds neither run.h5 nor static.h5: not a run folder\n", dir);
+            return 2;
+        }
+    }
+    err_code rc = cli_render_panels(dir, gl, &e);
+    if (rc) {
+        cli_print_error(&e);
+        return err_exit_status(rc);
+    }
+    cli_log("figure panels written to %s", dir);
+    snprintf(h5, sizeof h5, "%s/run.h5", dir);
+    if (panels_only || access(h5, R_OK) != 0)
+        return 0;
+    snprintf(odir, sizeof odir, "%s", out ? out : dir);
+    if (!out)
+        snprintf(odir, sizeof odir, "%s/render", dir);
+    if ((rc = cli_mkdirs(odir, &e))) {
+        cli_print_error(&e);
+        return 1;
+    }
+    rctx c;
+    snap_info *si = NULL;
+    size_t ns = 0;
+    if ((rc = load_run(&c, h5, &e)) || (rc = snap_list(h5, &si, &ns, &e))) {
+        cli_print_error(&e);
+        free_run(&c);
+        return err_exit_status(rc);
+    }
+    snprintf(pat, sizeof pat, "%s/%s_%%05d.png", odir, field);
+    snprintf(movie, sizeof movie, "%s/movie.mp4", odir);
+    render_stream_options so = {.render = {.width = w ? w : (c.s.render.on ? c.s.render.width : 1280),
+                                           .height = h ? h : (c.s.render.on ? c.s.render.height : 720)},
+                                .png_pattern = pat, .mp4_path = mp4 ? movie : NULL,
+                                .fps = c.s.render.on ? (int)lround(c.s.render.fps) : 10};
+    render_error re = {0};
+    render_stream *rs = NULL;
+    if (render_backend_parse(gl, &so.render.backend, &re) != RENDER_OK || render_stream_start(&rs, &so, &re) != RENDER_OK) {
+        fprintf(stderr, "rupert: error: renderer: %s\n", re.msg);
+        free(si);
+        free_run(&c);
+        return 1;
+    }
+    for (size_t q = 0; q < ns && !rc; q++) {
+        render_frame f;
+        if ((rc = snapshot_frame(&c, &si[q], field, have_window ? window : NULL, &f, &e)))
+            break;
+        if (render_stream_submit(rs, &f, &re) != RENDER_OK)
+            rc = err_set(&e, ERR_GL, "%s", re.msg);
+        progress_update("render", (int64_t)q + 1, (int64_t)ns, "");
+    }
+    render_stream_stats st = {0};
+    if (render_stream_finish(rs, &st, &re) != RENDER_OK && !rc)
+        rc = err_set(&e, ERR_GL, "%s", re.msg);
+    free(si);
+    free_run(&c);
+    if (rc) {
+        cli_print_error(&e);
+        return err_exit_status(rc);
+    }
+    cli_log("%d frames in %s%s", st.frames, odir, mp4 ? " with movie.mp4" : "");
+    return 0;
+}
