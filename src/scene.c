@@ -399,7 +399,6 @@ static const char *const w_profile[] = {"study", "uniform", "power", "erfc", NUL
 static const char *const w_solver[] = {"pcg-mg", "pcg-jacobi", "cg", NULL};
 static const char *const w_measure[] = {"total", "elastic", NULL};
 static const char *const w_faces[] = {"free", "study", NULL};
-static const char *const w_precision[] = {"double", "single", NULL};
 static const char *const w_field[] = {"sigma_max", "sigma_min", "u_mag", "speed", "fragment", NULL};
 static const char *const w_cmap[] = {"auto", "viridis", "inferno", "coolwarm", NULL};
 static const char *const w_gl[] = {"osmesa", "egl", NULL};
@@ -444,7 +443,6 @@ static const keydef keys[] = {
     D("dynamics.zeta", dynamics.zeta, 0, 1000, 0, "(units of 2 c_r / L)"),
     D("dynamics.t_end", dynamics.t_end, 0, 10000, F_LO_OPEN, "(2 t c_r / L)"),
     I("dynamics.series_every", dynamics.series_every, 1, 1e9, 0, "steps"),
-    E("dynamics.precision", dynamics.precision, w_precision),
     D("output.snapshot_every", output.dt_snap, 0, 10000, 0, "(2 t c_r / L, 0: none)"),
     {"output.snapshot_times", T_TIMES, OFF(output.times), SZ(output.times), NULL, 0, 10000, 0,
      "(2 t c_r / L)"},
@@ -558,7 +556,6 @@ const char *scene_faces_name(crack_faces k) { return word_of(w_faces, (int)k); }
 const char *scene_solver_name(solver_kind k) { return word_of(w_solver, (int)k); }
 const char *scene_shape_name(plate_shape k) { return word_of(w_shape, (int)k); }
 const char *scene_plane_name(plane_t k) { return word_of(w_plane, (int)k); }
-const char *scene_precision_name(precision_kind k) { return word_of(w_precision, (int)k); }
 
 /* ---------------------------------------------------------------------------------------
  * Defaults. */
@@ -594,7 +591,6 @@ void scene_defaults(scene_t *s)
     s->dynamics.zeta = 0.1;
     s->dynamics.t_end = 1.2;
     s->dynamics.series_every = 10;
-    s->dynamics.precision = PREC_DOUBLE;
     s->output.fields_static = true;
     s->render.width = 1280;
     s->render.height = 720;

@@ -24,7 +24,6 @@ typedef enum { PROFILE_STUDY = 0, PROFILE_UNIFORM, PROFILE_POWER, PROFILE_ERFC }
 typedef enum { MEASURE_TOTAL = 0, MEASURE_ELASTIC = 1 } strain_measure;
 typedef enum { FACES_FREE = 0, FACES_STUDY = 1 } crack_faces;
 typedef enum { SOLVER_PCG_MG = 0, SOLVER_PCG_JACOBI = 1, SOLVER_CG = 2 } solver_kind;
-typedef enum { PREC_DOUBLE = 0, PREC_SINGLE = 1 } precision_kind;
 
 typedef struct scene_t {
     char path[512]; /* the file it came from */
@@ -79,7 +78,6 @@ typedef struct scene_t {
         double zeta;       /* dynamics.zeta: damping in units of 2 c_r / L (0.1) */
         double t_end;      /* dynamics.t_end: normalised end time 2 t c_r / L (1.2) */
         int series_every;  /* dynamics.series_every: steps between time-series rows (10) */
-        precision_kind precision; /* dynamics.precision: double | single (double) */
     } dynamics;
 
     struct {
@@ -147,7 +145,6 @@ const char *scene_faces_name(crack_faces k);
 const char *scene_solver_name(solver_kind k);
 const char *scene_shape_name(plate_shape k);
 const char *scene_plane_name(plane_t k);
-const char *scene_precision_name(precision_kind k);
 
 /* The i-th key path of the schema ("material.E", ...), NULL past the last: for help
  * texts, sweeps that check a --vary key, and the test that keeps docs/scenes.md complete. */

@@ -314,7 +314,7 @@ static void test_round_trip(void)
         "impact: {hole_diameter: 0.003, udot_r: 12.5}\n"
         "fracture: {eps_b: 0.0031, measure: elastic, crack_faces: study, eps_b_scatter: 0.05, "
         "seed: 18446744073709551615}\n"
-        "dynamics: {dt_factor: 0.3, zeta: 0, t_end: 0.7, series_every: 3, precision: single}\n"
+        "dynamics: {dt_factor: 0.3, zeta: 0, t_end: 0.7, series_every: 3 }\n"
         "output: {snapshot_every: 0.1, snapshot_times: [0.1, 0.2], static_h5: false}\n"
         "render: {width: 640, height: 480, fps: 24, crf: 30, every: 2, field: speed, colormap: viridis,\n"
         "  range: [-1.5, 2], layers: {cracks: false, fragments: true, fronts: false, labels: false,\n"
