@@ -11,6 +11,17 @@
 #include "material.h"
 #include "solve.h"
 
+/* FNV-1a of the answer's bits: equal for any thread count. */
+static unsigned long long digest(const double *ux, const double *uy, size_t n)
+{
+    unsigned long long h = 1469598103934665603ull;
+    const unsigned char *p[2] = {(const unsigned char *)ux, (const unsigned char *)uy};
+    for (int k = 0; k < 2; k++)
+        for (size_t i = 0; i < n * sizeof(double); i++)
+            h = (h ^ p[k][i]) * 1099511628211ull;
+    return h;
+}
+
 static long peak_rss_kb(void)
 {
     struct rusage ru;
@@ -97,10 +108,10 @@ int main(int argc, char **argv)
             solve_stats st;
             err_code rc = solve_static(&lat, kn, kt, bx, by, ux, uy, &o, &st, &e);
             printf("%-8s %-10s %s  iterations %5d  residual %.3e  seconds %7.3f (set-up %.3f)  "
-                   "levels %d  solver heap %.1f MB  peak RSS %.1f MB\n",
+                   "levels %d  solver heap %.1f MB  peak RSS %.1f MB  digest %016llx\n",
                    study ? "study" : "uniform", st.method, rc ? "FAILED" : "ok", st.iterations,
                    st.relative_residual, st.seconds, st.setup_seconds, st.levels,
-                   (double)st.bytes / 1048576.0, peak_rss_kb() / 1024.0);
+                   (double)st.bytes / 1048576.0, peak_rss_kb() / 1024.0, digest(ux, uy, n));
             if (rc) {
                 printf("  %s\n", e.msg);
                 status = 1;
