@@ -135,7 +135,13 @@ void json_bool(json_buf *j, const char *key, bool v)
 void json_raw(json_buf *j, const char *key, const char *text)
 {
     member(j, key);
-    puts_(j, text);
+    /* Re-indent a nested multi-line value to its depth, so merged files stay readable. */
+    for (const char *p = text; *p; p++) {
+        put(j, p, 1);
+        if (*p == '\n' && p[1])
+            for (int i = 0; i < j->depth; i++)
+                puts_(j, "  ");
+    }
 }
 
 /* --- reading: just enough JSON to split the top level into members --- */
@@ -237,6 +243,10 @@ err_code summary_put(const char *dir, const char *key, const char *value, err_t 
                 replaced = true;
             } else {
                 char *v = strndup(v0, (size_t)(v1 - v0));
+                /* Undo the indentation json_raw gave it at the top level. */
+                for (char *q = v ? strchr(v, '\n') : NULL; q; q = strchr(q + 1, '\n'))
+                    if (q[1] == ' ' && q[2] == ' ')
+                        memmove(q + 1, q + 3, strlen(q + 3) + 1);
                 if (v)
                     json_raw(&j, name, v);
                 free(v);

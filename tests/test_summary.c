@@ -1,0 +1,70 @@
+/* test_summary.c: summary.json sections merge without losing or mangling each other. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "summary.h"
+#include "testlib.h"
+
+static char *section(const char *name, double v)
+{
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_num(&j, "value", v);
+    json_obj_begin(&j, "nested");
+    json_int(&j, "count", 3);
+    json_str(&j, "word", name);
+    json_obj_end(&j);
+    json_obj_end(&j);
+    char *s = strdup(j.s);
+    json_free(&j);
+    return s;
+}
+
+int main(void)
+{
+    char dir[] = "/tmp/rupert-summary-XXXXXX";
+    t_check(mkdtemp(dir) != NULL, "a temporary folder is made", "%s", dir);
+    err_t e = {0};
+    char *a = section("static", 1.5), *b = section("dynamic", 2.25);
+    t_check(summary_put(dir, "static", a, &e) == ERR_OK, "a first section creates summary.json", "%s", e.msg);
+    t_check(summary_put(dir, "nodes", "417094", &e) == ERR_OK, "a top-level number is added", "%s", e.msg);
+    t_check(summary_put(dir, "dynamic", b, &e) == ERR_OK, "a second section is added", "%s", e.msg);
+    char *first = summary_read(dir, &e);
+    t_check(summary_put(dir, "dynamic", b, &e) == ERR_OK, "the same section is put again", "%s", e.msg);
+    char *second = summary_read(dir, &e);
+    t_check(first && second && strcmp(first, second) == 0,
+            "putting a section again leaves the file byte-identical (indentation does not creep)", "%s", "");
+    double v = 0;
+    t_check(summary_get_num(second, "static.value", &v) && v == 1.5, "static.value reads back", "%g", v);
+    t_check(summary_get_num(second, "dynamic.value", &v) && v == 2.25, "dynamic.value reads back", "%g", v);
+    t_check(summary_get_num(second, "dynamic.nested.count", &v) && v == 3, "a nested key reads back", "%g", v);
+    t_check(summary_get_num(second, "nodes", &v) && v == 417094, "a top-level key reads back", "%g", v);
+    t_check(!summary_get_num(second, "analysis.value", &v), "an absent section is reported absent", "%s", "");
+    char *c = section("static", 4.0);
+    summary_put(dir, "static", c, &e);
+    char *third = summary_read(dir, &e);
+    t_check(summary_get_num(third, "static.value", &v) && v == 4.0, "replacing a section changes its value", "%g", v);
+    t_check(summary_get_num(third, "dynamic.value", &v) && v == 2.25, "replacing one section keeps the others", "%g", v);
+    /* non-finite numbers become null, still valid JSON for strict readers */
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_num(&j, "x", 0.0 / 0.0);
+    json_obj_end(&j);
+    t_check(strstr(j.s, "null") != NULL, "NaN is written as null", "%s", j.s);
+    json_free(&j);
+    char path[256];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 -c 'import json,sys; json.load(open(\"%s\"))' 2>/dev/null", path);
+    if (access("/usr/bin/python3", X_OK) == 0)
+        t_check(system(cmd) == 0, "python's json module parses the merged file", "%s", path);
+    unlink(path);
+    rmdir(dir);
+    free(a), free(b), free(c), free(first), free(second), free(third);
+    return t_done();
+}
