@@ -338,10 +338,9 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
             goto done;
         if (energy) {
             if (!d.have_V0) {
-                d.V0 = rec.V;
+                d.V0 = st->H0;
                 d.have_V0 = true;
             }
-            rec.residual = (rec.V + rec.K + rec.W_damp + rec.E_broken) - (d.V0 + rec.W_drive + rec.W_faces);
             double scale = r->U0 > 0 ? r->U0 : (fabs(d.V0) + fabs(rec.W_drive) > 0 ? fabs(d.V0) + fabs(rec.W_drive) : 1.0);
             double rel = fabs(rec.residual) / scale;
             if (!isfinite(rec.K) || !isfinite(rec.V)) {
@@ -428,13 +427,14 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
         double wmax = material_omega_max(r->kn, r->kt), dt = s->dynamics.dt_factor * lat.a / r->mp.cr;
         double dtmax = 2.0 / wmax;
         if (dt >= dtmax) {
+            double a = lat.a;
             lattice_destroy(&lat);
             return err_set_at(e, ERR_DT_UNSTABLE, s->path, 0, "dynamics.dt_factor",
                               "dt = %.4g s (dt_factor %.4g) is beyond the Verlet stability limit "
                               "2/omega_max = %.4g s (omega_max = %.4g rad/s, dt_factor %.4f); "
                               "expected dt_factor below %.4f",
-                              dt, s->dynamics.dt_factor, dtmax, wmax, dtmax * r->mp.cr / lat.a,
-                              dtmax * r->mp.cr / lat.a);
+                              dt, s->dynamics.dt_factor, dtmax, wmax, dtmax * r->mp.cr / a,
+                              dtmax * r->mp.cr / a);
         }
     }
     if (o->hooks.progress)

@@ -1,6 +1,10 @@
 /* step.c: damped Verlet with simultaneous strain-based bond breaking (docs/model.md §5-6). */
 #include "step.h"
 
+/* sqrt's errno side effect is what keeps the fused loop from vectorising; its arguments
+ * here are never negative, and the result is the same correctly rounded value. */
+#pragma GCC optimize("no-math-errno")
+
 #include <math.h>
 #include <hdf5.h>
 #include <omp.h>
@@ -72,11 +76,15 @@ static void node_loads(const step_state *st, size_t i, double *fx, double *fy, d
     *fx = x, *fy = y, *ex = qx, *ey = qy;
 }
 
-/* Cuts bond b (i -> j along direction k) at u_n with the given state, updates the loads of
- * both ends, and, when book is true, books the energy it carries off and the offset of the
- * crack-face work.  dfi/dfj get the change of each end's force per unit mass (spring force
- * removed plus load change), for the Verlet correction. */
-static void cut_bond(step_state *st, size_t b, uint8_t state, bool book, double dfi[2], double dfj[2])
+/* Cuts bond b (i -> j along direction k) between u_{n-1} (pi, pj) and u_n, updates the
+ * loads of both ends, and, when book is true, books what the cut takes out of the discrete
+ * energy H_{n-1/2} (docs/energy.md): the bond's share 1/2 m du_{n-1} . K du_n of the cross
+ * potential, and the change of the free-face load potential -m f . (u_{n-1} + u_n)/2; the
+ * crack-face loads' change goes to the offset of their work.  dfi/dfj get the change of each
+ * end's force per unit mass (spring force removed plus load change), for the Verlet
+ * correction. */
+static void cut_bond(step_state *st, size_t b, uint8_t state, bool book, const double pi[2],
+                     const double pj[2], double dfi[2], double dfj[2])
 {
     lattice_t *lat = st->lat;
     size_t i, j;
@@ -88,12 +96,13 @@ static void cut_bond(step_state *st, size_t b, uint8_t state, bool book, double 
     double Fx = dn * rx + st->kt * dx, Fy = dn * ry + st->kt * dy; /* on i; -F on j */
     double m = st->rho * lat->node_area;
     double wi = (lat->flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, wj = (lat->flag[j] & NODE_DRIVEN) ? 0.0 : 1.0;
-    double jump = 0.5 * m * (Fx * dx + Fy * dy); /* the bond's spring energy */
+    double jump = 0.5 * m * (Fx * (pj[0] - pi[0]) + Fy * (pj[1] - pi[1]));
     lattice_cut_bond(lat, b, state);
     dfi[0] = -Fx, dfi[1] = -Fy, dfj[0] = Fx, dfj[1] = Fy;
     if (st->prestress) {
         size_t ends[2] = {i, j};
         double w[2] = {wi, wj};
+        const double *pe[2] = {pi, pj};
         for (int q = 0; q < 2; q++) {
             size_t n = ends[q];
             double fx, fy, ex, ey;
@@ -102,12 +111,12 @@ static void cut_bond(step_state *st, size_t b, uint8_t state, bool book, double 
             double oex = st->fex ? st->fex[n] : 0.0, oey = st->fex ? st->fey[n] : 0.0;
             double nx = fx + ex, ny = fy + ey; /* the total load the integrator applies */
             double *df = q == 0 ? dfi : dfj;
+            double mx = 0.5 * (st->ux[n] + pe[q][0]), my = 0.5 * (st->uy[n] + pe[q][1]);
             df[0] += nx - ox, df[1] += ny - oy;
-            /* The potential of the free-face loads changes by -m (new - old) . u. */
-            jump += m * w[q] * ((fx - (ox - oex)) * st->ux[n] + (fy - (oy - oey)) * st->uy[n]);
+            jump += m * w[q] * ((fx - (ox - oex)) * mx + (fy - (oy - oey)) * my);
             if (st->fex) {
                 if (book)
-                    st->W_faces_offset += m * w[q] * ((ex - oex) * st->ux[n] + (ey - oey) * st->uy[n]);
+                    st->W_faces_offset += m * w[q] * ((ex - oex) * mx + (ey - oey) * my);
                 st->fex[n] = ex, st->fey[n] = ey;
             }
             st->fcx[n] = nx, st->fcy[n] = ny;
@@ -153,7 +162,8 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->ux = padded(n, pad), st->uy = padded(n, pad);
     st->uxp = padded(n, pad), st->uyp = padded(n, pad);
     st->lam = lattice_alloc(n + 2 * pad, sizeof(float));
-    st->row_acc = lattice_alloc((size_t)lat->nrows * 4, sizeof(double));
+    st->row_acc = lattice_alloc((size_t)lat->nrows * 5, sizeof(double));
+    st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
     st->cand_cap = 1024;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
     st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
@@ -163,7 +173,7 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
         if (st->faces == FACES_STUDY)
             st->fex = lattice_alloc(n, sizeof(double)), st->fey = lattice_alloc(n, sizeof(double));
     }
-    if (!st->ux || !st->uy || !st->uxp || !st->uyp || !st->lam || !st->row_acc || !st->cand ||
+    if (!st->ux || !st->uy || !st->uxp || !st->uyp || !st->lam || !st->row_acc || !st->row_lmax || !st->cand ||
         !st->cand_strain || (st->prestress && (!st->fcx || !st->fcy || !st->T || !st->e)) ||
         (st->prestress && st->faces == FACES_STUDY && (!st->fex || !st->fey))) {
         step_free(st);
@@ -237,6 +247,11 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     /* At rest: u_{-1} = u_0. */
     memcpy(st->uxp, st->ux, n * sizeof(double));
     memcpy(st->uyp, st->uy, n * sizeof(double));
+    /* The budget's reference: the discrete energy of the plate as struck, at rest. */
+    series_rec r0;
+    step_energy(st, &r0);
+    st->H0 = r0.V + r0.K;
+    st->counts.energy = 0;
     return ERR_OK;
 }
 
@@ -246,6 +261,8 @@ void step_free(step_state *st)
     padded_free(st->uxp, st->pad), padded_free(st->uyp, st->pad);
     free(st->lam);
     free(st->row_acc);
+    free(st->row_lmax);
+    free(st->prev);
     free(st->cand);
     free(st->cand_strain);
     free(st->fcx), free(st->fcy), free(st->fex), free(st->fey);
@@ -256,10 +273,12 @@ void step_free(step_state *st)
 }
 
 /* One row of pass 1.  The flags are compile-time constants at every call site, so each
- * combination of effects becomes its own loop with nothing of the others in it. */
+ * combination of effects becomes its own loop with nothing of the others in it.  Neighbour
+ * loads are unconditional (the arrays are padded) and masked by selects, so the loop has no
+ * control flow and vectorises; a select gives the same bits as the branch it replaces. */
 static inline __attribute__((always_inline)) void
 row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const bool elastic,
-         const bool energy, const bool damp)
+         const bool damp)
 {
     const lattice_t *lat = st->lat;
     const long *off = lat->row_off[k];
@@ -267,26 +286,26 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
     const double *restrict ux = st->ux, *restrict uy = st->uy;
     double *restrict px = st->uxp, *restrict py = st->uyp;
-    const uint8_t *restrict mask = lat->mask, *restrict flag = lat->flag;
+    const uint8_t *restrict mask = lat->mask;
     const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
-    const double *restrict fex = st->fex, *restrict fey = st->fey;
     const double *restrict ee = st->e;
+    const uint8_t *restrict flag = lat->flag;
     float *restrict lam = st->lam;
     const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
-    const double zeta = st->zeta, ia = 1.0 / lat->a, ih = 0.5 / dt;
-    const bool study = st->fex != NULL;
-    double a_damp = 0.0, a_spring = 0.0, a_load = 0.0, a_kin = 0.0;
+    const double zeta = st->zeta, ia = 1.0 / lat->a;
+    double a_damp = 0.0;
+    float lmax = -INFINITY;
 
-#pragma omp simd reduction(+ : a_damp, a_spring, a_load, a_kin)
+#pragma omp simd reduction(+ : a_damp)
     for (size_t i = i0; i < i1; i++) {
         const unsigned m = mask[i];
         const double uxi = ux[i], uyi = uy[i];
         double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0, sxx = 0, syy = 0, sxy = 0;
-        double es = 0;
 #define BOND(d, o, rx, ry)                                                                 \
     {                                                                                      \
         const bool b = (m >> d) & 1u;                                                      \
-        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
+        const double ujx = ux[i + o] - uxi, ujy = uy[i + o] - uyi;                         \
+        const double dx = b ? ujx : 0.0, dy = b ? ujy : 0.0;                               \
         const double dn = kd * (dx * (rx) + dy * (ry));                                    \
         fx += dn * (rx) + kt * dx;                                                         \
         fy += dn * (ry) + kt * dy;                                                         \
@@ -295,8 +314,6 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
             const double w = b ? 1.0 : 0.0;                                                \
             sxx += w * ((rx) * (rx)), syy += w * ((ry) * (ry)), sxy += w * ((rx) * (ry));  \
         }                                                                                  \
-        if (energy && d < 3)                                                               \
-            es += dn * (dx * (rx) + dy * (ry)) + kt * (dx * dx + dy * dy);                 \
     }
         BOND(0, o0, 1.0, 0.0)
         BOND(1, o1, 0.5, SQ3_2)
@@ -317,10 +334,13 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
             if (elastic)
                 exx -= ee[i], eyy -= ee[i];
             const double c = 0.5 * (exx + eyy), dd = 0.5 * (exx - eyy);
-            const double l = c + sqrt(dd * dd + exy * exy);
-            lam[i] = spans ? (float)l : INFINITY;
+            /* q >= 0 always; saying so lets sqrt expand to one instruction (no errno call). */
+            double q = dd * dd + exy * exy;
+            q = q >= 0.0 ? q : 0.0;
+            const double l = c + sqrt(q);
+            const float lf = spans ? (float)l : INFINITY;
+            lam[i] = lf;
         }
-        const double free_w = (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0;
         double ax = fx, ay = fy;
         if (pre)
             ax += fcx[i], ay += fcy[i];
@@ -329,67 +349,89 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
         if (damp)
             ax -= zeta * vx, ay -= zeta * vy;
         const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
-        if (damp)
+        if (damp) {
+            /* Work of -zeta v_n over u_{n-1} -> u_{n+1}, halved: the exact damping term of
+             * the discrete energy balance (docs/energy.md). */
+            const double free_w = (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0;
             a_damp += free_w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
-        if (energy) {
-            a_spring += 0.5 * es;
-            if (pre) {
-                double lx = fcx[i], ly = fcy[i];
-                if (study)
-                    lx -= fex[i], ly -= fey[i];
-                a_load -= free_w * (lx * uxi + ly * uyi);
-            }
-            const double cx = (nx - pxi) * ih, cy = (ny - pyi) * ih;
-            a_kin += free_w * 0.5 * (cx * cx + cy * cy);
         }
         px[i] = nx;
         py[i] = ny;
     }
-    double *acc = st->row_acc + 4 * (size_t)k;
-    acc[0] = a_damp, acc[1] = a_spring, acc[2] = a_load, acc[3] = a_kin;
+    st->row_acc[2 * (size_t)k] = a_damp;
+    if (frac) {
+        /* The row's largest measure, from L1: lets the break search skip quiet rows. */
+        for (size_t i = i0; i < i1; i++)
+            lmax = lam[i] > lmax ? lam[i] : lmax;
+        st->row_lmax[k] = lmax;
+    }
 }
 
-#define PASS(frac, pre, el, en, dm)                                                         \
-    _Pragma("omp parallel for schedule(static)") for (int k = 0; k < nrows; k++)            \
-        row_pass(st, k, frac, pre, el, en, dm)
+/* Each variant is its own function, cloned for AVX-512, AVX2 and baseline x86-64 and picked
+ * once at load time.  No FMA contraction in ISO C mode and per-node arithmetic only, so
+ * every clone gives the same bits for the state; only the damping sum's lane order differs. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), optimize("no-math-errno")))
+#else
+#define STEP_CLONES
+#endif
 
-static void pass_one(step_state *st, bool energy)
+#define VARIANT(name, frac, pre, el, dm)                                                   \
+    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1)  \
+    {                                                                                      \
+        for (int k = k0; k < k1; k++)                                                      \
+            row_pass(st, k, frac, pre, el, dm);                                            \
+    }
+VARIANT(rows_0, false, false, false, false)
+VARIANT(rows_1, true, false, false, false)
+VARIANT(rows_2, false, true, false, false)
+VARIANT(rows_3, true, true, false, false)
+VARIANT(rows_7, true, true, true, false)
+VARIANT(rows_16, false, false, false, true)
+VARIANT(rows_17, true, false, false, true)
+VARIANT(rows_18, false, true, false, true)
+VARIANT(rows_19, true, true, false, true)
+VARIANT(rows_23, true, true, true, true)
+#undef VARIANT
+
+static void pass_one(step_state *st)
 {
     const int nrows = st->lat->nrows;
     const bool fr = st->fracture, pr = st->prestress, el = st->elastic, dm = st->zeta != 0.0;
-    /* Every combination the scenes can ask for, each compiled on its own. */
-    unsigned key = (unsigned)fr | (unsigned)pr << 1 | (unsigned)el << 2 | (unsigned)energy << 3 |
-                   (unsigned)dm << 4;
+    unsigned key = (unsigned)fr | (unsigned)pr << 1 | (unsigned)el << 2 | (unsigned)dm << 4;
+    void (*fn)(step_state *, int, int);
     switch (key) {
-    case 0: PASS(false, false, false, false, false); break;
-    case 1: PASS(true, false, false, false, false); break;
-    case 2: PASS(false, true, false, false, false); break;
-    case 3: PASS(true, true, false, false, false); break;
-    case 7: PASS(true, true, true, false, false); break;
-    case 8: PASS(false, false, false, true, false); break;
-    case 9: PASS(true, false, false, true, false); break;
-    case 10: PASS(false, true, false, true, false); break;
-    case 11: PASS(true, true, false, true, false); break;
-    case 15: PASS(true, true, true, true, false); break;
-    case 16: PASS(false, false, false, false, true); break;
-    case 17: PASS(true, false, false, false, true); break;
-    case 18: PASS(false, true, false, false, true); break;
-    case 19: PASS(true, true, false, false, true); break;
-    case 23: PASS(true, true, true, false, true); break;
-    case 24: PASS(false, false, false, true, true); break;
-    case 25: PASS(true, false, false, true, true); break;
-    case 26: PASS(false, true, false, true, true); break;
-    case 27: PASS(true, true, false, true, true); break;
-    case 31: PASS(true, true, true, true, true); break;
-    default: PASS(fr, pr, el, energy, dm); break;
+    case 0: fn = rows_0; break;
+    case 1: fn = rows_1; break;
+    case 2: fn = rows_2; break;
+    case 3: fn = rows_3; break;
+    case 7: fn = rows_7; break;
+    case 16: fn = rows_16; break;
+    case 17: fn = rows_17; break;
+    case 18: fn = rows_18; break;
+    case 19: fn = rows_19; break;
+    default: fn = rows_23; break;
+    }
+    /* Static row blocks, one per thread: each thread streams one contiguous stretch. */
+#pragma omp parallel num_threads(st->nthreads)
+    {
+        int t = omp_get_thread_num(), T = omp_get_num_threads();
+        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T));
     }
 }
 
 /* Pass 2: every intact bond whose strain reaches its threshold.  The per-node maximum
  * principal values bound the bond's: lambda_max((A + B)/2) <= (lambda_max A + lambda_max B)/2,
- * so only bonds passing that bound are evaluated exactly.  Rows are split among threads in
+ * so only bonds passing that bound are evaluated exactly, and a row whose largest value
+ * cannot reach it with its neighbours' is not visited at all.  Rows are split among threads in
  * order and the lists joined in thread order, so the result is in bond order for any thread
  * count. */
+static bool row_quiet(const step_state *st, int k, double thr)
+{
+    double a = st->row_lmax[k], b = k + 1 < st->lat->nrows ? st->row_lmax[k + 1] : a;
+    return a + (a > b ? a : b) < thr;
+}
+
 static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
 {
     const lattice_t *lat = st->lat;
@@ -406,6 +448,8 @@ static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
         /* First count, then fill: thread t's slice of the list starts after threads < t. */
         size_t c = 0;
         for (int k = k0; k < k1; k++) {
+            if (row_quiet(st, k, thr))
+                continue;
             const long *off = lat->row_off[k];
             for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
                 unsigned m = lat->mask[i];
@@ -436,6 +480,8 @@ static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
         } else {
             size_t w = start;
             for (int k = k0; k < k1; k++) {
+                if (row_quiet(st, k, thr))
+                    continue;
                 const long *off = lat->row_off[k];
                 for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
                     unsigned m = lat->mask[i];
@@ -481,31 +527,35 @@ static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
     return ERR_OK;
 }
 
-/* Work of the drive over u_{n-1} -> u_n, trapezoidal in the bond force on the driven nodes
- * (exact for the linear bonds while the free nodes stand still; their constant loads do no
- * work: the drive holds them). */
-static void drive_work(step_state *st)
+/* Bond force per unit mass on driven node i at u_n with the current bonds. */
+static void drive_force(const step_state *st, size_t i, double *fx, double *fy)
 {
     const lattice_t *lat = st->lat;
-    double m = st->rho * lat->node_area, w = 0.0;
-    for (size_t q = 0; q < st->ndrive; q++) {
-        size_t i = st->drive[q];
-        const long *off = lat->row_off[lat->row_of[i]];
-        double fx = 0, fy = 0;
-        for (int d = 0; d < 6; d++)
-            if (lat->mask[i] >> d & 1) {
-                size_t j = (size_t)((long)i + off[d]);
-                double dx = st->ux[j] - st->ux[i], dy = st->uy[j] - st->uy[i];
-                double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
-                double dn = (st->kn - st->kt) * (dx * rx + dy * ry);
-                fx += dn * rx + st->kt * dx;
-                fy += dn * ry + st->kt * dy;
-            }
-        double dux = st->ux[i] - st->uxp[i], duy = st->uy[i] - st->uyp[i];
-        w -= m * 0.5 * ((fx + st->drive_fx[q]) * dux + (fy + st->drive_fy[q]) * duy);
-        st->drive_fx[q] = fx, st->drive_fy[q] = fy;
-    }
-    st->W_drive += w;
+    const long *off = lat->row_off[lat->row_of[i]];
+    double x = 0, y = 0;
+    for (int d = 0; d < 6; d++)
+        if (lat->mask[i] >> d & 1) {
+            size_t j = (size_t)((long)i + off[d]);
+            double dx = st->ux[j] - st->ux[i], dy = st->uy[j] - st->uy[i];
+            double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
+            double dn = (st->kn - st->kt) * (dx * rx + dy * ry);
+            x += dn * rx + st->kt * dx;
+            y += dn * ry + st->kt * dy;
+        }
+    *fx = x, *fy = y;
+}
+
+/* u_{n-1} of node i, recovered from u_n and the u_{n+1} that pass 1 wrote over it (the
+ * Verlet update solved for u_{n-1}, with the bonds and loads pass 1 used). */
+static void node_prev(const step_state *st, size_t i, double p[2])
+{
+    double fx, fy;
+    drive_force(st, i, &fx, &fy);
+    if (st->fcx)
+        fx += st->fcx[i], fy += st->fcy[i];
+    double dt = st->dt, zd = st->zeta * dt;
+    p[0] = ((2.0 - zd) * st->ux[i] + dt * dt * fx - st->uxp[i]) / (1.0 - zd);
+    p[1] = ((2.0 - zd) * st->uy[i] + dt * dt * fy - st->uyp[i]) / (1.0 - zd);
 }
 
 err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk, err_t *e)
@@ -515,50 +565,18 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
     const double m = st->rho * lat->node_area;
     *nbrk = 0;
     st->last_breaks = 0;
-    if (st->impact) {
-        drive_work(st);
-        st->counts.drive++;
+    /* u_{n-1} of the driven nodes, which pass 1 overwrites: the drive's work needs it. */
+    for (size_t q = 0; q < st->ndrive; q++) {
+        size_t i = st->drive[q];
+        st->drive_fx[q] = st->uxp[i], st->drive_fy[q] = st->uyp[i];
     }
-    pass_one(st, energy);
+    pass_one(st);
     st->counts.bond_forces++;
     if (st->fracture)
         st->counts.strain++;
-    double d_damp = 0, spring = 0, load = 0, kin = 0;
-    for (int k = 0; k < nrows; k++) {
-        const double *a = st->row_acc + 4 * (size_t)k;
-        d_damp += a[0], spring += a[1], load += a[2], kin += a[3];
-    }
-    if (energy) {
-        st->counts.energy++;
-        out->step = st->step;
-        out->t = (double)st->step * st->dt;
-        out->tn = step_tn(st, st->step);
-        out->broken = st->broken;
-        out->U_spring = m * spring;
-        out->V = m * (spring + load);
-        out->K = m * kin;
-        out->W_drive = st->W_drive;
-        out->W_damp = st->W_damp + 0.5 * m * d_damp;
-        out->E_broken = st->E_broken;
-        double wf = 0.0;
-        if (st->fex) {
-            double *rs = st->row_acc;
-#pragma omp parallel for schedule(static)
-            for (int k = 0; k < nrows; k++) {
-                double s = 0.0;
-                for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
-                    if (!(lat->flag[i] & NODE_DRIVEN))
-                        s += st->fex[i] * st->ux[i] + st->fey[i] * st->uy[i];
-                rs[4 * (size_t)k] = s;
-            }
-            for (int k = 0; k < nrows; k++)
-                wf += rs[4 * (size_t)k];
-            wf = m * wf - st->W_faces_offset;
-        }
-        out->W_faces = wf;
-        out->U = field_stored_energy(lat, &st->mp, st->ux, st->uy, st->e);
-        out->residual = 0.0; /* completed by the caller, who knows V0 */
-    }
+    double d_damp = 0;
+    for (int k = 0; k < nrows; k++)
+        d_damp += st->row_acc[2 * (size_t)k];
     st->W_damp += m * d_damp;
 
     if (st->fracture) {
@@ -567,15 +585,38 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
         err_code rc = find_breaks(st, &nc, e);
         if (rc)
             return rc;
+        if (nc > 0) {
+            if (nc > st->prev_cap) {
+                double *p2 = realloc(st->prev, 4 * nc * sizeof *p2);
+                if (!p2)
+                    return err_set(e, ERR_NOMEM, "cannot keep the ends of %zu breaking bonds", nc);
+                st->prev = p2, st->prev_cap = nc;
+            }
+            /* Every end's u_{n-1} first, while bonds and loads are those pass 1 used. */
+            for (size_t q = 0; q < nc; q++) {
+                size_t i, j;
+                lattice_bond_nodes(lat, st->cand[q], &i, &j);
+                node_prev(st, i, st->prev + 4 * q);
+                node_prev(st, j, st->prev + 4 * q + 2);
+            }
+        }
         double dt2 = st->dt * st->dt;
         for (size_t q = 0; q < nc; q++) {
             size_t b = st->cand[q], i, j;
             lattice_bond_nodes(lat, b, &i, &j);
             double dfi[2], dfj[2];
-            cut_bond(st, b, BOND_BROKEN, true, dfi, dfj);
+            cut_bond(st, b, BOND_BROKEN, true, st->prev + 4 * q, st->prev + 4 * q + 2, dfi, dfj);
             /* u_{n+1} as if the force of step n had been evaluated without the bond. */
             st->uxp[i] += dt2 * dfi[0], st->uyp[i] += dt2 * dfi[1];
             st->uxp[j] += dt2 * dfj[0], st->uyp[j] += dt2 * dfj[1];
+            /* The damping work of pass 1 ran to the uncorrected u_{n+1}: extend it. */
+            if (st->zeta != 0.0) {
+                const double *pi = st->prev + 4 * q, *pj = pi + 2;
+                double wi = (lat->flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, wj = (lat->flag[j] & NODE_DRIVEN) ? 0.0 : 1.0;
+                st->W_damp += 0.5 * m * st->zeta * st->dt *
+                              (wi * ((st->ux[i] - pi[0]) * dfi[0] + (st->uy[i] - pi[1]) * dfi[1]) +
+                               wj * ((st->ux[j] - pj[0]) * dfj[0] + (st->uy[j] - pj[1]) * dfj[1]));
+            }
         }
         if (nc > 0 && st->prestress)
             st->counts.inelastic_loads++;
@@ -584,19 +625,106 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
         *nbrk = nc;
     }
     if (st->impact) {
-        double t1 = (double)(st->step + 1) * st->dt;
+        /* The drive's work in the discrete balance: its force at u_n (bonds after this
+         * step's breaks) over u_{n-1} -> u_{n+1}, halved (docs/energy.md). */
+        double t1 = (double)(st->step + 1) * st->dt, w = 0.0;
         for (size_t q = 0; q < st->ndrive; q++) {
             size_t i = st->drive[q];
+            double fx, fy;
+            drive_force(st, i, &fx, &fy);
             st->uxp[i] = st->drive_x0[q] + st->udot * t1 * st->drive_rx[q];
             st->uyp[i] = st->drive_y0[q] + st->udot * t1 * st->drive_ry[q];
+            w -= 0.5 * m * (fx * (st->uxp[i] - st->drive_fx[q]) + fy * (st->uyp[i] - st->drive_fy[q]));
         }
+        st->W_drive += w;
+        st->counts.drive++;
     }
     /* u_{n+1} now sits in the "previous" buffers: swap so that (ux, uxp) = (u_{n+1}, u_n). */
     double *tx = st->ux, *ty = st->uy;
     st->ux = st->uxp, st->uy = st->uyp;
     st->uxp = tx, st->uyp = ty;
     st->step++;
+    if (energy)
+        step_energy(st, out);
     return ERR_OK;
+}
+
+/* The discrete energy of the pair (u_{N-1}, u_N) (docs/energy.md):
+ *   K = 1/2 m sum_free |u_N - u_{N-1}|^2 / dt^2,
+ *   V = 1/2 m sum_bonds du_{N-1} . K du_N - m sum_free f . (u_{N-1} + u_N)/2,
+ * f the free-face loads; K + V is conserved exactly by undamped Verlet with linear bonds,
+ * so the budget closes to round-off. */
+void step_energy(step_state *st, series_rec *out)
+{
+    const lattice_t *lat = st->lat;
+    const int nrows = lat->nrows;
+    const double m = st->rho * lat->node_area, idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt;
+    const double *ux = st->ux, *uy = st->uy, *px = st->uxp, *py = st->uyp;
+    double *acc = st->row_acc;
+    st->counts.energy++;
+#pragma omp parallel for schedule(static) num_threads(st->nthreads)
+    for (int k = 0; k < nrows; k++) {
+        const long *off = lat->row_off[k];
+        double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0;
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+            unsigned mk = lat->mask[i];
+            for (int d = 0; d < 3; d++) {
+                if (!(mk >> d & 1))
+                    continue;
+                size_t j = (size_t)((long)i + off[d]);
+                double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
+                double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
+                double qx = px[j] - px[i], qy = py[j] - py[i];
+                double dn = kd * (dx * rx + dy * ry);
+                double Fx = dn * rx + kt * dx, Fy = dn * ry + kt * dy;
+                sp += Fx * dx + Fy * dy;
+                cr += Fx * qx + Fy * qy;
+            }
+            if (lat->flag[i] & (NODE_DRIVEN | NODE_REMOVED))
+                continue;
+            double vx = (ux[i] - px[i]) * idt, vy = (uy[i] - py[i]) * idt;
+            kin += vx * vx + vy * vy;
+            if (st->fcx) {
+                double mx = 0.5 * (ux[i] + px[i]), my = 0.5 * (uy[i] + py[i]);
+                double fx = st->fcx[i], fy = st->fcy[i];
+                if (st->fex) {
+                    fx -= st->fex[i], fy -= st->fey[i];
+                    wf += st->fex[i] * mx + st->fey[i] * my;
+                }
+                ld -= fx * mx + fy * my;
+            }
+        }
+        double *a = acc + 5 * (size_t)k;
+        a[0] = sp, a[1] = cr, a[2] = ld, a[3] = kin, a[4] = wf;
+    }
+    double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0;
+    for (int k = 0; k < nrows; k++) {
+        const double *a = acc + 5 * (size_t)k;
+        sp += a[0], cr += a[1], ld += a[2], kin += a[3], wf += a[4];
+    }
+    out->step = st->step;
+    out->t = (double)st->step * st->dt;
+    out->tn = step_tn(st, st->step);
+    out->broken = st->broken;
+    out->U_spring = 0.5 * m * sp;
+    out->V = m * (0.5 * cr + ld);
+    out->K = 0.5 * m * kin;
+    out->W_drive = st->W_drive;
+    out->W_damp = st->W_damp;
+    out->E_broken = st->E_broken;
+    out->W_faces = st->fex ? m * wf - st->W_faces_offset : 0.0;
+    out->U = field_stored_energy(lat, &st->mp, st->ux, st->uy, st->e);
+    out->residual = (out->V + out->K + out->W_damp + out->E_broken) -
+                    (st->H0 + out->W_drive + out->W_faces);
+}
+
+void step_break_bond(step_state *st, size_t b)
+{
+    size_t i, j;
+    lattice_bond_nodes(st->lat, b, &i, &j);
+    double pi[2] = {st->uxp[i], st->uyp[i]}, pj[2] = {st->uxp[j], st->uyp[j]}, dfi[2], dfj[2];
+    cut_bond(st, b, BOND_BROKEN, true, pi, pj, dfi, dfj);
+    st->broken++;
 }
 
 void step_velocity(const step_state *st, double *vx, double *vy)
@@ -645,10 +773,6 @@ err_code step_save(const step_state *st, snap_file *f, const char *group, err_t 
         W("fex", SNAP_F64, st->fex, n)
         W("fey", SNAP_F64, st->fey, n)
     }
-    if (st->ndrive) {
-        W("drive_fx", SNAP_F64, st->drive_fx, st->ndrive)
-        W("drive_fy", SNAP_F64, st->drive_fy, st->ndrive)
-    }
 #undef W
     snprintf(p, sizeof p, "%s/state", group);
     if (!rc) rc = snap_group_attr_i64(f, p, "step", st->step, e);
@@ -657,6 +781,7 @@ err_code step_save(const step_state *st, snap_file *f, const char *group, err_t 
     if (!rc) rc = snap_group_attr_f64(f, p, "W_damp", st->W_damp, e);
     if (!rc) rc = snap_group_attr_f64(f, p, "E_broken", st->E_broken, e);
     if (!rc) rc = snap_group_attr_f64(f, p, "W_faces_offset", st->W_faces_offset, e);
+    if (!rc) rc = snap_group_attr_f64(f, p, "H0", st->H0, e);
     return rc;
 }
 
@@ -709,10 +834,6 @@ err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
         R("fex", SNAP_F64, st->fex, n)
         R("fey", SNAP_F64, st->fey, n)
     }
-    if (st->ndrive) {
-        R("drive_fx", SNAP_F64, st->drive_fx, st->ndrive)
-        R("drive_fy", SNAP_F64, st->drive_fy, st->ndrive)
-    }
 #undef R
     if (rc)
         return rc;
@@ -724,6 +845,7 @@ err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
     if (!rc) rc = step_read_attr(h5path, g, "W_damp", &st->W_damp, e);
     if (!rc) rc = step_read_attr(h5path, g, "E_broken", &st->E_broken, e);
     if (!rc) rc = step_read_attr(h5path, g, "W_faces_offset", &st->W_faces_offset, e);
+    if (!rc) rc = step_read_attr(h5path, g, "H0", &st->H0, e);
     return rc;
 }
 

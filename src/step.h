@@ -11,6 +11,10 @@
  *      u_{n+1} is corrected by dt^2 times that change (Verlet is linear in f, so this is the
  *      step the new topology gives);
  *   4. driven hole-edge nodes are set to u0 + udot_r t_{n+1} r_hat.
+ * Energy is kept in the discrete form that this scheme conserves exactly (docs/energy.md):
+ * H = K + V of the pair (u_{n-1}, u_n), with the damping, drive and crack-face work and the
+ * energy each cut takes out of H booked in the same discrete form, so the budget closes to
+ * round-off at any dt.
  * So the breaking criterion is applied after every step, on the new state, before the next
  * force evaluation, exactly as MODEL §6 orders it, with one pass over memory instead of two.
  */
@@ -51,7 +55,7 @@ typedef struct step_state {
     size_t *drive;
     double *drive_x0, *drive_y0;  /* their displacement at t = 0, m */
     double *drive_rx, *drive_ry;  /* outward radial unit vectors */
-    double *drive_fx, *drive_fy;  /* bond force per unit mass at the previous step */
+    double *drive_fx, *drive_fy;  /* scratch: their u_{n-1} during a step, m */
 
     /* parameters */
     double dt, zeta;       /* s, 1/s */
@@ -69,10 +73,14 @@ typedef struct step_state {
 
     /* energy accounts, J/m (per metre of thickness) */
     double W_drive, W_damp, E_broken, W_faces_offset;
+    double H0;             /* discrete energy K + V of the plate as struck (budget reference) */
     int64_t broken;        /* bonds broken so far */
 
     /* scratch, allocated once */
-    double *row_acc;       /* nrows x 4 partial sums */
+    double *row_acc;       /* nrows x 5 partial sums */
+    float *row_lmax;       /* per row: largest breaking measure of pass 1 */
+    double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
+    size_t prev_cap;
     int nthreads;
     size_t *cand;          /* bonds that broke in the last step, in bond order */
     size_t last_breaks;
@@ -92,8 +100,17 @@ void step_free(step_state *st);
 
 /* Advances one step; *nbrk gets the number of bonds that broke in it (listed in bond order
  * until the next step: step_break_record).  When energy is true, *energy_out gets the
- * series sample at u_n (before this step's breaks; residual left for the caller). */
+ * series sample of the new state (step_energy). */
 err_code step_advance(step_state *st, bool energy, series_rec *energy_out, size_t *nbrk, err_t *e);
+/* The series sample of the current pair (u_{N-1}, u_N), N = st->step: discrete energy
+ * K + V, spring energy and U at u_N, the work accounts and the budget residual
+ * (K + V + W_damp + E_broken) - (H0 + W_drive + W_faces), all J/m. */
+void step_energy(step_state *st, series_rec *out);
+
+/* Breaks bond b now, between steps, exactly as a break in a step does (loads of both ends,
+ * the energy it takes out booked): for tests and hand-made cracks. */
+void step_break_bond(step_state *st, size_t b);
+
 /* Record q (< *nbrk) of the last step's breaks, which happened at step `step`. */
 void step_break_record(const step_state *st, size_t q, int64_t step, break_rec *r);
 
