@@ -340,7 +340,7 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
     snprintf(dir, sizeof dir, "%s/%s", w->out, r->name);
     snprintf(log, sizeof log, "%s/logs/%s.log", w->out, r->name);
     const char *argv[2 * MAX_SETS + 2 * MAX_VARY + 32];
-    static char setbuf[MAX_VARY + 4][1200];
+    static char setbuf[MAX_VARY + 6][1200];
     char threads[16];
     int n = 0;
     argv[n++] = "rupert";
@@ -358,6 +358,10 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
     else
         snprintf(setbuf[nb], sizeof setbuf[nb], "analysis=false");
     argv[n++] = "--set", argv[n++] = setbuf[nb++];
+    if (wants(w, SRC_DISK)) {
+        snprintf(setbuf[nb], sizeof setbuf[nb], "output.static_h5=true");
+        argv[n++] = "--set", argv[n++] = setbuf[nb++];
+    }
     for (int k = 0; k < w->nvary; k++) {
         snprintf(setbuf[nb], sizeof setbuf[nb], "%s=%s", w->v[k].key, w->v[k].val[r->idx[k]]);
         argv[n++] = "--set", argv[n++] = setbuf[nb++];
