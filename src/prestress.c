@@ -133,6 +133,8 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
     } else {
         ps->stats.method = "none";
     }
+    if (!s->prestress.on)
+        return ERR_OK; /* no eigenstrain: the plate is unstressed, every field stays zero */
     field_out fo = {.sxx = ps->sxx, .syy = ps->syy, .sxy = ps->sxy,
                     .smax = ps->smax, .smin = ps->smin, .angle = ps->angle};
     field_compute(lat, mp, ps->ux, ps->uy, ps->e, &fo);
