@@ -1,0 +1,4 @@
+# sweep: `rupert sweep` end to end on the built binary: table, plots, failing runs, the disk
+# error against a, the rotated lattice through a sweep.
+rupert_test(test_sweep SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.c ARGS $<TARGET_FILE:rupert> TIMEOUT 300)
+add_dependencies(test_sweep rupert)
