@@ -6,3 +6,6 @@ target_compile_definitions(bench_step PRIVATE RUPERT_SOURCE_DIR="${CMAKE_SOURCE_
 foreach(part budget stability fragment threads)
   rupert_test(test_dynamic_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamic.c ARGS ${part} TIMEOUT 300)
 endforeach()
+foreach(part p s surface)
+  rupert_test(test_dynamic_waves_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamic_waves.c ARGS ${part} TIMEOUT 600)
+endforeach()
