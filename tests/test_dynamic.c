@@ -1,5 +1,5 @@
 /* test_dynamic.c: the dynamic stage: energy budget, stability, dt limit, crack faces,
- * thread determinism and stage counts, on coarse plates (seconds each). */
+ * thread determinism, mirror symmetry and stage counts, on coarse plates (seconds each). */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -261,6 +261,215 @@ static void threads(void)
     lattice_destroy(&lat);
 }
 
+/* The mirror image (x, -y) of every node, or -1 where the node set has none. */
+static long *mirror_map(const lattice_t *lat)
+{
+    long kxm = 0, kym = 0;
+    for (size_t i = 0; i < lat->n; i++) {
+        long kx = labs(lround(2.0 * lat->x[i] / lat->a)), ky = labs(lround(lat->y[i] / lat->h));
+        kxm = kx > kxm ? kx : kxm, kym = ky > kym ? ky : kym;
+    }
+    long W = 2 * kxm + 1, H = 2 * kym + 1;
+    long *grid = malloc((size_t)(W * H) * sizeof(long)), *m = malloc(lat->n * sizeof(long));
+    for (long q = 0; q < W * H; q++)
+        grid[q] = -1;
+    for (size_t i = 0; i < lat->n; i++)
+        grid[(lround(lat->y[i] / lat->h) + kym) * W + lround(2.0 * lat->x[i] / lat->a) + kxm] = (long)i;
+    for (size_t i = 0; i < lat->n; i++) {
+        long j = grid[(-lround(lat->y[i] / lat->h) + kym) * W + lround(2.0 * lat->x[i] / lat->a) + kxm];
+        m[i] = j >= 0 && lat->x[(size_t)j] == lat->x[i] && lat->y[(size_t)j] == -lat->y[i] ? j : -1;
+    }
+    free(grid);
+    return m;
+}
+
+/* Largest of |ux(x,-y) - ux(x,y)| and |uy(x,-y) + uy(x,y)| over active nodes, relative to max |u|. */
+static double asymmetry(const lattice_t *lat, const long *mir, const double *ux, const double *uy)
+{
+    double worst = 0, big = 0;
+    for (size_t i = 0; i < lat->n; i++) {
+        if (lat->flag[i] & NODE_REMOVED)
+            continue;
+        size_t j = (size_t)mir[i];
+        double d = fmax(fabs(ux[j] - ux[i]), fabs(uy[j] + uy[i]));
+        worst = d > worst ? d : worst;
+        big = fmax(big, hypot(ux[i], uy[i]));
+    }
+    return big > 0 ? worst / big : 0.0;
+}
+
+/* A disk centred on a node (mirror-symmetric about the x axis), the axisymmetric study
+ * prestress and the drive: the displacement stays mirror-symmetric to round-off until the
+ * first break (with fracture), and over 600 steps of reflections off the rim (without). */
+static void symmetry(void)
+{
+    for (int q = 0; q < 2; q++) {
+        bool frac = q == 0;
+        char text[512];
+        snprintf(text, sizeof text,
+                 "plate: {shape: disk, size: 0.06}\nlattice: {a: 6.0e-4}\n"
+                 "prestress: {eps0: 0.002, m: 5}\nimpact: {udot_r: 1}\n%s"
+                 "dynamics: {dt_factor: 0.45, zeta: 0.1, t_end: 1}\n",
+                 frac ? "fracture: {eps_b: 0.003, crack_faces: study}\n" : "");
+        scene_t s;
+        if (load(&s, text))
+            return;
+        err_t e = {0};
+        material_props mp;
+        lattice_t lat;
+        prestress_t ps;
+        material_derive(&s.material, &mp, &e);
+        lattice_create(&lat, &s, &e);
+        if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+            t_check(false, "prestress", "%s", e.msg);
+            return;
+        }
+        long *mir = mirror_map(&lat);
+        size_t missing = 0, centre = 0;
+        for (size_t i = 0; i < lat.n; i++) {
+            missing += mir[i] < 0;
+            centre += lat.x[i] == 0.0 && lat.y[i] == 0.0;
+        }
+        if (q == 0)
+            t_check(missing == 0 && centre == 1, "the disk is centred on a node and its node set is mirror-symmetric",
+                    "%zu nodes without an image, %zu at the centre", missing, centre);
+        if (missing) {
+            free(mir);
+            return;
+        }
+        double a0 = asymmetry(&lat, mir, ps.ux, ps.uy);
+        step_state st;
+        step_init(&st, &lat, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e);
+        size_t flag_bad = 0;
+        for (size_t i = 0; i < lat.n; i++)
+            flag_bad += lat.flag[i] != lat.flag[(size_t)mir[i]];
+        if (q == 0)
+            t_check(flag_bad == 0, "the hole and its driven edge are mirror-symmetric", "%zu nodes differ", flag_bad);
+        series_rec r;
+        size_t nb = 0;
+        double worst = 0;
+        int checks = 0, n = 0, first = -1;
+        const int N = frac ? 2000 : 600;
+        for (n = 1; n <= N; n++) {
+            step_advance(&st, false, &r, &nb, &e);
+            if (nb) {
+                first = n - 1;
+                break;
+            }
+            if (frac || n % 10 == 0) {
+                double d = asymmetry(&lat, mir, st.ux, st.uy);
+                worst = d > worst ? d : worst;
+                checks++;
+            }
+        }
+        char name[200];
+        printf("symmetry (%s): static asymmetry %.3g, worst dynamic %.3g over %d checks%s%d\n",
+               frac ? "fracture on" : "no fracture", a0, worst, checks, frac ? ", first break at step " : ", steps ",
+               frac ? first : N);
+        snprintf(name, sizeof name, "%s: the displacement stays mirror-symmetric to round-off (1e-11 of max |u|)%s",
+                 frac ? "fracture on" : "no fracture", frac ? " until the first break" : " over 600 steps");
+        t_check(checks >= 5 && worst < 1e-11 && a0 < 1e-11, name, "worst %.3g over %d checks (static %.3g)", worst, checks, a0);
+        if (frac)
+            t_check(first > 0, "fracture on: the drive breaks a bond within 2000 steps (the check ends where it should)",
+                    "first break at step %d", first);
+        free(mir);
+        step_free(&st);
+        prestress_free(&ps);
+        lattice_destroy(&lat);
+    }
+}
+
+/* Stage counts of run_scene, with and without each effect. */
+static err_code count_frame(void *ctx, const run_frame *fr, err_t *e)
+{
+    (void)fr, (void)e;
+    (*(int *)ctx)++;
+    return ERR_OK;
+}
+
+static void counts(void)
+{
+    const char *names[] = {"all effects", "no prestress", "no fracture", "no impact", "no snapshots", "with frames"};
+    for (int v = 0; v < 6; v++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "plate: {shape: square, size: 0.03}\nlattice: {a: 1.0e-3}\n%s%s%s"
+                 "dynamics: {dt_factor: 0.45, zeta: 0.1, t_end: 1, series_every: 5}\n%s",
+                 v == 1 ? "" : "prestress: {eps0: 0.002, m: 5}\n", v == 3 ? "" : "impact: {udot_r: 15}\n",
+                 v == 2 ? "" : "fracture: {eps_b: 0.003, crack_faces: study}\n",
+                 v == 4 ? "" : "output: {snapshot_times: [0.2, 0.5]}\n");
+        scene_t s;
+        if (load(&s, text)) {
+            t_check(false, "stage counts: the scene loads", "%s", names[v]);
+            return;
+        }
+        bool pre = v != 1, frac = v != 2, imp = v != 3, snaps = v != 4, frames = v == 5;
+        const char *dir = tmpdir();
+        int nframes = 0;
+        run_opts o = {.out_dir = dir};
+        if (frames)
+            o.hooks = (run_hooks){.ctx = &nframes, .frame_every = 7, .frame = count_frame};
+        run_result r;
+        err_t e = {0};
+        err_code rc = run_scene(&s, &o, &r, &e);
+        char name[200];
+        snprintf(name, sizeof name, "stage counts, %s: runs", names[v]);
+        if (!t_check(rc == ERR_OK, name, "%s", rc ? e.msg : "")) {
+            run_result_free(&r);
+            continue;
+        }
+        const run_counts *c = &r.counts;
+        int64_t N = r.steps;
+        /* What the schedule asks for. */
+        int64_t series = 0, frame = 0;
+        for (int64_t n0 = 0; n0 < N; n0++) {
+            series += n0 % 5 == 0 || n0 == N - 1;
+            frame += frames && n0 % 7 == 0;
+        }
+        frame += frames; /* the final frame */
+        double per = 2.0 * s.dynamics.dt_factor * s.lattice.a / s.plate.size;
+        int64_t snap = 1; /* the final state */
+        if (snaps)
+            snap += (llround(0.2 / per) < N) + (llround(0.5 / per) < N);
+        char p[512];
+        snprintf(p, sizeof p, "%s/run.h5", dir);
+        break_rec *b = NULL;
+        size_t nb = 0;
+        snap_read_breaks(p, &b, &nb, &e);
+        int64_t break_steps = 0;
+        for (size_t k = 0; k < nb; k++)
+            break_steps += k == 0 || b[k].step != b[k - 1].step;
+        free(b);
+        printf("%s: %lld steps, bond_forces %lld, inelastic_loads %lld, strain %lld, break_check %lld, energy %lld, "
+               "drive %lld, stress_field %lld, snapshot %lld, frame %lld, series %lld; %zu breaks in %lld steps\n",
+               names[v], (long long)N, (long long)c->step.bond_forces, (long long)c->step.inelastic_loads,
+               (long long)c->step.strain, (long long)c->step.break_check, (long long)c->step.energy,
+               (long long)c->step.drive, (long long)c->stress_field, (long long)c->snapshot, (long long)c->frame,
+               (long long)c->series, nb, (long long)break_steps);
+#define COUNT(field, want, why)                                                            \
+    snprintf(name, sizeof name, "stage counts, %s: %s %s", names[v], #field, why);         \
+    t_check(c->field == (want), name, "%lld, want %lld", (long long)c->field, (long long)(want));
+        COUNT(step.bond_forces, N, "= steps")
+        COUNT(step.strain, frac ? N : 0, frac ? "= steps (fracture on)" : "= 0 (no fracture)")
+        COUNT(step.break_check, frac ? N : 0, frac ? "= steps (fracture on)" : "= 0 (no fracture)")
+        COUNT(step.inelastic_loads, pre && frac ? break_steps : 0,
+              pre && frac ? "= steps with breaks (prestress and fracture)" : "= 0 (no prestress or no fracture)")
+        COUNT(step.drive, imp ? N : 0, imp ? "= steps (impact)" : "= 0 (no impact)")
+        COUNT(step.energy, series, "= series samples scheduled")
+        COUNT(series, series, "= series samples scheduled")
+        COUNT(snapshot, snap, "= snapshots scheduled + the final one")
+        COUNT(frame, frame, frames ? "= frames scheduled + the final one" : "= 0 (no frame hook)")
+        COUNT(stress_field, snap + frame, "= snapshots + frames")
+#undef COUNT
+        if (frames)
+            t_check(nframes == frame, "stage counts, with frames: the hook ran once per counted frame", "%d", nframes);
+        if (pre && frac && imp)
+            t_check(break_steps > 0, "stage counts: the scene with every effect breaks bonds (inelastic_loads is tested)",
+                    "%lld steps with breaks", (long long)break_steps);
+        run_result_free(&r);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
@@ -273,5 +482,9 @@ int main(int argc, char **argv)
         fragment();
     if (all || !strcmp(w, "threads"))
         threads();
+    if (all || !strcmp(w, "symmetry"))
+        symmetry();
+    if (all || !strcmp(w, "counts"))
+        counts();
     return t_done();
 }
