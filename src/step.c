@@ -1,10 +1,6 @@
 /* step.c: damped Verlet with simultaneous strain-based bond breaking (docs/model.md §5-6). */
 #include "step.h"
 
-/* sqrt's errno side effect is what keeps the fused loop from vectorising; its arguments
- * here are never negative, and the result is the same correctly rounded value. */
-#pragma GCC optimize("no-math-errno")
-
 #include <math.h>
 #include <hdf5.h>
 #include <omp.h>
@@ -15,6 +11,22 @@
 #include "field.h"
 
 #define SQ3_2 0.86602540378443864676
+
+/* An upper bound of hypot(x, y) that exceeds it by at most 0.32%, without sqrt: with
+ * m >= n >= 0 the moduli, t = m + (sqrt 2 - 1) n lies in [1, 1.082] hypot (the chord of
+ * the convex sqrt(m^2 + n^2) - m), and (h^2 / t + t) / 2 >= h for every t > 0 (AM-GM), with
+ * relative excess (t/h - 1)^2 / (2 t/h).  The breaking measure of pass 1 is only a bound for
+ * the break search, which re-checks candidates exactly, so a bound is all it needs; a libm
+ * sqrt would keep its errno branch (GCC fixes the builtin's attributes from the command line,
+ * not from optimize pragmas) and with it the loop from vectorising. */
+static inline double hypot_up(double x, double y)
+{
+    const double ax = fabs(x), ay = fabs(y);
+    const double m = ax > ay ? ax : ay, n = ax > ay ? ay : ax;
+    double t = m + 0.41421356237309515 * n;
+    t = t > 1e-300 ? t : 1e-300;
+    return 0.5 * ((x * x + y * y) / t + t);
+}
 
 /* Padded node array: valid indices -pad .. n + pad - 1, zero outside the plate, so that the
  * constant-offset loads of the hot loop never leave the allocation at row ends. */
@@ -164,6 +176,8 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->lam = lattice_alloc(n + 2 * pad, sizeof(float));
     st->row_acc = lattice_alloc((size_t)lat->nrows * 5, sizeof(double));
     st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
+    st->wd_len = (maxrow + 7) / 8 * 8;
+    st->wd = lattice_alloc((size_t)st->nthreads * st->wd_len, sizeof(double));
     st->cand_cap = 1024;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
     st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
@@ -173,7 +187,7 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
         if (st->faces == FACES_STUDY)
             st->fex = lattice_alloc(n, sizeof(double)), st->fey = lattice_alloc(n, sizeof(double));
     }
-    if (!st->ux || !st->uy || !st->uxp || !st->uyp || !st->lam || !st->row_acc || !st->row_lmax || !st->cand ||
+    if (!st->ux || !st->uy || !st->uxp || !st->uyp || !st->lam || !st->row_acc || !st->row_lmax || !st->wd || !st->cand ||
         !st->cand_strain || (st->prestress && (!st->fcx || !st->fcy || !st->T || !st->e)) ||
         (st->prestress && st->faces == FACES_STUDY && (!st->fex || !st->fey))) {
         step_free(st);
@@ -262,6 +276,7 @@ void step_free(step_state *st)
     free(st->lam);
     free(st->row_acc);
     free(st->row_lmax);
+    free(st->wd);
     free(st->prev);
     free(st->cand);
     free(st->cand_strain);
@@ -272,18 +287,82 @@ void step_free(step_state *st)
     memset(st, 0, sizeof *st);
 }
 
-/* One row of pass 1.  The flags are compile-time constants at every call site, so each
- * combination of effects becomes its own loop with nothing of the others in it.  Neighbour
- * loads are unconditional (the arrays are padded) and masked by selects, so the loop has no
- * control flow and vectorises; a select gives the same bits as the branch it replaces. */
+/* Pass 1 over the nodes [i0, i1) of row k whose six bonds are all intact (mask 63), the
+ * bulk of the plate.  Opposite directions d and d + 3 have r_{d+3} = -r_d and the same
+ * stiffness K_d = kd r_d r_d + kt I, so with a_d = u_{i+o_d} - u_i, b_d = u_{i+o_{d+3}} - u_i:
+ *   force  sum_d K_d (a_d + b_d)                   (three directions instead of six),
+ *   H = sum_d (a_d - b_d) r_d,  S = sum r r = 3 I  (no mask, no S, no division),
+ * and eps = sym H / (3 a), whose largest principal value is
+ *   ((P + Q) + sqrt((P - Q)^2 + R^2)) / (6 a),  P = H_xx, Q = H_yy, R = H_xy + H_yx.
+ * The same quantities as row_generic up to round-off; the break search re-checks candidates
+ * exactly (find_breaks), so the measure only has to be a bound within its slack. */
 static inline __attribute__((always_inline)) void
-row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const bool elastic,
-         const bool damp)
+row_full(step_state *restrict st, size_t i0, size_t i1, const long *off, const bool frac,
+         const bool pre, const bool elastic, const bool damp, double *restrict wd)
+{
+    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
+    const double *restrict ux = st->ux, *restrict uy = st->uy;
+    double *restrict px = st->uxp, *restrict py = st->uyp;
+    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
+    const double *restrict ee = st->e;
+    float *restrict lam = st->lam;
+    const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
+    const double zeta = st->zeta, i6a = 1.0 / (6.0 * st->lat->a);
+    const double c0 = kd + kt, c1 = 0.25 * kd + kt, c2 = 0.75 * kd + kt, c3 = SQ3_2 * 0.5 * kd;
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        const double uxi = ux[i], uyi = uy[i];
+        const double a0x = ux[i + o0] - uxi, a0y = uy[i + o0] - uyi;
+        const double a1x = ux[i + o1] - uxi, a1y = uy[i + o1] - uyi;
+        const double a2x = ux[i + o2] - uxi, a2y = uy[i + o2] - uyi;
+        const double b0x = ux[i + o3] - uxi, b0y = uy[i + o3] - uyi;
+        const double b1x = ux[i + o4] - uxi, b1y = uy[i + o4] - uyi;
+        const double b2x = ux[i + o5] - uxi, b2y = uy[i + o5] - uyi;
+        const double s0x = a0x + b0x, s0y = a0y + b0y;
+        const double s1x = a1x + b1x, s1y = a1y + b1y;
+        const double s2x = a2x + b2x, s2y = a2y + b2y;
+        const double fx = c0 * s0x + c1 * (s1x + s2x) + c3 * (s1y - s2y);
+        const double fy = kt * s0y + c2 * (s1y + s2y) + c3 * (s1x - s2x);
+        if (frac) {
+            const double d0x = a0x - b0x, d0y = a0y - b0y;
+            const double d1x = a1x - b1x, d1y = a1y - b1y;
+            const double d2x = a2x - b2x, d2y = a2y - b2y;
+            const double P = d0x + 0.5 * (d1x - d2x), Q = SQ3_2 * (d1y + d2y);
+            const double R = SQ3_2 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y));
+            double l = ((P + Q) + hypot_up(P - Q, R)) * i6a;
+            if (elastic)
+                l -= ee[i];
+            const float lf = (float)l;
+            lam[i] = lf;
+        }
+        double ax = fx, ay = fy;
+        if (pre)
+            ax += fcx[i], ay += fcy[i];
+        const double pxi = px[i], pyi = py[i];
+        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
+        if (damp)
+            ax -= zeta * vx, ay -= zeta * vy;
+        const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
+        /* Full nodes are never driven (the drive holds the hole edge, whose bonds into the
+         * hole are removed), so every one counts in the damping work. */
+        if (damp)
+            wd[i - i0] = zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
+        px[i] = nx;
+        py[i] = ny;
+    }
+}
+
+/* Pass 1 over the nodes [i0, i1) of row k with any mask: the flags are compile-time
+ * constants at every call site, so each combination of effects becomes its own loop with
+ * nothing of the others in it.  Neighbour loads are unconditional (the arrays are padded)
+ * and masked by selects, so the loop has no control flow and vectorises; a select gives the
+ * same bits as the branch it replaces. */
+static inline __attribute__((always_inline)) void
+row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, const bool frac,
+            const bool pre, const bool elastic, const bool damp, double *restrict wd)
 {
     const lattice_t *lat = st->lat;
-    const long *off = lat->row_off[k];
     const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
-    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
     const double *restrict ux = st->ux, *restrict uy = st->uy;
     double *restrict px = st->uxp, *restrict py = st->uyp;
     const uint8_t *restrict mask = lat->mask;
@@ -293,10 +372,7 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
     float *restrict lam = st->lam;
     const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
     const double zeta = st->zeta, ia = 1.0 / lat->a;
-    double a_damp = 0.0;
-    float lmax = -INFINITY;
-
-#pragma omp simd reduction(+ : a_damp)
+#pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         const unsigned m = mask[i];
         const double uxi = ux[i], uyi = uy[i];
@@ -334,10 +410,7 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
             if (elastic)
                 exx -= ee[i], eyy -= ee[i];
             const double c = 0.5 * (exx + eyy), dd = 0.5 * (exx - eyy);
-            /* q >= 0 always; saying so lets sqrt expand to one instruction (no errno call). */
-            double q = dd * dd + exy * exy;
-            q = q >= 0.0 ? q : 0.0;
-            const double l = c + sqrt(q);
+            const double l = c + hypot_up(dd, exy);
             const float lf = spans ? (float)l : INFINITY;
             lam[i] = lf;
         }
@@ -353,14 +426,70 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
             /* Work of -zeta v_n over u_{n-1} -> u_{n+1}, halved: the exact damping term of
              * the discrete energy balance (docs/energy.md). */
             const double free_w = (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0;
-            a_damp += free_w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
+            wd[i - i0] = free_w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
         }
         px[i] = nx;
         py[i] = ny;
     }
-    st->row_acc[2 * (size_t)k] = a_damp;
+}
+
+/* Length of the run of nodes from i (< end) whose mask is (full) or is not (!full) 63.
+ * Full runs span most of a row: they are scanned eight masks at a time. */
+static inline size_t mask_run(const uint8_t *mask, size_t i, size_t end, bool full)
+{
+    size_t j = i;
+    if (full)
+        for (uint64_t w; j + 8 <= end; j += 8) {
+            memcpy(&w, mask + j, 8);
+            if (w != 0x3F3F3F3F3F3F3F3Full)
+                break;
+        }
+    while (j < end && (mask[j] == 63) == full)
+        j++;
+    return j - i;
+}
+
+/* Sum of w[0 .. n) in a fixed order: eight interleaved partial sums, then those in order.
+ * The order does not depend on the vector width, so every clone gives the same bits. */
+static inline double sum8(const double *restrict w, size_t n)
+{
+    double p[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int l = 0; l < 8; l++)
+            p[l] += w[i + (size_t)l];
+    for (int l = 0; i < n; i++, l++)
+        p[l] += w[i];
+    return ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
+}
+
+/* One row of pass 1: runs of full nodes through row_full, the rest through row_generic.
+ * The per-node damping work goes to the row scratch wd and is summed once per row. */
+static inline __attribute__((always_inline)) void
+row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, const bool pre,
+         const bool elastic, const bool damp)
+{
+    const lattice_t *lat = st->lat;
+    const long *off = lat->row_off[k];
+    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
+    for (size_t i = i0; i < i1;) {
+        size_t nf = mask_run(lat->mask, i, i1, true);
+        if (nf) {
+            row_full(st, i, i + nf, off, frac, pre, elastic, damp, wd + (i - i0));
+            i += nf;
+        }
+        if (i >= i1)
+            break;
+        size_t ng = mask_run(lat->mask, i, i1, false);
+        row_generic(st, i, i + ng, off, frac, pre, elastic, damp, wd + (i - i0));
+        i += ng;
+    }
+    st->row_acc[2 * (size_t)k] = damp ? sum8(wd, i1 - i0) : 0.0;
     if (frac) {
         /* The row's largest measure, from L1: lets the break search skip quiet rows. */
+        const float *restrict lam = st->lam;
+        float lmax = -INFINITY;
+#pragma omp simd reduction(max : lmax)
         for (size_t i = i0; i < i1; i++)
             lmax = lam[i] > lmax ? lam[i] : lmax;
         st->row_lmax[k] = lmax;
@@ -371,16 +500,17 @@ row_pass(step_state *restrict st, int k, const bool frac, const bool pre, const 
  * once at load time.  No FMA contraction in ISO C mode and per-node arithmetic only, so
  * every clone gives the same bits for the state; only the damping sum's lane order differs. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), optimize("no-math-errno")))
+#define STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define STEP_CLONES
 #endif
 
 #define VARIANT(name, frac, pre, el, dm)                                                   \
-    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1)  \
+    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
+                                                           double *wd)                     \
     {                                                                                      \
         for (int k = k0; k < k1; k++)                                                      \
-            row_pass(st, k, frac, pre, el, dm);                                            \
+            row_pass(st, k, wd, frac, pre, el, dm);                                        \
     }
 VARIANT(rows_0, false, false, false, false)
 VARIANT(rows_1, true, false, false, false)
@@ -399,7 +529,7 @@ static void pass_one(step_state *st)
     const int nrows = st->lat->nrows;
     const bool fr = st->fracture, pr = st->prestress, el = st->elastic, dm = st->zeta != 0.0;
     unsigned key = (unsigned)fr | (unsigned)pr << 1 | (unsigned)el << 2 | (unsigned)dm << 4;
-    void (*fn)(step_state *, int, int);
+    void (*fn)(step_state *, int, int, double *);
     switch (key) {
     case 0: fn = rows_0; break;
     case 1: fn = rows_1; break;
@@ -416,7 +546,7 @@ static void pass_one(step_state *st)
 #pragma omp parallel num_threads(st->nthreads)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
-        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T));
+        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), st->wd + (size_t)t * st->wd_len);
     }
 }
 
@@ -810,9 +940,12 @@ err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
     size_t n = st->n, len = 0;
     snprintf(p, sizeof p, "%s/ux", g);
     err_code rc = snap_dataset_length(h5path, p, &len, e);
-    if (rc)
+    if (rc) {
+        char cause[sizeof e->msg]; /* the reader's message, before e is written over */
+        snprintf(cause, sizeof cause, "%s", e->msg);
         return err_set(e, ERR_RESTART, "%s has no restart point at step %lld (%s)", h5path,
-                       (long long)step, e->msg);
+                       (long long)step, cause);
+    }
     if (len != n)
         return err_set(e, ERR_RESTART, "%s holds %zu nodes at step %lld, the scene has %zu: not the same scene",
                        h5path, len, (long long)step, n);

@@ -79,6 +79,8 @@ typedef struct step_state {
     /* scratch, allocated once */
     double *row_acc;       /* nrows x 5 partial sums */
     float *row_lmax;       /* per row: largest breaking measure of pass 1 */
+    double *wd;            /* per thread, wd_len: a row's per-node damping work */
+    size_t wd_len;
     double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
     size_t prev_cap;
     int nthreads;
