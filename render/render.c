@@ -29,11 +29,18 @@ struct render_ctx {
     uint8_t *rgba;
     uint8_t *mask;               /* w x h coverage of the broken bonds, framebuffer rows (y up) */
     GLuint t_mask;
+    uint8_t *img;                /* w x h RGBA: the bottom layer (background and field),
+                                    framebuffer rows (y up); GL draws the rest over it */
+    int dirty[16][4];            /* rectangles of img holding a field: x, y, w, h */
+    int ndirty;
+    uint8_t lut[4][256 * 4];     /* the colour maps, as in t_lut */
     float *q;                    /* pending quads: 8 floats each (rect, uv) */
     size_t nq, capq;
     float *segbuf;
     size_t capseg;
 };
+
+#define BG_U8 31 /* the background grey, 0.12, as the framebuffer stores it */
 
 typedef struct limits {
     double lo, hi;               /* displayed units */
@@ -159,16 +166,21 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         r->fs = 11;
     r->rgba = malloc((size_t)r->w * (size_t)r->h * 4);
     r->mask = calloc((size_t)r->w * (size_t)r->h, 1);
-    if (!r->rgba || !r->mask) {
+    r->img = malloc((size_t)r->w * (size_t)r->h * 4);
+    if (!r->rgba || !r->mask || !r->img) {
         free(r->rgba);
         free(r->mask);
+        free(r->img);
         free(r);
         return fail(e, RENDER_NOMEM, "renderer: out of memory");
     }
+    for (size_t p = 0; p < (size_t)r->w * (size_t)r->h; p++)
+        memcpy(r->img + 4 * p, (const uint8_t[4]){BG_U8, BG_U8, BG_U8, 255}, 4);
     render_status st = backend_create(&r->be, opt.backend, e);
     if (st != RENDER_OK) {
         free(r->rgba);
         free(r->mask);
+        free(r->img);
         free(r);
         return st;
     }
@@ -205,7 +217,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
     r->t_uy = make_tex(GL_R32F, GL_RED, GL_FLOAT, 1, 1, &zero);
     r->tex_cols = r->tex_rows = 1;
     for (int m = 1; m < 4; m++) {
-        uint8_t lut[256 * 4];
+        uint8_t *lut = r->lut[m];
         for (int k = 0; k < 256; k++) {
             render_cmap_rgb((render_cmap)m, k / 255.0, lut + 4 * k);
             lut[4 * k + 3] = 255;
@@ -213,6 +225,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         r->t_lut[m] = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 256, 1, lut);
     }
     r->t_lut[0] = r->t_lut[1];
+    memcpy(r->lut[0], r->lut[1], sizeof r->lut[0]);
     r->t_mask = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->w, r->h, r->mask);
     r->t_atlas = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->font.atlas_w, r->font.atlas_h,
                           r->font.atlas);
@@ -247,6 +260,7 @@ void render_destroy(render_ctx *r)
     font_destroy(&r->font);
     free(r->rgba);
     free(r->mask);
+    free(r->img);
     free(r->q);
     free(r->segbuf);
     free(r);
@@ -482,7 +496,115 @@ static void text_box(render_ctx *r, double x, double y, const char *s, const flo
 
 static const float bg_rgb[3] = {0.12f, 0.12f, 0.12f};
 
-static render_status upload_grid(render_ctx *r, const render_frame *f, render_error *e)
+
+/* Value of node (i, k), NaN outside the grid. */
+static inline float node_at(const render_frame *f, int i, int k)
+{
+    const render_grid *g = &f->grid;
+    if (i < 0 || k < 0 || i >= g->cols || k >= g->rows)
+        return NAN;
+    return f->field.values[(size_t)k * (size_t)g->cols + (size_t)i];
+}
+
+static inline int ifloor(double v)
+{
+    int i = (int)v;
+    return i - (v < i);
+}
+
+/* The field layer on the CPU, into img over the view's rectangle: each pixel centre's plate
+ * point is mapped to lattice coordinates and the field interpolated barycentrically over the
+ * three nodes of the containing triangle; where one of them has no material, the nearest
+ * node's cell is shown.  Values go through the colour map; the broken-bond mask, when on,
+ * is composited in white.  A fragment shader doing this per pixel costs llvmpipe several
+ * times more (texel gathers, divergent branches on 8-wide vectors, a second pass to copy). */
+static void fill_field(render_ctx *r, const render_frame *f, const view *v, const limits *l,
+                       bool mask_on)
+{
+    const render_grid *g = &f->grid;
+    /* the pixels whose centres are inside the view, as a rasterised rectangle covers them
+     * (centres on the left and bottom edges in, on the right and top edges out; the slack
+     * absorbs the rounding of the view's edges) */
+    const double eps = 1e-3;
+    int x0 = (int)ceil(v->left - 0.5 - eps), x1 = (int)ceil(v->left + v->dw - 0.5 - eps);
+    int yb = (int)ceil(r->h - v->top - v->dh - 0.5 - eps), yt = (int)ceil(r->h - v->top - 0.5 - eps);
+    x0 = x0 < 0 ? 0 : x0, yb = yb < 0 ? 0 : yb;
+    x1 = x1 > r->w ? r->w : x1, yt = yt > r->h ? r->h : yt;
+    if (x1 <= x0 || yt <= yb)
+        return;
+    if (r->ndirty < 16) {
+        int *d = r->dirty[r->ndirty++];
+        d[0] = x0, d[1] = yb, d[2] = x1 - x0, d[3] = yt - yb;
+    }
+    double scale = f->field.scale != 0 ? f->field.scale : 1;
+    float mapx = (float)(1 / (scale * (l->hi - l->lo))), mapy = (float)(-l->lo / (l->hi - l->lo));
+    const uint8_t *lut = r->lut[l->cmap];
+    const float *val = f->field.values;
+    int cols = g->cols, rows = g->rows, par = g->row0_parity & 1;
+    double cr = cos(g->angle), sr = sin(g->angle), mpp = v->mpp;
+    double ia = 1 / g->a, ih = 1 / g->h;
+    /* lattice coordinates are affine in the pixel: rr = row, xb = column before the shift */
+    double drr = -sr * mpp * ih, dxb = cr * mpp * ia;
+    for (int y = yb; y < yt; y++) {
+        uint8_t *out = r->img + ((size_t)y * (size_t)r->w + (size_t)x0) * 4;
+        const uint8_t *mrow = r->mask + (size_t)y * (size_t)r->w;
+        double py = v->pix[1] + (y + 0.5) * mpp, px = v->pix[0] + (x0 + 0.5) * mpp;
+        double rr0 = ((-sr * px + cr * py) - g->y0) * ih, xb0 = ((cr * px + sr * py) - g->x0) * ia;
+        for (int x = x0; x < x1; x++, out += 4) {
+            if (mask_on && mrow[x]) {
+                out[0] = out[1] = out[2] = out[3] = 255;
+                continue;
+            }
+            double rr = rr0 + (x - x0) * drr, xb = xb0 + (x - x0) * dxb;
+            int ki = ifloor(rr);
+            double fy = rr - ki;
+            int odd = (ki + par) & 1;
+            double xi = odd ? xb - 0.5 + 0.5 * fy : xb - 0.5 * fy;
+            int ii = ifloor(xi);
+            double fx = xi - ii;
+            int n0i, n0k, n1i, n1k, n2i, n2k;
+            double w0, w1, w2;
+            if (!odd) { /* row k+1 shifted right of row k */
+                if (fx + fy <= 1) {
+                    n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki, n2i = ii, n2k = ki + 1;
+                    w0 = 1 - fx - fy, w1 = fx, w2 = fy;
+                } else {
+                    n0i = ii + 1, n0k = ki, n1i = ii + 1, n1k = ki + 1, n2i = ii, n2k = ki + 1;
+                    w0 = 1 - fy, w1 = fx + fy - 1, w2 = 1 - fx;
+                }
+            } else if (fx >= fy) {
+                n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki, n2i = ii + 1, n2k = ki + 1;
+                w0 = 1 - fx, w1 = fx - fy, w2 = fy;
+            } else {
+                n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki + 1, n2i = ii, n2k = ki + 1;
+                w0 = 1 - fy, w1 = fx, w2 = fy - fx;
+            }
+            float v0 = NAN, v1 = NAN, v2 = NAN;
+            if ((unsigned)n0i < (unsigned)cols && (unsigned)n0k < (unsigned)rows)
+                v0 = val[(size_t)n0k * (size_t)cols + (size_t)n0i];
+            if ((unsigned)n1i < (unsigned)cols && (unsigned)n1k < (unsigned)rows)
+                v1 = val[(size_t)n1k * (size_t)cols + (size_t)n1i];
+            if ((unsigned)n2i < (unsigned)cols && (unsigned)n2k < (unsigned)rows)
+                v2 = val[(size_t)n2k * (size_t)cols + (size_t)n2i];
+            float vv;
+            if (v0 == v0 && v1 == v1 && v2 == v2)
+                vv = (float)(w0 * v0 + w1 * v1 + w2 * v2);
+            else /* the edge of the material: the nearest node's cell */
+                vv = (w0 >= w1 && w0 >= w2) ? v0 : (w1 >= w2 ? v1 : v2);
+            if (vv != vv) {
+                out[0] = out[1] = out[2] = BG_U8;
+                out[3] = 255;
+                continue;
+            }
+            float t = vv * mapx + mapy;
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            memcpy(out, lut + 4 * (int)(t * 255.0f + 0.5f), 4);
+        }
+    }
+}
+
+static render_status upload_grid(render_ctx *r, const render_frame *f, bool mesh,
+                                 render_error *e)
 {
     const render_grid *g = &f->grid;
     if (g->cols != r->tex_cols || g->rows != r->tex_rows) {
@@ -574,14 +696,18 @@ static void bind_grid_textures(render_ctx *r, GLuint p, int cmap)
 static render_status draw_grid(render_ctx *r, const render_frame *f, const view *v,
                                const limits *l, bool mask_on, render_error *e)
 {
-    render_status st = upload_grid(r, f, e);
+    bool mesh = f->magnify > 0 && f->ux && f->uy;
+    if (!f->fragment_id && !mesh) { /* the field layer, under everything GL draws */
+        fill_field(r, f, v, l, mask_on);
+        return RENDER_OK;
+    }
+    render_status st = upload_grid(r, f, mesh, e);
     if (st != RENDER_OK)
         return st;
     const render_grid *g = &f->grid;
     int mode = f->fragment_id ? 1 : 0;
     double scale = f->field.scale != 0 ? f->field.scale : 1;
     float mapx = (float)(1 / (scale * (l->hi - l->lo))), mapy = (float)(-l->lo / (l->hi - l->lo));
-    bool mesh = f->magnify > 0 && f->ux && f->uy;
     GLuint p = mesh ? r->p_mesh : r->p_field;
     glUseProgram(p);
     bind_grid_textures(r, p, l->cmap);
@@ -849,7 +975,9 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     render_status st = RENDER_OK;
 
     glEnable(GL_BLEND);
-    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    /* premultiplied colour and coverage over a transparent framebuffer, composited over
+     * the bottom layer (img) at readback */
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     scissor_view(r, &v);
     bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
     bool mesh = f->magnify > 0 && f->ux && f->uy;
@@ -905,12 +1033,22 @@ static render_status begin(render_ctx *r, render_error *e)
     glViewport(0, 0, r->w, r->h);
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_DEPTH_TEST);
-    glClearColor(bg_rgb[0], bg_rgb[1], bg_rgb[2], 1);
+    glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
+    for (int k = 0; k < r->ndirty; k++) { /* the last frame's field back to background */
+        const int *d = r->dirty[k];
+        for (int y = d[1]; y < d[1] + d[3]; y++) {
+            uint8_t *p = r->img + ((size_t)y * (size_t)r->w + (size_t)d[0]) * 4;
+            for (int x = 0; x < d[2]; x++, p += 4)
+                p[0] = p[1] = p[2] = BG_U8, p[3] = 255;
+        }
+    }
+    r->ndirty = 0;
     return RENDER_OK;
 }
 
-/* Reads the framebuffer into img, top row first. */
+/* Reads the framebuffer and composites it over the bottom layer into img, top row first:
+ * out = C + (1 - A) F for premultiplied colour C, coverage A and bottom layer F. */
 static render_status finish(render_ctx *r, render_image *img, render_error *e)
 {
     backend_read_pixels(r->be, r->w, r->h, r->rgba);
@@ -919,11 +1057,21 @@ static render_status finish(render_ctx *r, render_image *img, render_error *e)
         return st;
     for (int y = 0; y < r->h; y++) {
         const uint8_t *s = r->rgba + (size_t)(r->h - 1 - y) * (size_t)r->w * 4;
+        const uint8_t *b = r->img + (size_t)(r->h - 1 - y) * (size_t)r->w * 4;
         uint8_t *d = img->rgb + (size_t)y * (size_t)r->w * 3;
-        for (int x = 0; x < r->w; x++) {
-            d[3 * x] = s[4 * x];
-            d[3 * x + 1] = s[4 * x + 1];
-            d[3 * x + 2] = s[4 * x + 2];
+        for (int x = 0; x < r->w; x++, s += 4, b += 4, d += 3) {
+            unsigned a = s[3];
+            if (a == 0) {
+                d[0] = b[0], d[1] = b[1], d[2] = b[2];
+            } else if (a == 255) {
+                d[0] = s[0], d[1] = s[1], d[2] = s[2];
+            } else {
+                unsigned ia = 255 - a;
+                for (int c = 0; c < 3; c++) {
+                    unsigned v = s[c] + (ia * b[c] + 127) / 255;
+                    d[c] = (uint8_t)(v > 255 ? 255 : v);
+                }
+            }
         }
     }
     return RENDER_OK;

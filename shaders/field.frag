@@ -1,11 +1,9 @@
-// field.frag: a lattice-indexed grid drawn per pixel: plate point -> lattice coordinates ->
-// barycentric interpolation over the containing triangle (or the nearest node).
+// field.frag: a lattice-indexed grid of fragment ids drawn per pixel (each pixel the nearest
+// node's id), or the broken-bond mask alone.  The scalar field layer is made on the CPU.
 #version 330 core
-uniform sampler2D u_field;   // R32F, width cols, height rows; NaN = no material
 uniform usampler2D u_frag;   // R32U fragment ids, same layout; 0xffffffff = none
-uniform sampler2D u_lut;     // 256 x 1 colour map
 uniform sampler2D u_mask;    // R8 framebuffer-sized coverage of the broken bonds
-uniform int u_mode;          // 0: field through the colour map, 1: fragment ids, 2: mask only
+uniform int u_mode;          // 1: fragment ids, 2: mask only
 uniform int u_mask_on;       // composite the mask over the grid
 uniform vec3 u_mask_color;
 uniform vec3 u_pix;          // plate x, y at framebuffer pixel (0, 0) (y up), metres per pixel
@@ -13,16 +11,8 @@ uniform vec4 u_grid;         // x0, y0, a, h (m)
 uniform vec2 u_rot;          // cos, sin of the lattice angle
 uniform int u_parity;        // parity of texture row 0
 uniform ivec2 u_size;        // cols, rows
-uniform vec2 u_map;          // displayed t = value * u_map.x + u_map.y
 uniform vec3 u_bg;
 out vec4 o_color;
-
-float node_value(ivec2 n)
-{
-    if (n.x < 0 || n.y < 0 || n.x >= u_size.x || n.y >= u_size.y)
-        return uintBitsToFloat(0x7fc00000u);
-    return texelFetch(u_field, n, 0).r;
-}
 
 uint node_id(ivec2 n)
 {
@@ -91,21 +81,6 @@ void main()
         }
     }
     ivec2 nn = (w.x >= w.y && w.x >= w.z) ? n0 : (w.y >= w.z ? n1 : n2);
-    if (u_mode == 1) {
-        uint id = node_id(nn);
-        o_color = with_mask(id == 0xffffffffu ? u_bg : id_color(id));
-        return;
-    }
-    float v0 = node_value(n0), v1 = node_value(n1), v2 = node_value(n2);
-    float v;
-    if (!isnan(v0) && !isnan(v1) && !isnan(v2))
-        v = w.x * v0 + w.y * v1 + w.z * v2;
-    else
-        v = node_value(nn);                 // edge of the material: the nearest node's cell
-    if (isnan(v)) {
-        o_color = with_mask(u_bg);
-        return;
-    }
-    float t = clamp(v * u_map.x + u_map.y, 0.0, 1.0);
-    o_color = with_mask(texelFetch(u_lut, ivec2(int(t * 255.0 + 0.5), 0), 0).rgb);
+    uint id = node_id(nn);
+    o_color = with_mask(id == 0xffffffffu ? u_bg : id_color(id));
 }
