@@ -512,6 +512,63 @@ static inline int ifloor(double v)
     return i - (v < i);
 }
 
+typedef struct field_map {
+    const float *val;
+    int cols, rows;
+    float mapx, mapy;            /* t = value * mapx + mapy */
+    const uint8_t *lut;
+} field_map;
+
+/* One pixel of the field layer: rows k and k+1 of the grid (NULL outside it), whether row k
+ * is shifted (odd), the fraction fy between the rows and the column coordinate xi along the
+ * skewed row pair. */
+static inline void shade(const field_map *m, const float *rk, const float *rk1, int odd,
+                         double fy, double xi, uint8_t *out)
+{
+    int ii = ifloor(xi);
+    double fx = xi - ii;
+    const float *ra, *rb, *rc; /* rows of the three nodes */
+    int ia, ib, ic;
+    double w0, w1, w2;
+    if (!odd) { /* row k+1 shifted right of row k */
+        if (fx + fy <= 1) {
+            ra = rk, ia = ii, rb = rk, ib = ii + 1, rc = rk1, ic = ii;
+            w0 = 1 - fx - fy, w1 = fx, w2 = fy;
+        } else {
+            ra = rk, ia = ii + 1, rb = rk1, ib = ii + 1, rc = rk1, ic = ii;
+            w0 = 1 - fy, w1 = fx + fy - 1, w2 = 1 - fx;
+        }
+    } else if (fx >= fy) {
+        ra = rk, ia = ii, rb = rk, ib = ii + 1, rc = rk1, ic = ii + 1;
+        w0 = 1 - fx, w1 = fx - fy, w2 = fy;
+    } else {
+        ra = rk, ia = ii, rb = rk1, ib = ii + 1, rc = rk1, ic = ii;
+        w0 = 1 - fy, w1 = fx, w2 = fy - fx;
+    }
+    unsigned cols = (unsigned)m->cols;
+    float v0 = ra && (unsigned)ia < cols ? ra[ia] : NAN;
+    float v1 = rb && (unsigned)ib < cols ? rb[ib] : NAN;
+    float v2 = rc && (unsigned)ic < cols ? rc[ic] : NAN;
+    float vv;
+    if (v0 == v0 && v1 == v1 && v2 == v2)
+        vv = (float)(w0 * v0 + w1 * v1 + w2 * v2);
+    else /* the edge of the material: the nearest node's cell */
+        vv = (w0 >= w1 && w0 >= w2) ? v0 : (w1 >= w2 ? v1 : v2);
+    if (vv != vv) {
+        out[0] = out[1] = out[2] = BG_U8;
+        out[3] = 255;
+        return;
+    }
+    float t = vv * m->mapx + m->mapy;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    memcpy(out, m->lut + 4 * (int)(t * 255.0f + 0.5f), 4);
+}
+
+static inline const float *grid_row(const field_map *m, int k)
+{
+    return k >= 0 && k < m->rows ? m->val + (size_t)k * (size_t)m->cols : NULL;
+}
+
 /* The field layer on the CPU, into img over the view's rectangle: each pixel centre's plate
  * point is mapped to lattice coordinates and the field interpolated barycentrically over the
  * three nodes of the containing triangle; where one of them has no material, the nearest
@@ -537,10 +594,10 @@ static void fill_field(render_ctx *r, const render_frame *f, const view *v, cons
         d[0] = x0, d[1] = yb, d[2] = x1 - x0, d[3] = yt - yb;
     }
     double scale = f->field.scale != 0 ? f->field.scale : 1;
-    float mapx = (float)(1 / (scale * (l->hi - l->lo))), mapy = (float)(-l->lo / (l->hi - l->lo));
-    const uint8_t *lut = r->lut[l->cmap];
-    const float *val = f->field.values;
-    int cols = g->cols, rows = g->rows, par = g->row0_parity & 1;
+    field_map m = {.val = f->field.values, .cols = g->cols, .rows = g->rows,
+                   .mapx = (float)(1 / (scale * (l->hi - l->lo))),
+                   .mapy = (float)(-l->lo / (l->hi - l->lo)), .lut = r->lut[l->cmap]};
+    int par = g->row0_parity & 1;
     double cr = cos(g->angle), sr = sin(g->angle), mpp = v->mpp;
     double ia = 1 / g->a, ih = 1 / g->h;
     /* lattice coordinates are affine in the pixel: rr = row, xb = column before the shift */
@@ -550,55 +607,27 @@ static void fill_field(render_ctx *r, const render_frame *f, const view *v, cons
         const uint8_t *mrow = r->mask + (size_t)y * (size_t)r->w;
         double py = v->pix[1] + (y + 0.5) * mpp, px = v->pix[0] + (x0 + 0.5) * mpp;
         double rr0 = ((-sr * px + cr * py) - g->y0) * ih, xb0 = ((cr * px + sr * py) - g->x0) * ia;
+        if (drr == 0) { /* lattice rows along the pixel rows: one row pair for the line */
+            int ki = ifloor(rr0), odd = (ki + par) & 1;
+            double fy = rr0 - ki, shift = odd ? 0.5 - 0.5 * fy : 0.5 * fy;
+            const float *rk = grid_row(&m, ki), *rk1 = grid_row(&m, ki + 1);
+            for (int x = x0; x < x1; x++, out += 4) {
+                if (mask_on && mrow[x])
+                    out[0] = out[1] = out[2] = out[3] = 255;
+                else
+                    shade(&m, rk, rk1, odd, fy, xb0 + (x - x0) * dxb - shift, out);
+            }
+            continue;
+        }
         for (int x = x0; x < x1; x++, out += 4) {
             if (mask_on && mrow[x]) {
                 out[0] = out[1] = out[2] = out[3] = 255;
                 continue;
             }
             double rr = rr0 + (x - x0) * drr, xb = xb0 + (x - x0) * dxb;
-            int ki = ifloor(rr);
-            double fy = rr - ki;
-            int odd = (ki + par) & 1;
-            double xi = odd ? xb - 0.5 + 0.5 * fy : xb - 0.5 * fy;
-            int ii = ifloor(xi);
-            double fx = xi - ii;
-            int n0i, n0k, n1i, n1k, n2i, n2k;
-            double w0, w1, w2;
-            if (!odd) { /* row k+1 shifted right of row k */
-                if (fx + fy <= 1) {
-                    n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki, n2i = ii, n2k = ki + 1;
-                    w0 = 1 - fx - fy, w1 = fx, w2 = fy;
-                } else {
-                    n0i = ii + 1, n0k = ki, n1i = ii + 1, n1k = ki + 1, n2i = ii, n2k = ki + 1;
-                    w0 = 1 - fy, w1 = fx + fy - 1, w2 = 1 - fx;
-                }
-            } else if (fx >= fy) {
-                n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki, n2i = ii + 1, n2k = ki + 1;
-                w0 = 1 - fx, w1 = fx - fy, w2 = fy;
-            } else {
-                n0i = ii, n0k = ki, n1i = ii + 1, n1k = ki + 1, n2i = ii, n2k = ki + 1;
-                w0 = 1 - fy, w1 = fx, w2 = fy - fx;
-            }
-            float v0 = NAN, v1 = NAN, v2 = NAN;
-            if ((unsigned)n0i < (unsigned)cols && (unsigned)n0k < (unsigned)rows)
-                v0 = val[(size_t)n0k * (size_t)cols + (size_t)n0i];
-            if ((unsigned)n1i < (unsigned)cols && (unsigned)n1k < (unsigned)rows)
-                v1 = val[(size_t)n1k * (size_t)cols + (size_t)n1i];
-            if ((unsigned)n2i < (unsigned)cols && (unsigned)n2k < (unsigned)rows)
-                v2 = val[(size_t)n2k * (size_t)cols + (size_t)n2i];
-            float vv;
-            if (v0 == v0 && v1 == v1 && v2 == v2)
-                vv = (float)(w0 * v0 + w1 * v1 + w2 * v2);
-            else /* the edge of the material: the nearest node's cell */
-                vv = (w0 >= w1 && w0 >= w2) ? v0 : (w1 >= w2 ? v1 : v2);
-            if (vv != vv) {
-                out[0] = out[1] = out[2] = BG_U8;
-                out[3] = 255;
-                continue;
-            }
-            float t = vv * mapx + mapy;
-            t = t < 0 ? 0 : t > 1 ? 1 : t;
-            memcpy(out, lut + 4 * (int)(t * 255.0f + 0.5f), 4);
+            int ki = ifloor(rr), odd = (ki + par) & 1;
+            double fy = rr - ki, shift = odd ? 0.5 - 0.5 * fy : 0.5 * fy;
+            shade(&m, grid_row(&m, ki), grid_row(&m, ki + 1), odd, fy, xb - shift, out);
         }
     }
 }
