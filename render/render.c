@@ -292,16 +292,31 @@ static void grid_bounds(const render_grid *g, double b[4])
         }
 }
 
-static int colorbar_width(const render_ctx *r)
+static double nice_step(double range, int target);
+static void tick_label(char *buf, size_t n, double v, double step);
+
+/* Width of the colour-bar column: the bar, its ticks and their labels, and the title. */
+static double colorbar_width(const font *fn, int fs, const limits *l, const char *label)
 {
-    return 6 * r->fs;
+    double w = 6 * fs;
+    double step = nice_step(l->hi - l->lo, 5);
+    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
+        char s[48];
+        tick_label(s, sizeof s, t, step);
+        w = fmax(w, 2.2 * fs + font_text_width(fn, s) + 0.5 * fs);
+    }
+    if (label)
+        w = fmax(w, font_text_width(fn, label) + 0.5 * fs);
+    return ceil(w);
 }
 
-/* Fits the frame's window into the pixel rectangle (x, y, w, h), y down, keeping the aspect
- * ratio, with a margin. */
+/* Fits the frame's window into the pixel rectangle (x, y, w - reserve, h), y down, keeping
+ * the aspect ratio, with a margin; the window and a column of width reserve at its right
+ * (the colour bar) are centred together in the rectangle. */
 static void layout_view(const render_ctx *r, const render_frame *f, double x, double y,
-                        double w, double h, view *v)
+                        double w, double h, double reserve, view *v)
 {
+    w -= reserve;
     double b[4];
     if (!all_zero(f->window))
         memcpy(b, f->window, sizeof b);
@@ -322,7 +337,7 @@ static void layout_view(const render_ctx *r, const render_frame *f, double x, do
     v->mpp = fmax((b[2] - b[0]) / aw, (b[3] - b[1]) / ah);
     v->dw = (b[2] - b[0]) / v->mpp;
     v->dh = (b[3] - b[1]) / v->mpp;
-    v->left = x + 0.5 * (w - v->dw);
+    v->left = x + 0.5 * (w - v->dw); /* window and reserve centred together */
     v->top = y + 0.5 * (h - v->dh);
     double bottom_up = r->h - (v->top + v->dh); /* framebuffer y (up) of the window's bottom */
     v->pix[0] = (float)(v->x0 - v->left * v->mpp);
@@ -389,7 +404,8 @@ static double nice_step(double range, int target)
     return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
 }
 
-/* Tick label with a real minus sign and as many decimals as the step needs. */
+/* Tick label with a real minus sign and as many decimals as the step needs (below steps of
+ * 0.001 or beyond 1e5, three significant digits with an exponent). */
 static void tick_label(char *buf, size_t n, double v, double step)
 {
     int dec = step >= 1 ? 0 : (int)ceil(-log10(step) - 1e-9);
@@ -398,7 +414,10 @@ static void tick_label(char *buf, size_t n, double v, double step)
     if (fabs(v) < 0.5 * step * 1e-6)
         v = 0;
     char tmp[32];
-    snprintf(tmp, sizeof tmp, "%.*f", dec, fabs(v));
+    if (step >= 1e-3 && fabs(v) < 1e5)
+        snprintf(tmp, sizeof tmp, "%.*f", dec, fabs(v));
+    else /* tiny or huge values: three significant digits and an exponent */
+        snprintf(tmp, sizeof tmp, "%.3g", fabs(v));
     snprintf(buf, n, "%s%s", v < 0 ? "\xe2\x88\x92" : "", tmp);
 }
 
@@ -951,7 +970,7 @@ static void draw_colorbar(render_ctx *r, const limits *l, const char *label, dou
     double bx0 = x + 0.6 * fs, bx1 = bx0 + fs;
     if (label) {
         double tw = font_text_width(&r->font, label);
-        double tx = fmin(x + 0.5 * (w - tw), r->w - tw - 0.25 * fs);
+        double tx = fmax(x, fmin(x + 0.5 * (w - tw), r->w - tw - 0.25 * fs));
         text_push(r, tx, y + 0.9 * fs + r->font.ascent * 0.5, label);
         quad_flush(r, 2, white, 1);
     }
@@ -997,9 +1016,9 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
         l = *lim_in;
     else if (has_field)
         field_limits(f, &l);
-    double cbw = colorbar && has_field ? colorbar_width(r) : 0;
+    double cbw = colorbar && has_field ? colorbar_width(&r->font, r->fs, &l, f->field.label) : 0;
     view v;
-    layout_view(r, f, x, y, w - cbw, h, &v);
+    layout_view(r, f, x, y, w, h, cbw, &v);
     double lw = fmax(1.0, r->h / 720.0);
     render_status st = RENDER_OK;
 
@@ -1048,7 +1067,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
         text_box(r, v.left + 0.5 * r->fs, v.top + 0.5 * r->fs, tl, white);
     draw_scale_bar(r, f, &v);
     if (cbw > 0)
-        draw_colorbar(r, &l, f->field.label, x + w - cbw, y, cbw, h);
+        draw_colorbar(r, &l, f->field.label, v.left + v.dw + 0.5 * r->fs, y, cbw, h); /* past the margin */
     return gl_check(e, "overlays");
 }
 
@@ -1152,7 +1171,15 @@ render_status render_panels(const render_panels_options *o, const render_frame *
     }
     int fs = (int)lround(ph / 40.0);
     fs = fs < 11 ? 11 : fs;
-    int cbw = has_field ? 6 * fs : 0;
+    int cbw = 0;
+    if (has_field) { /* wide enough for the title and the tick labels */
+        font fn;
+        render_status fst = font_create(&fn, o->font_path, fs, e);
+        if (fst != RENDER_OK)
+            return fst;
+        cbw = (int)colorbar_width(&fn, fs, &l, f0->field.label);
+        font_destroy(&fn);
+    }
     render_options ro = {.width = n * pw + cbw, .height = ph, .backend = o->backend,
                          .font_path = o->font_path, .shader_dir = o->shader_dir};
     render_ctx *r;
