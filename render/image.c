@@ -2,6 +2,7 @@
 #include "image.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <errno.h>
 #include <setjmp.h>
@@ -44,6 +45,8 @@ render_status image_write_png(const char *path, const render_image *img, int lev
     }
     png_init_io(png, f);
     png_set_compression_level(png, level < 0 ? 1 : level > 9 ? 9 : level);
+    if (level <= 1) /* frames: run-length matches only, several times faster than level 1 */
+        png_set_compression_strategy(png, Z_RLE);
     png_set_filter(png, 0, level <= 1 ? PNG_FILTER_SUB : PNG_ALL_FILTERS);
     png_set_IHDR(png, info, (png_uint_32)img->width, (png_uint_32)img->height, 8,
                  PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,

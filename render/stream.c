@@ -1,11 +1,13 @@
 /* stream.c: render_stream_*: a render thread with a bounded queue of deep-copied frames,
  * writing PNG frames and the movie off the engine's thread. */
+#define _GNU_SOURCE /* SCHED_IDLE */
 #include "render.h"
 
 #include "image.h"
 #include "movie.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -129,6 +131,13 @@ static void set_failed(render_stream *s, render_status st, const render_error *e
 static void *stream_main(void *arg)
 {
     render_stream *s = arg;
+    /* Lowest priority, before the renderer and the encoder start their threads (which
+     * inherit it): the stream uses the time the engine leaves idle, and when it falls
+     * behind the engine waits on the full queue instead of being preempted.  An engine
+     * whose threads meet at barriers loses far more to a preempted thread than the
+     * preempting one gains.  Failure leaves the normal priority. */
+    struct sched_param sp = {0};
+    (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
     render_error e = {0};
     render_ctx *r = NULL;
     movie *m = NULL;
