@@ -6,7 +6,10 @@ add_test(NAME test_render_egl COMMAND test_render egl WORKING_DIRECTORY ${CMAKE_
 set_tests_properties(test_render_egl PROPERTIES TIMEOUT 120 LABELS render)
 rupert_test(test_render_movie SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_movie.c
             LIBS rupert_render TIMEOUT 120 LABELS render)
+rupert_test(test_render_bonds SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_bonds.c
+            ${CMAKE_SOURCE_DIR}/src/cli/frames.c LIBS rupert_render TIMEOUT 120 LABELS render)
+target_include_directories(test_render_bonds PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
 if(RUPERT_SANITIZE)
-  set_tests_properties(test_render test_render_egl test_render_movie PROPERTIES
+  set_tests_properties(test_render test_render_egl test_render_movie test_render_bonds PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()

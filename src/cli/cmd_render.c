@@ -28,6 +28,9 @@ static const char help[] =
     "  --size WxH          frame size in pixels (default the scene's render size or 1280x720)\n"
     "  --out DIR           where frames go (default RUN_DIR/render)\n"
     "  --mp4               also write DIR/movie.mp4 (H.264)\n"
+    "  --bonds             with --window: the bond-level view, every bond of the window\n"
+    "                      (intact gray, broken white, the latest breaks marked) numbered in\n"
+    "                      failure order, one frame per snapshot (DIR/bonds_NNNNN.png)\n"
     "  --panels-only       only the figure panels\n"
     "  --gl osmesa|egl     OpenGL backend (default osmesa)\n"
     "  --quiet\n";
@@ -219,7 +222,7 @@ int cmd_render(int argc, char **argv)
 {
     const char *dir = NULL, *field = "sigma_max", *out = NULL, *gl = "osmesa";
     double window[4];
-    bool have_window = false, mp4 = false, panels_only = false;
+    bool have_window = false, mp4 = false, panels_only = false, bonds = false;
     int w = 0, h = 0;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
@@ -251,6 +254,8 @@ int cmd_render(int argc, char **argv)
             gl = argv[++i];
         } else if (!strcmp(s, "--mp4")) {
             mp4 = true;
+        } else if (!strcmp(s, "--bonds")) {
+            bonds = true;
         } else if (!strcmp(s, "--panels-only")) {
             panels_only = true;
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
@@ -265,6 +270,10 @@ int cmd_render(int argc, char **argv)
     }
     if (!dir) {
         fputs(help, stderr);
+        return 2;
+    }
+    if (bonds && !have_window) {
+        fprintf(stderr, "rupert: error: --bonds draws the bonds of a window: give --window X0,Y0,X1,Y1\n");
         return 2;
     }
     err_t e = {0};
@@ -301,7 +310,15 @@ int cmd_render(int argc, char **argv)
         free_run(&c);
         return err_exit_status(rc);
     }
-    snprintf(pat, sizeof pat, "%s/%s_%%05d.png", odir, field);
+    snprintf(pat, sizeof pat, "%s/%s_%%05d.png", odir, bonds ? "bonds" : field);
+    break_rec *breaks = NULL;
+    size_t nbreaks = 0;
+    if (bonds && (rc = snap_read_breaks(h5, &breaks, &nbreaks, &e))) {
+        cli_print_error(&e);
+        free(si);
+        free_run(&c);
+        return err_exit_status(rc);
+    }
     snprintf(movie, sizeof movie, "%s/movie.mp4", odir);
     render_stream_options so = {.render = {.width = w ? w : (c.s.render.on ? c.s.render.width : 1280),
                                            .height = h ? h : (c.s.render.on ? c.s.render.height : 720)},
@@ -311,6 +328,7 @@ int cmd_render(int argc, char **argv)
     render_stream *rs = NULL;
     if (render_backend_parse(gl, &so.render.backend, &re) != RENDER_OK || render_stream_start(&rs, &so, &re) != RENDER_OK) {
         fprintf(stderr, "rupert: error: renderer: %s\n", re.msg);
+        free(breaks);
         free(si);
         free_run(&c);
         return 1;
@@ -319,6 +337,15 @@ int cmd_render(int argc, char **argv)
         render_frame f;
         if ((rc = snapshot_frame(&c, &si[q], field, have_window ? window : NULL, &f, &e)))
             break;
+        if (bonds) { /* the bonds themselves instead of the broken-bond layer */
+            if ((rc = frames_set_bonds(&c.fb, &c.lat, window, breaks, nbreaks, si[q].step, &e)))
+                break;
+            f.bonds = c.fb.bonds, f.n_bonds = c.fb.n_bonds;
+            f.labels = c.fb.labels, f.n_labels = c.fb.n_labels;
+            f.broken = f.breaking = NULL;
+            f.n_broken = f.n_breaking = 0;
+            f.fronts = false;
+        }
         if (render_stream_submit(rs, &f, &re) != RENDER_OK)
             rc = err_set(&e, ERR_GL, "%s", re.msg);
         progress_update("render", (int64_t)q + 1, (int64_t)ns, "");
@@ -326,6 +353,7 @@ int cmd_render(int argc, char **argv)
     render_stream_stats st = {0};
     if (render_stream_finish(rs, &st, &re) != RENDER_OK && !rc)
         rc = err_set(&e, ERR_GL, "%s", re.msg);
+    free(breaks);
     free(si);
     free_run(&c);
     if (rc) {

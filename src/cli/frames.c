@@ -40,6 +40,8 @@ void frames_free(frame_buf *fb)
     free(fb->frag);
     free(fb->broken);
     free(fb->breaking);
+    free(fb->bonds);
+    free(fb->labels);
     memset(fb, 0, sizeof *fb);
 }
 
@@ -103,6 +105,77 @@ err_code frames_set_broken(frame_buf *fb, const lattice_t *lat, err_t *e)
             if (rc)
                 return rc;
         }
+    return ERR_OK;
+}
+
+static bool in_window(const double w[4], double x, double y)
+{
+    return x >= w[0] && x <= w[2] && y >= w[1] && y <= w[3];
+}
+
+/* Grows an array of elements of size sz to hold n + 1. */
+static err_code grow(void **a, size_t *cap, size_t n, size_t sz, err_t *e)
+{
+    if (n < *cap)
+        return ERR_OK;
+    size_t nc = *cap ? 2 * *cap : 1024;
+    void *p = realloc(*a, nc * sz);
+    if (!p)
+        return err_set(e, ERR_NOMEM, "cannot keep the bonds of a window");
+    *a = p, *cap = nc;
+    return ERR_OK;
+}
+
+err_code frames_set_bonds(frame_buf *fb, const lattice_t *lat, const double window[4],
+                          const break_rec *breaks, size_t n_breaks, int64_t step, err_t *e)
+{
+    fb->n_bonds = fb->n_labels = 0;
+    int64_t last = -1; /* the latest break step in the window, at or before step */
+    for (size_t q = 0; q < n_breaks; q++) {
+        const break_rec *r = &breaks[q];
+        if (r->step > step || !in_window(window, r->x, r->y))
+            continue;
+        if (r->step > last)
+            last = r->step;
+        err_code rc = grow((void **)&fb->labels, &fb->cap_labels, fb->n_labels, sizeof *fb->labels, e);
+        if (rc)
+            return rc;
+        fb->labels[fb->n_labels] = (render_label){(float)r->x, (float)r->y, (int)fb->n_labels + 1};
+        fb->n_labels++;
+    }
+    /* the bonds of that step: the bond-level view marks them */
+    int64_t *lastb = NULL;
+    size_t nlast = 0, caplast = 0;
+    for (size_t q = 0; q < n_breaks; q++)
+        if (breaks[q].step == last && in_window(window, breaks[q].x, breaks[q].y)) {
+            err_code rc = grow((void **)&lastb, &caplast, nlast, sizeof *lastb, e);
+            if (rc) {
+                free(lastb);
+                return rc;
+            }
+            lastb[nlast++] = breaks[q].bond;
+        }
+    for (size_t b = 0; b < 3 * lat->n; b++) {
+        int st = lat->bond[b];
+        if (st != BOND_INTACT && st != BOND_BROKEN)
+            continue;
+        size_t i, j;
+        lattice_bond_nodes(lat, b, &i, &j);
+        render_segment s = frames_segment(lat, i, j);
+        if (!in_window(window, s.x0, s.y0) && !in_window(window, s.x1, s.y1))
+            continue;
+        int kind = st == BOND_BROKEN ? RENDER_BOND_BROKEN : RENDER_BOND_INTACT;
+        for (size_t q = nlast; kind == RENDER_BOND_BROKEN && q-- > 0;)
+            if (lastb[q] == (int64_t)b)
+                kind = RENDER_BOND_BREAKING;
+        err_code rc = grow((void **)&fb->bonds, &fb->cap_bonds, fb->n_bonds, sizeof *fb->bonds, e);
+        if (rc) {
+            free(lastb);
+            return rc;
+        }
+        fb->bonds[fb->n_bonds++] = (render_bond){s.x0, s.y0, s.x1, s.y1, kind};
+    }
+    free(lastb);
     return ERR_OK;
 }
 
