@@ -18,6 +18,7 @@ static const char help[] =
     "  bench WHAT      time the static solve (static), the time step (step), the\n"
     "                  renderer (render)\n"
     "  sweep SCENE     run a scene over a grid of values; accuracy and cost of each run\n"
+    "  paper           the study's six cases: every figure panel, movies, summary table\n"
     "\n"
     "examples:\n"
     "  rupert run scenes/case2.yaml                    the study's case 2, movie and figures\n"
@@ -44,6 +45,7 @@ int main(int argc, char **argv)
     } cmds[] = {
         {"run", cmd_run}, {"check", cmd_check}, {"analyze", cmd_analyze}, {"render", cmd_render}, {"bench", cmd_bench},
         {"sweep", cmd_sweep},
+        {"paper", cmd_paper},
     };
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(argv[1], cmds[k].name))
