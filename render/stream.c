@@ -1,5 +1,5 @@
 /* stream.c: render_stream_*: a render thread with a bounded queue of deep-copied frames,
- * writing PNG frames and the movie off the engine's thread. */
+ * encoding the movie off the engine's thread, and a writer thread for the PNG frames. */
 #define _GNU_SOURCE /* SCHED_IDLE */
 #include "render.h"
 
@@ -17,7 +17,31 @@
 typedef struct job {
     render_frame f;          /* every pointer points into mem */
     void *mem;
+    size_t size;             /* bytes at mem */
 } job;
+
+/* Blocks of rendered jobs kept for the next copies: a frame is megabytes, and a fresh
+ * allocation of that size costs the submitting thread page faults on every page. */
+#define NSPARE 4
+
+/* Two images go round: the render thread draws and encodes one while the writer thread
+ * writes the other as PNG, so the two use both cores when the engine leaves them. */
+#define NIMG 2
+
+typedef struct writer {
+    pthread_t thread;
+    pthread_mutex_t lock;
+    pthread_cond_t changed;
+    render_image img[NIMG];
+    bool busy[NIMG];         /* drawn, waiting for or being written */
+    int frame[NIMG];         /* frame number of a busy image */
+    int order[NIMG], count;  /* busy images in submission order */
+    bool closing;
+    bool failed;
+    render_status status;
+    render_error err;
+    double png_ms;
+} writer;
 
 struct render_stream {
     render_stream_options o;
@@ -31,6 +55,9 @@ struct render_stream {
     render_status status;    /* first error of the thread */
     render_error err;
     render_stream_stats stats;
+    writer *w;               /* the render thread's, NULL before it starts */
+    void *spare[NSPARE];     /* free job blocks (under lock) */
+    size_t spare_size[NSPARE];
 };
 
 static double now_ms(void)
@@ -65,8 +92,56 @@ static char *dup_str(const char *s)
     return d;
 }
 
-/* One allocation holding copies of every array and string the frame points at. */
-static render_status copy_frame(const render_frame *f, job *j, render_error *e)
+/* A block of at least n bytes: the largest spare one when it is big enough, else new. */
+static void *take_block(render_stream *s, size_t n, size_t *size)
+{
+    void *mem = NULL;
+    pthread_mutex_lock(&s->lock);
+    int best = -1;
+    for (int k = 0; k < NSPARE; k++)
+        if (s->spare[k] && s->spare_size[k] >= n && (best < 0 || s->spare_size[k] > s->spare_size[best]))
+            best = k;
+    if (best >= 0) {
+        mem = s->spare[best];
+        *size = s->spare_size[best];
+        s->spare[best] = NULL;
+    }
+    pthread_mutex_unlock(&s->lock);
+    if (!mem) {
+        n += n / 8; /* room for the next frames' growing broken-bond list */
+        mem = malloc(n ? n : 1);
+        *size = n;
+    }
+    return mem;
+}
+
+/* Keeps a block for later copies, or frees it (or the smallest kept) when all are kept. */
+static void give_block(render_stream *s, void *mem, size_t size)
+{
+    pthread_mutex_lock(&s->lock);
+    int slot = -1;
+    for (int k = 0; k < NSPARE && slot < 0; k++)
+        if (!s->spare[k])
+            slot = k;
+    if (slot < 0) {
+        slot = 0;
+        for (int k = 1; k < NSPARE; k++)
+            if (s->spare_size[k] < s->spare_size[slot])
+                slot = k;
+        if (s->spare_size[slot] >= size) {
+            pthread_mutex_unlock(&s->lock);
+            free(mem);
+            return;
+        }
+        free(s->spare[slot]);
+    }
+    s->spare[slot] = mem;
+    s->spare_size[slot] = size;
+    pthread_mutex_unlock(&s->lock);
+}
+
+/* One block holding copies of every array and string the frame points at. */
+static render_status copy_frame(render_stream *s, const render_frame *f, job *j, render_error *e)
 {
     size_t n = f->grid.cols > 0 && f->grid.rows > 0
                    ? (size_t)f->grid.cols * (size_t)f->grid.rows : 0;
@@ -80,7 +155,8 @@ static render_status copy_frame(const render_frame *f, job *j, render_error *e)
     size_t total = lab + tit;
     for (int k = 0; k < 8; k++)
         total += (sz[k] + 15) & ~(size_t)15;
-    char *mem = malloc(total ? total : 1);
+    size_t size = 0;
+    char *mem = take_block(s, total, &size);
     if (!mem)
         return fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
                     total);
@@ -113,6 +189,7 @@ static render_status copy_frame(const render_frame *f, job *j, render_error *e)
         j->f.title = p;
     }
     j->mem = mem;
+    j->size = size;
     return RENDER_OK;
 }
 
@@ -128,6 +205,75 @@ static void set_failed(render_stream *s, render_status st, const render_error *e
     pthread_mutex_unlock(&s->lock);
 }
 
+static void *writer_main(void *arg)
+{
+    render_stream *s = arg;
+    writer *w = s->w;
+    for (;;) {
+        pthread_mutex_lock(&w->lock);
+        while (w->count == 0 && !w->closing)
+            pthread_cond_wait(&w->changed, &w->lock);
+        if (w->count == 0) {
+            pthread_mutex_unlock(&w->lock);
+            return NULL;
+        }
+        int k = w->order[0];
+        bool failed = w->failed;
+        pthread_mutex_unlock(&w->lock);
+        render_error e = {0};
+        render_status st = RENDER_OK;
+        if (!failed) {
+            char path[1024];
+            snprintf(path, sizeof path, s->png_pattern, w->frame[k]);
+            double t0 = now_ms();
+            st = image_write_png(path, &w->img[k], s->o.png_level > 0 ? s->o.png_level : 1, &e);
+            w->png_ms += now_ms() - t0;
+        }
+        pthread_mutex_lock(&w->lock);
+        if (st != RENDER_OK && !w->failed) {
+            w->failed = true;
+            w->status = st;
+            w->err = e;
+        }
+        w->busy[k] = false;
+        w->count--;
+        memmove(w->order, w->order + 1, (size_t)w->count * sizeof *w->order);
+        pthread_cond_broadcast(&w->changed);
+        pthread_mutex_unlock(&w->lock);
+    }
+}
+
+/* A free image, waiting for the writer when both are busy. */
+static int writer_take(writer *w)
+{
+    pthread_mutex_lock(&w->lock);
+    int k;
+    for (;;) {
+        for (k = 0; k < NIMG && w->busy[k]; k++)
+            ;
+        if (k < NIMG)
+            break;
+        pthread_cond_wait(&w->changed, &w->lock);
+    }
+    pthread_mutex_unlock(&w->lock);
+    return k;
+}
+
+/* Hands image k over for writing as frame number frame; returns the writer's first error. */
+static render_status writer_give(writer *w, int k, int frame, render_error *e)
+{
+    pthread_mutex_lock(&w->lock);
+    w->busy[k] = true;
+    w->frame[k] = frame;
+    w->order[w->count++] = k;
+    render_status st = w->failed ? w->status : RENDER_OK;
+    if (st != RENDER_OK)
+        *e = w->err;
+    pthread_cond_broadcast(&w->changed);
+    pthread_mutex_unlock(&w->lock);
+    return st;
+}
+
 static void *stream_main(void *arg)
 {
     render_stream *s = arg;
@@ -141,16 +287,28 @@ static void *stream_main(void *arg)
     render_error e = {0};
     render_ctx *r = NULL;
     movie *m = NULL;
-    render_image img = {0};
+    writer w;
+    memset(&w, 0, sizeof w);
+    pthread_mutex_init(&w.lock, NULL);
+    pthread_cond_init(&w.changed, NULL);
+    s->w = &w;
+    bool writing = false;
     render_status st = render_create(&r, &s->o.render, &e);
-    int w = 0, h = 0;
+    int wd = 0, ht = 0;
     if (st == RENDER_OK) {
-        render_size(r, &w, &h);
-        st = render_image_alloc(&img, w, h, &e);
+        render_size(r, &wd, &ht);
+        for (int k = 0; k < NIMG && st == RENDER_OK; k++)
+            st = render_image_alloc(&w.img[k], wd, ht, &e);
     }
     if (st == RENDER_OK && s->mp4_path) {
         movie_options mo = {.fps = s->o.fps, .crf = s->o.crf, .preset = s->o.preset};
-        st = movie_open(&m, s->mp4_path, w, h, &mo, &e);
+        st = movie_open(&m, s->mp4_path, wd, ht, &mo, &e);
+    }
+    if (st == RENDER_OK && s->png_pattern) {
+        if (pthread_create(&w.thread, NULL, writer_main, s) == 0)
+            writing = true;
+        else
+            st = fail(&e, RENDER_THREAD, "render stream: cannot start the PNG writer thread");
     }
     pthread_mutex_lock(&s->lock);
     s->ready = true;
@@ -178,27 +336,33 @@ static void *stream_main(void *arg)
         pthread_cond_signal(&s->not_full);
         pthread_mutex_unlock(&s->lock);
         if (!failed) { /* after a failure the queue is drained without work */
+            int k = writing ? writer_take(&w) : 0;
             double t0 = now_ms();
-            st = render_draw(r, &j.f, &img, &e);
+            st = render_draw(r, &j.f, &w.img[k], &e);
             double t1 = now_ms();
             s->stats.render_ms += t1 - t0;
-            if (st == RENDER_OK && s->png_pattern) {
-                char path[1024];
-                snprintf(path, sizeof path, s->png_pattern, frame);
-                st = image_write_png(path, &img, s->o.png_level > 0 ? s->o.png_level : 1, &e);
-            }
-            double t2 = now_ms();
-            s->stats.png_ms += t2 - t1;
             if (st == RENDER_OK && m)
-                st = movie_write(m, img.rgb, &e);
-            s->stats.encode_ms += now_ms() - t2;
+                st = movie_write(m, w.img[k].rgb, &e);
+            s->stats.encode_ms += now_ms() - t1;
+            if (st == RENDER_OK && writing)
+                st = writer_give(&w, k, frame, &e);
             if (st == RENDER_OK)
                 s->stats.frames++;
             else
                 set_failed(s, st, &e);
             frame++;
         }
-        free(j.mem);
+        give_block(s, j.mem, j.size);
+    }
+    if (writing) {
+        pthread_mutex_lock(&w.lock);
+        w.closing = true;
+        pthread_cond_broadcast(&w.changed);
+        pthread_mutex_unlock(&w.lock);
+        pthread_join(w.thread, NULL);
+        s->stats.png_ms = w.png_ms;
+        if (w.failed)
+            set_failed(s, w.status, &w.err);
     }
     if (m) {
         double t0 = now_ms();
@@ -207,13 +371,19 @@ static void *stream_main(void *arg)
         if (st != RENDER_OK)
             set_failed(s, st, &e);
     }
-    render_image_free(&img);
+    for (int k = 0; k < NIMG; k++)
+        render_image_free(&w.img[k]);
+    pthread_mutex_destroy(&w.lock);
+    pthread_cond_destroy(&w.changed);
+    s->w = NULL;
     render_destroy(r);
     return NULL;
 }
 
 static void stream_free(render_stream *s)
 {
+    for (int k = 0; k < NSPARE; k++)
+        free(s->spare[k]);
     pthread_mutex_destroy(&s->lock);
     pthread_cond_destroy(&s->not_empty);
     pthread_cond_destroy(&s->not_full);
@@ -288,7 +458,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     if (!s || !f)
         return fail(e, RENDER_ARG, "render stream: NULL stream or frame");
     job j;
-    render_status st = copy_frame(f, &j, e);
+    render_status st = copy_frame(s, f, &j, e);
     if (st != RENDER_OK)
         return st;
     double t0 = now_ms();
@@ -300,7 +470,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
         if (e)
             *e = s->err;
         pthread_mutex_unlock(&s->lock);
-        free(j.mem);
+        give_block(s, j.mem, j.size);
         return st;
     }
     s->q[(s->head + s->count) % s->cap] = j;
