@@ -845,6 +845,28 @@ static bool raster_mask(render_ctx *r, const view *v, const render_segment *seg,
     return any;
 }
 
+/* The broken-bond mask alone, white in the bottom layer, over the view's scissor box. */
+static void mask_layer(render_ctx *r, const view *v)
+{
+    int x0 = (int)floor(v->left), x1 = (int)ceil(v->left + v->dw);
+    int yb = r->h - (int)ceil(v->top + v->dh), yt = r->h - (int)floor(v->top);
+    x0 = x0 < 0 ? 0 : x0, yb = yb < 0 ? 0 : yb;
+    x1 = x1 > r->w ? r->w : x1, yt = yt > r->h ? r->h : yt;
+    if (x1 <= x0 || yt <= yb)
+        return;
+    if (r->ndirty < 16) {
+        int *d = r->dirty[r->ndirty++];
+        d[0] = x0, d[1] = yb, d[2] = x1 - x0, d[3] = yt - yb;
+    }
+    for (int y = yb; y < yt; y++) {
+        const uint8_t *m = r->mask + (size_t)y * (size_t)r->w;
+        uint8_t *out = r->img + (size_t)y * (size_t)r->w * 4;
+        for (int x = x0; x < x1; x++)
+            if (m[x])
+                memset(out + 4 * x, 255, 4);
+    }
+}
+
 static void upload_mask(render_ctx *r)
 {
     glBindTexture(GL_TEXTURE_2D, r->t_mask);
@@ -1029,11 +1051,13 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     scissor_view(r, &v);
     bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
     bool mesh = f->magnify > 0 && f->ux && f->uy;
-    if (mask)
+    if (mask && has_grid && (f->fragment_id || mesh)) /* GL composites it there */
         upload_mask(r);
     if (has_grid && (st = draw_grid(r, f, &v, &l, mask && !mesh, e)) != RENDER_OK)
         return st;
-    if (mask && (!has_grid || mesh)) { /* the mask on its own, blended */
+    if (mask && !has_grid) /* the mask on its own, into the bottom layer */
+        mask_layer(r, &v);
+    if (mask && has_grid && mesh) { /* over the displaced mesh, blended */
         glUseProgram(r->p_field);
         glActiveTexture(GL_TEXTURE5);
         glBindTexture(GL_TEXTURE_2D, r->t_mask);
