@@ -831,7 +831,7 @@ static bool raster_mask(render_ctx *r, const view *v, const render_segment *seg,
             steps = 4 * (r->w + r->h);
         for (int s = 0; s <= steps; s++) {
             double t = steps ? (double)s / steps : 0;
-            int cx = (int)floor(ax + t * (bx - ax)), cy = (int)floor(ay + t * (by - ay));
+            int cx = ifloor(ax + t * (bx - ax)), cy = ifloor(ay + t * (by - ay));
             for (int dy = lo; dy < lo + stamp; dy++)
                 for (int dx = lo; dx < lo + stamp; dx++) {
                     int qx = cx + dx, qy = cy + dy;
