@@ -30,4 +30,7 @@ dynamics:
   dt_factor: 0.45
   zeta: 0.1
   t_end: 1.2
-analysis: {}
+output:
+  static_h5: false     # only case 2 needs static.h5 (fig1); the static cache serves re-runs
+analysis:
+  plots: false         # per-run panels only where `rupert paper` uses them (cases 1, 2, 4)
