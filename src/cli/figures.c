@@ -405,3 +405,37 @@ err_code figures_compare(const analysis_t *const *runs, const analysis_input *co
     }
     return save(f, dir, "fig9_collapse_runs", e);
 }
+
+err_code figures_energy_runs(const analysis_input *const *ins, size_t n, const char *dir, const char *name,
+                             err_t *e)
+{
+    /* U, the stored residual energy, beside U_spring, the energy of the total strain: the
+     * study's curves behave like the latter (MODEL §6), so the two are shown together */
+    plot_desc d[2] = {{.title = "stored elastic energy U", .xlabel = "2 t c_{r} / L", .ylabel = "U (J/m)",
+                       .grid = true},
+                      {.title = "spring energy U_{spring}", .xlabel = "2 t c_{r} / L",
+                       .ylabel = "U_{spring} (J/m)", .grid = true}};
+    plot_grid *g = plot_grid_create(1, 2, d);
+    if (!g)
+        return err_set(e, ERR_NOMEM, "cannot create figure %s", name);
+    for (size_t k = 0; k < n; k++) {
+        size_t m = ins[k]->nseries;
+        double *x = malloc((m + 1) * sizeof *x), *u = malloc((m + 1) * sizeof *u),
+               *us = malloc((m + 1) * sizeof *us);
+        if (x && u && us) {
+            for (size_t q = 0; q < m; q++)
+                x[q] = ins[k]->series[q].tn, u[q] = ins[k]->series[q].U, us[q] = ins[k]->series[q].U_spring;
+            plot_line(plot_grid_panel(g, 0), x, u, m, &(plot_style){.label = ins[k]->name});
+            plot_line(plot_grid_panel(g, 1), x, us, m, &(plot_style){.label = ins[k]->name});
+        }
+        free(x), free(u), free(us);
+    }
+    char stem[1200];
+    snprintf(stem, sizeof stem, "%s/%s", dir, name);
+    plot_err pe;
+    plot_code pc = plot_grid_save(g, stem, PLOT_PNG | PLOT_PDF, &pe);
+    plot_grid_destroy(g);
+    if (pc != PLOT_ERR_OK)
+        return err_set(e, ERR_PLOT, "%s: %s (%s)", name, pe.msg, plot_err_name(pc));
+    return ERR_OK;
+}

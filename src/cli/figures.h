@@ -14,4 +14,8 @@ err_code figures_run(const analysis_t *a, const analysis_input *in, const char *
 err_code figures_compare(const analysis_t *const *runs, const analysis_input *const *ins, size_t n,
                          const fragment_line *line, const char *dir, err_t *e);
 
+/* U(t) and U_spring(t) of several runs, two panels side by side, as DIR/NAME.png and .pdf. */
+err_code figures_energy_runs(const analysis_input *const *ins, size_t n, const char *dir, const char *name,
+                             err_t *e);
+
 #endif
