@@ -1,0 +1,1015 @@
+/* cmd_paper.c: `rupert paper`: the study's six cases, every figure panel of MODEL §9, two movies and a summary table. */
+#define _XOPEN_SOURCE 700
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "analysis.h"
+#include "cli.h"
+#include "eigen.h"
+#include "figures.h"
+#include "lattice.h"
+#include "material.h"
+#include "paper.h"
+#include "plot.h"
+#include "scene.h"
+#include "snap.h"
+#include "summary.h"
+
+#define NCASE 6
+#define MAX_SETS 128
+#define CASE(k) (1u << ((k) - 1))
+#define ALL_CASES 0x3fu
+
+/* Every item the command makes, with the cases it needs (MODEL §9). */
+typedef struct panel_def {
+    const char *id;
+    unsigned cases;
+    const char *what;
+} panel_def;
+
+static const panel_def panels[] = {
+    {"fig1", CASE(2), "residual stress after static equilibration (case 2)"},
+    {"fig2", 0, "eigenstrain profiles e(r) for m = 2, 3, 5"},
+    {"fig3", CASE(1) | CASE(2), "fracture patterns and area distributions, cases 1 and 2"},
+    {"fig4", ALL_CASES, "N_c(r) for cases 1, 2; 2, 3, 4; 2, 5, 6"},
+    {"fig5", CASE(2), "fracture evolution of case 2"},
+    {"fig6", ALL_CASES & ~CASE(1), "U(t) for cases 2, 3, 4 and 2, 5, 6"},
+    {"fig7", CASE(2), "crack path of case 2 and a bond-level sequence on it"},
+    {"fig8", CASE(2) | CASE(4), "crack speeds: two chains of case 2, one of case 4"},
+    {"fig9", ALL_CASES, "collapse under A / A_mean with 1/b against A_mean"},
+    {"movie", CASE(2), "whole-plate movie of case 2"},
+    {"bonds", CASE(2), "bond-level movie of a branching window of case 2"},
+    {"summary", ALL_CASES, "summary.md and summary.csv"},
+};
+enum { NPANEL = sizeof panels / sizeof panels[0] };
+
+static const char help[] =
+    "usage: rupert paper [options]\n"
+    "\n"
+    "Makes the study's simulation figures (MODEL §9) end to end: runs the six cases of\n"
+    "scenes/paper/ that the panels need (as `rupert run` does, into DIR/case1 .. DIR/case6),\n"
+    "reusing a finished run whose resolved scene is identical and the cached static\n"
+    "solutions in DIR/.cache, then writes every panel as PNG and PDF with a CSV beside it,\n"
+    "case 2's movie, a bond-level movie of one branching window, DIR/summary.md and\n"
+    "DIR/summary.csv (one row per case), and DIR/timing.csv (what ran, what was reused).\n"
+    "\n"
+    "options:\n"
+    "  --out DIR          output folder (default outputs/paper-<crack-face reading>, e.g.\n"
+    "                     outputs/paper-study, or outputs/paper-free with\n"
+    "                     --set fracture.crack_faces=free)\n"
+    "  --only LIST        comma-separated items: fig1 .. fig9, movie, bonds, summary\n"
+    "                     (default: all); only the cases they need are run\n"
+    "  --set KEY=VALUE    override a value of every case (repeatable), e.g.\n"
+    "                     --set lattice.a=2e-4 for a fast coarse set\n"
+    "  --force            run every needed case again, replacing earlier runs\n"
+    "  --threads N        OpenMP threads of each run (results are identical for any N)\n"
+    "  --scenes DIR       the case files (default scenes/paper, else the source tree's)\n"
+    "  --gl osmesa|egl    OpenGL backend of the bond-level movie (default: the scene's)\n"
+    "  --quiet            no progress lines\n"
+    "\n"
+    "A case folder that holds a run of a different scene is not replaced without --force;\n"
+    "give --out DIR to keep both.  Each run's log is DIR/logs/caseK.log.\n"
+    "Exit status: 0 done, 2 bad input, 1 a run or a panel failed.\n";
+
+typedef struct paper {
+    char dir[1024];
+    char scenes[1024];
+    const char *sets[MAX_SETS];
+    int nsets;
+    bool force;
+    int threads;
+    const char *gl;
+    unsigned want;       /* panels asked for, bit per panels[] entry */
+    scene_t sc[NCASE];
+    char *yaml[NCASE];   /* resolved scene text, as `rupert run` stores it */
+    char path[NCASE][1100];
+    char cdir[NCASE][1100];
+    double work[NCASE];  /* node-steps of the dynamic stage */
+    bool loaded[NCASE];
+    analysis_input in[NCASE];
+    analysis_t an[NCASE];
+    double t0;
+    double done_work, done_wall; /* of the cases run so far: the measured rate */
+    double pending;      /* estimated seconds still to go */
+    FILE *timing;
+    int started, reused;
+    fragment_line line;  /* 1/b against A_mean, once fig9 is drawn */
+    bool have_line;
+    paper_bonds_result bonds;
+    bool have_bonds;
+} paper;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void clock_text(double s, char *buf, size_t n)
+{
+    long v = lround(s < 0 ? 0 : s);
+    snprintf(buf, n, "%ld:%02ld", v / 60, v % 60);
+}
+
+/* One progress line: what finished, with the elapsed time and an estimate of what remains. */
+static void report(paper *p, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void report(paper *p, const char *fmt, ...)
+{
+    char msg[600], el[32], left[32];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    clock_text(now() - p->t0, el, sizeof el);
+    clock_text(p->pending, left, sizeof left);
+    cli_log("paper: %s  [elapsed %s, about %s left]", msg, el, left);
+}
+
+/* Seconds a case is expected to take: the dynamic work at the rate measured so far (before
+ * any measurement, 4 M node-steps per wall second, a 2-core figure with static stage,
+ * rendering and analysis included). */
+static double case_estimate(const paper *p, int k)
+{
+    double rate = p->done_wall > 1 ? p->done_work / p->done_wall : 4e6;
+    return p->work[k] / rate;
+}
+
+static char *scene_text(const scene_t *s)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    scene_write_yaml(s, f);
+    fclose(f);
+    return buf;
+}
+
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    size_t cap = 0, len = 0, n;
+    char chunk[8192];
+    while ((n = fread(chunk, 1, sizeof chunk, f)) > 0) {
+        if (len + n + 1 > cap) {
+            cap = 2 * (len + n + 1);
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = nb;
+        }
+        memcpy(buf + len, chunk, n);
+        len += n;
+    }
+    fclose(f);
+    if (!buf)
+        buf = calloc(1, 1);
+    else
+        buf[len] = '\0';
+    return buf;
+}
+
+static bool exists(const char *dir, const char *name)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return access(path, F_OK) == 0;
+}
+
+static int64_t case_steps(const scene_t *s)
+{
+    double per = 2.0 * s->dynamics.dt_factor * s->lattice.a / s->plate.size;
+    return (int64_t)ceil(s->dynamics.t_end / per - 1e-9);
+}
+
+/* What a case folder holds. */
+enum { CASE_EMPTY, CASE_FINISHED, CASE_UNFINISHED, CASE_OTHER };
+
+static int case_state(const paper *p, int k)
+{
+    const char *d = p->cdir[k];
+    if (access(d, F_OK) != 0)
+        return CASE_EMPTY;
+    char path[1200];
+    snprintf(path, sizeof path, "%s/scene.yaml", d);
+    char *stored = read_text(path);
+    if (!stored) {
+        static const char *marks[] = {"summary.json", "static.h5", "run.h5"};
+        for (int q = 0; q < 3; q++)
+            if (exists(d, marks[q]))
+                return CASE_OTHER;
+        return CASE_EMPTY;
+    }
+    bool same = p->yaml[k] && !strcmp(stored, p->yaml[k]);
+    free(stored);
+    if (!same)
+        return CASE_OTHER;
+    err_t e = {0};
+    char *js = summary_read(d, &e);
+    double steps = -1, frags;
+    bool done = js && summary_get_num(js, "dynamic.steps", &steps) &&
+                (int64_t)steps == case_steps(&p->sc[k]) &&
+                summary_get_num(js, "analysis.fragments", &frags) && exists(d, "run.h5");
+    free(js);
+    const scene_t *s = &p->sc[k];
+    if (s->render.on)
+        done = done && exists(d, "fig5_evolution.png") && (!s->render.mp4 || exists(d, "movie.mp4"));
+    if (s->output.fields_static && s->render.on)
+        done = done && exists(d, "fig1_residual_stress.png");
+    if (s->analysis.plots)
+        done = done && exists(d, "analysis/fig3_pattern.png");
+    return done ? CASE_FINISHED : CASE_UNFINISHED;
+}
+
+/* `rupert run` of case k as a child process of this very program: each case gets exactly
+ * the run command's semantics (output folder, cache, render stream, panels, analysis), its
+ * memory back when it ends, and one case's failure cannot take the others' results down. */
+static int run_child(paper *p, int k, bool replace)
+{
+    const char *argv[2 * MAX_SETS + 16];
+    int n = 0;
+    char threads[16];
+    argv[n++] = "rupert";
+    argv[n++] = "run";
+    argv[n++] = p->path[k];
+    argv[n++] = "--out";
+    argv[n++] = p->cdir[k];
+    for (int q = 0; q < p->nsets; q++)
+        argv[n++] = "--set", argv[n++] = p->sets[q];
+    if (p->threads) {
+        snprintf(threads, sizeof threads, "%d", p->threads);
+        argv[n++] = "--threads", argv[n++] = threads;
+    }
+    if (replace)
+        argv[n++] = "--force";
+    argv[n] = NULL;
+    char log[1200];
+    snprintf(log, sizeof log, "%s/logs/case%d.log", p->dir, k + 1);
+    int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) {
+        fprintf(stderr, "rupert: error: cannot write %s: %s\n", log, strerror(errno));
+        return 1;
+    }
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) {
+        close(fd);
+        fprintf(stderr, "rupert: error: cannot start a run: %s\n", strerror(errno));
+        return 1;
+    }
+    if (pid == 0) {
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+        execv("/proc/self/exe", (char *const *)argv);
+        fprintf(stderr, "rupert: cannot run /proc/self/exe: %s\n", strerror(errno));
+        _exit(127);
+    }
+    close(fd);
+    /* Ctrl-C reaches the child too, which stops cleanly and reports; wait for it. */
+    void (*oi)(int) = signal(SIGINT, SIG_IGN), (*ot)(int) = signal(SIGTERM, SIG_IGN);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        ;
+    signal(SIGINT, oi);
+    signal(SIGTERM, ot);
+    if (WIFEXITED(status))
+        return WEXITSTATUS(status);
+    return 1;
+}
+
+static void print_log_tail(const paper *p, int k)
+{
+    char log[1200];
+    snprintf(log, sizeof log, "%s/logs/case%d.log", p->dir, k + 1);
+    char *t = read_text(log);
+    if (!t)
+        return;
+    size_t len = strlen(t);
+    const char *s = t + (len > 1500 ? len - 1500 : 0);
+    fprintf(stderr, "rupert: the end of %s:\n%s", log, s);
+    free(t);
+}
+
+static double jnum(const char *js, const char *key)
+{
+    double v;
+    return js && summary_get_num(js, key, &v) ? v : NAN;
+}
+
+/* Runs (or reuses) the cases in mask.  Returns 0 or the exit status. */
+static int run_cases(paper *p, unsigned mask)
+{
+    for (int k = 0; k < NCASE; k++) {
+        if (!(mask & CASE(k + 1)))
+            continue;
+        int st = case_state(p, k);
+        const char *action;
+        double t0 = now(), wall = 0;
+        if (st == CASE_FINISHED && !p->force) {
+            action = "reused";
+            p->reused++;
+        } else {
+            if (st == CASE_OTHER && !p->force) {
+                fprintf(stderr,
+                        "rupert: error [OUTPUT_EXISTS]: %s holds a run of a different scene (or no "
+                        "rupert run); it is not replaced\nrupert: hint: give --force to replace it, "
+                        "or --out DIR for another folder\n",
+                        p->cdir[k]);
+                return 2;
+            }
+            cli_log("paper: case%d: running (%s, about %.0f s; log in %s/logs/case%d.log)", k + 1,
+                    p->path[k], case_estimate(p, k), p->dir, k + 1);
+            int rc = run_child(p, k, st != CASE_EMPTY);
+            wall = now() - t0;
+            p->started++;
+            if (rc) {
+                fprintf(stderr, "rupert: error: case %d failed (exit status %d)\n", k + 1, rc);
+                print_log_tail(p, k);
+                return rc == 2 ? 2 : 1;
+            }
+            p->done_work += p->work[k];
+            p->done_wall += wall;
+            action = "run";
+        }
+        err_t e = {0};
+        char *js = summary_read(p->cdir[k], &e);
+        double ss = jnum(js, "static.seconds"), sd = jnum(js, "dynamic.seconds");
+        free(js);
+        p->pending -= case_estimate(p, k);
+        /* re-estimate what remains with the rate now measured */
+        double left = 0;
+        for (int q = k + 1; q < NCASE; q++)
+            if (mask & CASE(q + 1) && (p->force || case_state(p, q) != CASE_FINISHED))
+                left += case_estimate(p, q);
+        p->pending = left + 2.0 * NPANEL;
+        if (p->timing)
+            fprintf(p->timing, "case%d,%s,%.3f,%.3f,%.3f\n", k + 1, action, wall, ss, sd);
+        if (!strcmp(action, "run"))
+            report(p, "case%d run in %.1f s (static %.1f s, dynamic %.1f s)", k + 1, wall, ss, sd);
+        else
+            report(p, "case%d reused (%s holds the finished run of the same scene)", k + 1, p->cdir[k]);
+    }
+    return 0;
+}
+
+/* --- panels --------------------------------------------------------------------------------- */
+
+static err_code load_case(paper *p, int k, err_t *e)
+{
+    if (p->loaded[k])
+        return ERR_OK;
+    err_code rc = analysis_load(p->cdir[k], &p->in[k], e);
+    if (rc)
+        return rc;
+    analysis_opts ao = {0};
+    if ((rc = analysis_run(&p->in[k], &ao, &p->an[k], e))) {
+        analysis_input_free(&p->in[k]);
+        return rc;
+    }
+    snprintf(p->in[k].name, sizeof p->in[k].name, "case %d", k + 1);
+    p->loaded[k] = true;
+    return ERR_OK;
+}
+
+/* Copies CASE_DIR/FROM.{ext...} to DIR/TO.{ext...} for each extension in exts ("png,pdf"). */
+static err_code take(const paper *p, int k, const char *from, const char *to, const char *exts, err_t *e)
+{
+    char list[64];
+    snprintf(list, sizeof list, "%s", exts);
+    for (char *x = strtok(list, ","); x; x = strtok(NULL, ",")) {
+        char a[1300], b[1300];
+        snprintf(a, sizeof a, "%s/%s.%s", p->cdir[k], from, x);
+        snprintf(b, sizeof b, "%s/%s.%s", p->dir, to, x);
+        err_code rc = paper_copy(a, b, e);
+        if (rc)
+            return rc;
+    }
+    return ERR_OK;
+}
+
+static FILE *open_csv(const paper *p, const char *name, err_t *e)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s.csv", p->dir, name);
+    FILE *f = fopen(path, "w");
+    if (!f)
+        err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    return f;
+}
+
+static err_code close_csv(FILE *f, const char *name, err_t *e)
+{
+    return fclose(f) == 0 ? ERR_OK : err_set(e, ERR_IO, "cannot write %s.csv", name);
+}
+
+static err_code save_fig(const paper *p, plot_fig *f, const char *name, err_t *e)
+{
+    if (!f)
+        return err_set(e, ERR_NOMEM, "cannot create figure %s", name);
+    char stem[1200];
+    snprintf(stem, sizeof stem, "%s/%s", p->dir, name);
+    plot_err pe;
+    plot_code pc = plot_save(f, stem, PLOT_PNG | PLOT_PDF, &pe);
+    plot_destroy(f);
+    return pc == PLOT_ERR_OK ? ERR_OK : err_set(e, ERR_PLOT, "%s: %s", name, pe.msg);
+}
+
+/* fig1: case 2's GL panel, its PDF, and the stress along the row through the centre. */
+static err_code panel_fig1(paper *p, err_t *e)
+{
+    const char *name = "fig1_residual_stress";
+    err_code rc = take(p, 1, name, name, "png", e);
+    char png[1200], pdf[1200], h5[1200];
+    snprintf(png, sizeof png, "%s/%s.png", p->dir, name);
+    snprintf(pdf, sizeof pdf, "%s/%s.pdf", p->dir, name);
+    if (rc || (rc = paper_png_to_pdf(png, pdf, e)))
+        return rc;
+    snprintf(h5, sizeof h5, "%s/static.h5", p->cdir[1]);
+    lattice_t lat;
+    if ((rc = lattice_create(&lat, &p->sc[1], e)))
+        return rc;
+    float *smax = malloc(lat.n * sizeof *smax), *smin = malloc(lat.n * sizeof *smin);
+    if (!smax || !smin)
+        rc = err_set(e, ERR_NOMEM, "fig1: %zu nodes", lat.n);
+    if (!rc && !(rc = snap_read(h5, "static/sigma_max", SNAP_F32, smax, lat.n, e)))
+        rc = snap_read(h5, "static/sigma_min", SNAP_F32, smin, lat.n, e);
+    FILE *f = rc ? NULL : open_csv(p, name, e);
+    if (!rc && !f)
+        rc = e->code;
+    if (f) {
+        material_props mp;
+        material_derive(&p->sc[1].material, &mp, e);
+        double rc2 = p->sc[1].material.rho * mp.cr * mp.cr;
+        int best = 0;
+        for (int r = 0; r < lat.nrows; r++)
+            if (fabs(lat.y[lat.row_start[r]]) < fabs(lat.y[lat.row_start[best]]))
+                best = r;
+        fprintf(f, "x_mm,y_mm,sigma_max_MPa,sigma_min_MPa,sigma_max_over_rho_cr2\n");
+        for (size_t i = lat.row_start[best]; i < lat.row_start[best + 1]; i++) {
+            double px, py;
+            lattice_to_plate(&lat, lat.x[i], lat.y[i], &px, &py);
+            fprintf(f, "%.5f,%.5f,%.6g,%.6g,%.6g\n", px * 1e3, py * 1e3, smax[i] * 1e-6, smin[i] * 1e-6,
+                    smax[i] / rc2);
+        }
+        rc = close_csv(f, name, e);
+    }
+    free(smax), free(smin);
+    lattice_destroy(&lat);
+    return rc;
+}
+
+/* fig2: e(r) of cases 6, 5, 2 (m = 2, 3, 5), computed from each case's own profile. */
+static err_code panel_fig2(paper *p, err_t *e)
+{
+    const char *name = "fig2_eigenstrain_profiles";
+    static const int cases[3] = {6, 5, 2};
+    enum { NP = 201 };
+    double L = p->sc[1].plate.size, x[NP], y[3][NP];
+    eigen_profile pr[3];
+    for (int q = 0; q < 3; q++)
+        pr[q] = eigen_profile_of(&p->sc[cases[q] - 1]);
+    /* out to the plate corner, 2 r / L = sqrt 2 */
+    for (int i = 0; i < NP; i++) {
+        x[i] = sqrt(2.0) * i / (NP - 1);
+        for (int q = 0; q < 3; q++)
+            y[q][i] = pr[q].fn(&pr[q], 0.5 * x[i] * L) * 1e3;
+    }
+    FILE *f = open_csv(p, name, e);
+    if (!f)
+        return e->code;
+    fprintf(f, "two_r_over_L,r_mm,e_case6,e_case5,e_case2\n");
+    for (int i = 0; i < NP; i++)
+        fprintf(f, "%.6f,%.6f,%.8g,%.8g,%.8g\n", x[i], 0.5 * x[i] * L * 1e3, y[0][i] * 1e-3,
+                y[1][i] * 1e-3, y[2][i] * 1e-3);
+    err_code rc = close_csv(f, name, e);
+    if (rc)
+        return rc;
+    plot_desc d = {.title = "eigenstrain profiles", .xlabel = "2 r / L", .ylabel = "e(r) (10^{-3})",
+                   .grid = true, .xmin = 0, .xmax = 1.5, .legend = PLOT_LEGEND_LOWER_RIGHT};
+    plot_fig *g = plot_create(&d);
+    static const plot_dash dash[3] = {PLOT_DOTTED, PLOT_DASHED, PLOT_SOLID};
+    for (int q = 0; q < 3 && g; q++) {
+        char lab[96];
+        snprintf(lab, sizeof lab, "case %d: m = %g", cases[q], p->sc[cases[q] - 1].prestress.m);
+        plot_line(g, x, y[q], NP, &(plot_style){.label = lab, .dash = dash[q]});
+    }
+    if (g) {
+        plot_vline(g, 1.0, "plate edge", NULL);
+        plot_vline(g, sqrt(2.0), "corner", NULL);
+    }
+    return save_fig(p, g, name, e);
+}
+
+static err_code panel_fig3(paper *p, err_t *e)
+{
+    err_code rc = ERR_OK;
+    for (int k = 0; k < 2 && !rc; k++) {
+        char to[96];
+        snprintf(to, sizeof to, "fig3_pattern_case%d", k + 1);
+        if (!(rc = take(p, k, "analysis/fig3_pattern", to, "png,pdf", e))) {
+            char a[1300], b[1300];
+            snprintf(a, sizeof a, "%s/analysis/fragments.csv", p->cdir[k]);
+            snprintf(b, sizeof b, "%s/%s.csv", p->dir, to);
+            rc = paper_copy(a, b, e);
+        }
+        snprintf(to, sizeof to, "fig3_area_distribution_case%d", k + 1);
+        if (!rc)
+            rc = take(p, k, "analysis/fig3_area_distribution", to, "png,pdf,csv", e);
+    }
+    return rc;
+}
+
+/* The overlays of several runs (figures_compare) for the cases in mask, drawn in a scratch
+ * folder and renamed to the panel names. */
+static err_code compare(paper *p, unsigned mask, const char *const *from, const char *const *to, int n,
+                        err_t *e)
+{
+    const analysis_t *ra[NCASE];
+    const analysis_input *ri[NCASE];
+    size_t m = 0;
+    err_code rc = ERR_OK;
+    for (int k = 0; k < NCASE && !rc; k++)
+        if (mask & CASE(k + 1) && !(rc = load_case(p, k, e)))
+            ra[m] = &p->an[k], ri[m++] = &p->in[k];
+    if (rc)
+        return rc;
+    char work[1200];
+    snprintf(work, sizeof work, "%s/.work/compare", p->dir);
+    paper_rmtree(work);
+    if ((rc = cli_mkdirs(work, e)))
+        return rc;
+    fragment_line line;
+    if ((rc = analysis_compare(ra, ri, m, work, &line, e)) || (rc = figures_compare(ra, ri, m, &line, work, e)))
+        return rc;
+    if (mask == ALL_CASES)
+        p->line = line, p->have_line = true;
+    for (int q = 0; q < n && !rc; q++) {
+        char a[1300], b[1300];
+        snprintf(a, sizeof a, "%s/%s", work, from[q]);
+        snprintf(b, sizeof b, "%s/%s", p->dir, to[q]);
+        if (rename(a, b) != 0)
+            rc = err_set(e, ERR_IO, "cannot move %s to %s: %s", a, b, strerror(errno));
+    }
+    paper_rmtree(work);
+    return rc;
+}
+
+static err_code panel_overlays(paper *p, const char *fig, err_t *e)
+{
+    static const struct {
+        unsigned mask;
+        const char *tag;
+    } sets[3] = {{CASE(1) | CASE(2), "1_2"}, {CASE(2) | CASE(3) | CASE(4), "2_3_4"},
+                 {CASE(2) | CASE(5) | CASE(6), "2_5_6"}};
+    bool nc = !strcmp(fig, "fig4");
+    err_code rc = ERR_OK;
+    for (int s = nc ? 0 : 1; s < 3 && !rc; s++) {
+        char t[3][128];
+        const char *from[3], *to[3];
+        static const char *ext[3] = {"png", "pdf", "csv"};
+        for (int q = 0; q < 3; q++) {
+            from[q] = nc ? (q == 0 ? "fig4_Nc_runs.png" : q == 1 ? "fig4_Nc_runs.pdf" : "fig4_Nc_runs.csv")
+                         : (q == 0 ? "fig6_energy_runs.png" : q == 1 ? "fig6_energy_runs.pdf" : "fig6_energy_runs.csv");
+            snprintf(t[q], sizeof t[q], "%s_cases_%s.%s", nc ? "fig4_Nc" : "fig6_energy", sets[s].tag, ext[q]);
+            to[q] = t[q];
+        }
+        /* N_c: the comparison's own panel; energy: U beside U_spring */
+        rc = compare(p, sets[s].mask, nc ? from : from + 2, nc ? to : to + 2, nc ? 3 : 1, e);
+        if (!rc && !nc) {
+            const analysis_input *ri[NCASE];
+            size_t m = 0;
+            for (int k = 0; k < NCASE; k++)
+                if (sets[s].mask & CASE(k + 1))
+                    ri[m++] = &p->in[k];
+            char stem[128];
+            snprintf(stem, sizeof stem, "fig6_energy_cases_%s", sets[s].tag);
+            rc = figures_energy_runs(ri, m, p->dir, stem, e);
+        }
+    }
+    return rc;
+}
+
+static err_code panel_fig9(paper *p, err_t *e)
+{
+    const char *from[4] = {"fig9_collapse_runs.png", "fig9_collapse_runs.pdf", "fig9_collapse.csv",
+                           "fig9_inv_b_vs_Amean.csv"};
+    const char *to[4] = {"fig9_collapse.png", "fig9_collapse.pdf", "fig9_collapse.csv",
+                         "fig9_inv_b_vs_Amean.csv"};
+    return compare(p, ALL_CASES, from, to, 4, e);
+}
+
+/* fig5: case 2's GL strip, its PDF, and the snapshots it shows. */
+static err_code panel_fig5(paper *p, err_t *e)
+{
+    const char *name = "fig5_evolution_case2";
+    err_code rc = take(p, 1, "fig5_evolution", name, "png", e);
+    char png[1200], pdf[1200], h5[1200];
+    snprintf(png, sizeof png, "%s/%s.png", p->dir, name);
+    snprintf(pdf, sizeof pdf, "%s/%s.pdf", p->dir, name);
+    if (rc || (rc = paper_png_to_pdf(png, pdf, e)) || (rc = load_case(p, 1, e)))
+        return rc;
+    snprintf(h5, sizeof h5, "%s/run.h5", p->cdir[1]);
+    snap_info *si = NULL;
+    size_t ns = 0;
+    if ((rc = snap_list(h5, &si, &ns, e)))
+        return rc;
+    const scene_t *s = &p->sc[1];
+    const analysis_input *in = &p->in[1];
+    FILE *f = open_csv(p, name, e);
+    if (!f) {
+        free(si);
+        return e->code;
+    }
+    fprintf(f, "tn_asked,tn,step,broken_bonds\n");
+    int want = s->output.n_times > 0 ? s->output.n_times : 4;
+    for (int k = 0; k < want && ns > 0 && k < 8; k++) {
+        /* the snapshot cli_render_panels picks: the one nearest the listed time */
+        double target = s->output.n_times > 0 ? s->output.times[k] : si[ns - 1].tn * (k + 1) / want;
+        size_t best = 0;
+        for (size_t q = 0; q < ns; q++)
+            if (fabs(si[q].tn - target) < fabs(si[best].tn - target))
+                best = q;
+        size_t broken = 0;
+        for (size_t q = 0; q < in->nbreaks; q++)
+            broken += in->breaks[q].step < si[best].step;
+        fprintf(f, "%.6g,%.6f,%lld,%zu\n", target, si[best].tn, (long long)si[best].step, broken);
+    }
+    free(si);
+    return close_csv(f, name, e);
+}
+
+static err_code panel_fig7(paper *p, err_t *e)
+{
+    err_code rc = take(p, 1, "analysis/fig7_crack_path", "fig7_crack_path_case2", "png,pdf,csv", e);
+    if (!rc)
+        rc = take(p, 1, "analysis/fig7_sequence", "fig7_sequence_case2", "png,pdf,csv", e);
+    return rc;
+}
+
+/* One speed panel: the analysis drawing of the chain, and its three traces as one CSV. */
+static err_code speed_panel(paper *p, int k, size_t chain, const char *to, err_t *e)
+{
+    err_code rc = load_case(p, k, e);
+    if (rc)
+        return rc;
+    const analysis_t *a = &p->an[k];
+    if (chain >= a->nsel)
+        return err_set(e, ERR_CLI, "case %d has %zu traced chains; %s needs chain %zu", k + 1, a->nsel,
+                       to, chain + 1);
+    char from[64];
+    snprintf(from, sizeof from, chain == 0 ? "analysis/fig8_crack_speed" : "analysis/fig8_crack_speed_%zu",
+             chain + 1);
+    if ((rc = take(p, k, from, to, "png,pdf", e)))
+        return rc;
+    FILE *f = open_csv(p, to, e);
+    if (!f)
+        return e->code;
+    fprintf(f, "chain,series,tn,s_mm,v_over_cr\n");
+    const struct {
+        const char *name;
+        const crack_speed *s;
+        size_t n;
+    } tr[3] = {{"single", a->sp_single[chain], a->n_single[chain]},
+               {"window", a->sp_window[chain], a->n_window[chain]},
+               {"tip", a->sp_tip[chain], a->n_tip[chain]}};
+    for (int q = 0; q < 3; q++)
+        for (size_t i = 0; i < tr[q].n; i++)
+            fprintf(f, "%ld,%s,%.6f,%.5f,%.6g\n", a->sel[chain], tr[q].name, tr[q].s[i].tn,
+                    tr[q].s[i].s * 1e3, tr[q].s[i].v);
+    return close_csv(f, to, e);
+}
+
+static err_code panel_fig8(paper *p, err_t *e)
+{
+    err_code rc = speed_panel(p, 1, 0, "fig8_crack_speed_case2_chainA", e);
+    if (!rc)
+        rc = speed_panel(p, 1, 1, "fig8_crack_speed_case2_chainB", e);
+    if (!rc)
+        rc = speed_panel(p, 3, 0, "fig8_crack_speed_case4", e);
+    return rc;
+}
+
+static err_code panel_movie(paper *p, err_t *e) { return take(p, 1, "movie", "movie_case2", "mp4", e); }
+
+static err_code panel_bonds(paper *p, err_t *e)
+{
+    err_code rc = load_case(p, 1, e);
+    if (rc)
+        return rc;
+    char work[1200], stem[1200], cache[1200];
+    snprintf(work, sizeof work, "%s/.work/bonds", p->dir);
+    snprintf(stem, sizeof stem, "%s/movie_bonds_case2", p->dir);
+    snprintf(cache, sizeof cache, "%s/.cache", p->dir);
+    paper_rmtree(work);
+    if ((rc = cli_mkdirs(work, e)))
+        return rc;
+    const char *gl = p->gl ? p->gl : p->sc[1].render.gl;
+    rc = paper_bond_movie(p->cdir[1], &p->an[1], &p->in[1], cache, work, stem, gl, &p->bonds, e);
+    paper_rmtree(work);
+    if (!rc)
+        p->have_bonds = true;
+    return rc;
+}
+
+/* --- summary --------------------------------------------------------------------------------- */
+
+static const char *const sum_cols[] = {
+    "case", "udot_r_m_per_s", "m", "eps0", "eps_b_over_eps0", "sigma_e_max_MPa", "bond_strain_max",
+    "fragments", "fragments_excluded", "A_mean_mm2", "b_per_mm2", "inv_b_mm2", "primary_cracks",
+    "branches", "micro_branches", "v_over_cr_median", "v_over_cr_p95", "frac_v_above_cr",
+    "t_frag_end", "stored_energy_left", "spring_energy_left"};
+enum { NSUM = sizeof sum_cols / sizeof sum_cols[0] };
+
+static void summary_row(const paper *p, int k, double v[NSUM])
+{
+    err_t e = {0};
+    char *js = summary_read(p->cdir[k], &e);
+    const scene_t *s = &p->sc[k];
+    v[0] = k + 1;
+    v[1] = s->impact.udot_r;
+    v[2] = s->prestress.m;
+    v[3] = s->prestress.eps0;
+    v[4] = s->fracture.eps_b / s->prestress.eps0;
+    v[5] = jnum(js, "static.sigma_e_max_MPa");
+    v[6] = jnum(js, "static.bond_strain_max");
+    v[7] = jnum(js, "analysis.fragments");
+    v[8] = jnum(js, "analysis.fragments_excluded");
+    v[9] = jnum(js, "analysis.A_mean_mm2");
+    v[10] = jnum(js, "analysis.b_per_mm2");
+    v[11] = 1.0 / v[10];
+    v[12] = jnum(js, "analysis.primary_cracks");
+    v[13] = jnum(js, "analysis.branches");
+    v[14] = jnum(js, "analysis.micro_branches");
+    v[15] = jnum(js, "analysis.v_over_cr_median");
+    v[16] = jnum(js, "analysis.v_over_cr_p95");
+    v[17] = jnum(js, "analysis.frac_v_above_cr");
+    v[18] = jnum(js, "analysis.t_last_break");
+    v[19] = jnum(js, "dynamic.stored_energy_final_J_per_m") / jnum(js, "dynamic.stored_energy_initial_J_per_m");
+    v[20] = jnum(js, "dynamic.spring_energy_final_J_per_m") / jnum(js, "dynamic.spring_energy_initial_J_per_m");
+    free(js);
+}
+
+static err_code panel_summary(paper *p, err_t *e)
+{
+    double v[NCASE][NSUM];
+    for (int k = 0; k < NCASE; k++)
+        summary_row(p, k, v[k]);
+    FILE *f = open_csv(p, "summary", e);
+    if (!f)
+        return e->code;
+    for (int c = 0; c < NSUM; c++)
+        fprintf(f, "%s%s", c ? "," : "", sum_cols[c]);
+    fputc('\n', f);
+    for (int k = 0; k < NCASE; k++)
+        for (int c = 0; c < NSUM; c++)
+            fprintf(f, "%.10g%s", v[k][c], c + 1 < NSUM ? "," : "\n");
+    err_code rc = close_csv(f, "summary", e);
+    if (rc)
+        return rc;
+
+    char path[1200];
+    snprintf(path, sizeof path, "%s/summary.md", p->dir);
+    if (!(f = fopen(path, "w")))
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    const scene_t *s = &p->sc[1];
+    bool study = s->fracture.faces == FACES_STUDY;
+    fprintf(f, "# The study's six cases: summary\n\n");
+    fprintf(f, "Crack-face reading: **`%s`** (MODEL §3c): %s\n\n", scene_faces_name(s->fracture.faces),
+            study ? "the study's algorithm as published; after a break the inelastic body force is "
+                    "recomputed over the intact bonds and the outer traction is kept, so new crack "
+                    "faces carry a load of order T*."
+                  : "a broken bond loses its stiffness and its pre-stress together; crack faces are "
+                    "free of residual traction and free fragments carry no net load.");
+    fprintf(f, "Lattice a = %g mm, plate L = %g mm, t_end = %g (2 t c_r / L), measured %s "
+               "strain, A_min = %g mm^2.\n",
+            s->lattice.a * 1e3, s->plate.size * 1e3, s->dynamics.t_end,
+            scene_measure_name(s->fracture.measure), s->analysis.min_fragment_area * 1e6);
+    if (p->nsets) {
+        fprintf(f, "Overrides applied to every case:");
+        for (int q = 0; q < p->nsets; q++)
+            fprintf(f, " `--set %s`", p->sets[q]);
+        fprintf(f, "\n");
+    }
+    fprintf(f, "\n| case | udot_r (m/s) | m | eps0 | sigma_e max (MPa) | bond strain max | fragments "
+               "(excluded) | A_mean (mm^2) | b (1/mm^2) | 1/b (mm^2) | primary | branches | "
+               "micro-branches | v/c_r median | v/c_r p95 | v > c_r | last break (2tc_r/L) | U "
+               "left | U_spring left |\n");
+    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int k = 0; k < NCASE; k++) {
+        const double *r = v[k];
+        fprintf(f, "| %d | %g | %g | %g | %.2f | %.5f | %.0f (%.0f) | %.3g | %.3g | %.3g | %.0f | %.0f | %.0f "
+                   "| %.3f | %.3f | %.3f | %.3f | %.3g | %.3g |\n",
+                k + 1, r[1], r[2], r[3], r[5], r[6], r[7], r[8], r[9], r[10], r[11], r[12], r[13], r[14],
+                r[15], r[16], r[17], r[18], r[19], r[20]);
+    }
+    fprintf(f, "\nColumns as in summary.csv (docs/paper.md): fragments are retained ones (area >= "
+               "A_min), the excluded ones in brackets; v/c_r over the finite consecutive-bond speeds "
+               "of every chain; `v > c_r` the fraction of chain steps above c_r, same-step pairs "
+               "included; U left and U_spring left the final over the initial stored and spring "
+               "energy.\n");
+    if (p->have_line && !isfinite(p->line.slope))
+        fprintf(f, "\nNo 1/b against A_mean line: fewer than two cases have an area distribution to fit.\n");
+    else if (p->have_line)
+        fprintf(f, "\nAcross the six cases 1/b = %.4g + %.4g A_mean (mm^2), R^2 = %.4f (fig9 inset).\n",
+                p->line.intercept, p->line.slope, p->line.R2);
+    if (p->have_bonds)
+        fprintf(f, "\nBond-level movie: window x %.3f..%.3f mm, y %.3f..%.3f mm, steps %lld..%lld, "
+                   "%zu bonds of which %zu break, %d frames%s.\n",
+                p->bonds.box[0] * 1e3, p->bonds.box[2] * 1e3, p->bonds.box[1] * 1e3, p->bonds.box[3] * 1e3,
+                (long long)p->bonds.step0, (long long)p->bonds.step1, p->bonds.bonds, p->bonds.broken,
+                p->bonds.frames, p->bonds.mismatched ? " (re-run breaks differ from the log!)" : "");
+    return fclose(f) == 0 ? ERR_OK : err_set(e, ERR_IO, "cannot write %s", path);
+}
+
+/* --- command ---------------------------------------------------------------------------------- */
+
+static int parse(int argc, char **argv, paper *p, const char **out)
+{
+    p->want = (1u << NPANEL) - 1;
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        bool more = i + 1 < argc;
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            fputs(help, stdout);
+            return -1;
+        } else if (!strcmp(s, "--out") && more) {
+            *out = argv[++i];
+        } else if (!strcmp(s, "--set") && more) {
+            if (p->nsets == MAX_SETS) {
+                fprintf(stderr, "rupert: error: at most %d --set options\n", MAX_SETS);
+                return 2;
+            }
+            p->sets[p->nsets++] = argv[++i];
+        } else if (!strcmp(s, "--only") && more) {
+            char list[512];
+            snprintf(list, sizeof list, "%s", argv[++i]);
+            p->want = 0;
+            for (char *t = strtok(list, ","); t; t = strtok(NULL, ",")) {
+                int q = 0;
+                while (q < NPANEL && strcmp(panels[q].id, t))
+                    q++;
+                if (q == NPANEL) {
+                    fprintf(stderr, "rupert: error: --only: unknown item '%s' (items: fig1 .. fig9, movie, "
+                                    "bonds, summary)\n", t);
+                    return 2;
+                }
+                p->want |= 1u << q;
+            }
+        } else if (!strcmp(s, "--threads") && more) {
+            char *end;
+            long t = strtol(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 1024) {
+                fprintf(stderr, "rupert: error: --threads wants a whole number from 1 to 1024, got '%s'\n", argv[i]);
+                return 2;
+            }
+            p->threads = (int)t;
+        } else if (!strcmp(s, "--scenes") && more) {
+            snprintf(p->scenes, sizeof p->scenes, "%s", argv[++i]);
+        } else if (!strcmp(s, "--gl") && more) {
+            p->gl = argv[++i];
+        } else if (!strcmp(s, "--force")) {
+            p->force = true;
+        } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
+            cli_quiet = true;
+        } else {
+            fprintf(stderr, "rupert: error: unknown or incomplete option '%s' (see rupert paper --help)\n", s);
+            return 2;
+        }
+    }
+    return 0;
+}
+
+static void free_paper(paper *p)
+{
+    for (int k = 0; k < NCASE; k++) {
+        free(p->yaml[k]);
+        if (p->loaded[k]) {
+            analysis_free(&p->an[k]);
+            analysis_input_free(&p->in[k]);
+        }
+    }
+    if (p->timing)
+        fclose(p->timing);
+}
+
+int cmd_paper(int argc, char **argv)
+{
+    static paper P;
+    paper *p = &P;
+    memset(p, 0, sizeof *p);
+    p->t0 = now();
+    const char *out = NULL;
+    int rc0 = parse(argc, argv, p, &out);
+    if (rc0)
+        return rc0 < 0 ? 0 : rc0;
+    if (!p->scenes[0])
+        snprintf(p->scenes, sizeof p->scenes, "%s",
+                 access("scenes/paper/base.yaml", R_OK) == 0 ? "scenes/paper" : RUPERT_SOURCE_DIR "/scenes/paper");
+    for (int k = 0; k < NCASE; k++) {
+        snprintf(p->path[k], sizeof p->path[k], "%.900s/case%d.yaml", p->scenes, k + 1);
+        err_t e = {0};
+        if (scene_load(&p->sc[k], p->path[k], p->sets, p->nsets, &e)) {
+            cli_print_error(&e);
+            free_paper(p);
+            return err_exit_status(e.code);
+        }
+        if (!p->sc[k].dynamics.on || !p->sc[k].analysis.on || !p->sc[k].fracture.on) {
+            fprintf(stderr, "rupert: error: %s: the paper's cases need dynamics, fracture and analysis on\n",
+                    p->path[k]);
+            free_paper(p);
+            return 2;
+        }
+        p->yaml[k] = scene_text(&p->sc[k]);
+        p->work[k] = (double)lattice_count_nodes(&p->sc[k]) * (double)case_steps(&p->sc[k]);
+    }
+    if (out)
+        snprintf(p->dir, sizeof p->dir, "%s", out);
+    else
+        snprintf(p->dir, sizeof p->dir, "outputs/paper-%s", scene_faces_name(p->sc[1].fracture.faces));
+    for (int k = 0; k < NCASE; k++)
+        snprintf(p->cdir[k], sizeof p->cdir[k], "%.900s/case%d", p->dir, k + 1);
+    err_t e = {0};
+    char logs[1100], tpath[1100];
+    snprintf(logs, sizeof logs, "%.900s/logs", p->dir);
+    if (cli_mkdirs(logs, &e)) {
+        cli_print_error(&e);
+        free_paper(p);
+        return 1;
+    }
+    unsigned mask = 0;
+    for (int q = 0; q < NPANEL; q++)
+        if (p->want & (1u << q))
+            mask |= panels[q].cases;
+    for (int k = 0; k < NCASE; k++)
+        if (mask & CASE(k + 1) && (p->force || case_state(p, k) != CASE_FINISHED))
+            p->pending += case_estimate(p, k);
+    p->pending += 2.0 * NPANEL;
+    snprintf(tpath, sizeof tpath, "%.900s/timing.csv", p->dir);
+    p->timing = fopen(tpath, "w");
+    if (p->timing)
+        fprintf(p->timing, "item,action,seconds,static_s,dynamic_s\n");
+    cli_log("paper: %s reading, a = %g mm, into %s", scene_faces_name(p->sc[1].fracture.faces),
+            p->sc[1].lattice.a * 1e3, p->dir);
+
+    int status = run_cases(p, mask);
+    for (int q = 0; q < NPANEL && !status; q++) {
+        if (!(p->want & (1u << q)))
+            continue;
+        const char *id = panels[q].id;
+        double t0 = now();
+        err_code rc;
+        if (!strcmp(id, "fig1")) rc = panel_fig1(p, &e);
+        else if (!strcmp(id, "fig2")) rc = panel_fig2(p, &e);
+        else if (!strcmp(id, "fig3")) rc = panel_fig3(p, &e);
+        else if (!strcmp(id, "fig4") || !strcmp(id, "fig6")) rc = panel_overlays(p, id, &e);
+        else if (!strcmp(id, "fig5")) rc = panel_fig5(p, &e);
+        else if (!strcmp(id, "fig7")) rc = panel_fig7(p, &e);
+        else if (!strcmp(id, "fig8")) rc = panel_fig8(p, &e);
+        else if (!strcmp(id, "fig9")) rc = panel_fig9(p, &e);
+        else if (!strcmp(id, "movie")) rc = panel_movie(p, &e);
+        else if (!strcmp(id, "bonds")) rc = panel_bonds(p, &e);
+        else rc = panel_summary(p, &e);
+        double dt = now() - t0;
+        int left = 0;
+        for (int r = q + 1; r < NPANEL; r++)
+            left += (p->want >> r) & 1u;
+        p->pending = 2.0 * left;
+        if (p->timing)
+            fprintf(p->timing, "%s,%s,%.3f,nan,nan\n", id, rc ? "failed" : "drawn", dt);
+        if (rc) {
+            cli_print_error(&e);
+            status = err_exit_status(rc);
+            break;
+        }
+        report(p, "%-7s %s, %.1f s", id, panels[q].what, dt);
+    }
+    char work[1100];
+    snprintf(work, sizeof work, "%.900s/.work", p->dir);
+    paper_rmtree(work);
+    if (!status)
+        cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", now() - p->t0, p->started,
+                p->reused, p->dir);
+    free_paper(p);
+    return status;
+}
