@@ -1011,5 +1011,8 @@ int cmd_paper(int argc, char **argv)
         cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", now() - p->t0, p->started,
                 p->reused, p->dir);
     free_paper(p);
+    /* every figure is destroyed by now: cairo's and fontconfig's caches go too, so that
+     * LeakSanitizer reports only real leaks */
+    plot_shutdown();
     return status;
 }
