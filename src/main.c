@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "plot.h"
 
 static const char help[] =
     "rupert: how residually stressed (chemically toughened) glass shatters, on a triangular\n"
@@ -48,8 +49,11 @@ int main(int argc, char **argv)
         {"paper", cmd_paper},
     };
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
-        if (!strcmp(argv[1], cmds[k].name))
-            return cmds[k].fn(argc - 1, argv + 1);
+        if (!strcmp(argv[1], cmds[k].name)) {
+            int status = cmds[k].fn(argc - 1, argv + 1);
+            plot_shutdown(); /* cairo's and fontconfig's caches: nothing left for leak checkers */
+            return status;
+        }
     fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, render, bench; see rupert --help)\n",
             argv[1]);
     return 2;

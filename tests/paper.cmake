@@ -3,9 +3,7 @@
 rupert_test(test_paper SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_paper.c ARGS $<TARGET_FILE:rupert> TIMEOUT 600)
 add_dependencies(test_paper rupert)
 if(RUPERT_SANITIZE)
-  # The bond-level movie renders in this process (Mesa's exit-time allocations).  The cases
-  # are `rupert run` children whose analysis panels leave fontconfig's caches allocated at
-  # exit, which LeakSanitizer reports, so the sanitizer pass leaves this test out (-LE slow).
-  set_tests_properties(test_paper PROPERTIES LABELS slow
+  # The bond-level movie renders in this process: Mesa's exit-time allocations are suppressed.
+  set_tests_properties(test_paper PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
