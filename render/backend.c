@@ -1,5 +1,6 @@
 /* backend.c: GL contexts from OSMesa or from EGL's Mesa surfaceless platform. */
 #include "backend.h"
+#include "status.h"
 
 #include <glad/gl.h>
 
@@ -25,19 +26,6 @@ struct backend {
 static pthread_mutex_t backend_lock = PTHREAD_MUTEX_INITIALIZER;
 static int egl_users;
 
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
-{
-    if (e) {
-        va_list ap;
-        va_start(ap, fmt);
-        e->code = code;
-        vsnprintf(e->msg, sizeof e->msg, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 void *backend_proc(backend *b, const char *name)
 {
@@ -57,10 +45,10 @@ static render_status load_gl(backend *b, render_error *e)
     int version = gladLoadGLUserPtr(load_proc, b);
     pthread_mutex_unlock(&backend_lock);
     if (!version)
-        return fail(e, RENDER_BACKEND, "%s: cannot load the GL 3.3 entry points",
+        return render_fail(e, RENDER_BACKEND, "%s: cannot load the GL 3.3 entry points",
                     render_backend_name(b->kind));
     if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 33)
-        return fail(e, RENDER_BACKEND, "%s: GL %d.%d context, 3.3 core needed",
+        return render_fail(e, RENDER_BACKEND, "%s: GL %d.%d context, 3.3 core needed",
                     render_backend_name(b->kind), GLAD_VERSION_MAJOR(version),
                     GLAD_VERSION_MINOR(version));
     return RENDER_OK;
@@ -74,7 +62,7 @@ static render_status create_osmesa(backend *b, render_error *e)
                            OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
     b->osm = OSMesaCreateContextAttribs(attribs, NULL);
     if (!b->osm)
-        return fail(e, RENDER_BACKEND, "osmesa: OSMesaCreateContextAttribs (3.3 core) failed");
+        return render_fail(e, RENDER_BACKEND, "osmesa: OSMesaCreateContextAttribs (3.3 core) failed");
     return backend_make_current(b, e);
 }
 
@@ -83,10 +71,10 @@ static render_status create_egl(backend *b, render_error *e)
     PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
         (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
     if (!get_display)
-        return fail(e, RENDER_BACKEND, "egl: eglGetPlatformDisplayEXT is not available");
+        return render_fail(e, RENDER_BACKEND, "egl: eglGetPlatformDisplayEXT is not available");
     b->dpy = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
     if (b->dpy == EGL_NO_DISPLAY)
-        return fail(e, RENDER_BACKEND, "egl: no display on the Mesa surfaceless platform");
+        return render_fail(e, RENDER_BACKEND, "egl: no display on the Mesa surfaceless platform");
     pthread_mutex_lock(&backend_lock);
     EGLint major, minor;
     EGLBoolean ok = eglInitialize(b->dpy, &major, &minor);
@@ -95,10 +83,10 @@ static render_status create_egl(backend *b, render_error *e)
     pthread_mutex_unlock(&backend_lock);
     if (!ok) {
         b->dpy = EGL_NO_DISPLAY;
-        return fail(e, RENDER_BACKEND, "egl: eglInitialize failed (0x%x)", eglGetError());
+        return render_fail(e, RENDER_BACKEND, "egl: eglInitialize failed (0x%x)", eglGetError());
     }
     if (!eglBindAPI(EGL_OPENGL_API))
-        return fail(e, RENDER_BACKEND, "egl: eglBindAPI(EGL_OPENGL_API) failed (0x%x)",
+        return render_fail(e, RENDER_BACKEND, "egl: eglBindAPI(EGL_OPENGL_API) failed (0x%x)",
                     eglGetError());
     const EGLint cfg_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, 0,
                                   EGL_NONE};
@@ -111,7 +99,7 @@ static render_status create_egl(backend *b, render_error *e)
                                   EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
     b->egl = eglCreateContext(b->dpy, cfg, EGL_NO_CONTEXT, ctx_attribs);
     if (b->egl == EGL_NO_CONTEXT)
-        return fail(e, RENDER_BACKEND, "egl: eglCreateContext (3.3 core) failed (0x%x)",
+        return render_fail(e, RENDER_BACKEND, "egl: eglCreateContext (3.3 core) failed (0x%x)",
                     eglGetError());
     return backend_make_current(b, e);
 }
@@ -121,7 +109,7 @@ render_status backend_create(backend **out, render_backend kind, render_error *e
     *out = NULL;
     backend *b = calloc(1, sizeof *b);
     if (!b)
-        return fail(e, RENDER_NOMEM, "backend: out of memory");
+        return render_fail(e, RENDER_NOMEM, "backend: out of memory");
     b->kind = kind;
     b->dpy = EGL_NO_DISPLAY;
     b->egl = EGL_NO_CONTEXT;
@@ -131,7 +119,7 @@ render_status backend_create(backend **out, render_backend kind, render_error *e
     else if (kind == RENDER_BACKEND_EGL)
         st = create_egl(b, e);
     else
-        st = fail(e, RENDER_ARG, "backend: unknown backend %d", (int)kind);
+        st = render_fail(e, RENDER_ARG, "backend: unknown backend %d", (int)kind);
     if (st == RENDER_OK)
         st = load_gl(b, e);
     if (st != RENDER_OK) {
@@ -146,9 +134,9 @@ render_status backend_make_current(backend *b, render_error *e)
 {
     if (b->kind == RENDER_BACKEND_OSMESA) {
         if (!OSMesaMakeCurrent(b->osm, b->osm_buf, GL_UNSIGNED_BYTE, 16, 16))
-            return fail(e, RENDER_BACKEND, "osmesa: OSMesaMakeCurrent failed");
+            return render_fail(e, RENDER_BACKEND, "osmesa: OSMesaMakeCurrent failed");
     } else if (!eglMakeCurrent(b->dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, b->egl)) {
-        return fail(e, RENDER_BACKEND, "egl: eglMakeCurrent without a surface failed (0x%x)",
+        return render_fail(e, RENDER_BACKEND, "egl: eglMakeCurrent without a surface failed (0x%x)",
                     eglGetError());
     }
     return RENDER_OK;

@@ -1,5 +1,6 @@
 /* render.c: the renderer: GL state, frame layout, layers, overlays, readback, still panels. */
 #include "render.h"
+#include "status.h"
 
 #include <glad/gl.h>
 
@@ -65,9 +66,7 @@ const char *render_status_name(render_status s)
     return (unsigned)s < RENDER_STATUS_COUNT ? status_names[s] : "UNKNOWN";
 }
 
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
+render_status render_fail(render_error *e, render_status code, const char *fmt, ...)
 {
     if (e) {
         va_list ap;
@@ -83,10 +82,10 @@ render_status render_image_alloc(render_image *img, int width, int height, rende
 {
     memset(img, 0, sizeof *img);
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        return fail(e, RENDER_ARG, "image size %d x %d out of range 1..16384", width, height);
+        return render_fail(e, RENDER_ARG, "image size %d x %d out of range 1..16384", width, height);
     img->rgb = calloc((size_t)width * (size_t)height, 3);
     if (!img->rgb)
-        return fail(e, RENDER_NOMEM, "image %d x %d: out of memory", width, height);
+        return render_fail(e, RENDER_NOMEM, "image %d x %d: out of memory", width, height);
     img->width = width;
     img->height = height;
     return RENDER_OK;
@@ -105,7 +104,7 @@ render_status render_backend_parse(const char *name, render_backend *out, render
     else if (name && strcmp(name, "egl") == 0)
         *out = RENDER_BACKEND_EGL;
     else
-        return fail(e, RENDER_ARG, "GL backend '%s': expected osmesa or egl",
+        return render_fail(e, RENDER_ARG, "GL backend '%s': expected osmesa or egl",
                     name ? name : "(null)");
     return RENDER_OK;
 }
@@ -141,7 +140,7 @@ static render_status gl_check(render_error *e, const char *where)
 {
     GLenum err = glGetError();
     if (err != GL_NO_ERROR)
-        return fail(e, RENDER_GL, "%s: GL error 0x%x", where, err);
+        return render_fail(e, RENDER_GL, "%s: GL error 0x%x", where, err);
     return RENDER_OK;
 }
 
@@ -154,11 +153,11 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
     if (!opt.height)
         opt.height = 720;
     if (opt.width < 16 || opt.height < 16 || opt.width > 8192 || opt.height > 8192)
-        return fail(e, RENDER_ARG, "render size %d x %d out of range 16..8192", opt.width,
+        return render_fail(e, RENDER_ARG, "render size %d x %d out of range 16..8192", opt.width,
                     opt.height);
     render_ctx *r = calloc(1, sizeof *r);
     if (!r)
-        return fail(e, RENDER_NOMEM, "renderer: out of memory");
+        return render_fail(e, RENDER_NOMEM, "renderer: out of memory");
     r->w = opt.width;
     r->h = opt.height;
     r->fs = (int)lround(r->h / 40.0);
@@ -172,7 +171,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         free(r->mask);
         free(r->img);
         free(r);
-        return fail(e, RENDER_NOMEM, "renderer: out of memory");
+        return render_fail(e, RENDER_NOMEM, "renderer: out of memory");
     }
     for (size_t p = 0; p < (size_t)r->w * (size_t)r->h; p++)
         memcpy(r->img + 4 * p, (const uint8_t[4]){BG_U8, BG_U8, BG_U8, 255}, 4);
@@ -200,7 +199,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
     glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, r->w, r->h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->rb);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-        st = fail(e, RENDER_GL, "renderer: %d x %d RGBA8 framebuffer incomplete", r->w, r->h);
+        st = render_fail(e, RENDER_GL, "renderer: %d x %d RGBA8 framebuffer incomplete", r->w, r->h);
         goto fail;
     }
     glGenVertexArrays(1, &r->vao);
@@ -693,7 +692,7 @@ static render_status mesh_indices(render_ctx *r, const render_grid *g, render_er
     size_t n = (size_t)(g->cols - 1) * (size_t)(g->rows - 1) * 6;
     uint32_t *idx = malloc((n ? n : 1) * sizeof *idx);
     if (!idx)
-        return fail(e, RENDER_NOMEM, "mesh: out of memory");
+        return render_fail(e, RENDER_NOMEM, "mesh: out of memory");
     size_t m = 0;
     for (int k = 0; k + 1 < g->rows; k++) {
         bool shifted = ((k + parity) & 1) != 0; /* row k+1 sits a/2 to the left of row k */
@@ -885,7 +884,7 @@ static render_status draw_bonds(render_ctx *r, const render_frame *f, const view
     if (r->capseg < n) {
         float *b = realloc(r->segbuf, n * 4 * sizeof *b);
         if (!b)
-            return fail(e, RENDER_NOMEM, "bonds: out of memory");
+            return render_fail(e, RENDER_NOMEM, "bonds: out of memory");
         r->segbuf = b;
         r->capseg = n;
     }
@@ -926,7 +925,7 @@ static render_status draw_fronts(render_ctx *r, const render_frame *f, const vie
         if (r->capseg < n) {
             float *b = realloc(r->segbuf, n * 4 * sizeof *b);
             if (!b)
-                return fail(e, RENDER_NOMEM, "fronts: out of memory");
+                return render_fail(e, RENDER_NOMEM, "fronts: out of memory");
             r->segbuf = b;
             r->capseg = n;
         }
@@ -1027,10 +1026,10 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     const render_grid *g = &f->grid;
     bool has_grid = g->cols > 0 && g->rows > 0 && (f->field.values || f->fragment_id);
     if (has_grid && !(g->a > 0 && g->h > 0))
-        return fail(e, RENDER_ARG, "frame grid: spacing a = %g and pitch h = %g must be > 0",
+        return render_fail(e, RENDER_ARG, "frame grid: spacing a = %g and pitch h = %g must be > 0",
                     g->a, g->h);
     if (g->cols > 16384 || g->rows > 16384)
-        return fail(e, RENDER_ARG, "frame grid %d x %d: at most 16384 per side", g->cols,
+        return render_fail(e, RENDER_ARG, "frame grid %d x %d: at most 16384 per side", g->cols,
                     g->rows);
     limits l = {0, 1, RENDER_CMAP_VIRIDIS};
     bool has_field = has_grid && !f->fragment_id;
@@ -1153,9 +1152,9 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
                           render_error *e)
 {
     if (!r || !f || !img || !img->rgb)
-        return fail(e, RENDER_ARG, "render_draw: NULL renderer, frame or image");
+        return render_fail(e, RENDER_ARG, "render_draw: NULL renderer, frame or image");
     if (img->width != r->w || img->height != r->h)
-        return fail(e, RENDER_ARG, "render_draw: image %d x %d, renderer %d x %d", img->width,
+        return render_fail(e, RENDER_ARG, "render_draw: image %d x %d, renderer %d x %d", img->width,
                     img->height, r->w, r->h);
     render_status st = begin(r, e);
     if (st == RENDER_OK)
@@ -1174,7 +1173,7 @@ render_status render_panels(const render_panels_options *o, const render_frame *
     if (out)
         memset(out, 0, sizeof *out);
     if (!o || !frames || n < 1)
-        return fail(e, RENDER_ARG, "render_panels: no frames");
+        return render_fail(e, RENDER_ARG, "render_panels: no frames");
     int pw = o->panel_width ? o->panel_width : 640, ph = o->panel_height ? o->panel_height : 640;
     /* Shared limits: the union over the panels, or the first frame's fixed ones. */
     const render_frame *f0 = &frames[0];

@@ -2,6 +2,7 @@
  * encoding the movie off the engine's thread, and a writer thread for the PNG frames. */
 #define _GNU_SOURCE /* SCHED_IDLE */
 #include "render.h"
+#include "status.h"
 
 #include "image.h"
 #include "movie.h"
@@ -67,19 +68,6 @@ static double now_ms(void)
     return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static render_status fail(render_error *e, render_status code, const char *fmt, ...)
-{
-    if (e) {
-        va_list ap;
-        va_start(ap, fmt);
-        e->code = code;
-        vsnprintf(e->msg, sizeof e->msg, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 static char *dup_str(const char *s)
 {
@@ -158,7 +146,7 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
     size_t size = 0;
     char *mem = take_block(s, total, &size);
     if (!mem)
-        return fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
+        return render_fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
                     total);
     const void *src[8] = {f->field.values, f->fragment_id, f->ux, f->uy,
                           f->broken, f->breaking, f->bonds, f->labels};
@@ -308,7 +296,7 @@ static void *stream_main(void *arg)
         if (pthread_create(&w.thread, NULL, writer_main, s) == 0)
             writing = true;
         else
-            st = fail(&e, RENDER_THREAD, "render stream: cannot start the PNG writer thread");
+            st = render_fail(&e, RENDER_THREAD, "render stream: cannot start the PNG writer thread");
     }
     pthread_mutex_lock(&s->lock);
     s->ready = true;
@@ -399,10 +387,10 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
 {
     *out = NULL;
     if (!o)
-        return fail(e, RENDER_ARG, "render stream: no options");
+        return render_fail(e, RENDER_ARG, "render stream: no options");
     render_stream *s = calloc(1, sizeof *s);
     if (!s)
-        return fail(e, RENDER_NOMEM, "render stream: out of memory");
+        return render_fail(e, RENDER_NOMEM, "render stream: out of memory");
     s->o = *o;
     s->cap = o->queue > 0 ? o->queue : 3;
     s->q = calloc((size_t)s->cap, sizeof *s->q);
@@ -422,13 +410,13 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
         free(font);
         free(shaders);
         stream_free(s);
-        return fail(e, RENDER_NOMEM, "render stream: out of memory");
+        return render_fail(e, RENDER_NOMEM, "render stream: out of memory");
     }
     if (pthread_create(&s->thread, NULL, stream_main, s) != 0) {
         free(font);
         free(shaders);
         stream_free(s);
-        return fail(e, RENDER_THREAD, "render stream: cannot start the render thread");
+        return render_fail(e, RENDER_THREAD, "render stream: cannot start the render thread");
     }
     pthread_mutex_lock(&s->lock);
     while (!s->ready)
@@ -456,7 +444,7 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
 render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e)
 {
     if (!s || !f)
-        return fail(e, RENDER_ARG, "render stream: NULL stream or frame");
+        return render_fail(e, RENDER_ARG, "render stream: NULL stream or frame");
     job j;
     render_status st = copy_frame(s, f, &j, e);
     if (st != RENDER_OK)

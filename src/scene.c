@@ -1645,3 +1645,15 @@ void scene_write_yaml(const scene_t *s, void *file)
     fputs(": every default filled in\n", f);
     write_section(f, s, "", 0);
 }
+
+char *scene_yaml_text(const scene_t *s)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    scene_write_yaml(s, f);
+    fclose(f);
+    return buf;
+}

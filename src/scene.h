@@ -138,6 +138,10 @@ err_code scene_validate(const scene_t *s, err_t *e);
 /* Writes the resolved scene as YAML, every default filled in (what `rupert check` prints). */
 void scene_write_yaml(const scene_t *s, void *file /* FILE* */);
 
+/* The same YAML as one malloc'ed string (what run folders and HDF5 files store); NULL when
+ * out of memory. */
+char *scene_yaml_text(const scene_t *s);
+
 /* Names of enumerations, for printing and HDF5 attributes. */
 const char *scene_profile_name(profile_kind k);
 const char *scene_measure_name(strain_measure k);

@@ -145,18 +145,6 @@ static double case_estimate(const paper *p, int k)
     return p->work[k] / rate;
 }
 
-static char *scene_text(const scene_t *s)
-{
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    if (!f)
-        return NULL;
-    scene_write_yaml(s, f);
-    fclose(f);
-    return buf;
-}
-
 static char *read_text(const char *path)
 {
     FILE *f = fopen(path, "rb");
@@ -940,7 +928,7 @@ int cmd_paper(int argc, char **argv)
             free_paper(p);
             return 2;
         }
-        p->yaml[k] = scene_text(&p->sc[k]);
+        p->yaml[k] = scene_yaml_text(&p->sc[k]);
         p->work[k] = (double)lattice_count_nodes(&p->sc[k]) * (double)case_steps(&p->sc[k]);
     }
     if (out)

@@ -135,18 +135,6 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
     return 0;
 }
 
-static char *scene_text(const scene_t *s)
-{
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    if (!f)
-        return NULL;
-    scene_write_yaml(s, f);
-    fclose(f);
-    return buf;
-}
-
 static int rm_entry(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
 {
     (void)sb, (void)flag, (void)ftw;
@@ -281,7 +269,7 @@ int cmd_run(int argc, char **argv)
         cli_print_error(&e);
         return err_exit_status(e.code);
     }
-    char *yaml = scene_text(&s);
+    char *yaml = scene_yaml_text(&s);
     char path[1100];
     snprintf(path, sizeof path, "%s/scene.yaml", out);
     FILE *sf = fopen(path, "w");
