@@ -174,11 +174,11 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->ux = padded(n, pad), st->uy = padded(n, pad);
     st->uxp = padded(n, pad), st->uyp = padded(n, pad);
     st->lam = lattice_alloc(n + 2 * pad, sizeof(float));
-    st->row_acc = lattice_alloc((size_t)lat->nrows * 5, sizeof(double));
+    st->row_acc = lattice_alloc((size_t)lat->nrows * 6, sizeof(double));
     st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
     st->wd_len = (maxrow + 7) / 8 * 8;
-    st->wd = lattice_alloc((size_t)st->nthreads * st->wd_len, sizeof(double));
-    st->cand_cap = 1024;
+    st->wd = lattice_alloc((size_t)st->nthreads * 6 * st->wd_len, sizeof(double));
+    st->cand_cap = 1024 * (size_t)st->nthreads;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
     st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
     if (st->prestress) {
@@ -449,6 +449,9 @@ static inline size_t mask_run(const uint8_t *mask, size_t i, size_t end, bool fu
     return j - i;
 }
 
+/* Thread t's row scratch: six arrays of wd_len doubles. */
+static inline double *thread_wd(const step_state *st, int t) { return st->wd + (size_t)t * 6 * st->wd_len; }
+
 /* Sum of w[0 .. n) in a fixed order: eight interleaved partial sums, then those in order.
  * The order does not depend on the vector width, so every clone gives the same bits. */
 static inline double sum8(const double *restrict w, size_t n)
@@ -546,7 +549,7 @@ static void pass_one(step_state *st)
 #pragma omp parallel num_threads(st->nthreads)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
-        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), st->wd + (size_t)t * st->wd_len);
+        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), thread_wd(st, t));
     }
 }
 
@@ -562,85 +565,85 @@ static bool row_quiet(const step_state *st, int k, double thr)
     return a + (a > b ? a : b) < thr;
 }
 
-static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
+/* Candidates of row k into cb/cs (thread slice of capacity cap); returns the new count c. */
+static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restrict hot, size_t *cb,
+                         double *cs, size_t c, size_t cap)
 {
     const lattice_t *lat = st->lat;
-    const int nrows = lat->nrows;
+    const long *off = lat->row_off[k];
+    const long o0 = off[0], o1 = off[1], o2 = off[2];
+    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
+    const float *restrict lam = st->lam;
+    /* A node is hot when some forward bond could pass the pair bound: the largest forward
+     * neighbour's measure (lam is allocated past n, zero there) decides, masks ignored. */
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        float a = lam[i + o0], b = lam[i + o1], d = lam[i + o2];
+        float m = a > b ? a : b;
+        m = m > d ? m : d;
+        hot[i - i0] = (double)lam[i] + (double)m >= thr;
+    }
+    for (size_t i = i0; i < i1; i++) {
+        if (i + 8 <= i1) {
+            uint64_t w;
+            memcpy(&w, hot + (i - i0), 8);
+            if (!w) {
+                i += 7;
+                continue;
+            }
+        }
+        if (!hot[i - i0])
+            continue;
+        unsigned m = lat->mask[i];
+        for (int d = 0; d < 3; d++) {
+            if (!(m >> d & 1))
+                continue;
+            size_t j = (size_t)((long)i + off[d]);
+            if ((double)lam[i] + (double)lam[j] < thr)
+                continue;
+            size_t b = 3 * i + (size_t)d;
+            double s = field_bond_strain(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b);
+            if (s >= bond_threshold(st, b)) {
+                if (c < cap)
+                    cb[c] = b, cs[c] = s;
+                c++;
+            }
+        }
+    }
+    return c;
+}
+
+static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
+{
+    const int nrows = st->lat->nrows;
     double thr = 2.0 * st->eps_b * (1.0 - fabs(st->scatter)) * (1.0 - 1e-6);
     size_t counts[256] = {0};
     int nt = st->nthreads > 256 ? 256 : st->nthreads;
-    bool overflow = false;
-    size_t cap = st->cand_cap;
+    size_t cap = st->cand_cap / (size_t)nt;
+    /* One pass: thread t fills its own slice t * cap of the lists, which are then joined in
+     * thread order, that is in bond order for any thread count. */
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
         int k0 = (int)((long)nrows * t / T), k1 = (int)((long)nrows * (t + 1) / T);
-        /* First count, then fill: thread t's slice of the list starts after threads < t. */
+        uint8_t *hot = (uint8_t *)(thread_wd(st, t));
+        size_t *cb = st->cand + (size_t)t * cap;
+        double *cs = st->cand_strain + (size_t)t * cap;
         size_t c = 0;
-        for (int k = k0; k < k1; k++) {
-            if (row_quiet(st, k, thr))
-                continue;
-            const long *off = lat->row_off[k];
-            for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
-                unsigned m = lat->mask[i];
-                for (int d = 0; d < 3; d++) {
-                    if (!(m >> d & 1))
-                        continue;
-                    size_t j = (size_t)((long)i + off[d]);
-                    if ((double)st->lam[i] + (double)st->lam[j] < thr)
-                        continue;
-                    size_t b = 3 * i + (size_t)d;
-                    double s = field_bond_strain(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b);
-                    if (s >= bond_threshold(st, b))
-                        c++;
-                }
-            }
-        }
+        for (int k = k0; k < k1; k++)
+            if (!row_quiet(st, k, thr))
+                c = row_breaks(st, k, thr, hot, cb, cs, c, cap);
         counts[t] = c;
-#pragma omp barrier
-        size_t start = 0;
-        for (int q = 0; q < t; q++)
-            start += counts[q];
-        size_t total = 0;
-        for (int q = 0; q < T; q++)
-            total += counts[q];
-        if (total > cap) {
-#pragma omp single
-            overflow = true;
-        } else {
-            size_t w = start;
-            for (int k = k0; k < k1; k++) {
-                if (row_quiet(st, k, thr))
-                    continue;
-                const long *off = lat->row_off[k];
-                for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
-                    unsigned m = lat->mask[i];
-                    for (int d = 0; d < 3; d++) {
-                        if (!(m >> d & 1))
-                            continue;
-                        size_t j = (size_t)((long)i + off[d]);
-                        if ((double)st->lam[i] + (double)st->lam[j] < thr)
-                            continue;
-                        size_t b = 3 * i + (size_t)d;
-                        double s = field_bond_strain(lat, st->ux, st->uy,
-                                                     st->elastic ? st->e : NULL, b);
-                        if (s >= bond_threshold(st, b)) {
-                            st->cand[w] = b;
-                            st->cand_strain[w] = s;
-                            w++;
-                        }
-                    }
-                }
-            }
-        }
     }
-    size_t total = 0;
-    for (int q = 0; q < nt; q++)
+    size_t need = 0, total = 0;
+    for (int q = 0; q < nt; q++) {
+        need = counts[q] > need ? counts[q] : need;
         total += counts[q];
-    if (overflow) {
+    }
+    if (need > cap) {
         /* Grow (rare: a step that breaks more bonds than ever before) and search again. */
         size_t nc = st->cand_cap;
-        while (nc < total)
+        while (nc / (size_t)nt < need)
             nc *= 2;
         size_t *c2 = realloc(st->cand, nc * sizeof *c2);
         if (!c2)
@@ -652,6 +655,12 @@ static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
         st->cand_strain = s2;
         st->cand_cap = nc;
         return find_breaks(st, ncand, e);
+    }
+    size_t w = counts[0];
+    for (int q = 1; q < nt; q++) {
+        memmove(st->cand + w, st->cand + (size_t)q * cap, counts[q] * sizeof *st->cand);
+        memmove(st->cand_strain + w, st->cand_strain + (size_t)q * cap, counts[q] * sizeof *st->cand_strain);
+        w += counts[q];
     }
     *ncand = total;
     return ERR_OK;
@@ -779,71 +788,176 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
     return ERR_OK;
 }
 
+/* The energy terms per node, written to the row scratch w (six arrays of stride ws, index
+ * i - i0): spring energy 2 U_spring and cross term sum F(u_N) . du_{N-1} over the forward
+ * bonds (per unit mass), kinetic |v|^2, load potential -f . (u_{N-1} + u_N)/2, crack-face
+ * term e . (u_{N-1} + u_N)/2, stored-energy density of MODEL §6 at u_N (J/m^3). */
+enum { E_SPRING, E_CROSS, E_LOADS, E_KIN, E_FACES, E_STORED, E_TERMS };
+
+/* Full nodes [i0, i1) (mask 63: never driven or removed): forward bonds and the pair-form
+ * strain of row_full. */
+static inline __attribute__((always_inline)) void
+energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off, double *restrict w,
+            size_t ws, const bool pre, const bool study)
+{
+    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
+    const double *restrict ux = st->ux, *restrict uy = st->uy, *restrict px = st->uxp, *restrict py = st->uyp;
+    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy, *restrict fex = st->fex,
+                 *restrict fey = st->fey, *restrict ee = st->e;
+    const double kd = st->kn - st->kt, kt = st->kt, idt = 1.0 / st->dt, i3a = 1.0 / (3.0 * st->lat->a);
+    const double lm = st->mp.lambda, mu = st->mp.mu;
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        const double uxi = ux[i], uyi = uy[i], pxi = px[i], pyi = py[i];
+        const double a0x = ux[i + o0] - uxi, a0y = uy[i + o0] - uyi;
+        const double a1x = ux[i + o1] - uxi, a1y = uy[i + o1] - uyi;
+        const double a2x = ux[i + o2] - uxi, a2y = uy[i + o2] - uyi;
+        const double q0x = px[i + o0] - pxi, q0y = py[i + o0] - pyi;
+        const double q1x = px[i + o1] - pxi, q1y = py[i + o1] - pyi;
+        const double q2x = px[i + o2] - pxi, q2y = py[i + o2] - pyi;
+        const double n0 = a0x, n1 = 0.5 * a1x + SQ3_2 * a1y, n2 = -0.5 * a2x + SQ3_2 * a2y;
+        const double m0 = q0x, m1 = 0.5 * q1x + SQ3_2 * q1y, m2 = -0.5 * q2x + SQ3_2 * q2y;
+        const size_t r = i - i0;
+        w[E_SPRING * ws + r] = kd * (n0 * n0 + n1 * n1 + n2 * n2) +
+                               kt * ((a0x * a0x + a0y * a0y) + (a1x * a1x + a1y * a1y) + (a2x * a2x + a2y * a2y));
+        w[E_CROSS * ws + r] = kd * (n0 * m0 + n1 * m1 + n2 * m2) +
+                              kt * ((a0x * q0x + a0y * q0y) + (a1x * q1x + a1y * q1y) + (a2x * q2x + a2y * q2y));
+        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
+        w[E_KIN * ws + r] = vx * vx + vy * vy;
+        double ld = 0.0, wf = 0.0, ei = 0.0;
+        if (pre) {
+            const double mx = 0.5 * (uxi + pxi), my = 0.5 * (uyi + pyi);
+            double fx = fcx[i], fy = fcy[i];
+            if (study) {
+                fx -= fex[i], fy -= fey[i];
+                wf = fex[i] * mx + fey[i] * my;
+            }
+            ld = -(fx * mx + fy * my);
+            ei = ee[i];
+        }
+        w[E_LOADS * ws + r] = ld;
+        w[E_FACES * ws + r] = wf;
+        const double d0x = a0x - (ux[i + o3] - uxi), d0y = a0y - (uy[i + o3] - uyi);
+        const double d1x = a1x - (ux[i + o4] - uxi), d1y = a1y - (uy[i + o4] - uyi);
+        const double d2x = a2x - (ux[i + o5] - uxi), d2y = a2y - (uy[i + o5] - uyi);
+        const double exx = (d0x + 0.5 * (d1x - d2x)) * i3a, eyy = SQ3_2 * (d1y + d2y) * i3a;
+        const double exy = 0.5 * i3a * (SQ3_2 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y)));
+        const double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+        w[E_STORED * ws + r] = 0.5 * (lm * tr * tr + 2.0 * mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
+    }
+}
+
+/* Any node, one at a time: the bonds its mask has, the least-squares strain of field.c. */
+static void energy_node(const step_state *st, size_t i, const long *off, double *w, size_t ws, size_t r)
+{
+    const lattice_t *lat = st->lat;
+    const double *ux = st->ux, *uy = st->uy, *px = st->uxp, *py = st->uyp;
+    const double idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt;
+    double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0, u = 0;
+    unsigned mk = lat->mask[i];
+    for (int d = 0; d < 3; d++) {
+        if (!(mk >> d & 1))
+            continue;
+        size_t j = (size_t)((long)i + off[d]);
+        double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
+        double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
+        double qx = px[j] - px[i], qy = py[j] - py[i];
+        double dn = kd * (dx * rx + dy * ry);
+        double Fx = dn * rx + kt * dx, Fy = dn * ry + kt * dy;
+        sp += Fx * dx + Fy * dy;
+        cr += Fx * qx + Fy * qy;
+    }
+    if (!(lat->flag[i] & (NODE_DRIVEN | NODE_REMOVED))) {
+        double vx = (ux[i] - px[i]) * idt, vy = (uy[i] - py[i]) * idt;
+        kin = vx * vx + vy * vy;
+        if (st->fcx) {
+            double mx = 0.5 * (ux[i] + px[i]), my = 0.5 * (uy[i] + py[i]);
+            double fx = st->fcx[i], fy = st->fcy[i];
+            if (st->fex) {
+                fx -= st->fex[i], fy -= st->fey[i];
+                wf = st->fex[i] * mx + st->fey[i] * my;
+            }
+            ld = -(fx * mx + fy * my);
+        }
+    }
+    double exx, eyy, exy;
+    if (field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy)) {
+        double ei = st->e ? st->e[i] : 0.0;
+        double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+        u = 0.5 * (st->mp.lambda * tr * tr + 2.0 * st->mp.mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
+    }
+    w[E_SPRING * ws + r] = sp, w[E_CROSS * ws + r] = cr, w[E_LOADS * ws + r] = ld;
+    w[E_KIN * ws + r] = kin, w[E_FACES * ws + r] = wf, w[E_STORED * ws + r] = u;
+}
+
+static inline __attribute__((always_inline)) void
+energy_row(step_state *restrict st, int k, double *restrict w, const bool pre, const bool study)
+{
+    const lattice_t *lat = st->lat;
+    const long *off = lat->row_off[k];
+    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1], ws = st->wd_len;
+    for (size_t i = i0; i < i1;) {
+        size_t nf = mask_run(lat->mask, i, i1, true);
+        if (nf) {
+            energy_full(st, i, i + nf, off, w + (i - i0), ws, pre, study);
+            i += nf;
+        }
+        for (; i < i1 && lat->mask[i] != 63; i++)
+            energy_node(st, i, off, w, ws, i - i0);
+    }
+    double *a = st->row_acc + E_TERMS * (size_t)k;
+    for (int q = 0; q < E_TERMS; q++)
+        a[q] = sum8(w + (size_t)q * ws, i1 - i0);
+}
+
+#define EVARIANT(name, pre, study)                                                         \
+    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
+                                                           double *w)                      \
+    {                                                                                      \
+        for (int k = k0; k < k1; k++)                                                      \
+            energy_row(st, k, w, pre, study);                                              \
+    }
+EVARIANT(energy_plain, false, false)
+EVARIANT(energy_pre, true, false)
+EVARIANT(energy_study, true, true)
+#undef EVARIANT
+
 /* The discrete energy of the pair (u_{N-1}, u_N) (docs/energy.md):
  *   K = 1/2 m sum_free |u_N - u_{N-1}|^2 / dt^2,
  *   V = 1/2 m sum_bonds du_{N-1} . K du_N - m sum_free f . (u_{N-1} + u_N)/2,
  * f the free-face loads; K + V is conserved exactly by undamped Verlet with linear bonds,
- * so the budget closes to round-off. */
+ * so the budget closes to round-off.  One pass with U of MODEL §6 beside it, row sums in a
+ * fixed order: the same bits for any thread count. */
 void step_energy(step_state *st, series_rec *out)
 {
     const lattice_t *lat = st->lat;
     const int nrows = lat->nrows;
-    const double m = st->rho * lat->node_area, idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt;
-    const double *ux = st->ux, *uy = st->uy, *px = st->uxp, *py = st->uyp;
-    double *acc = st->row_acc;
+    const double m = st->rho * lat->node_area;
+    void (*fn)(step_state *, int, int, double *) = !st->fcx ? energy_plain : st->fex ? energy_study : energy_pre;
     st->counts.energy++;
-#pragma omp parallel for schedule(static) num_threads(st->nthreads)
-    for (int k = 0; k < nrows; k++) {
-        const long *off = lat->row_off[k];
-        double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0;
-        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
-            unsigned mk = lat->mask[i];
-            for (int d = 0; d < 3; d++) {
-                if (!(mk >> d & 1))
-                    continue;
-                size_t j = (size_t)((long)i + off[d]);
-                double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
-                double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
-                double qx = px[j] - px[i], qy = py[j] - py[i];
-                double dn = kd * (dx * rx + dy * ry);
-                double Fx = dn * rx + kt * dx, Fy = dn * ry + kt * dy;
-                sp += Fx * dx + Fy * dy;
-                cr += Fx * qx + Fy * qy;
-            }
-            if (lat->flag[i] & (NODE_DRIVEN | NODE_REMOVED))
-                continue;
-            double vx = (ux[i] - px[i]) * idt, vy = (uy[i] - py[i]) * idt;
-            kin += vx * vx + vy * vy;
-            if (st->fcx) {
-                double mx = 0.5 * (ux[i] + px[i]), my = 0.5 * (uy[i] + py[i]);
-                double fx = st->fcx[i], fy = st->fcy[i];
-                if (st->fex) {
-                    fx -= st->fex[i], fy -= st->fey[i];
-                    wf += st->fex[i] * mx + st->fey[i] * my;
-                }
-                ld -= fx * mx + fy * my;
-            }
-        }
-        double *a = acc + 5 * (size_t)k;
-        a[0] = sp, a[1] = cr, a[2] = ld, a[3] = kin, a[4] = wf;
+#pragma omp parallel num_threads(st->nthreads)
+    {
+        int t = omp_get_thread_num(), T = omp_get_num_threads();
+        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), thread_wd(st, t));
     }
-    double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0;
+    double acc[E_TERMS] = {0};
     for (int k = 0; k < nrows; k++) {
-        const double *a = acc + 5 * (size_t)k;
-        sp += a[0], cr += a[1], ld += a[2], kin += a[3], wf += a[4];
+        const double *a = st->row_acc + E_TERMS * (size_t)k;
+        for (int q = 0; q < E_TERMS; q++)
+            acc[q] += a[q];
     }
     out->step = st->step;
     out->t = (double)st->step * st->dt;
     out->tn = step_tn(st, st->step);
     out->broken = st->broken;
-    out->U_spring = 0.5 * m * sp;
-    out->V = m * (0.5 * cr + ld);
-    out->K = 0.5 * m * kin;
+    out->U_spring = 0.5 * m * acc[E_SPRING];
+    out->V = m * (0.5 * acc[E_CROSS] + acc[E_LOADS]);
+    out->K = 0.5 * m * acc[E_KIN];
     out->W_drive = st->W_drive;
     out->W_damp = st->W_damp;
     out->E_broken = st->E_broken;
-    out->W_faces = st->fex ? m * wf - st->W_faces_offset : 0.0;
-    out->U = field_stored_energy(lat, &st->mp, st->ux, st->uy, st->e);
+    out->W_faces = st->fex ? m * acc[E_FACES] - st->W_faces_offset : 0.0;
+    out->U = acc[E_STORED] * lat->node_area;
     out->residual = (out->V + out->K + out->W_damp + out->E_broken) -
                     (st->H0 + out->W_drive + out->W_faces);
 }

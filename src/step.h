@@ -77,9 +77,9 @@ typedef struct step_state {
     int64_t broken;        /* bonds broken so far */
 
     /* scratch, allocated once */
-    double *row_acc;       /* nrows x 5 partial sums */
+    double *row_acc;       /* nrows x 6 partial sums */
     float *row_lmax;       /* per row: largest breaking measure of pass 1 */
-    double *wd;            /* per thread, wd_len: a row's per-node damping work */
+    double *wd;            /* per thread, 6 x wd_len: a row's per-node damping work or energy terms */
     size_t wd_len;
     double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
     size_t prev_cap;
