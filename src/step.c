@@ -466,6 +466,25 @@ static inline double sum8(const double *restrict w, size_t n)
     return ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
 }
 
+size_t step_state_bytes(const step_state *st)
+{
+    const lattice_t *lat = st->lat;
+    size_t n = st->n, np = n + 2 * st->pad, b = 0;
+    b += 4 * np * sizeof(double);                                  /* u_n, u_{n-1} */
+    b += np * sizeof(float);                                       /* breaking measure */
+    if (st->fcx)
+        b += 4 * n * sizeof(double);                               /* fc, T, e */
+    if (st->fex)
+        b += 2 * n * sizeof(double);                               /* crack-face part */
+    b += (size_t)lat->nrows * (6 * sizeof(double) + sizeof(float)); /* row sums */
+    b += (size_t)st->nthreads * 6 * st->wd_len * sizeof(double);   /* row scratch */
+    b += st->cand_cap * (sizeof(size_t) + sizeof(double)) + st->prev_cap * 4 * sizeof(double);
+    b += st->ndrive * (sizeof(size_t) + 6 * sizeof(double));       /* drive */
+    b += n * (2 * sizeof(double) + sizeof(int) + 3 + 1 + 1);       /* lattice: x, y, row, bonds, mask, flag */
+    b += (size_t)lat->nrows * (2 * sizeof(int) + sizeof(size_t) + 6 * sizeof(long));
+    return b;
+}
+
 /* One row of pass 1: runs of full nodes through row_full, the rest through row_generic.
  * The per-node damping work goes to the row scratch wd and is summed once per row. */
 static inline __attribute__((always_inline)) void

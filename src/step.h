@@ -100,6 +100,10 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
                    err_t *e_out);
 void step_free(step_state *st);
 
+/* Bytes the dynamic stage holds: its own arrays (padding included, drive and scratch) plus
+ * the lattice arrays it reads (positions, row index, bond states, mask, flag). */
+size_t step_state_bytes(const step_state *st);
+
 /* Advances one step; *nbrk gets the number of bonds that broke in it (listed in bond order
  * until the next step: step_break_record).  When energy is true, *energy_out gets the
  * series sample of the new state (step_energy). */

@@ -178,7 +178,7 @@ int cmd_bench(int argc, char **argv)
             for (int q = 0; q < steps; q++)
                 step_advance(&st, q % 10 == 0, &rec, &nb, &e);
             samples[k] = (double)steps * (double)l2.n / (now() - t0);
-            bytes_node = (size_t)(8 * 4 + (st.fcx ? 16 : 0) + (st.fex ? 16 : 0) + (st.T ? 16 : 0) + 4 + 1 + 1 + 3 + 16 + 4);
+            bytes_node = step_state_bytes(&st) / l2.n;
             step_free(&st);
             lattice_destroy(&l2);
         }
@@ -189,7 +189,8 @@ int cmd_bench(int argc, char **argv)
     if (maxt >= 2)
         printf("  2 threads: %.1f M node-steps/s (target >= 120), parallel efficiency %.0f%%\n", rate[2] * 1e-6,
                100.0 * rate[2] / (2.0 * rate[1]));
-    printf("  state arrays %zu bytes/node (target <= 300); peak RSS %.1f MB (static stage %.1f MB)\n", bytes_node,
+    printf("  state %zu bytes/node: dynamic arrays and the lattice (target <= 300); peak RSS %.1f MB\n"
+           "  (static stage %.1f MB, which the benchmark keeps to build each run)\n", bytes_node,
            peak_rss_kb() / 1024.0, rss0 / 1024.0);
     prestress_free(&ps);
     lattice_destroy(&lat);
