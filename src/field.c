@@ -102,12 +102,14 @@ void field_compute(const lattice_t *lat, const material_props *mp, const double 
         double sxy = own ? mu2 * exy : 0.0;
         if (o->sxx)
             o->sxx[i] = sxx, o->syy[i] = syy, o->sxy[i] = sxy;
-        if (o->smax) {
+        if (o->smin) {
             double smax, smin, ang;
             field_principal(sxx, syy, sxy, &smax, &smin, &ang);
             o->smax[i] = (float)smax;
             o->smin[i] = (float)smin;
             o->angle[i] = (float)(ang + lat->angle); /* to the plate frame */
+        } else if (o->smax) {
+            o->smax[i] = (float)field_max_principal(sxx, syy, sxy); /* a frame needs no more */
         }
     }
 }

@@ -26,7 +26,8 @@ void field_principal(double sxx, double syy, double sxy, double *smax, double *s
 double field_bond_strain(const lattice_t *lat, const double *ux, const double *uy,
                          const double *e, size_t b);
 
-/* Whole fields (arrays of lat->n, caller-owned, any may be NULL):
+/* Whole fields (arrays of lat->n, caller-owned, any may be NULL; smin and angle go
+ * together, and smax alone is the cheapest: what a frame shows):
  * strain exx, eyy, exy; residual stress sigma_e = C : (eps - e I) as sxx, syy, sxy (Pa);
  * principal residual stresses and angle; the flag of nodes without strain of their own. */
 typedef struct field_out {

@@ -124,11 +124,12 @@ static err_code flush_tables(dyn *d, err_t *e)
     return rc;
 }
 
-static void stress_now(dyn *d)
+/* The residual stress at u_n: the principal values and angle for a snapshot, the largest
+ * principal value alone for a frame. */
+static void stress_now(dyn *d, bool full)
 {
     const lattice_t *lat = d->st.lat;
-    field_out fo = {.sxx = d->tmp[0], .syy = d->tmp[1], .sxy = d->tmp[2],
-                    .smax = d->smax, .smin = d->smin, .angle = d->ang};
+    field_out fo = {.smax = d->smax, .smin = full ? d->smin : NULL, .angle = full ? d->ang : NULL};
     field_compute(lat, &d->r->mp, d->st.ux, d->st.uy, d->st.e, &fo);
     d->r->counts.stress_field++;
 }
@@ -140,7 +141,7 @@ static err_code write_snapshot(dyn *d, err_t *e)
     size_t n = lat->n;
     char g[64], p[128];
     snprintf(g, sizeof g, "snapshots/%06lld", (long long)st->step);
-    stress_now(d);
+    stress_now(d, true);
     double *ux = d->tmp[0], *uy = d->tmp[1], *vx = d->tmp[2], *vy = d->tmp[3];
     step_velocity(st, vx, vy);
     for (size_t i = 0; i < n; i++) {
@@ -178,9 +179,8 @@ static err_code emit_frame(dyn *d, err_t *e)
 {
     if (!d->o->hooks.frame)
         return ERR_OK;
-    stress_now(d);
-    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .smin = d->smin,
-                    .angle = d->ang, .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf,
+    stress_now(d, false);
+    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf,
                     .step = d->st.step, .t = (double)d->st.step * d->st.dt,
                     .tn = step_tn(&d->st, d->st.step)};
     err_code rc = d->o->hooks.frame(d->o->hooks.ctx, &fr, e);

@@ -16,7 +16,7 @@
 typedef struct run_frame {
     const step_state *st;
     const lattice_t *lat;
-    const float *smax, *smin, *angle; /* principal residual stresses, Pa (plate-frame angle) */
+    const float *smax;                /* largest principal residual stress, Pa */
     const break_rec *new_breaks;      /* bonds broken since the previous frame */
     size_t n_new_breaks;
     int64_t step;
