@@ -4,17 +4,11 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "clock.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "scene.h"
 #include "step.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* CPU time of the process: on a shared machine wall time also counts other jobs. */
 static double cpu(void)
@@ -61,10 +55,10 @@ int main(int argc, char **argv)
             }
             for (int q = 0; q < 5; q++)
                 step_advance(&st, false, &rec, &nb, &e);
-            double t0 = now(), c0 = cpu();
+            double t0 = clock_seconds(), c0 = cpu();
             for (int q = 0; q < steps; q++)
                 step_advance(&st, q % 10 == 0, &rec, &nb, &e);
-            v[k] = (double)steps * (double)l2.n / (now() - t0);
+            v[k] = (double)steps * (double)l2.n / (clock_seconds() - t0);
             c[k] = (double)steps * (double)l2.n * th / (cpu() - c0);
             step_free(&st);
             lattice_destroy(&l2);

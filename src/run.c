@@ -5,19 +5,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "clock.h"
 #include "eigen.h"
 #include "field.h"
 #include "snap.h"
 #include "summary.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void run_result_free(run_result *r) { prestress_free(&r->ps); }
 
@@ -120,7 +113,7 @@ static err_code flush_tables(dyn *d, err_t *e)
     d->nsbuf = 0;
     if (!rc)
         rc = snap_flush(d->f, e);
-    d->last_flush = now();
+    d->last_flush = clock_seconds();
     return rc;
 }
 
@@ -319,7 +312,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     r->Us0 = r->ps.U_spring;
     int every = s->dynamics.series_every > 0 ? s->dynamics.series_every : 10;
     int fevery = o->hooks.frame ? (o->hooks.frame_every > 0 ? o->hooks.frame_every : 10) : 0;
-    double t0 = now();
+    double t0 = clock_seconds();
     d.last_flush = d.last_progress = t0;
     int64_t first = st->step;
     for (; st->step < d.nsteps; ) {
@@ -360,7 +353,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         }
         if (nb && (rc = keep_breaks(&d, nb, n0, e)))
             goto done;
-        double tw = now();
+        double tw = clock_seconds();
         if (tw - d.last_flush > 2.0 && (rc = flush_tables(&d, e)))
             goto done;
         if (o->hooks.progress && tw - d.last_progress > 0.5) {
@@ -377,7 +370,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         goto done;
     if (fevery && (rc = emit_frame(&d, e)))
         goto done;
-    r->seconds_dynamic = now() - t0;
+    r->seconds_dynamic = clock_seconds() - t0;
     r->steps = st->step;
     r->broken = st->broken;
     r->node_steps_per_second = r->seconds_dynamic > 0 ? (double)(st->step - first) * (double)n / r->seconds_dynamic : 0;
@@ -439,9 +432,9 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     }
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
-    double t0 = now();
+    double t0 = clock_seconds();
     rc = prestress_solve(s, &lat, &r->mp, o->cache_dir, &r->ps, e);
-    r->seconds_static = now() - t0;
+    r->seconds_static = clock_seconds() - t0;
     if (rc)
         goto done;
     if (s->fracture.on) {

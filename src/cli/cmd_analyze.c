@@ -5,6 +5,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "clock.h"
 #include "analysis.h"
 #include "cli.h"
 #include "figures.h"
@@ -32,13 +33,6 @@ static const char help[] =
     "example:\n"
     "  rupert analyze outputs/case2 --chain 0.01,0.002\n";
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static analysis_opts to_opts(const cli_analyze_opts *o)
 {
     analysis_opts ao = {0};
@@ -57,7 +51,7 @@ static analysis_opts to_opts(const cli_analyze_opts *o)
 static err_code analyze_one(const char *dir, const cli_analyze_opts *o, analysis_input *in,
                             analysis_t *a, err_t *e)
 {
-    double t0 = now();
+    double t0 = clock_seconds();
     err_code rc = analysis_load(dir, in, e);
     if (rc)
         return rc;
@@ -80,7 +74,7 @@ static err_code analyze_one(const char *dir, const cli_analyze_opts *o, analysis
                 "%zu primary cracks, %zu branches, %zu micro-branches, v/c_r median %.3g p95 %.3g; "
                 "%.2f s\n",
                 dir, a->retained, a->excluded, a->fit.A_mean * 1e6, a->fit.b / 1e6, a->net.primary,
-                a->net.branches, a->net.nmicro, a->v_median, a->v_p95, now() - t0);
+                a->net.branches, a->net.nmicro, a->v_median, a->v_p95, clock_seconds() - t0);
     return ERR_OK;
 }
 

@@ -7,19 +7,13 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include "clock.h"
 #include "cli.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "render.h"
 #include "scene.h"
 #include "step.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static long peak_rss_kb(void)
 {
@@ -124,12 +118,12 @@ int cmd_bench(int argc, char **argv)
         int it = 0;
         double res = 0;
         for (int k = 0; k < repeat; k++) {
-            double t0 = now();
+            double t0 = clock_seconds();
             if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
-            t[k] = now() - t0;
+            t[k] = clock_seconds() - t0;
             it = ps.stats.iterations;
             res = ps.stats.relative_residual;
             if (k < repeat - 1)
@@ -174,10 +168,10 @@ int cmd_bench(int argc, char **argv)
             size_t nb;
             for (int q = 0; q < 5; q++)
                 step_advance(&st, false, &rec, &nb, &e);
-            double t0 = now();
+            double t0 = clock_seconds();
             for (int q = 0; q < steps; q++)
                 step_advance(&st, q % 10 == 0, &rec, &nb, &e);
-            samples[k] = (double)steps * (double)l2.n / (now() - t0);
+            samples[k] = (double)steps * (double)l2.n / (clock_seconds() - t0);
             bytes_node = step_state_bytes(&st) / l2.n;
             step_free(&st);
             lattice_destroy(&l2);

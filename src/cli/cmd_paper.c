@@ -13,6 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "analysis.h"
 #include "cli.h"
 #include "eigen.h"
@@ -109,13 +110,6 @@ typedef struct paper {
     bool have_bonds;
 } paper;
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void clock_text(double s, char *buf, size_t n)
 {
     long v = lround(s < 0 ? 0 : s);
@@ -131,7 +125,7 @@ static void report(paper *p, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    clock_text(now() - p->t0, el, sizeof el);
+    clock_text(clock_seconds() - p->t0, el, sizeof el);
     clock_text(p->pending, left, sizeof left);
     cli_log("paper: %s  [elapsed %s, about %s left]", msg, el, left);
 }
@@ -313,7 +307,7 @@ static int run_cases(paper *p, unsigned mask)
             continue;
         int st = case_state(p, k);
         const char *action;
-        double t0 = now(), wall = 0;
+        double t0 = clock_seconds(), wall = 0;
         if (st == CASE_FINISHED && !p->force) {
             action = "reused";
             p->reused++;
@@ -329,7 +323,7 @@ static int run_cases(paper *p, unsigned mask)
             cli_log("paper: case%d: running (%s, about %.0f s; log in %s/logs/case%d.log)", k + 1,
                     p->path[k], case_estimate(p, k), p->dir, k + 1);
             int rc = run_child(p, k, st != CASE_EMPTY);
-            wall = now() - t0;
+            wall = clock_seconds() - t0;
             p->started++;
             if (rc) {
                 fprintf(stderr, "rupert: error: case %d failed (exit status %d)\n", k + 1, rc);
@@ -906,7 +900,7 @@ int cmd_paper(int argc, char **argv)
     static paper P;
     paper *p = &P;
     memset(p, 0, sizeof *p);
-    p->t0 = now();
+    p->t0 = clock_seconds();
     const char *out = NULL;
     int rc0 = parse(argc, argv, p, &out);
     if (rc0)
@@ -965,7 +959,7 @@ int cmd_paper(int argc, char **argv)
         if (!(p->want & (1u << q)))
             continue;
         const char *id = panels[q].id;
-        double t0 = now();
+        double t0 = clock_seconds();
         err_code rc;
         if (!strcmp(id, "fig1")) rc = panel_fig1(p, &e);
         else if (!strcmp(id, "fig2")) rc = panel_fig2(p, &e);
@@ -978,7 +972,7 @@ int cmd_paper(int argc, char **argv)
         else if (!strcmp(id, "movie")) rc = panel_movie(p, &e);
         else if (!strcmp(id, "bonds")) rc = panel_bonds(p, &e);
         else rc = panel_summary(p, &e);
-        double dt = now() - t0;
+        double dt = clock_seconds() - t0;
         int left = 0;
         for (int r = q + 1; r < NPANEL; r++)
             left += (p->want >> r) & 1u;
@@ -996,7 +990,7 @@ int cmd_paper(int argc, char **argv)
     snprintf(work, sizeof work, "%.900s/.work", p->dir);
     paper_rmtree(work);
     if (!status)
-        cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", now() - p->t0, p->started,
+        cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", clock_seconds() - p->t0, p->started,
                 p->reused, p->dir);
     free_paper(p);
     /* every figure is destroyed by now: cairo's and fontconfig's caches go too, so that

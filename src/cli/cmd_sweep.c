@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "cli.h"
 #include "metrics.h"
 #include "plot.h"
@@ -302,13 +303,6 @@ static void copy_str(char *d, size_t n, const char *s)
     d[l] = '\0';
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The first error line a child wrote ("rupert: error [ID]: ..."), else its last line. */
 static void child_error(const char *log, char *out, size_t n)
 {
@@ -383,7 +377,7 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
 
     fflush(stdout);
     fflush(stderr);
-    double t0 = now_s();
+    double t0 = clock_seconds();
     pid_t pid = fork();
     if (pid == 0) {
         int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -407,7 +401,7 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
     memset(&ru, 0, sizeof ru);
     while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR)
         ;
-    r->wall_s = now_s() - t0;
+    r->wall_s = clock_seconds() - t0;
     r->peak_MB = (double)ru.ru_maxrss / 1024.0; /* kilobytes on Linux */
     if (WIFEXITED(st)) {
         r->exit_status = WEXITSTATUS(st);

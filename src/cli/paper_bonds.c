@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "cli.h"
 #include "frames.h"
 #include "material.h"
@@ -19,13 +20,6 @@
 #include "render.h"
 #include "run.h"
 #include "snap.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* --- files ------------------------------------------------------------------------------ */
 
@@ -205,7 +199,7 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
                           const char *cache_dir, const char *work_dir, const char *stem,
                           const char *gl, paper_bonds_result *res, err_t *e)
 {
-    double t0 = now();
+    double t0 = clock_seconds();
     memset(res, 0, sizeof *res);
     const lattice_t *lat = &in->lat;
     double A = lat->a, cx, cy;
@@ -370,6 +364,6 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
     }
     frames_free(&c.fb);
     free(c.wb), free(c.bonds), free(c.labels);
-    res->seconds = now() - t0;
+    res->seconds = clock_seconds() - t0;
     return rc;
 }

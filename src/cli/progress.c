@@ -1,21 +1,15 @@
 /* progress.c: the progress bar: redrawn in place on a terminal, a line every 5 s otherwise. */
 #include "progress.h"
 
+#include "clock.h"
+
 #include <stdio.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 static int quiet, drawn;
 static double t_start, t_last;
 static char cur_stage[32];
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void progress_quiet(int q) { quiet = q; }
 
@@ -31,7 +25,7 @@ void progress_update(const char *stage, int64_t done, int64_t total, const char 
 {
     if (quiet)
         return;
-    double t = now();
+    double t = clock_seconds();
     if (strcmp(stage, cur_stage) != 0) {
         snprintf(cur_stage, sizeof cur_stage, "%s", stage);
         t_start = t;
