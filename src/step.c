@@ -1011,32 +1011,47 @@ void step_momentum(const step_state *st, const uint8_t *select, double *px, doub
     *px = m * sx, *py = m * sy;
 }
 
+/* The arrays of a restart point, the same list for writing and reading it back. */
+enum { STATE_ARRAYS = 9 };
+typedef struct state_array {
+    const char *name;
+    snap_type type;
+    void *ptr;
+    size_t count;
+} state_array;
+
+static int state_arrays(step_state *st, state_array arr[STATE_ARRAYS])
+{
+    size_t n = st->n;
+    int k = 0;
+    arr[k++] = (state_array){"ux", SNAP_F64, st->ux, n};
+    arr[k++] = (state_array){"uy", SNAP_F64, st->uy, n};
+    arr[k++] = (state_array){"ux_prev", SNAP_F64, st->uxp, n};
+    arr[k++] = (state_array){"uy_prev", SNAP_F64, st->uyp, n};
+    arr[k++] = (state_array){"bond_state", SNAP_U8, st->lat->bond, 3 * n};
+    if (st->fcx) {
+        arr[k++] = (state_array){"fcx", SNAP_F64, st->fcx, n};
+        arr[k++] = (state_array){"fcy", SNAP_F64, st->fcy, n};
+    }
+    if (st->fex) {
+        arr[k++] = (state_array){"fex", SNAP_F64, st->fex, n};
+        arr[k++] = (state_array){"fey", SNAP_F64, st->fey, n};
+    }
+    return k;
+}
+
 /* The restart point: everything step_advance reads, in the computational frame, so that a
  * continued run is bit-identical to an uninterrupted one. */
 err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e)
 {
     char p[256];
-    size_t n = st->n;
     err_code rc = ERR_OK;
-#define W(name, type, ptr, cnt)                                                            \
-    if (!rc) {                                                                             \
-        snprintf(p, sizeof p, "%s/state/%s", group, name);                                 \
-        rc = snap_write(f, p, type, ptr, cnt, false, e);                                   \
+    state_array arr[STATE_ARRAYS];
+    int na = state_arrays((step_state *)st, arr);
+    for (int k = 0; k < na && !rc; k++) {
+        snprintf(p, sizeof p, "%s/state/%s", group, arr[k].name);
+        rc = snap_write(f, p, arr[k].type, arr[k].ptr, arr[k].count, false, e);
     }
-    W("ux", SNAP_F64, st->ux, n)
-    W("uy", SNAP_F64, st->uy, n)
-    W("ux_prev", SNAP_F64, st->uxp, n)
-    W("uy_prev", SNAP_F64, st->uyp, n)
-    W("bond_state", SNAP_U8, st->lat->bond, 3 * n)
-    if (st->fcx) {
-        W("fcx", SNAP_F64, st->fcx, n)
-        W("fcy", SNAP_F64, st->fcy, n)
-    }
-    if (st->fex) {
-        W("fex", SNAP_F64, st->fex, n)
-        W("fey", SNAP_F64, st->fey, n)
-    }
-#undef W
     snprintf(p, sizeof p, "%s/state", group);
     if (!rc) rc = snap_group_attr_i64(f, p, "step", st->step, e);
     if (!rc) rc = snap_group_attr_i64(f, p, "broken", st->broken, e);
@@ -1082,25 +1097,12 @@ err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
     if (len != n)
         return err_set(e, ERR_RESTART, "%s holds %zu nodes at step %lld, the scene has %zu: not the same scene",
                        h5path, len, (long long)step, n);
-#define R(name, type, ptr, cnt)                                                            \
-    if (!rc) {                                                                             \
-        snprintf(p, sizeof p, "%s/%s", g, name);                                           \
-        rc = snap_read(h5path, p, type, ptr, cnt, e);                                      \
+    state_array arr[STATE_ARRAYS];
+    int na = state_arrays(st, arr);
+    for (int k = 0; k < na && !rc; k++) {
+        snprintf(p, sizeof p, "%s/%s", g, arr[k].name);
+        rc = snap_read(h5path, p, arr[k].type, arr[k].ptr, arr[k].count, e);
     }
-    R("ux", SNAP_F64, st->ux, n)
-    R("uy", SNAP_F64, st->uy, n)
-    R("ux_prev", SNAP_F64, st->uxp, n)
-    R("uy_prev", SNAP_F64, st->uyp, n)
-    R("bond_state", SNAP_U8, st->lat->bond, 3 * n)
-    if (st->fcx) {
-        R("fcx", SNAP_F64, st->fcx, n)
-        R("fcy", SNAP_F64, st->fcy, n)
-    }
-    if (st->fex) {
-        R("fex", SNAP_F64, st->fex, n)
-        R("fey", SNAP_F64, st->fey, n)
-    }
-#undef R
     if (rc)
         return rc;
     lattice_rebuild_masks(st->lat);
