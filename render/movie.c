@@ -9,6 +9,14 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
+
+static double now_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
 
 struct movie {
     AVFormatContext *fmt;
@@ -19,6 +27,7 @@ struct movie {
     AVPacket *pkt;
     int width, height;       /* input size */
     long n;                  /* frames sent */
+    double convert_ms, encode_ms; /* time in sws_scale, and in the encoder and muxer */
     bool header_written;
 };
 
@@ -179,9 +188,20 @@ render_status movie_write(movie *m, const uint8_t *rgb, render_error *e)
         return movie_fail(e, err, "movie: frame buffer");
     const uint8_t *src[1] = {rgb};
     const int stride[1] = {3 * m->width};
+    double t0 = now_ms();
     sws_scale(m->sws, src, stride, 0, m->frame->height, m->frame->data, m->frame->linesize);
+    double t1 = now_ms();
     m->frame->pts = m->n++;
-    return encode(m, m->frame, e);
+    render_status st = encode(m, m->frame, e);
+    m->convert_ms += t1 - t0;
+    m->encode_ms += now_ms() - t1;
+    return st;
+}
+
+void movie_profile(const movie *m, double *convert_ms, double *encode_ms)
+{
+    *convert_ms = m->convert_ms;
+    *encode_ms = m->encode_ms;
 }
 
 long movie_frames(const movie *m)

@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 struct render_ctx {
     backend *be;
@@ -39,7 +40,20 @@ struct render_ctx {
     size_t nq, capq;
     float *segbuf;
     size_t capseg;
+    double prof[RENDER_PROF_PARTS]; /* ms per part, summed over frames (render_profile) */
 };
+
+static double now_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+void render_profile(const render_ctx *r, double ms[RENDER_PROF_PARTS])
+{
+    memcpy(ms, r->prof, sizeof r->prof);
+}
 
 #define BG_U8 31 /* the background grey, 0.12, as the framebuffer stores it */
 
@@ -1048,6 +1062,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
      * the bottom layer (img) at readback */
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     scissor_view(r, &v);
+    double t0 = now_ms();
     bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
     bool mesh = f->magnify > 0 && f->ux && f->uy;
     if (mask && has_grid && (f->fragment_id || mesh)) /* GL composites it there */
@@ -1070,6 +1085,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     }
     if (mask)
         memset(r->mask, 0, (size_t)r->w * (size_t)r->h);
+    r->prof[RENDER_PROF_FILL] += now_ms() - t0;
     if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
         return st;
     static const float red[4] = {1, 0.15f, 0.1f, 1};
@@ -1122,8 +1138,14 @@ static render_status begin(render_ctx *r, render_error *e)
  * out = C + (1 - A) F for premultiplied colour C, coverage A and bottom layer F. */
 static render_status finish(render_ctx *r, render_image *img, render_error *e)
 {
+    double t0 = now_ms();
+    glFinish(); /* the overlays' rasterisation, so that the readback is timed alone */
+    double t1 = now_ms();
     backend_read_pixels(r->be, r->w, r->h, r->rgba);
     render_status st = gl_check(e, "readback");
+    double t2 = now_ms();
+    r->prof[RENDER_PROF_GL] += t1 - t0;
+    r->prof[RENDER_PROF_READBACK] += t2 - t1;
     if (st != RENDER_OK)
         return st;
     for (int y = 0; y < r->h; y++) {
@@ -1145,6 +1167,7 @@ static render_status finish(render_ctx *r, render_image *img, render_error *e)
             }
         }
     }
+    r->prof[RENDER_PROF_COMPOSITE] += now_ms() - t2;
     return RENDER_OK;
 }
 
@@ -1156,9 +1179,11 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
     if (img->width != r->w || img->height != r->h)
         return render_fail(e, RENDER_ARG, "render_draw: image %d x %d, renderer %d x %d", img->width,
                     img->height, r->w, r->h);
+    double t0 = now_ms(), fill0 = r->prof[RENDER_PROF_FILL];
     render_status st = begin(r, e);
     if (st == RENDER_OK)
         st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, e);
+    r->prof[RENDER_PROF_GL] += now_ms() - t0 - (r->prof[RENDER_PROF_FILL] - fill0);
     if (st == RENDER_OK)
         st = finish(r, img, e);
     return st;

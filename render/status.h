@@ -9,4 +9,12 @@
 render_status render_fail(render_error *e, render_status code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+
+/* Parts of render_draw, timed (ms summed over the renderer's frames): the bottom layer on
+ * the CPU (field, broken-bond mask), the GL overlays (clearing the bottom layer's last
+ * field, issuing the draws and waiting for llvmpipe), the readback, and the composite. */
+enum { RENDER_PROF_FILL, RENDER_PROF_GL, RENDER_PROF_READBACK, RENDER_PROF_COMPOSITE,
+       RENDER_PROF_PARTS };
+void render_profile(const render_ctx *r, double ms[RENDER_PROF_PARTS]);
+
 #endif
