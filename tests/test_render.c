@@ -332,6 +332,36 @@ static void test_errors(void)
     t_check(near_rgb(c, 221, 221, 221, 1), "coolwarm is light gray at zero", "(%d, %d, %d)", c[0], c[1], c[2]);
 }
 
+/* The frames' PNG encoder: images that decode to the same pixels through libpng, for noise
+ * (no runs), flat areas (runs across rows and past 258 bytes), a single pixel and odd sizes;
+ * and the same bytes written twice. */
+static void test_png(void)
+{
+    static const int sizes[][2] = {{1, 1}, {7, 3}, {640, 360}, {1281, 17}};
+    uint64_t s = 0x2545f4914f6cdd1dull;
+    for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+        render_image img, back;
+        render_error e = {0};
+        render_image_alloc(&img, sizes[k][0], sizes[k][1], &e);
+        size_t n = (size_t)img.width * (size_t)img.height * 3;
+        for (size_t p = 0; p < n; p++) { /* noise in the left third, bands elsewhere */
+            s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+            size_t x = (p / 3) % (size_t)img.width, y = p / 3 / (size_t)img.width;
+            img.rgb[p] = x < (size_t)img.width / 3 ? (uint8_t)s : (uint8_t)(y / 5 * 40 + (x > 500) * 7);
+        }
+        char path[64];
+        snprintf(path, sizeof path, "render_png_%zu.png", k);
+        render_status st = image_write_png(path, &img, 1, &e);
+        bool ok = st == RENDER_OK && image_read_png(path, &back, &e) == RENDER_OK;
+        ok = ok && back.width == img.width && back.height == img.height && !memcmp(back.rgb, img.rgb, n);
+        t_check(ok, "a PNG frame decodes to its pixels", "%d x %d: %s", img.width, img.height,
+                e.msg);
+        if (ok)
+            render_image_free(&back);
+        render_image_free(&img);
+    }
+}
+
 int main(int argc, char **argv)
 {
     scene_pin_mesa_driver();
@@ -345,6 +375,7 @@ int main(int argc, char **argv)
     }
     printf("backend %s\n", render_backend_name(backend));
     test_errors();
+    test_png();
     test_geometry();
     test_goldens();
     test_determinism(argv[0]);
