@@ -559,23 +559,27 @@ static inline void shade(const field_map *m, const float *rk, const float *rk1, 
 {
     int ii = ifloor(xi);
     double fx = xi - ii;
-    const float *ra, *rb, *rc; /* rows of the three nodes */
-    int ia, ib, ic;
+    /* the containing triangle, chosen by selects rather than branches (the choice follows
+     * the lattice, not a pattern the branch predictor learns) */
+    const float *ra = rk, *rb, *rc = rk1; /* rows of the three nodes */
+    int ia, ib = ii + 1, ic;
     double w0, w1, w2;
     if (!odd) { /* row k+1 shifted right of row k */
-        if (fx + fy <= 1) {
-            ra = rk, ia = ii, rb = rk, ib = ii + 1, rc = rk1, ic = ii;
-            w0 = 1 - fx - fy, w1 = fx, w2 = fy;
-        } else {
-            ra = rk, ia = ii + 1, rb = rk1, ib = ii + 1, rc = rk1, ic = ii;
-            w0 = 1 - fy, w1 = fx + fy - 1, w2 = 1 - fx;
-        }
-    } else if (fx >= fy) {
-        ra = rk, ia = ii, rb = rk, ib = ii + 1, rc = rk1, ic = ii + 1;
-        w0 = 1 - fx, w1 = fx - fy, w2 = fy;
+        bool c = fx + fy <= 1;
+        ia = c ? ii : ii + 1;
+        rb = c ? rk : rk1;
+        ic = ii;
+        w0 = c ? 1 - fx - fy : 1 - fy;
+        w1 = c ? fx : fx + fy - 1;
+        w2 = c ? fy : 1 - fx;
     } else {
-        ra = rk, ia = ii, rb = rk1, ib = ii + 1, rc = rk1, ic = ii;
-        w0 = 1 - fy, w1 = fx, w2 = fy - fx;
+        bool c = fx >= fy;
+        ia = ii;
+        rb = c ? rk : rk1;
+        ic = c ? ii + 1 : ii;
+        w0 = c ? 1 - fx : 1 - fy;
+        w1 = c ? fx - fy : fx;
+        w2 = c ? fy : fy - fx;
     }
     unsigned cols = (unsigned)m->cols;
     float v0 = ra && (unsigned)ia < cols ? ra[ia] : NAN;
@@ -839,6 +843,17 @@ static bool raster_mask(render_ctx *r, const view *v, const render_segment *seg,
         if (!(fmax(ax, bx) >= x0 && fmin(ax, bx) < x1 && fmax(ay, by) >= yb && fmin(ay, by) < yt))
             continue; /* outside the view, or NaN */
         double len = fmax(fabs(bx - ax), fabs(by - ay));
+        if (stamp == 1 && len <= 1) { /* the usual broken bond: its two ends' pixels */
+            int cx[2] = {ifloor(ax), ifloor(ax + (bx - ax))};
+            int cy[2] = {ifloor(ay), ifloor(ay + (by - ay))};
+            int ne = len > 0 ? 2 : 1;
+            for (int q = 0; q < ne; q++)
+                if (cx[q] >= x0 && cx[q] < x1 && cy[q] >= yb && cy[q] < yt) {
+                    r->mask[(size_t)cy[q] * (size_t)r->w + (size_t)cx[q]] = 255;
+                    any = true;
+                }
+            continue;
+        }
         int steps = (int)ceil(len);
         if (steps > 4 * (r->w + r->h))
             steps = 4 * (r->w + r->h);
