@@ -35,6 +35,8 @@ struct render_ctx {
                                     framebuffer rows (y up); GL draws the rest over it */
     int dirty[16][4];            /* rectangles of img holding a field: x, y, w, h */
     int ndirty;
+    int stale[16][4];            /* the previous frame's rectangles, not yet background again */
+    int nstale;
     uint8_t lut[4][256 * 4];     /* the colour maps, as in t_lut */
     float *q;                    /* pending quads: 8 floats each (rect, uv) */
     size_t nq, capq;
@@ -605,6 +607,23 @@ static inline const float *grid_row(const field_map *m, int k)
     return k >= 0 && k < m->rows ? m->val + (size_t)k * (size_t)m->cols : NULL;
 }
 
+/* The previous frame's field rectangles back to background, except keep (x, y, w, h), which
+ * the caller is about to cover whole. */
+static void reset_stale(render_ctx *r, const int *keep)
+{
+    for (int k = 0; k < r->nstale; k++) {
+        const int *d = r->stale[k];
+        if (keep && memcmp(d, keep, 4 * sizeof *d) == 0)
+            continue;
+        for (int y = d[1]; y < d[1] + d[3]; y++) {
+            uint8_t *p = r->img + ((size_t)y * (size_t)r->w + (size_t)d[0]) * 4;
+            for (int x = 0; x < d[2]; x++, p += 4)
+                p[0] = p[1] = p[2] = BG_U8, p[3] = 255;
+        }
+    }
+    r->nstale = 0;
+}
+
 /* The field layer on the CPU, into img over the view's rectangle: each pixel centre's plate
  * point is mapped to lattice coordinates and the field interpolated barycentrically over the
  * three nodes of the containing triangle; where one of them has no material, the nearest
@@ -625,10 +644,10 @@ static void fill_field(render_ctx *r, const render_frame *f, const view *v, cons
     x1 = x1 > r->w ? r->w : x1, yt = yt > r->h ? r->h : yt;
     if (x1 <= x0 || yt <= yb)
         return;
-    if (r->ndirty < 16) {
-        int *d = r->dirty[r->ndirty++];
-        d[0] = x0, d[1] = yb, d[2] = x1 - x0, d[3] = yt - yb;
-    }
+    int rect[4] = {x0, yb, x1 - x0, yt - yb};
+    reset_stale(r, rect); /* every pixel of rect is written below */
+    if (r->ndirty < 16)
+        memcpy(r->dirty[r->ndirty++], rect, sizeof rect);
     double scale = f->field.scale != 0 ? f->field.scale : 1;
     field_map m = {.val = f->field.values, .cols = g->cols, .rows = g->rows,
                    .mapx = (float)(1 / (scale * (l->hi - l->lo))),
@@ -882,6 +901,7 @@ static void mask_layer(render_ctx *r, const view *v)
     x1 = x1 > r->w ? r->w : x1, yt = yt > r->h ? r->h : yt;
     if (x1 <= x0 || yt <= yb)
         return;
+    reset_stale(r, NULL);
     if (r->ndirty < 16) {
         int *d = r->dirty[r->ndirty++];
         d[0] = x0, d[1] = yb, d[2] = x1 - x0, d[3] = yt - yb;
@@ -1137,14 +1157,10 @@ static render_status begin(render_ctx *r, render_error *e)
     glDisable(GL_DEPTH_TEST);
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
-    for (int k = 0; k < r->ndirty; k++) { /* the last frame's field back to background */
-        const int *d = r->dirty[k];
-        for (int y = d[1]; y < d[1] + d[3]; y++) {
-            uint8_t *p = r->img + ((size_t)y * (size_t)r->w + (size_t)d[0]) * 4;
-            for (int x = 0; x < d[2]; x++, p += 4)
-                p[0] = p[1] = p[2] = BG_U8, p[3] = 255;
-        }
-    }
+    /* the last frame's field goes back to background lazily: a field filling the same
+     * rectangle again overwrites it anyway (reset_stale) */
+    for (int k = 0; k < r->ndirty && r->nstale < 16; k++)
+        memcpy(r->stale[r->nstale++], r->dirty[k], sizeof r->dirty[k]);
     r->ndirty = 0;
     return RENDER_OK;
 }
@@ -1153,6 +1169,7 @@ static render_status begin(render_ctx *r, render_error *e)
  * out = C + (1 - A) F for premultiplied colour C, coverage A and bottom layer F. */
 static render_status finish(render_ctx *r, render_image *img, render_error *e)
 {
+    reset_stale(r, NULL);
     double t0 = now_ms();
     glFinish(); /* the overlays' rasterisation, so that the readback is timed alone */
     double t1 = now_ms();
