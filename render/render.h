@@ -231,7 +231,9 @@ typedef struct render_stream_options {
     int queue;                   /* frames held in the queue; 0: 3 */
     const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
                                     NULL: no PNG frames */
-    int png_level;               /* zlib level for PNG frames; 0: 1 */
+    int png_level;               /* PNG frames: 0 or 1, the frames' own encoder (runs and dynamic
+                                    Huffman, as zlib level 1 with Z_RLE); 2..9, libpng and zlib
+                                    at that level */
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
     int crf;                     /* x264 constant rate factor; 0: 20 */
