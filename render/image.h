@@ -4,11 +4,8 @@
 
 #include "render.h"
 
-/* Writes img as an 8-bit RGB PNG.  Levels 0 and 1 (frames) go through an encoder of its own
- * (the Sub filter, runs as matches at distance 1, dynamic Huffman blocks: about 7 ms at
- * 1280 x 720, against 20 ms for libpng at level 1 with Z_RLE, for files of the same size);
- * levels 2..9 through libpng and zlib at that level.  Writes to path.tmp and renames, so a
- * reader never sees half a file. */
+/* Writes img as an 8-bit RGB PNG at zlib level (0..9; level 1 is about 4x faster than 6 at
+ * 1920 x 1080).  Writes to path.tmp and renames, so a reader never sees half a file. */
 render_status image_write_png(const char *path, const render_image *img, int level,
                               render_error *e);
 /* Reads a PNG (any bit depth or colour type, converted to RGB8, alpha dropped) into img,

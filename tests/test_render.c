@@ -332,9 +332,9 @@ static void test_errors(void)
     t_check(near_rgb(c, 221, 221, 221, 1), "coolwarm is light gray at zero", "(%d, %d, %d)", c[0], c[1], c[2]);
 }
 
-/* The frames' PNG encoder: images that decode to the same pixels through libpng, for noise
- * (no runs), flat areas (runs across rows and past 258 bytes), a single pixel and odd sizes;
- * and the same bytes written twice. */
+/* PNG frames at the fast settings (level 1, Sub filter, run-length matches) decode to the
+ * same pixels, for noise (no runs), flat areas (runs across rows), a single pixel and odd
+ * sizes. */
 static void test_png(void)
 {
     static const int sizes[][2] = {{1, 1}, {7, 3}, {640, 360}, {1281, 17}};
