@@ -231,9 +231,8 @@ typedef struct render_stream_options {
     int queue;                   /* frames held in the queue; 0: 3 */
     const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
                                     NULL: no PNG frames */
-    int png_level;               /* PNG frames: 0 or 1, the frames' own encoder (runs and dynamic
-                                    Huffman, as zlib level 1 with Z_RLE); 2..9, libpng and zlib
-                                    at that level */
+    int png_level;               /* zlib level of PNG frames (libpng); 0: 1.  At 1 and below
+                                    the Sub filter and Z_RLE, the fast settings */
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
     int crf;                     /* x264 constant rate factor; 0: 20 */
