@@ -287,6 +287,30 @@ void step_free(step_state *st)
     memset(st, 0, sizeof *st);
 }
 
+/* The damped Verlet update of one node from its bond force f and constant load fc (per unit
+ * mass, fc only with prestress): u_{n+1} = 2 u_n - u_{n-1} + dt^2 (f + fc - zeta v_n), v_n = (u_n - u_{n-1}) / dt,
+ * written over u_{n-1}.  With damping, *wd gets the work of -zeta v_n over
+ * u_{n-1} -> u_{n+1}, halved (the exact damping term of the discrete energy balance,
+ * docs/energy.md), weighted by w (0 for driven nodes). */
+static inline __attribute__((always_inline)) void
+verlet_node(double fx, double fy, double uxi, double uyi, double fcx, double fcy,
+            double *restrict px, double *restrict py, double dt2, double idt, double zeta,
+            const bool pre, const bool damp, double w, double *restrict wd)
+{
+    double ax = fx, ay = fy;
+    if (pre)
+        ax += fcx, ay += fcy;
+    const double pxi = *px, pyi = *py;
+    const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
+    if (damp)
+        ax -= zeta * vx, ay -= zeta * vy;
+    const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
+    if (damp)
+        *wd = w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
+    *px = nx;
+    *py = ny;
+}
+
 /* Pass 1 over the nodes [i0, i1) of row k whose six bonds are all intact (mask 63), the
  * bulk of the plate.  Opposite directions d and d + 3 have r_{d+3} = -r_d and the same
  * stiffness K_d = kd r_d r_d + kt I, so with a_d = u_{i+o_d} - u_i, b_d = u_{i+o_{d+3}} - u_i:
@@ -335,20 +359,10 @@ row_full(step_state *restrict st, size_t i0, size_t i1, const long *off, const b
             const float lf = (float)l;
             lam[i] = lf;
         }
-        double ax = fx, ay = fy;
-        if (pre)
-            ax += fcx[i], ay += fcy[i];
-        const double pxi = px[i], pyi = py[i];
-        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
-        if (damp)
-            ax -= zeta * vx, ay -= zeta * vy;
-        const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
         /* Full nodes are never driven (the drive holds the hole edge, whose bonds into the
          * hole are removed), so every one counts in the damping work. */
-        if (damp)
-            wd[i - i0] = zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
-        px[i] = nx;
-        py[i] = ny;
+        verlet_node(fx, fy, uxi, uyi, pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i],
+                    dt2, idt, zeta, pre, damp, 1.0, &wd[i - i0]);
     }
 }
 
@@ -414,22 +428,8 @@ row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, cons
             const float lf = spans ? (float)l : INFINITY;
             lam[i] = lf;
         }
-        double ax = fx, ay = fy;
-        if (pre)
-            ax += fcx[i], ay += fcy[i];
-        const double pxi = px[i], pyi = py[i];
-        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
-        if (damp)
-            ax -= zeta * vx, ay -= zeta * vy;
-        const double nx = 2.0 * uxi - pxi + dt2 * ax, ny = 2.0 * uyi - pyi + dt2 * ay;
-        if (damp) {
-            /* Work of -zeta v_n over u_{n-1} -> u_{n+1}, halved: the exact damping term of
-             * the discrete energy balance (docs/energy.md). */
-            const double free_w = (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0;
-            wd[i - i0] = free_w * zeta * (vx * (nx - pxi) + vy * (ny - pyi)) * 0.5;
-        }
-        px[i] = nx;
-        py[i] = ny;
+        verlet_node(fx, fy, uxi, uyi, pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i],
+                    dt2, idt, zeta, pre, damp, (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, &wd[i - i0]);
     }
 }
 
