@@ -12,6 +12,7 @@
 #include "run.h"
 #include "scene.h"
 #include "step.h"
+#include "test_plate.h"
 #include "testlib.h"
 
 static int load(scene_t *s, const char *text)
@@ -168,12 +169,8 @@ static void fragment(void)
         material_props mp;
         lattice_t lat;
         prestress_t ps;
-        material_derive(&s.material, &mp, &e);
-        lattice_create(&lat, &s, &e);
-        if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
-            t_check(false, "prestress", "%s", e.msg);
+        if (!plate_setup(&s, &mp, &lat, &ps))
             return;
-        }
         step_state st;
         step_init(&st, &lat, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e);
         /* The piece: nodes within 5 mm of (6 mm, 3 mm); cut every bond leaving it. */
@@ -318,12 +315,8 @@ static void symmetry(void)
         material_props mp;
         lattice_t lat;
         prestress_t ps;
-        material_derive(&s.material, &mp, &e);
-        lattice_create(&lat, &s, &e);
-        if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
-            t_check(false, "prestress", "%s", e.msg);
+        if (!plate_setup(&s, &mp, &lat, &ps))
             return;
-        }
         long *mir = mirror_map(&lat);
         size_t missing = 0, centre = 0;
         for (size_t i = 0; i < lat.n; i++) {

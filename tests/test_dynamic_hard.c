@@ -15,6 +15,7 @@
 #include "scene.h"
 #include "snap.h"
 #include "step.h"
+#include "test_plate.h"
 #include "testlib.h"
 
 /* Case 2's physics at a = 0.6 mm on the study's 60 mm plate. */
@@ -165,12 +166,8 @@ static void lone_node(void)
         material_props mp;
         lattice_t lat;
         prestress_t ps;
-        material_derive(&s.material, &mp, &e);
-        lattice_create(&lat, &s, &e);
-        if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
-            t_check(false, "prestress", "%s", e.msg);
+        if (!plate_setup(&s, &mp, &lat, &ps))
             return;
-        }
         step_state st;
         step_init(&st, &lat, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e);
         /* The node nearest (3 mm, 1 mm): clear of the hole, reached by the drive's waves. */
@@ -249,16 +246,11 @@ static void shatter(void)
         scene_t s;
         if (load(&s, text, NULL, 0))
             return;
-        err_t e = {0};
         material_props mp;
         lattice_t lat;
         prestress_t ps;
-        material_derive(&s.material, &mp, &e);
-        lattice_create(&lat, &s, &e);
-        if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
-            t_check(false, "prestress", "%s", e.msg);
+        if (!plate_setup(&s, &mp, &lat, &ps))
             return;
-        }
         s.fracture.eps_b = 1.0001 * ps.bond_strain_max;
         printf("static largest bond strain %.6g, eps_b %.6g\n", ps.bond_strain_max, s.fracture.eps_b);
         prestress_free(&ps);
