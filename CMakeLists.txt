@@ -30,6 +30,8 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 file(GLOB RUPERT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 list(REMOVE_ITEM RUPERT_ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.c)
 add_library(rupert_engine STATIC ${RUPERT_ENGINE_SOURCES})
+# field.c reads no errno after sqrt: without the errno branch its frame loop vectorises.
+set_source_files_properties(src/field.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
 

@@ -1,6 +1,8 @@
 /* field.c: strain, residual stress, principal values and energies of a displacement field. */
 #include "field.h"
 
+#include "clones.h"
+
 #include <math.h>
 #include <stdlib.h>
 
@@ -82,10 +84,84 @@ double field_bond_strain(const lattice_t *lat, const double *ux, const double *u
     return el > 0.0 ? el : 0.0;
 }
 
+/* Maximum principal residual stress of node i, which has six bonds at offsets o0..o5:
+ * field_node_strain's arithmetic, in the same order, on the full table entry t; sqrt for
+ * hypot (no overflow at stresses). */
+static inline __attribute__((always_inline)) float
+smax_six(size_t i, const long o[6], const lattice_lsq *t, double ia, double lam, double mu2,
+         const double *restrict ux, const double *restrict uy, double ei)
+{
+    double H0 = 0.0, H1 = 0.0, H2 = 0.0, H3 = 0.0;
+    for (int d = 0; d < 6; d++) {
+        size_t j = (size_t)((long)i + o[d]);
+        double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
+        H0 += dx * lattice_dir_x[d];
+        H1 += dx * lattice_dir_y[d];
+        H2 += dy * lattice_dir_x[d];
+        H3 += dy * lattice_dir_y[d];
+    }
+    double gxx = (H0 * t->mxx + H1 * t->mxy) * ia, gxy = (H0 * t->mxy + H1 * t->myy) * ia;
+    double gyx = (H2 * t->mxx + H3 * t->mxy) * ia, gyy = (H2 * t->mxy + H3 * t->myy) * ia;
+    double exy = 0.5 * (gxy + gyx), axx = gxx - ei, ayy = gyy - ei, tr = axx + ayy;
+    double sxx = lam * tr + mu2 * axx, syy = lam * tr + mu2 * ayy, sxy = mu2 * exy;
+    double c = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
+    return (float)(c + sqrt(h * h + sxy * sxy));
+}
+
+/* smax_six over nodes [i0, i1) of a row, all with six bonds. */
+CLONES static void smax_full(const lattice_t *lat, const long *off, size_t i0, size_t i1, double lam,
+                      double mu2, const double *restrict ux, const double *restrict uy,
+                      const double *restrict e, float *restrict smax)
+{
+    const lattice_lsq t = lattice_lsq_table[63];
+    const long o[6] = {off[0], off[1], off[2], off[3], off[4], off[5]};
+    const double ia = 1.0 / lat->a;
+    if (e) {
+#pragma omp simd
+        for (size_t i = i0; i < i1; i++)
+            smax[i] = smax_six(i, o, &t, ia, lam, mu2, ux, uy, e[i]);
+    } else {
+#pragma omp simd
+        for (size_t i = i0; i < i1; i++)
+            smax[i] = smax_six(i, o, &t, ia, lam, mu2, ux, uy, 0.0);
+    }
+}
+
+/* The maximum principal value alone (a frame's field), row by row: runs of nodes with six
+ * bonds through smax_full, the others through field_node_strain. */
+static void smax_rows(const lattice_t *lat, double lam, double mu2, const double *ux,
+                      const double *uy, const double *e, float *smax)
+{
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < lat->nrows; k++) {
+        const long *off = lat->row_off[k];
+        size_t i1 = lat->row_start[k + 1];
+        for (size_t i = lat->row_start[k]; i < i1;) {
+            size_t j = i;
+            while (j < i1 && lat->mask[j] == 63)
+                j++;
+            smax_full(lat, off, i, j, lam, mu2, ux, uy, e, smax);
+            for (i = j; i < i1 && lat->mask[i] != 63; i++) {
+                double exx, eyy, exy, sxx = 0.0, syy = 0.0, sxy = 0.0;
+                if (field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy)) {
+                    double ei = e ? e[i] : 0.0, axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+                    sxx = lam * tr + mu2 * axx, syy = lam * tr + mu2 * ayy, sxy = mu2 * exy;
+                }
+                double c = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
+                smax[i] = (float)(c + sqrt(h * h + sxy * sxy));
+            }
+        }
+    }
+}
+
 void field_compute(const lattice_t *lat, const material_props *mp, const double *ux,
                    const double *uy, const double *e, const field_out *o)
 {
     double lam = mp->lambda, mu2 = 2.0 * mp->mu;
+    if (o->smax && !o->smin && !o->exx && !o->sxx && !o->no_strain) {
+        smax_rows(lat, lam, mu2, ux, uy, e, o->smax);
+        return;
+    }
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < lat->n; i++) {
         double exx, eyy, exy;
@@ -109,7 +185,7 @@ void field_compute(const lattice_t *lat, const material_props *mp, const double 
             o->smin[i] = (float)smin;
             o->angle[i] = (float)(ang + lat->angle); /* to the plate frame */
         } else if (o->smax) {
-            o->smax[i] = (float)field_max_principal(sxx, syy, sxy); /* a frame needs no more */
+            o->smax[i] = (float)field_max_principal(sxx, syy, sxy);
         }
     }
 }

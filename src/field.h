@@ -27,7 +27,8 @@ double field_bond_strain(const lattice_t *lat, const double *ux, const double *u
                          const double *e, size_t b);
 
 /* Whole fields (arrays of lat->n, caller-owned, any may be NULL; smin and angle go
- * together, and smax alone is the cheapest: what a frame shows):
+ * together, and smax alone is the cheapest: what a frame shows, with sqrt for hypot, so
+ * that it may differ from a full call's smax in the float's last bit):
  * strain exx, eyy, exy; residual stress sigma_e = C : (eps - e I) as sxx, syy, sxy (Pa);
  * principal residual stresses and angle; the flag of nodes without strain of their own. */
 typedef struct field_out {

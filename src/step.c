@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "clones.h"
 #include "eigen.h"
 #include "field.h"
 
@@ -518,17 +519,11 @@ row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, c
     }
 }
 
-/* Each variant is its own function, cloned for AVX-512, AVX2 and baseline x86-64 and picked
- * once at load time.  No FMA contraction in ISO C mode and per-node arithmetic only, so
- * every clone gives the same bits for the state; only the damping sum's lane order differs. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define STEP_CLONES
-#endif
+/* Each variant is its own function, cloned (clones.h).  Per-node arithmetic only, so every
+ * clone gives the same bits for the state; only the damping sum's lane order differs. */
 
 #define VARIANT(name, frac, pre, el, dm)                                                   \
-    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
+    CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
                                                            double *wd)                     \
     {                                                                                      \
         for (int k = k0; k < k1; k++)                                                      \
@@ -930,7 +925,7 @@ energy_row(step_state *restrict st, int k, double *restrict w, const bool pre, c
 }
 
 #define EVARIANT(name, pre, study)                                                         \
-    STEP_CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
+    CLONES __attribute__((noinline)) static void name(step_state *st, int k0, int k1,  \
                                                            double *w)                      \
     {                                                                                      \
         for (int k = k0; k < k1; k++)                                                      \
