@@ -1,7 +1,9 @@
 /* bench.c: render_bench: a synthetic case-2-size frame rendered and encoded, timed. */
 #include "render.h"
 
+#include "image.h"
 #include "movie.h"
+#include "status.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -18,10 +20,30 @@ static double now_ms(void)
     return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
+static double cpu_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+static double thread_cpu_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+static double median_of(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* Deterministic generator (xorshift64*), so every run draws the same frame. */
@@ -103,20 +125,42 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     res->create_ms = now_ms() - t0;
     if (st == RENDER_OK)
         st = render_image_alloc(&img, w, h, e);
+    double p0[RENDER_PROF_PARTS] = {0}, p1[RENDER_PROF_PARTS], draw_cpu = cpu_ms();
+    if (st == RENDER_OK)
+        render_profile(r, p0);
     for (int k = 0; k < nframes && st == RENDER_OK; k++) {
         t0 = now_ms();
         st = render_draw(r, &f, &img, e);
         times[k] = now_ms() - t0;
     }
+    draw_cpu = (cpu_ms() - draw_cpu) / nframes;
     if (st == RENDER_OK) {
-        qsort(times, (size_t)nframes, sizeof *times, cmp_double);
-        res->ms_per_frame_median = nframes % 2 ? times[nframes / 2]
-                                               : 0.5 * (times[nframes / 2 - 1] + times[nframes / 2]);
+        render_profile(r, p1);
+        for (int q = 0; q < RENDER_PROF_PARTS && q < 4; q++)
+            res->part_ms[q] = (p1[q] - p0[q]) / nframes;
+        res->ms_per_frame_median = median_of(times, nframes);
         res->ms_per_frame_min = times[0];
     }
 
-    /* Encoding: frames that change (the wave, the fronts, the clock), encode time only. */
+    /* The frame as a PNG frame file, at the stream's settings. */
     char tmp[64] = "";
+    snprintf(tmp, sizeof tmp, "/tmp/rupert-bench-%ld.png", (long)getpid());
+    for (int k = 0; k < nframes && st == RENDER_OK; k++) {
+        t0 = now_ms();
+        st = image_write_png(tmp, &img, RENDER_PNG_FRAME_LEVEL, e);
+        times[k] = now_ms() - t0;
+    }
+    if (st == RENDER_OK) {
+        FILE *pf = fopen(tmp, "rb");
+        if (pf && fseek(pf, 0, SEEK_END) == 0)
+            res->png_bytes = (double)ftell(pf);
+        if (pf)
+            fclose(pf);
+        res->png_ms = median_of(times, nframes);
+    }
+    remove(tmp);
+
+    /* Encoding: frames that change (the wave, the fronts, the clock), encode time only. */
     const char *path = opt.mp4_path;
     if (!path) {
         snprintf(tmp, sizeof tmp, "/tmp/rupert-bench-%ld.mp4", (long)getpid());
@@ -125,9 +169,12 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     movie *m = NULL;
     if (st == RENDER_OK)
         st = movie_open(&m, path, w, h, &(movie_options){.fps = 30, .preset = opt.preset}, e);
-    double enc = 0;
+    double enc = 0, loop_cpu = cpu_ms();
+    double gen_cpu = 0; /* making the synthetic fields, not part of the encoder's CPU */
     for (int k = 0; k < nmovie && st == RENDER_OK; k++) {
+        double c0 = thread_cpu_ms();
         fill_field(field, &g, 0.3 * k);
+        gen_cpu += thread_cpu_ms() - c0;
         f.r_l = 0.002 + 0.0002 * k;
         f.r_s = 0.6 * f.r_l;
         f.t_norm = 0.01 * k;
@@ -140,9 +187,11 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     t0 = now_ms();
     render_status cst = movie_close(m, st == RENDER_OK ? e : NULL);
     enc += now_ms() - t0;
+    loop_cpu = cpu_ms() - loop_cpu;
     if (st == RENDER_OK)
         st = cst;
     if (st == RENDER_OK) {
+        res->encode_cpu_ms = (loop_cpu - gen_cpu) / nmovie - draw_cpu;
         res->encode_ms_per_frame = enc / nmovie;
         res->encode_fps = 1e3 * nmovie / enc;
     }

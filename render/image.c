@@ -45,9 +45,10 @@ render_status image_write_png(const char *path, const render_image *img, int lev
     }
     png_init_io(png, f);
     png_set_compression_level(png, level < 0 ? 1 : level > 9 ? 9 : level);
-    if (level <= 1) /* frames: run-length matches only, several times faster than level 1 */
-        png_set_compression_strategy(png, Z_RLE);
-    png_set_filter(png, 0, level <= 1 ? PNG_FILTER_SUB : PNG_ALL_FILTERS);
+    /* Frames (level 1 and below): no row filter.  A colour-mapped field repeats whole
+     * pixels, which zlib's fastest matching finds unfiltered; a filter turns them into
+     * residuals that it must code one by one (docs/rendering.md has the figures). */
+    png_set_filter(png, 0, level <= 1 ? PNG_FILTER_NONE : PNG_ALL_FILTERS);
     png_set_IHDR(png, info, (png_uint_32)img->width, (png_uint_32)img->height, 8,
                  PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);

@@ -226,13 +226,15 @@ render_status render_panels(const render_panels_options *o, const render_frame *
 /* ---------------------------------------------------------------------------------------- */
 /* Streaming: render on a thread of its own while the engine runs                             */
 
+#define RENDER_PNG_FRAME_LEVEL 1 /* zlib level of PNG frames */
+
 typedef struct render_stream_options {
     render_options render;       /* size, backend, font, shaders */
     int queue;                   /* frames held in the queue; 0: 3 */
     const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
                                     NULL: no PNG frames */
-    int png_level;               /* zlib level of PNG frames (libpng); 0: 1.  At 1 and below
-                                    the Sub filter and Z_RLE, the fast settings */
+    int png_level;               /* zlib level of PNG frames (libpng); 0: RENDER_PNG_FRAME_LEVEL,
+                                    at which rows are not filtered, the fast settings */
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
     int crf;                     /* x264 constant rate factor; 0: 20 */
@@ -283,6 +285,11 @@ typedef struct render_bench_result {
     double encode_ms_per_frame;  /* ms */
     double create_ms;            /* renderer creation (context, shaders, font), ms */
     long peak_rss_kb;            /* peak resident set size of the process, KiB */
+    double part_ms[4];           /* mean ms per frame: field layer, GL overlays, readback,
+                                  * composite (the parts of render_draw) */
+    double png_ms;               /* median ms to write one frame as a PNG frame file */
+    double png_bytes;            /* that file's size, bytes */
+    double encode_cpu_ms;        /* CPU ms per encoded frame, every thread of the encoder */
 } render_bench_result;
 
 /* Builds a synthetic case-2-size frame (601 x 694 grid, a = 1e-4 m, 100,000 random

@@ -214,7 +214,7 @@ static void *writer_main(void *arg)
             char path[1024];
             snprintf(path, sizeof path, s->png_pattern, w->frame[k]);
             double t0 = now_ms();
-            st = image_write_png(path, &w->img[k], s->o.png_level > 0 ? s->o.png_level : 1, &e);
+            st = image_write_png(path, &w->img[k], s->o.png_level > 0 ? s->o.png_level : RENDER_PNG_FRAME_LEVEL, &e);
             w->png_ms += now_ms() - t0;
         }
         pthread_mutex_lock(&w->lock);

@@ -36,23 +36,26 @@ static double median(double *v, int n)
 
 static const char help[] =
     "usage: rupert bench static|step|render [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
-    "                    [--steps N]\n"
+    "                    [--steps N] [--size WxH] [--preset X264_PRESET]\n"
     "\n"
     "  static  the static stage of case 2 (417,094 nodes) to relative residual 1e-10:\n"
     "          seconds, iterations, peak memory (median of --repeat runs, default 3)\n"
     "  step    the dynamic stage of case 2 (prestress, drive and fracture on) for --steps\n"
     "          steps (default 200) with 1 and 2 threads: million node-steps per second,\n"
     "          parallel efficiency, bytes per node\n"
-    "  render  a 1920x1080 frame of the case-2 plate with 100,000 broken bonds, fronts and\n"
-    "          labels, and MP4 encoding of 120 frames\n"
+    "  render  a 1920x1080 frame (--size, e.g. 1280x720 as case 2 streams) of the case-2\n"
+    "          plate with 100,000 broken bonds, fronts and labels: wall time and its parts,\n"
+    "          the PNG frame file, and MP4 encoding of 120 frames (wall and CPU; --preset\n"
+    "          picks libx264's preset, default superfast as the stream uses)\n"
+    "          (the whole stream against a run without frames: bench/stream.sh)\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
 
 int cmd_bench(int argc, char **argv)
 {
-    const char *what = NULL, *scene = NULL;
+    const char *what = NULL, *scene = NULL, *preset = NULL;
     const char *sets[64];
-    int nsets = 0, repeat = 3, steps = 200;
+    int nsets = 0, repeat = 3, steps = 200, width = 1920, height = 1080;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(help, stdout);
@@ -63,6 +66,14 @@ int cmd_bench(int argc, char **argv)
             sets[nsets++] = argv[++i];
         } else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) {
             repeat = atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--preset") && i + 1 < argc) {
+            preset = argv[++i];
+        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+            if (sscanf(argv[++i], "%dx%d", &width, &height) != 2 || width < 16 || height < 16 || width > 8192 ||
+                height > 8192) {
+                fprintf(stderr, "rupert: error: --size wants WIDTHxHEIGHT, 16 to 8192 each (e.g. 1280x720)\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
             steps = atoi(argv[++i]);
         } else if (argv[i][0] != '-' && !what) {
@@ -81,16 +92,20 @@ int cmd_bench(int argc, char **argv)
         return 2;
     }
     if (!strcmp(what, "render")) {
-        render_bench_options o = {0};
+        render_bench_options o = {.width = width, .height = height, .preset = preset};
         render_bench_result r;
         render_error re = {0};
         if (render_bench(&o, &r, &re) != RENDER_OK) {
             fprintf(stderr, "rupert: error: render benchmark failed: %s\n", re.msg);
             return 1;
         }
-        printf("bench render: %d nodes, %d broken-bond segments, 1920x1080\n", r.nodes, r.segments);
+        printf("bench render: %d nodes, %d broken-bond segments, %dx%d\n", r.nodes, r.segments, width, height);
         printf("  frame: median %.1f ms, min %.1f ms (target <= 40 ms)\n", r.ms_per_frame_median, r.ms_per_frame_min);
-        printf("  encode: %.1f frames/s, %.1f ms/frame (target >= 60 fps)\n", r.encode_fps, r.encode_ms_per_frame);
+        printf("    field layer %.1f ms, GL overlays %.1f ms, readback %.1f ms, composite %.1f ms (means)\n",
+               r.part_ms[0], r.part_ms[1], r.part_ms[2], r.part_ms[3]);
+        printf("  PNG frame file: median %.1f ms, %.0f kB\n", r.png_ms, r.png_bytes / 1e3);
+        printf("  encode: %.1f frames/s, %.1f ms/frame (target >= 60 fps), %.1f ms of CPU/frame\n", r.encode_fps,
+               r.encode_ms_per_frame, r.encode_cpu_ms);
         printf("  renderer creation %.0f ms, peak RSS %.1f MB\n", r.create_ms, r.peak_rss_kb / 1024.0);
         return 0;
     }
