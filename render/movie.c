@@ -71,7 +71,7 @@ render_status movie_open(movie **out, const char *path, int width, int height,
     movie_options opt = o ? *o : (movie_options){0};
     int fps = opt.fps > 0 ? opt.fps : 30;
     int crf = opt.crf > 0 ? opt.crf : 20;
-    const char *preset = opt.preset ? opt.preset : "superfast";
+    const char *preset = opt.preset ? opt.preset : "ultrafast";
     int w = width & ~1, h = height & ~1;
     if (w < 2 || h < 2 || crf > 51 || fps > 1000) {
         if (e) {

@@ -7,7 +7,7 @@
 typedef struct movie_options {
     int fps;                 /* frames per second; 0: 30 */
     int crf;                 /* x264 constant rate factor 0..51; 0: 20 */
-    const char *preset;      /* x264 preset; NULL: "superfast" */
+    const char *preset;      /* x264 preset; NULL: "ultrafast" */
     int threads;             /* encoder threads; 0: libx264's choice */
 } movie_options;
 

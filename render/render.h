@@ -238,7 +238,7 @@ typedef struct render_stream_options {
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
     int crf;                     /* x264 constant rate factor; 0: 20 */
-    const char *preset;          /* x264 preset; NULL: "superfast" */
+    const char *preset;          /* x264 preset; NULL: "ultrafast" */
 } render_stream_options;
 
 typedef struct render_stream_stats {

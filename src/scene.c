@@ -402,6 +402,8 @@ static const char *const w_faces[] = {"free", "study", NULL};
 static const char *const w_field[] = {"sigma_max", "sigma_min", "u_mag", "speed", "fragment", NULL};
 static const char *const w_cmap[] = {"auto", "viridis", "inferno", "coolwarm", NULL};
 static const char *const w_gl[] = {"osmesa", "egl", NULL};
+static const char *const w_preset[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium",
+                                       "slow", "slower", "veryslow", NULL};
 
 #define OFF(f) offsetof(scene_t, f)
 #define SZ(f) sizeof(((scene_t *)0)->f)
@@ -467,6 +469,7 @@ static const keydef keys[] = {
     B("render.png", render.png),
     B("render.mp4", render.mp4),
     W("render.gl", render.gl, w_gl),
+    W("render.preset", render.preset, w_preset),
     D("analysis.min_fragment_area", analysis.min_fragment_area, 0, INF, F_HI_OPEN, "m^2"),
     I("analysis.speed_window", analysis.speed_window, 1, 1e6, 0, "bonds"),
     I("analysis.chains", analysis.chains, 0, SCENE_MAX_CHAINS, 0, "chains"),
@@ -603,6 +606,7 @@ void scene_defaults(scene_t *s)
     s->render.cracks = s->render.fronts = s->render.labels = s->render.scalebar = true;
     s->render.png = s->render.mp4 = true;
     set_str(s->render.gl, sizeof s->render.gl, "osmesa");
+    set_str(s->render.preset, sizeof s->render.preset, "ultrafast");
     s->analysis.min_fragment_area = 2e-6;
     s->analysis.speed_window = 10;
     s->analysis.chains = 4;

@@ -105,6 +105,7 @@ typedef struct scene_t {
         bool png;           /* render.png: write numbered PNG frames (true) */
         bool mp4;           /* render.mp4: write movie.mp4 (true) */
         char gl[16];        /* render.gl: osmesa | egl (osmesa) */
+        char preset[16];    /* render.preset: libx264 preset (ultrafast) */
     } render;
 
     struct {

@@ -46,7 +46,7 @@ static const char help[] =
     "  render  a 1920x1080 frame (--size, e.g. 1280x720 as case 2 streams) of the case-2\n"
     "          plate with 100,000 broken bonds, fronts and labels: wall time and its parts,\n"
     "          the PNG frame file, and MP4 encoding of 120 frames (wall and CPU; --preset\n"
-    "          picks libx264's preset, default superfast as the stream uses)\n"
+    "          picks libx264's preset, default ultrafast as the stream uses)\n"
     "          (the whole stream against a run without frames: bench/stream.sh)\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";

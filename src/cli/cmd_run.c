@@ -303,7 +303,8 @@ int cmd_run(int argc, char **argv)
         render_stream_options so = {.render = {.width = s.render.width, .height = s.render.height},
                                     .png_pattern = s.render.png ? pat : NULL,
                                     .mp4_path = s.render.mp4 ? mp4 : NULL,
-                                    .fps = (int)lround(s.render.fps), .crf = s.render.crf};
+                                    .fps = (int)lround(s.render.fps), .crf = s.render.crf,
+                                    .preset = s.render.preset};
         render_error re = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
         if (render_backend_parse(gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK) {
@@ -334,7 +335,10 @@ int cmd_run(int argc, char **argv)
         if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
             fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
         else
-            cli_log("rendered %d frames (%.1f ms each)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0);
+            cli_log("rendered %d frames (ms each: drawing %.1f, encoding %.1f, PNG %.1f; the run waited %.0f ms "
+                    "on the frames)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0,
+                    ss.frames ? ss.encode_ms / ss.frames : 0.0, ss.frames ? ss.png_ms / ss.frames : 0.0,
+                    ss.submit_wait_ms);
         frames_free(&sc.fb);
     }
     err_t e2 = {0};
