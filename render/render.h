@@ -259,6 +259,9 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
  * returns; blocks only while the queue is full.  Never modifies the caller's data.  Fails
  * with the thread's error once the thread has failed. */
 render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e);
+/* Frames submitted whose drawing, encoding or PNG file is not done yet: non-zero while the
+ * stream has work for a core (a caller may lend it one then). */
+int render_stream_backlog(render_stream *s);
 /* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
  * frees the stream.  Returns the first error of the thread, if any. */
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

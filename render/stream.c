@@ -8,6 +8,7 @@
 #include "movie.h"
 
 #include <pthread.h>
+#include <stdatomic.h>
 #include <sched.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -57,6 +58,7 @@ struct render_stream {
     render_error err;
     render_stream_stats stats;
     writer *w;               /* the render thread's, NULL before it starts */
+    atomic_int backlog;      /* frames submitted whose drawing, encoding or PNG is not done */
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
 };
@@ -225,6 +227,7 @@ static void *writer_main(void *arg)
         }
         w->busy[k] = false;
         w->count--;
+        atomic_fetch_sub(&s->backlog, 1);
         memmove(w->order, w->order + 1, (size_t)w->count * sizeof *w->order);
         pthread_cond_broadcast(&w->changed);
         pthread_mutex_unlock(&w->lock);
@@ -266,10 +269,11 @@ static void *stream_main(void *arg)
 {
     render_stream *s = arg;
     /* Lowest priority, before the renderer and the encoder start their threads (which
-     * inherit it): the stream uses the time the engine leaves idle, and when it falls
-     * behind the engine waits on the full queue instead of being preempted.  An engine
-     * whose threads meet at barriers loses far more to a preempted thread than the
-     * preempting one gains.  Failure leaves the normal priority. */
+     * inherit it): the stream never preempts a caller's thread (an engine whose threads
+     * meet at barriers loses far more to one preempted thread than the preempting one
+     * gains).  It runs on the cores the caller leaves idle, which a caller watching
+     * render_stream_backlog lends it while it has work.  Failure leaves the normal
+     * priority. */
     struct sched_param sp = {0};
     (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
     render_error e = {0};
@@ -332,13 +336,18 @@ static void *stream_main(void *arg)
             if (st == RENDER_OK && m)
                 st = movie_write(m, w.img[k].rgb, &e);
             s->stats.encode_ms += now_ms() - t1;
+            bool handed = false;
             if (st == RENDER_OK && writing)
-                st = writer_give(&w, k, frame, &e);
+                st = writer_give(&w, k, frame, &e), handed = true;
             if (st == RENDER_OK)
                 s->stats.frames++;
             else
                 set_failed(s, st, &e);
             frame++;
+            if (!handed) /* else the writer counts it done */
+                atomic_fetch_sub(&s->backlog, 1);
+        } else {
+            atomic_fetch_sub(&s->backlog, 1);
         }
         give_block(s, j.mem, j.size);
     }
@@ -463,10 +472,16 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     }
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
+    atomic_fetch_add(&s->backlog, 1);
     s->stats.submit_wait_ms += now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);
     return RENDER_OK;
+}
+
+int render_stream_backlog(render_stream *s)
+{
+    return s ? atomic_load_explicit(&s->backlog, memory_order_relaxed) : 0;
 }
 
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

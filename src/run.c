@@ -2,6 +2,7 @@
 #include "run.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -182,6 +183,21 @@ static err_code emit_frame(dyn *d, err_t *e)
     return rc;
 }
 
+/* Threads for the next step: one fewer than the most while the frame consumer has work
+ * outstanding.  With every core stepping, its threads would get only the engine's idle
+ * gaps and the engine would wait on the full queue with the cores half idle; an engine
+ * thread preempted by them would hold the others at every barrier.  The frames' field
+ * (field_compute) follows the same count. */
+static void share_cores(dyn *d, int most)
+{
+    const run_hooks *h = &d->o->hooks;
+    int n = h->frame_backlog && most > 1 && h->frame_backlog(h->ctx) > 0 ? most - 1 : most;
+    if (n != d->st.nthreads) {
+        step_set_threads(&d->st, n);
+        omp_set_num_threads(n);
+    }
+}
+
 static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
 {
     for (size_t q = 0; q < nb; q++) {
@@ -315,8 +331,10 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     double t0 = clock_seconds();
     d.last_flush = d.last_progress = t0;
     int64_t first = st->step;
+    const int most = st->nthreads;
     for (; st->step < d.nsteps; ) {
         int64_t n0 = st->step;
+        share_cores(&d, most);
         if (d.next_snap < d.nsnap && d.snap_steps[d.next_snap] == n0) {
             if ((rc = write_snapshot(&d, e)))
                 goto done;
@@ -383,6 +401,10 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         rc = err_set(e, ERR_INTERRUPTED, "interrupted at step %lld of %lld; outputs hold everything up to it",
                      (long long)st->step, (long long)d.nsteps);
 done:
+    if (st->max_threads > 0 && st->nthreads != st->max_threads) { /* after share_cores */
+        step_set_threads(st, st->max_threads);
+        omp_set_num_threads(st->max_threads);
+    }
     if (d.f) {
         err_t e2 = {0};
         if (rc == ERR_OK || rc == ERR_INTERRUPTED)

@@ -170,7 +170,7 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->seed = s->fracture.seed;
     st->impact = s->impact.on;
     st->udot = s->impact.udot_r;
-    st->nthreads = omp_get_max_threads();
+    st->nthreads = st->max_threads = omp_get_max_threads();
 
     st->ux = padded(n, pad), st->uy = padded(n, pad);
     st->uxp = padded(n, pad), st->uyp = padded(n, pad);
@@ -178,8 +178,8 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->row_acc = lattice_alloc((size_t)lat->nrows * 6, sizeof(double));
     st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
     st->wd_len = (maxrow + 7) / 8 * 8;
-    st->wd = lattice_alloc((size_t)st->nthreads * 6 * st->wd_len, sizeof(double));
-    st->cand_cap = 1024 * (size_t)st->nthreads;
+    st->wd = lattice_alloc((size_t)st->max_threads * 6 * st->wd_len, sizeof(double));
+    st->cand_cap = 1024 * (size_t)st->max_threads;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
     st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
     if (st->prestress) {
@@ -467,6 +467,11 @@ static inline double sum8(const double *restrict w, size_t n)
     return ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
 }
 
+void step_set_threads(step_state *st, int n)
+{
+    st->nthreads = n < 1 ? 1 : n > st->max_threads ? st->max_threads : n;
+}
+
 size_t step_state_bytes(const step_state *st)
 {
     const lattice_t *lat = st->lat;
@@ -478,7 +483,7 @@ size_t step_state_bytes(const step_state *st)
     if (st->fex)
         b += 2 * n * sizeof(double);                               /* crack-face part */
     b += (size_t)lat->nrows * (6 * sizeof(double) + sizeof(float)); /* row sums */
-    b += (size_t)st->nthreads * 6 * st->wd_len * sizeof(double);   /* row scratch */
+    b += (size_t)st->max_threads * 6 * st->wd_len * sizeof(double); /* row scratch */
     b += st->cand_cap * (sizeof(size_t) + sizeof(double)) + st->prev_cap * 4 * sizeof(double);
     b += st->ndrive * (sizeof(size_t) + 6 * sizeof(double));       /* drive */
     b += n * (2 * sizeof(double) + sizeof(int) + 3 + 1 + 1);       /* lattice: x, y, row, bonds, mask, flag */

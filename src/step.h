@@ -83,7 +83,7 @@ typedef struct step_state {
     size_t wd_len;
     double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
     size_t prev_cap;
-    int nthreads;
+    int nthreads, max_threads; /* threads of the next steps; the most the scratch holds */
     size_t *cand;          /* bonds that broke in the last step, in bond order */
     size_t last_breaks;
     size_t cand_cap;
@@ -103,6 +103,9 @@ void step_free(step_state *st);
 /* Bytes the dynamic stage holds: its own arrays (padding included, drive and scratch) plus
  * the lattice arrays it reads (positions, row index, bond states, mask, flag). */
 size_t step_state_bytes(const step_state *st);
+/* Threads for the next steps, 1 to the OpenMP maximum at step_init (clamped).  The results
+ * do not depend on it, so a caller may change it between any two steps. */
+void step_set_threads(step_state *st, int n);
 
 /* Advances one step; *nbrk gets the number of bonds that broke in it (listed in bond order
  * until the next step: step_break_record).  When energy is true, *energy_out gets the

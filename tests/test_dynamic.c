@@ -224,7 +224,25 @@ static void fragment(void)
     }
 }
 
-/* 1 and 2 threads: identical breaks and final state. */
+/* A frame consumer that is busy on every third step and idle otherwise, with frames every
+ * 5 steps that it ignores: the time loop switches between 2 threads and 1 as it runs. */
+static int busy_calls, busy_switches, busy_last = -1;
+static err_code idle_frame(void *ctx, const run_frame *fr, err_t *e)
+{
+    (void)ctx, (void)fr, (void)e;
+    return ERR_OK;
+}
+static int busy_backlog(void *ctx)
+{
+    (void)ctx;
+    int b = busy_calls++ % 3 == 0;
+    busy_switches += busy_last >= 0 && b != busy_last;
+    busy_last = b;
+    return b;
+}
+
+/* 1 and 2 threads, and the count switched between steps by a busy frame consumer:
+ * identical breaks and final state. */
 static void threads(void)
 {
     scene_t s;
@@ -232,16 +250,22 @@ static void threads(void)
     err_t e = {0};
     if (scene_load(&s, t_src("scenes/verify/coarse-case2.yaml"), sets, 1, &e))
         return;
-    break_rec *b[2];
-    size_t nb[2];
-    double *ux[2];
+    break_rec *b[3];
+    size_t nb[3];
+    double *ux[3];
     lattice_t lat;
     lattice_create(&lat, &s, &e);
-    for (int t = 0; t < 2; t++) {
-        omp_set_num_threads(t + 1);
+    int after = 0;
+    for (int t = 0; t < 3; t++) {
+        omp_set_num_threads(t ? 2 : 1);
         const char *dir = tmpdir();
         run_result r;
-        run_in(&s, dir, &r, &e);
+        run_opts o = {.out_dir = dir};
+        if (t == 2)
+            o.hooks = (run_hooks){.frame = idle_frame, .frame_every = 5, .frame_backlog = busy_backlog};
+        run_scene(&s, &o, &r, &e);
+        if (t == 2)
+            after = omp_get_max_threads();
         char p[512];
         snprintf(p, sizeof p, "%s/run.h5", dir);
         snap_read_breaks(p, &b[t], &nb[t], &e);
@@ -253,7 +277,13 @@ static void threads(void)
     t_check(nb[0] == nb[1] && nb[0] > 0 && !memcmp(b[0], b[1], nb[0] * sizeof *b[0]),
             "1 and 2 threads: break logs bit-identical", "%zu and %zu breaks", nb[0], nb[1]);
     t_check(!memcmp(ux[0], ux[1], lat.n * sizeof(double)), "1 and 2 threads: final displacement bit-identical", " ");
-    for (int t = 0; t < 2; t++)
+    t_check(busy_calls > 20 && busy_switches >= busy_calls / 2 && after == 2, "a busy frame consumer switches the thread count, and it is restored",
+            "%d switches over %d steps, %d threads after the run", busy_switches, busy_calls, after);
+    t_check(nb[2] == nb[1] && !memcmp(b[2], b[1], nb[1] * sizeof *b[1]) &&
+                !memcmp(ux[2], ux[1], lat.n * sizeof(double)),
+            "threads switched between steps: break log and final displacement bit-identical",
+            "%zu and %zu breaks", nb[2], nb[1]);
+    for (int t = 0; t < 3; t++)
         free(b[t]), free(ux[t]);
     lattice_destroy(&lat);
 }

@@ -217,6 +217,12 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     return ERR_OK;
 }
 
+static int on_frame_backlog(void *ctx)
+{
+    const stream_ctx *c = ctx;
+    return c->failed ? 0 : render_stream_backlog(c->rs);
+}
+
 static void on_progress(void *ctx, const char *stage, int64_t done, int64_t total, double tn, int64_t broken)
 {
     char extra[128];
@@ -317,6 +323,7 @@ int cmd_run(int argc, char **argv)
         } else {
             o.hooks.ctx = &sc;
             o.hooks.frame = on_frame;
+            o.hooks.frame_backlog = on_frame_backlog;
             o.hooks.frame_every = s.render.every;
         }
     }
