@@ -235,6 +235,8 @@ typedef struct render_stream_options {
                                     NULL: no PNG frames */
     int png_level;               /* zlib level of PNG frames (libpng); 0: RENDER_PNG_FRAME_LEVEL,
                                     at which rows are not filtered, the fast settings */
+    double png_buffer_mb;        /* drawn frames waiting to be encoded and written as PNG, at
+                                    most this many MB (at least two frames); 0: 256 */
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
     int crf;                     /* x264 constant rate factor; 0: 20 */
@@ -259,8 +261,9 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
  * returns; blocks only while the queue is full.  Never modifies the caller's data.  Fails
  * with the thread's error once the thread has failed. */
 render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e);
-/* Frames submitted whose drawing, encoding or PNG file is not done yet: non-zero while the
- * stream has work for a core (a caller may lend it one then). */
+/* Frames submitted and not yet drawn (drawn frames waiting in the buffer for the movie and
+ * their PNG file do not count, but a full buffer holds the next frame back): non-zero while
+ * the stream has work for a core (a caller may lend it one then). */
 int render_stream_backlog(render_stream *s);
 /* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
  * frees the stream.  Returns the first error of the thread, if any. */

@@ -1,5 +1,5 @@
 /* stream.c: render_stream_*: a render thread with a bounded queue of deep-copied frames,
- * encoding the movie off the engine's thread, and a writer thread for the PNG frames. */
+ * and a writer thread that encodes the drawn frames into the movie and writes them as PNG. */
 #define _GNU_SOURCE /* SCHED_IDLE */
 #include "render.h"
 #include "status.h"
@@ -26,23 +26,29 @@ typedef struct job {
  * allocation of that size costs the submitting thread page faults on every page. */
 #define NSPARE 4
 
-/* Two images go round: the render thread draws and encodes one while the writer thread
- * writes the other as PNG, so the two use both cores when the engine leaves them. */
-#define NIMG 2
+/* Images go round: the render thread draws one while the writer thread encodes others into
+ * the movie and writes them as PNG, in drawing order.  Drawn images wait for the writer in
+ * a buffer of up to png_buffer_mb (NIMG_MAX images), allocated as needed: the writer, at
+ * idle priority, catches up when the caller leaves it a core (at the latest when the caller
+ * finishes the stream), and a full buffer holds the drawing back. */
+#define NIMG_MAX 512
 
 typedef struct writer {
     pthread_t thread;
     pthread_mutex_t lock;
     pthread_cond_t changed;
-    render_image img[NIMG];
-    bool busy[NIMG];         /* drawn, waiting for or being written */
-    int frame[NIMG];         /* frame number of a busy image */
-    int order[NIMG], count;  /* busy images in submission order */
+    render_image img[NIMG_MAX];
+    int nimg, cap;           /* images allocated; the most allowed */
+    int width, height;
+    bool busy[NIMG_MAX];     /* drawn, waiting for or being written */
+    int frame[NIMG_MAX];     /* frame number of a busy image */
+    int order[NIMG_MAX], count; /* busy images in submission order */
     bool closing;
     bool failed;
     render_status status;
     render_error err;
-    double png_ms;
+    movie *m;                /* NULL: no movie */
+    double png_ms, encode_ms;
 } writer;
 
 struct render_stream {
@@ -58,7 +64,7 @@ struct render_stream {
     render_error err;
     render_stream_stats stats;
     writer *w;               /* the render thread's, NULL before it starts */
-    atomic_int backlog;      /* frames submitted whose drawing, encoding or PNG is not done */
+    atomic_int backlog;      /* frames submitted and not yet drawn */
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
 };
@@ -212,7 +218,12 @@ static void *writer_main(void *arg)
         pthread_mutex_unlock(&w->lock);
         render_error e = {0};
         render_status st = RENDER_OK;
-        if (!failed) {
+        if (!failed && w->m) {
+            double t0 = now_ms();
+            st = movie_write(w->m, w->img[k].rgb, &e);
+            w->encode_ms += now_ms() - t0;
+        }
+        if (!failed && st == RENDER_OK && s->png_pattern) {
             char path[1024];
             snprintf(path, sizeof path, s->png_pattern, w->frame[k]);
             double t0 = now_ms();
@@ -227,23 +238,30 @@ static void *writer_main(void *arg)
         }
         w->busy[k] = false;
         w->count--;
-        atomic_fetch_sub(&s->backlog, 1);
         memmove(w->order, w->order + 1, (size_t)w->count * sizeof *w->order);
         pthread_cond_broadcast(&w->changed);
         pthread_mutex_unlock(&w->lock);
     }
 }
 
-/* A free image, waiting for the writer when both are busy. */
+/* A free image: one that is not busy, else a new one while the buffer allows, else the
+ * first the writer frees.  -1 when out of memory. */
 static int writer_take(writer *w)
 {
     pthread_mutex_lock(&w->lock);
     int k;
     for (;;) {
-        for (k = 0; k < NIMG && w->busy[k]; k++)
+        for (k = 0; k < w->nimg && w->busy[k]; k++)
             ;
-        if (k < NIMG)
+        if (k < w->nimg)
             break;
+        if (w->nimg < w->cap) {
+            if (render_image_alloc(&w->img[k], w->width, w->height, NULL) != RENDER_OK)
+                k = -1;
+            else
+                w->nimg++;
+            break;
+        }
         pthread_cond_wait(&w->changed, &w->lock);
     }
     pthread_mutex_unlock(&w->lock);
@@ -289,18 +307,23 @@ static void *stream_main(void *arg)
     int wd = 0, ht = 0;
     if (st == RENDER_OK) {
         render_size(r, &wd, &ht);
-        for (int k = 0; k < NIMG && st == RENDER_OK; k++)
-            st = render_image_alloc(&w.img[k], wd, ht, &e);
+        st = render_image_alloc(&w.img[0], wd, ht, &e);
+        w.nimg = st == RENDER_OK;
+        w.width = wd, w.height = ht;
+        double mb = s->o.png_buffer_mb > 0 ? s->o.png_buffer_mb : 256;
+        double n = mb * 1e6 / (3.0 * wd * ht);
+        w.cap = n < 2 ? 2 : n > NIMG_MAX ? NIMG_MAX : (int)n;
     }
     if (st == RENDER_OK && s->mp4_path) {
         movie_options mo = {.fps = s->o.fps, .crf = s->o.crf, .preset = s->o.preset};
         st = movie_open(&m, s->mp4_path, wd, ht, &mo, &e);
     }
-    if (st == RENDER_OK && s->png_pattern) {
+    w.m = m;
+    if (st == RENDER_OK && (s->png_pattern || m)) {
         if (pthread_create(&w.thread, NULL, writer_main, s) == 0)
             writing = true;
         else
-            st = render_fail(&e, RENDER_THREAD, "render stream: cannot start the PNG writer thread");
+            st = render_fail(&e, RENDER_THREAD, "render stream: cannot start the writer thread");
     }
     pthread_mutex_lock(&s->lock);
     s->ready = true;
@@ -330,25 +353,18 @@ static void *stream_main(void *arg)
         if (!failed) { /* after a failure the queue is drained without work */
             int k = writing ? writer_take(&w) : 0;
             double t0 = now_ms();
-            st = render_draw(r, &j.f, &w.img[k], &e);
-            double t1 = now_ms();
-            s->stats.render_ms += t1 - t0;
-            if (st == RENDER_OK && m)
-                st = movie_write(m, w.img[k].rgb, &e);
-            s->stats.encode_ms += now_ms() - t1;
-            bool handed = false;
+            st = k < 0 ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory for a frame's image")
+                       : render_draw(r, &j.f, &w.img[k], &e);
+            s->stats.render_ms += now_ms() - t0;
             if (st == RENDER_OK && writing)
-                st = writer_give(&w, k, frame, &e), handed = true;
+                st = writer_give(&w, k, frame, &e);
             if (st == RENDER_OK)
                 s->stats.frames++;
             else
                 set_failed(s, st, &e);
             frame++;
-            if (!handed) /* else the writer counts it done */
-                atomic_fetch_sub(&s->backlog, 1);
-        } else {
-            atomic_fetch_sub(&s->backlog, 1);
         }
+        atomic_fetch_sub(&s->backlog, 1); /* the writer's part waits in the buffer */
         give_block(s, j.mem, j.size);
     }
     if (writing) {
@@ -358,6 +374,7 @@ static void *stream_main(void *arg)
         pthread_mutex_unlock(&w.lock);
         pthread_join(w.thread, NULL);
         s->stats.png_ms = w.png_ms;
+        s->stats.encode_ms = w.encode_ms;
         if (w.failed)
             set_failed(s, w.status, &w.err);
     }
@@ -368,7 +385,7 @@ static void *stream_main(void *arg)
         if (st != RENDER_OK)
             set_failed(s, st, &e);
     }
-    for (int k = 0; k < NIMG; k++)
+    for (int k = 0; k < w.nimg; k++)
         render_image_free(&w.img[k]);
     pthread_mutex_destroy(&w.lock);
     pthread_cond_destroy(&w.changed);

@@ -336,18 +336,6 @@ int cmd_run(int argc, char **argv)
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     progress_clear();
-    if (frames) {
-        render_stream_stats ss = {0};
-        render_error re = {0};
-        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
-            fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
-        else
-            cli_log("rendered %d frames (ms each: drawing %.1f, encoding %.1f, PNG %.1f; the run waited %.0f ms "
-                    "on the frames)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0,
-                    ss.frames ? ss.encode_ms / ss.frames : 0.0, ss.frames ? ss.png_ms / ss.frames : 0.0,
-                    ss.submit_wait_ms);
-        frames_free(&sc.fb);
-    }
     err_t e2 = {0};
     if (rc == ERR_OK || r.nodes > 0)
         run_write_summary(&s, &r, out, &e2);
@@ -376,6 +364,20 @@ int cmd_run(int argc, char **argv)
             rc = ea.code;
             e = ea;
         }
+    }
+    if (frames) {
+        /* Last: the stream's writer finishes the PNG frames during the panels and the
+         * analysis, on the core they leave idle. */
+        render_stream_stats ss = {0};
+        render_error re = {0};
+        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
+            fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
+        else
+            cli_log("rendered %d frames (ms each: drawing %.1f, encoding %.1f, PNG %.1f; the run waited %.0f ms "
+                    "on the frames)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0,
+                    ss.frames ? ss.encode_ms / ss.frames : 0.0, ss.frames ? ss.png_ms / ss.frames : 0.0,
+                    ss.submit_wait_ms);
+        frames_free(&sc.fb);
     }
     run_result_free(&r);
     free(yaml);
