@@ -230,7 +230,9 @@ render_status render_panels(const render_panels_options *o, const render_frame *
 
 typedef struct render_stream_options {
     render_options render;       /* size, backend, font, shaders */
-    int queue;                   /* frames held in the queue; 0: 3 */
+    int queue;                   /* frames held in the queue; 0: 1024 */
+    double queue_mb;             /* ... and at most this many MB of their copies (at least one
+                                    frame); 0: 256 */
     const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
                                     NULL: no PNG frames */
     int png_level;               /* zlib level of PNG frames (libpng); 0: RENDER_PNG_FRAME_LEVEL,
@@ -265,6 +267,9 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
  * their PNG file do not count, but a full buffer holds the next frame back): non-zero while
  * the stream has work for a core (a caller may lend it one then). */
 int render_stream_backlog(render_stream *s);
+/* Whether the queue is more than half full (frames or MB): the stream falls behind its
+ * caller and needs a core before the caller has to wait on it. */
+bool render_stream_behind(render_stream *s);
 /* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
  * frees the stream.  Returns the first error of the thread, if any. */
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

@@ -59,6 +59,7 @@ struct render_stream {
     pthread_cond_t not_empty, not_full, started;
     job *q;
     int cap, head, count;
+    size_t bytes, max_bytes; /* held by the queued copies; the most they may hold */
     bool closing, ready, failed;
     render_status status;    /* first error of the thread */
     render_error err;
@@ -347,6 +348,7 @@ static void *stream_main(void *arg)
         job j = s->q[s->head];
         s->head = (s->head + 1) % s->cap;
         s->count--;
+        s->bytes -= j.size;
         bool failed = s->failed;
         pthread_cond_signal(&s->not_full);
         pthread_mutex_unlock(&s->lock);
@@ -418,7 +420,8 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
     if (!s)
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory");
     s->o = *o;
-    s->cap = o->queue > 0 ? o->queue : 3;
+    s->cap = o->queue > 0 ? o->queue : 1024;
+    s->max_bytes = (size_t)((o->queue_mb > 0 ? o->queue_mb : 256) * 1e6);
     s->q = calloc((size_t)s->cap, sizeof *s->q);
     s->png_pattern = dup_str(o->png_pattern);
     s->mp4_path = dup_str(o->mp4_path);
@@ -477,7 +480,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
         return st;
     double t0 = now_ms();
     pthread_mutex_lock(&s->lock);
-    while (s->count == s->cap && !s->failed)
+    while ((s->count == s->cap || (s->count > 0 && s->bytes + j.size > s->max_bytes)) && !s->failed)
         pthread_cond_wait(&s->not_full, &s->lock);
     if (s->failed) {
         st = s->status;
@@ -489,6 +492,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     }
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
+    s->bytes += j.size;
     atomic_fetch_add(&s->backlog, 1);
     s->stats.submit_wait_ms += now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
@@ -499,6 +503,16 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
 int render_stream_backlog(render_stream *s)
 {
     return s ? atomic_load_explicit(&s->backlog, memory_order_relaxed) : 0;
+}
+
+bool render_stream_behind(render_stream *s)
+{
+    if (!s)
+        return false;
+    pthread_mutex_lock(&s->lock);
+    bool behind = 2 * s->count > s->cap || 2 * s->bytes > s->max_bytes;
+    pthread_mutex_unlock(&s->lock);
+    return behind;
 }
 
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

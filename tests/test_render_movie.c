@@ -147,11 +147,68 @@ static void test_movie_errors(void)
             "%s %s", render_status_name(st), e.msg);
 }
 
+/* The smallest buffers (one queued copy, two images): every frame still goes through, in
+ * order, and the stream says it is behind only while frames wait. */
+static void test_stream_tight(void)
+{
+    const int nframes = 8;
+    render_error e = {0};
+    render_stream *s = NULL;
+    render_stream_options o = {.render = {.width = 96, .height = 64}, .queue_mb = 1e-6,
+                               .png_buffer_mb = 1e-6, .png_pattern = "render_tight_%03d.png",
+                               .mp4_path = "render_tight.mp4", .fps = 10};
+    if (!t_check(render_stream_start(&s, &o, &e) == RENDER_OK, "a stream with the smallest buffers starts",
+                 "%s", e.msg))
+        return;
+    bool idle = !render_stream_behind(s) && render_stream_backlog(s) == 0, submitted = true;
+    scene sc;
+    scene_make(&sc, 0);
+    for (int k = 0; k < nframes; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        submitted &= render_stream_submit(s, &sc.f, &e) == RENDER_OK;
+    }
+    render_stream_stats stats;
+    render_status st = render_stream_finish(s, &stats, &e);
+    t_check(idle, "a new stream is neither behind nor holding frames", " ");
+    t_check(submitted && st == RENDER_OK && stats.frames == nframes,
+            "with the smallest buffers every frame is accepted and rendered", "%d frames; %s", stats.frames, e.msg);
+    int same = 0;
+    for (int k = 0; k < nframes; k++) { /* in order: PNG k is frame k */
+        char p[64];
+        snprintf(p, sizeof p, "render_tight_%03d.png", k);
+        render_ctx *r = NULL;
+        render_image direct, png;
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        if (render_create(&r, &o.render, &e) == RENDER_OK && render_image_alloc(&direct, 96, 64, &e) == RENDER_OK &&
+            render_draw(r, &sc.f, &direct, &e) == RENDER_OK) {
+            if (image_read_png(p, &png, &e) == RENDER_OK) {
+                same += memcmp(png.rgb, direct.rgb, 96 * 64 * 3) == 0;
+                render_image_free(&png);
+            }
+            render_image_free(&direct);
+        }
+        render_destroy(r);
+        remove(p);
+    }
+    scene_free(&sc);
+    t_check(same == nframes, "with the smallest buffers each PNG frame is its own frame", "%d of %d", same, nframes);
+    char codec[32] = "", pixfmt[32] = "";
+    int w = 0, h = 0;
+    long frames = 0;
+    double dur = 0;
+    bool probed = probe("render_tight.mp4", codec, &w, &h, &frames, &dur, pixfmt);
+    t_check(probed && frames == nframes, "with the smallest buffers the movie has every frame", "%ld", frames);
+    remove("render_tight.mp4");
+}
+
 int main(int argc, char **argv)
 {
     scene_pin_mesa_driver();
     test_movie_errors();
     test_stream(RENDER_BACKEND_OSMESA);
     test_stream(RENDER_BACKEND_EGL);
+    test_stream_tight();
     return t_done();
 }
