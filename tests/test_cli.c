@@ -148,6 +148,19 @@ int main(int argc, char **argv)
     t_check(st == 2 && access(f2, F_OK) == 0, "--force never clears a folder that holds no rupert run",
             "status %d", st);
 
+    /* rupert render: frames of an earlier render are not overwritten without --force. */
+    char rdir[1100];
+    snprintf(rdir, sizeof rdir, "%s/frames-again", tmp);
+    st = sh(out, sizeof out, "%s render %s --out %s --size 64x48 -q", rupert, run1, rdir);
+    int st2 = sh(out, sizeof out, "%s render %s --out %s --size 64x48 -q", rupert, run1, rdir);
+    t_check(st == 0 && exists(rdir, "sigma_max_00000.png") && st2 == 2 && strstr(out, "OUTPUT_EXISTS") &&
+                strstr(out, "--force"),
+            "a second render into the same folder is refused with a hint to --force", "status %d, then %d", st, st2);
+    st = sh(out, sizeof out, "%s render %s --out %s --size 64x48 --field sigma_min -q", rupert, run1, rdir);
+    st2 = sh(out, sizeof out, "%s render %s --out %s --size 64x48 --force -q", rupert, run1, rdir);
+    t_check(st == 0 && st2 == 0 && exists(rdir, "sigma_min_00000.png") && exists(rdir, "sigma_max_00000.png"),
+            "another field renders beside them, and --force replaces them", "status %d, then %d", st, st2);
+
     /* The static cache: a second run finds the solution. */
     char run2[1100];
     snprintf(run2, sizeof run2, "%s/run2", tmp);

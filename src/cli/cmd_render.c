@@ -1,4 +1,5 @@
 /* cmd_render.c: `rupert render`: frames, movies and still panels from a run's HDF5 files. */
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,7 +34,12 @@ static const char help[] =
     "                      failure order, one frame per snapshot (DIR/bonds_NNNNN.png)\n"
     "  --panels-only       only the figure panels\n"
     "  --gl osmesa|egl     OpenGL backend (default osmesa)\n"
-    "  --quiet\n";
+    "  --force             replace the frames (and movie) of an earlier render in DIR\n"
+    "  --quiet\n"
+    "\n"
+    "Frames of an earlier render of the same kind in DIR (NAME_NNNNN.png or bonds_NNNNN.png,\n"
+    "and movie.mp4 with --mp4) are not overwritten without --force; the figure panels are\n"
+    "drawn again from the same data.\n";
 
 typedef struct rctx {
     const char *h5;
@@ -218,11 +224,34 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
     return rc;
 }
 
+/* Whether DIR holds frames named PREFIX_NNNNN.png (or, with mp4, movie.mp4); with clear,
+ * removes them instead.  Returns the number found (or not removed). */
+static int earlier_frames(const char *dir, const char *prefix, bool mp4, bool clear)
+{
+    int n = 0;
+    size_t lp = strlen(prefix);
+    DIR *dp = opendir(dir);
+    struct dirent *de;
+    while (dp && (de = readdir(dp))) {
+        const char *s = de->d_name;
+        size_t l = strlen(s);
+        bool frame = l == lp + 10 && !strncmp(s, prefix, lp) && s[lp] == '_' && !strcmp(s + l - 4, ".png");
+        if (!frame && !(mp4 && !strcmp(s, "movie.mp4")))
+            continue;
+        char p[1400];
+        snprintf(p, sizeof p, "%s/%s", dir, s);
+        n += !clear || remove(p) != 0;
+    }
+    if (dp)
+        closedir(dp);
+    return n;
+}
+
 int cmd_render(int argc, char **argv)
 {
     const char *dir = NULL, *field = "sigma_max", *out = NULL, *gl = "osmesa";
     double window[4];
-    bool have_window = false, mp4 = false, panels_only = false, bonds = false;
+    bool have_window = false, mp4 = false, panels_only = false, bonds = false, force = false;
     int w = 0, h = 0;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
@@ -258,6 +287,8 @@ int cmd_render(int argc, char **argv)
             bonds = true;
         } else if (!strcmp(s, "--panels-only")) {
             panels_only = true;
+        } else if (!strcmp(s, "--force")) {
+            force = true;
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
             cli_quiet = true;
             progress_quiet(1);
@@ -286,6 +317,21 @@ int cmd_render(int argc, char **argv)
             return 2;
         }
     }
+    snprintf(odir, sizeof odir, "%s", out ? out : dir);
+    if (!out)
+        snprintf(odir, sizeof odir, "%s/render", dir);
+    const char *kind = bonds ? "bonds" : field;
+    if (!panels_only && earlier_frames(odir, kind, mp4, false) && (!force || earlier_frames(odir, kind, mp4, true))) {
+        if (force) {
+            err_set(&e, ERR_IO, "cannot remove the %s frames of an earlier render in %s", kind, odir);
+            cli_print_error(&e);
+            return 1;
+        }
+        err_set(&e, ERR_OUTPUT_EXISTS, "%s holds %s frames%s of an earlier render; they are not overwritten", odir,
+                kind, mp4 ? " or a movie" : "");
+        cli_print_error(&e);
+        return 2;
+    }
     err_code rc = cli_render_panels(dir, gl, &e);
     if (rc) {
         cli_print_error(&e);
@@ -295,9 +341,6 @@ int cmd_render(int argc, char **argv)
     snprintf(h5, sizeof h5, "%s/run.h5", dir);
     if (panels_only || access(h5, R_OK) != 0)
         return 0;
-    snprintf(odir, sizeof odir, "%s", out ? out : dir);
-    if (!out)
-        snprintf(odir, sizeof odir, "%s/render", dir);
     if ((rc = cli_mkdirs(odir, &e))) {
         cli_print_error(&e);
         return 1;
