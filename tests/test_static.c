@@ -253,6 +253,42 @@ static void threads(void)
         pc_free(&p2);
 }
 
+/* The largest principal stress alone (a frame's field: rows of six-bond nodes in a vector
+ * loop, sqrt for hypot) against the full computation, on the study's residual stress with a
+ * ripple added (interior nodes through the loop, the edge's through the general path): at
+ * most one float ulp apart. */
+static void frame_smax(void)
+{
+    plate_case pc;
+    if (!pc_solve(&pc, STUDY_SQUARE, NULL, 0, NULL))
+        return;
+    const lattice_t *lat = &pc.lat;
+    size_t n = lat->n, full = 0, off = 0;
+    double *ux = malloc(n * sizeof *ux), *uy = malloc(n * sizeof *uy);
+    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *bmin = malloc(n * sizeof *bmin);
+    float *ang = malloc(n * sizeof *ang);
+    for (size_t i = 0; i < n; i++) {
+        ux[i] = pc.ps.ux[i] + 1e-7 * sin(3e3 * lat->x[i] + 2e3 * lat->y[i]);
+        uy[i] = pc.ps.uy[i] + 1e-7 * cos(2e3 * lat->x[i] - 5e3 * lat->y[i]);
+        full += lat->mask[i] == 63;
+    }
+    field_compute(lat, &pc.mp, ux, uy, pc.ps.e, &(field_out){.smax = a});
+    field_compute(lat, &pc.mp, ux, uy, pc.ps.e, &(field_out){.smax = b, .smin = bmin, .angle = ang});
+    double worst = 0, scale = 0;
+    for (size_t i = 0; i < n; i++)
+        scale = fmax(scale, fabs(b[i]));
+    for (size_t i = 0; i < n; i++) {
+        double d = fabs((double)a[i] - (double)b[i]);
+        off += d != 0;
+        worst = fmax(worst, d / (0x1p-23 * fabs(b[i]) + 1e-12 * scale));
+    }
+    t_check(worst <= 1.0 && full > n / 2 && full < n,
+            "a frame's sigma_max equals the full computation's to one float ulp", "%zu nodes (%zu with six bonds), "
+            "%zu differ, worst %.2f of the bound", n, full, off, worst);
+    free(ux), free(uy), free(a), free(b), free(bmin), free(ang);
+    pc_free(&pc);
+}
+
 static void rm_tree(const char *dir)
 {
     char cmd[1200];
@@ -405,6 +441,7 @@ int main(void)
     equilibrium();
     study_count();
     threads();
+    frame_smax();
     eps_b_refusal();
     cache();
     return t_done();
