@@ -495,19 +495,7 @@ static void counts(void)
 
 int main(int argc, char **argv)
 {
-    const char *w = argc > 1 ? argv[1] : "all";
-    bool all = !strcmp(w, "all");
-    if (all || !strcmp(w, "budget"))
-        budget();
-    if (all || !strcmp(w, "stability"))
-        stability();
-    if (all || !strcmp(w, "fragment"))
-        fragment();
-    if (all || !strcmp(w, "threads"))
-        threads();
-    if (all || !strcmp(w, "symmetry"))
-        symmetry();
-    if (all || !strcmp(w, "counts"))
-        counts();
-    return t_done();
+    static const t_case cases[] = {{"budget", budget},     {"stability", stability}, {"fragment", fragment},
+                                   {"threads", threads},   {"symmetry", symmetry},   {"counts", counts}};
+    return t_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

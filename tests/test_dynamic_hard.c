@@ -320,17 +320,7 @@ static void narrow(void)
 
 int main(int argc, char **argv)
 {
-    const char *w = argc > 1 ? argv[1] : "all";
-    bool all = !strcmp(w, "all");
-    if (all || !strcmp(w, "lone"))
-        lone_node();
-    if (all || !strcmp(w, "shatter"))
-        shatter();
-    if (all || !strcmp(w, "fast"))
-        fast_drive();
-    if (all || !strcmp(w, "nu"))
-        nu_edge();
-    if (all || !strcmp(w, "narrow"))
-        narrow();
-    return t_done();
+    static const t_case cases[] = {{"lone", lone_node}, {"shatter", shatter}, {"fast", fast_drive},
+                                   {"nu", nu_edge},     {"narrow", narrow}};
+    return t_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

@@ -332,15 +332,11 @@ static void surface(void)
             "%+.3f%% vs %+.3f%%", 100.0 * (v / ck - 1.0), 100.0 * (v / mp.cr - 1.0));
 }
 
+static void pulse_p(void) { bulk_pulse(false); }
+static void pulse_s(void) { bulk_pulse(true); }
+
 int main(int argc, char **argv)
 {
-    const char *w = argc > 1 ? argv[1] : "all";
-    bool all = !strcmp(w, "all");
-    if (all || !strcmp(w, "p"))
-        bulk_pulse(false);
-    if (all || !strcmp(w, "s"))
-        bulk_pulse(true);
-    if (all || !strcmp(w, "surface"))
-        surface();
-    return t_done();
+    static const t_case cases[] = {{"p", pulse_p}, {"s", pulse_s}, {"surface", surface}};
+    return t_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 static int checks, failures;
 
@@ -42,6 +43,20 @@ int t_done(void)
 {
     printf("%d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
+}
+
+int t_main(int argc, char **argv, const t_case *cases, int n)
+{
+    const char *w = argc > 1 ? argv[1] : "all";
+    bool all = !strcmp(w, "all"), found = all;
+    for (int k = 0; k < n; k++)
+        if (all || !strcmp(w, cases[k].name)) {
+            cases[k].run();
+            found = true;
+        }
+    if (!found)
+        t_check(false, "the part asked for exists", "no part '%s' in this program", w);
+    return t_done();
 }
 
 const char *t_src(const char *rel)

@@ -13,6 +13,15 @@ bool t_close(double got, double want, double tol, const char *property);
 bool t_rel(double got, double want, double rtol, const char *property);
 /* Exit status for main: 0 when every check passed. */
 int t_done(void);
+
+/* A named part of a test program, which ctest runs by name. */
+typedef struct t_case {
+    const char *name;
+    void (*run)(void);
+} t_case;
+/* main of a program of n parts: runs the part named argv[1] ("all" or none: every part);
+ * an unknown name is a failed check.  Returns t_done(). */
+int t_main(int argc, char **argv, const t_case *cases, int n);
 /* Path under the source tree, e.g. t_src("scenes/case2.yaml"), in a static buffer ring. */
 const char *t_src(const char *rel);
 
