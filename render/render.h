@@ -263,12 +263,10 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
  * returns; blocks only while the queue is full.  Never modifies the caller's data.  Fails
  * with the thread's error once the thread has failed. */
 render_status render_stream_submit(render_stream *s, const render_frame *f, render_error *e);
-/* Frames submitted and not yet drawn (drawn frames waiting in the buffer for the movie and
- * their PNG file do not count, but a full buffer holds the next frame back): non-zero while
- * the stream has work for a core (a caller may lend it one then). */
-int render_stream_backlog(render_stream *s);
-/* Whether the queue is more than half full (frames or MB): the stream falls behind its
- * caller and needs a core before the caller has to wait on it. */
+/* Whether the queue of frames not yet drawn is more than half full (frames or MB; drawn
+ * frames waiting in the buffer for the movie and their PNG file do not count, but a full
+ * buffer holds the drawing back): the stream falls behind its caller and needs a core
+ * before the caller has to wait on it. */
 bool render_stream_behind(render_stream *s);
 /* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
  * frees the stream.  Returns the first error of the thread, if any. */

@@ -8,7 +8,6 @@
 #include "movie.h"
 
 #include <pthread.h>
-#include <stdatomic.h>
 #include <sched.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -65,7 +64,6 @@ struct render_stream {
     render_error err;
     render_stream_stats stats;
     writer *w;               /* the render thread's, NULL before it starts */
-    atomic_int backlog;      /* frames submitted and not yet drawn */
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
 };
@@ -291,7 +289,7 @@ static void *stream_main(void *arg)
      * inherit it): the stream never preempts a caller's thread (an engine whose threads
      * meet at barriers loses far more to one preempted thread than the preempting one
      * gains).  It runs on the cores the caller leaves idle, which a caller watching
-     * render_stream_backlog lends it while it has work.  Failure leaves the normal
+     * render_stream_behind lends it when it falls behind.  Failure leaves the normal
      * priority. */
     struct sched_param sp = {0};
     (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
@@ -366,7 +364,6 @@ static void *stream_main(void *arg)
                 set_failed(s, st, &e);
             frame++;
         }
-        atomic_fetch_sub(&s->backlog, 1); /* the writer's part waits in the buffer */
         give_block(s, j.mem, j.size);
     }
     if (writing) {
@@ -493,16 +490,10 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
     s->bytes += j.size;
-    atomic_fetch_add(&s->backlog, 1);
     s->stats.submit_wait_ms += now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);
     return RENDER_OK;
-}
-
-int render_stream_backlog(render_stream *s)
-{
-    return s ? atomic_load_explicit(&s->backlog, memory_order_relaxed) : 0;
 }
 
 bool render_stream_behind(render_stream *s)

@@ -183,15 +183,16 @@ static err_code emit_frame(dyn *d, err_t *e)
     return rc;
 }
 
-/* Threads for the next step: one fewer than the most while the frame consumer has work
- * outstanding.  With every core stepping, its threads would get only the engine's idle
- * gaps and the engine would wait on the full queue with the cores half idle; an engine
- * thread preempted by them would hold the others at every barrier.  The frames' field
+/* Threads for the next step: one fewer than the most while the frame consumer falls
+ * behind.  With every core stepping, its threads would get only the engine's idle gaps and
+ * the engine would wait on the full queue with the cores half idle; an engine thread
+ * preempted by them would hold the others at every barrier.  The frames' field
  * (field_compute) follows the same count. */
-static void share_cores(dyn *d, int most)
+static void share_cores(dyn *d)
 {
     const run_hooks *h = &d->o->hooks;
-    int n = h->frame_backlog && most > 1 && h->frame_backlog(h->ctx) > 0 ? most - 1 : most;
+    int most = d->st.max_threads;
+    int n = h->frame_behind && most > 1 && h->frame_behind(h->ctx) ? most - 1 : most;
     if (n != d->st.nthreads) {
         step_set_threads(&d->st, n);
         omp_set_num_threads(n);
@@ -331,10 +332,9 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     double t0 = clock_seconds();
     d.last_flush = d.last_progress = t0;
     int64_t first = st->step;
-    const int most = st->nthreads;
     for (; st->step < d.nsteps; ) {
         int64_t n0 = st->step;
-        share_cores(&d, most);
+        share_cores(&d);
         if (d.next_snap < d.nsnap && d.snap_steps[d.next_snap] == n0) {
             if ((rc = write_snapshot(&d, e)))
                 goto done;

@@ -27,10 +27,10 @@ typedef struct run_hooks {
     void *ctx;
     int frame_every; /* steps between frames; 0: no frames */
     err_code (*frame)(void *ctx, const run_frame *fr, err_t *e);
-    /* Frames handed over whose work is not done (may be NULL).  While it is non-zero the
-     * time loop steps on one thread fewer (at least one), leaving a core to the frames;
-     * results do not depend on the thread count. */
-    int (*frame_backlog)(void *ctx);
+    /* Whether the frame consumer falls behind (may be NULL).  While it does, the time loop
+     * steps on one thread fewer (at least one), leaving a core to the frames; results do
+     * not depend on the thread count. */
+    bool (*frame_behind)(void *ctx);
     /* Progress: called about every half second and at the end (may be NULL). */
     void (*progress)(void *ctx, const char *stage, int64_t done, int64_t total, double tn,
                      int64_t broken);

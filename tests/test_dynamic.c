@@ -232,10 +232,10 @@ static err_code idle_frame(void *ctx, const run_frame *fr, err_t *e)
     (void)ctx, (void)fr, (void)e;
     return ERR_OK;
 }
-static int busy_backlog(void *ctx)
+static bool busy_behind(void *ctx)
 {
     (void)ctx;
-    int b = busy_calls++ % 3 == 0;
+    bool b = busy_calls++ % 3 == 0;
     busy_switches += busy_last >= 0 && b != busy_last;
     busy_last = b;
     return b;
@@ -262,7 +262,7 @@ static void threads(void)
         run_result r;
         run_opts o = {.out_dir = dir};
         if (t == 2)
-            o.hooks = (run_hooks){.frame = idle_frame, .frame_every = 5, .frame_backlog = busy_backlog};
+            o.hooks = (run_hooks){.frame = idle_frame, .frame_every = 5, .frame_behind = busy_behind};
         run_scene(&s, &o, &r, &e);
         if (t == 2)
             after = omp_get_max_threads();

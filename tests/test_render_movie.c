@@ -160,7 +160,7 @@ static void test_stream_tight(void)
     if (!t_check(render_stream_start(&s, &o, &e) == RENDER_OK, "a stream with the smallest buffers starts",
                  "%s", e.msg))
         return;
-    bool idle = !render_stream_behind(s) && render_stream_backlog(s) == 0, submitted = true;
+    bool idle = !render_stream_behind(s), submitted = true;
     scene sc;
     scene_make(&sc, 0);
     for (int k = 0; k < nframes; k++) {
@@ -170,7 +170,7 @@ static void test_stream_tight(void)
     }
     render_stream_stats stats;
     render_status st = render_stream_finish(s, &stats, &e);
-    t_check(idle, "a new stream is neither behind nor holding frames", " ");
+    t_check(idle, "a new stream is not behind", " ");
     t_check(submitted && st == RENDER_OK && stats.frames == nframes,
             "with the smallest buffers every frame is accepted and rendered", "%d frames; %s", stats.frames, e.msg);
     int same = 0;

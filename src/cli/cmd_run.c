@@ -217,12 +217,12 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     return ERR_OK;
 }
 
-/* The frames waiting, once the stream's queue is more than half full (else 0: the stream
- * draws in the engine's idle gaps and at the end of the run). */
-static int on_frame_backlog(void *ctx)
+/* Behind once the stream's queue is more than half full; until then it draws in the
+ * engine's idle gaps and at the end of the run. */
+static bool on_frame_behind(void *ctx)
 {
     const stream_ctx *c = ctx;
-    return c->failed || !render_stream_behind(c->rs) ? 0 : render_stream_backlog(c->rs);
+    return !c->failed && render_stream_behind(c->rs);
 }
 
 static void on_progress(void *ctx, const char *stage, int64_t done, int64_t total, double tn, int64_t broken)
@@ -325,7 +325,7 @@ int cmd_run(int argc, char **argv)
         } else {
             o.hooks.ctx = &sc;
             o.hooks.frame = on_frame;
-            o.hooks.frame_backlog = on_frame_backlog;
+            o.hooks.frame_behind = on_frame_behind;
             o.hooks.frame_every = s.render.every;
         }
     }
