@@ -6,20 +6,46 @@
 #include <math.h>
 #include <stdlib.h>
 
-static void node_H(const lattice_t *lat, const double *ux, const double *uy, size_t i,
-                   unsigned m, double H[4])
+/* The least-squares strain of node i from its bonds m (offsets off, table entry t; ia =
+ * 1/a): the sums H of the bond differences times the bond directions, then the gradient.
+ * Inlined where m is a constant (the six-bond loop of a frame), the bond tests fold away. */
+static inline __attribute__((always_inline)) void
+node_strain(size_t i, const long *off, unsigned m, const lattice_lsq *t, double ia,
+            const double *restrict ux, const double *restrict uy, double *exx, double *eyy,
+            double *exy)
 {
-    const long *off = lat->row_off[lat->row_of[i]];
-    H[0] = H[1] = H[2] = H[3] = 0.0;
+    double H0 = 0.0, H1 = 0.0, H2 = 0.0, H3 = 0.0;
     for (int d = 0; d < 6; d++)
         if (m >> d & 1) {
             size_t j = (size_t)((long)i + off[d]);
             double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
-            H[0] += dx * lattice_dir_x[d];
-            H[1] += dx * lattice_dir_y[d];
-            H[2] += dy * lattice_dir_x[d];
-            H[3] += dy * lattice_dir_y[d];
+            H0 += dx * lattice_dir_x[d];
+            H1 += dx * lattice_dir_y[d];
+            H2 += dy * lattice_dir_x[d];
+            H3 += dy * lattice_dir_y[d];
         }
+    double gxy = (H0 * t->mxy + H1 * t->myy) * ia, gyx = (H2 * t->mxx + H3 * t->mxy) * ia;
+    *exx = (H0 * t->mxx + H1 * t->mxy) * ia;
+    *eyy = (H2 * t->mxy + H3 * t->myy) * ia;
+    *exy = 0.5 * (gxy + gyx);
+}
+
+/* sigma_e = C : (eps - e I) in plane strain, (lam, mu2 = 2 mu). */
+static inline void stress_of(double exx, double eyy, double exy, double ei, double lam,
+                             double mu2, double *sxx, double *syy, double *sxy)
+{
+    double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+    *sxx = lam * tr + mu2 * axx;
+    *syy = lam * tr + mu2 * ayy;
+    *sxy = mu2 * exy;
+}
+
+/* The larger principal value with sqrt for hypot (no overflow at stresses), as a frame
+ * takes it. */
+static inline double max_principal_sqrt(double sxx, double syy, double sxy)
+{
+    double c = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
+    return c + sqrt(h * h + sxy * sxy);
 }
 
 bool field_node_strain(const lattice_t *lat, const double *ux, const double *uy, size_t i,
@@ -31,16 +57,7 @@ bool field_node_strain(const lattice_t *lat, const double *ux, const double *uy,
         *exx = *eyy = *exy = 0.0;
         return false;
     }
-    double H[4];
-    node_H(lat, ux, uy, i, m, H);
-    double ia = 1.0 / lat->a;
-    double gxx = (H[0] * t->mxx + H[1] * t->mxy) * ia;
-    double gxy = (H[0] * t->mxy + H[1] * t->myy) * ia;
-    double gyx = (H[2] * t->mxx + H[3] * t->mxy) * ia;
-    double gyy = (H[2] * t->mxy + H[3] * t->myy) * ia;
-    *exx = gxx;
-    *eyy = gyy;
-    *exy = 0.5 * (gxy + gyx);
+    node_strain(i, lat->row_off[lat->row_of[i]], m, t, 1.0 / lat->a, ux, uy, exx, eyy, exy);
     return true;
 }
 
@@ -84,28 +101,16 @@ double field_bond_strain(const lattice_t *lat, const double *ux, const double *u
     return el > 0.0 ? el : 0.0;
 }
 
-/* Maximum principal residual stress of node i, which has six bonds at offsets o0..o5:
- * field_node_strain's arithmetic, in the same order, on the full table entry t; sqrt for
- * hypot (no overflow at stresses). */
+/* Maximum principal residual stress of node i, which has six bonds at offsets o: the
+ * arithmetic of field_node_strain and field_compute, with max_principal_sqrt. */
 static inline __attribute__((always_inline)) float
 smax_six(size_t i, const long o[6], const lattice_lsq *t, double ia, double lam, double mu2,
          const double *restrict ux, const double *restrict uy, double ei)
 {
-    double H0 = 0.0, H1 = 0.0, H2 = 0.0, H3 = 0.0;
-    for (int d = 0; d < 6; d++) {
-        size_t j = (size_t)((long)i + o[d]);
-        double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
-        H0 += dx * lattice_dir_x[d];
-        H1 += dx * lattice_dir_y[d];
-        H2 += dy * lattice_dir_x[d];
-        H3 += dy * lattice_dir_y[d];
-    }
-    double gxx = (H0 * t->mxx + H1 * t->mxy) * ia, gxy = (H0 * t->mxy + H1 * t->myy) * ia;
-    double gyx = (H2 * t->mxx + H3 * t->mxy) * ia, gyy = (H2 * t->mxy + H3 * t->myy) * ia;
-    double exy = 0.5 * (gxy + gyx), axx = gxx - ei, ayy = gyy - ei, tr = axx + ayy;
-    double sxx = lam * tr + mu2 * axx, syy = lam * tr + mu2 * ayy, sxy = mu2 * exy;
-    double c = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
-    return (float)(c + sqrt(h * h + sxy * sxy));
+    double exx, eyy, exy, sxx, syy, sxy;
+    node_strain(i, o, 63, t, ia, ux, uy, &exx, &eyy, &exy);
+    stress_of(exx, eyy, exy, ei, lam, mu2, &sxx, &syy, &sxy);
+    return (float)max_principal_sqrt(sxx, syy, sxy);
 }
 
 /* smax_six over nodes [i0, i1) of a row, all with six bonds. */
@@ -143,12 +148,9 @@ static void smax_rows(const lattice_t *lat, double lam, double mu2, const double
             smax_full(lat, off, i, j, lam, mu2, ux, uy, e, smax);
             for (i = j; i < i1 && lat->mask[i] != 63; i++) {
                 double exx, eyy, exy, sxx = 0.0, syy = 0.0, sxy = 0.0;
-                if (field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy)) {
-                    double ei = e ? e[i] : 0.0, axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
-                    sxx = lam * tr + mu2 * axx, syy = lam * tr + mu2 * ayy, sxy = mu2 * exy;
-                }
-                double c = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
-                smax[i] = (float)(c + sqrt(h * h + sxy * sxy));
+                if (field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy))
+                    stress_of(exx, eyy, exy, e ? e[i] : 0.0, lam, mu2, &sxx, &syy, &sxy);
+                smax[i] = (float)max_principal_sqrt(sxx, syy, sxy);
             }
         }
     }
@@ -170,12 +172,9 @@ void field_compute(const lattice_t *lat, const material_props *mp, const double 
             o->exx[i] = exx, o->eyy[i] = eyy, o->exy[i] = exy;
         if (o->no_strain)
             o->no_strain[i] = !own;
-        double ei = e ? e[i] : 0.0;
-        double axx = exx - ei, ayy = eyy - ei;
-        double tr = axx + ayy;
-        double sxx = own ? lam * tr + mu2 * axx : 0.0;
-        double syy = own ? lam * tr + mu2 * ayy : 0.0;
-        double sxy = own ? mu2 * exy : 0.0;
+        double sxx = 0.0, syy = 0.0, sxy = 0.0;
+        if (own)
+            stress_of(exx, eyy, exy, e ? e[i] : 0.0, lam, mu2, &sxx, &syy, &sxy);
         if (o->sxx)
             o->sxx[i] = sxx, o->syy[i] = syy, o->sxy[i] = sxy;
         if (o->smin) {
