@@ -88,9 +88,7 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     if (!field || !seg) {
         free(field);
         free(seg);
-        e->code = RENDER_NOMEM;
-        snprintf(e->msg, sizeof e->msg, "bench: out of memory");
-        return RENDER_NOMEM;
+        return render_fail(e, RENDER_NOMEM, "bench: out of memory");
     }
     fill_field(field, &g, 0);
     uint64_t s = 0x9e3779b97f4a7c15ull;

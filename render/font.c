@@ -1,5 +1,6 @@
 /* font.c: FreeType rasterisation of a small glyph set into one atlas. */
 #include "font.h"
+#include "status.h"
 
 #include <ft2build.h>
 #include FT_FREETYPE_H
@@ -14,9 +15,7 @@ static const uint32_t extra_cps[] = {
 
 static render_status font_fail(render_error *e, const char *what, const char *path, int err)
 {
-    e->code = RENDER_FONT;
-    snprintf(e->msg, sizeof e->msg, "font %s: %s (FreeType error %d)", path, what, err);
-    return RENDER_FONT;
+    return render_fail(e, RENDER_FONT, "font %s: %s (FreeType error %d)", path, what, err);
 }
 
 render_status font_create(font *f, const char *path, int px, render_error *e)
@@ -49,9 +48,7 @@ render_status font_create(font *f, const char *path, int px, render_error *e)
         FT_Done_Face(face);
         FT_Done_FreeType(lib);
         font_destroy(f);
-        e->code = RENDER_NOMEM;
-        snprintf(e->msg, sizeof e->msg, "font: out of memory");
-        return RENDER_NOMEM;
+        return render_fail(e, RENDER_NOMEM, "font: out of memory");
     }
     f->size = px;
     f->ascent = (int)(face->size->metrics.ascender >> 6);

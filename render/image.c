@@ -1,5 +1,6 @@
 /* image.c: libpng input and output, and the pixel metric of the golden tests. */
 #include "image.h"
+#include "status.h"
 
 #include <png.h>
 #include <zlib.h>
@@ -13,9 +14,7 @@
 static render_status image_fail(render_error *e, render_status code, const char *path,
                                 const char *what)
 {
-    e->code = code;
-    snprintf(e->msg, sizeof e->msg, "%s: %s", path, what);
-    return code;
+    return render_fail(e, code, "%s: %s", path, what);
 }
 
 render_status image_write_png(const char *path, const render_image *img, int level,

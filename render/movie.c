@@ -1,5 +1,6 @@
 /* movie.c: the MP4 writer: RGB -> yuv420p (BT.709) -> libx264 -> mp4 muxer. */
 #include "movie.h"
+#include "status.h"
 
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -73,14 +74,9 @@ render_status movie_open(movie **out, const char *path, int width, int height,
     int crf = opt.crf > 0 ? opt.crf : 20;
     const char *preset = opt.preset ? opt.preset : "ultrafast";
     int w = width & ~1, h = height & ~1;
-    if (w < 2 || h < 2 || crf > 51 || fps > 1000) {
-        if (e) {
-            e->code = RENDER_ARG;
-            snprintf(e->msg, sizeof e->msg, "movie %s: size %d x %d, fps %d, crf %d out of range",
-                     path, width, height, fps, crf);
-        }
-        return RENDER_ARG;
-    }
+    if (w < 2 || h < 2 || crf > 51 || fps > 1000)
+        return render_fail(e, RENDER_ARG, "movie %s: size %d x %d, fps %d, crf %d out of range", path, width,
+                           height, fps, crf);
     av_log_set_level(AV_LOG_QUIET); /* the library prints nothing; errors come back in e */
     const AVCodec *codec = avcodec_find_encoder_by_name("libx264");
     if (!codec)

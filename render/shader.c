@@ -1,5 +1,6 @@
 /* shader.c: loading, compiling and linking the GLSL programs. */
 #include "shader.h"
+#include "status.h"
 
 #include <glad/gl.h>
 
@@ -26,16 +27,14 @@ static char *read_source(const char *dir, const char *name, render_error *e)
                 }
                 return c;
             }
-        e->code = RENDER_SHADER;
-        snprintf(e->msg, sizeof e->msg, "shader %s: not among the built-in shaders", name);
+        render_fail(e, RENDER_SHADER, "shader %s: not among the built-in shaders", name);
         return NULL;
     }
     char path[1024];
     snprintf(path, sizeof path, "%s/%s", dir, name);
     FILE *f = fopen(path, "rb");
     if (!f) {
-        e->code = RENDER_SHADER;
-        snprintf(e->msg, sizeof e->msg, "shader %.400s: cannot open", path);
+        render_fail(e, RENDER_SHADER, "shader %.400s: cannot open", path);
         return NULL;
     }
     fseek(f, 0, SEEK_END);
@@ -48,8 +47,7 @@ static char *read_source(const char *dir, const char *name, render_error *e)
     }
     fclose(f);
     if (!c) {
-        e->code = RENDER_SHADER;
-        snprintf(e->msg, sizeof e->msg, "shader %.400s: cannot read", path);
+        render_fail(e, RENDER_SHADER, "shader %.400s: cannot read", path);
         return NULL;
     }
     c[n] = 0;
@@ -73,10 +71,8 @@ static render_status compile(const char *dir, const char *name, GLenum type, GLu
         char log[400];
         glGetShaderInfoLog(s, sizeof log, NULL, log);
         glDeleteShader(s);
-        e->code = RENDER_SHADER;
-        snprintf(e->msg, sizeof e->msg, "shader %s%s%s: compile failed: %s", dir ? dir : "",
-                 dir ? "/" : "", name, log);
-        return RENDER_SHADER;
+        return render_fail(e, RENDER_SHADER, "shader %s%s%s: compile failed: %s", dir ? dir : "",
+                           dir ? "/" : "", name, log);
     }
     *out = s;
     return RENDER_OK;
@@ -104,9 +100,7 @@ render_status shader_program(const char *dir, const char *vert, const char *frag
         char log[400];
         glGetProgramInfoLog(p, sizeof log, NULL, log);
         glDeleteProgram(p);
-        e->code = RENDER_SHADER;
-        snprintf(e->msg, sizeof e->msg, "shaders %s + %s: link failed: %s", vert, frag, log);
-        return RENDER_SHADER;
+        return render_fail(e, RENDER_SHADER, "shaders %s + %s: link failed: %s", vert, frag, log);
     }
     *prog = p;
     return RENDER_OK;
