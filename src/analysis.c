@@ -27,12 +27,7 @@ err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e)
     memset(in, 0, sizeof *in);
     char path[1024];
     snprintf(path, sizeof path, "%s/run.h5", run_dir);
-    char *text = NULL;
-    err_code rc = snap_read_scene_text(path, &text, e);
-    if (rc)
-        return rc;
-    rc = scene_load_text(&in->scene, text, strlen(text), path, NULL, 0, e);
-    free(text);
+    err_code rc = snap_read_scene(path, &in->scene, e);
     if (rc)
         return rc;
     const char *base = strrchr(run_dir, '/');

@@ -21,12 +21,7 @@ static int cmp_double(const void *p, const void *q)
 /* The resolved scene stored in an HDF5 file. */
 static err_code file_scene(const char *h5, scene_t *s, material_props *mp, err_t *e)
 {
-    char *text = NULL;
-    err_code rc = snap_read_scene_text(h5, &text, e);
-    if (rc)
-        return rc;
-    rc = scene_load_text(s, text, strlen(text), h5, NULL, 0, e);
-    free(text);
+    err_code rc = snap_read_scene(h5, s, e);
     if (rc == ERR_OK && mp)
         rc = material_derive(&s->material, mp, e);
     return rc;

@@ -861,6 +861,17 @@ err_code snap_read_scene_text(const char *h5path, char **text, err_t *e)
     return rc;
 }
 
+err_code snap_read_scene(const char *h5path, scene_t *s, err_t *e)
+{
+    char *text = NULL;
+    err_code rc = snap_read_scene_text(h5path, &text, e);
+    if (rc)
+        return rc;
+    rc = scene_load_text(s, text, strlen(text), h5path, NULL, 0, e);
+    free(text);
+    return rc;
+}
+
 void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state)
 {
     memcpy(lat->bond, bond_state, 3 * lat->n);

@@ -120,6 +120,8 @@ err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf,
 err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e);
 /* The resolved scene text stored in the file's "scene_yaml" attribute (malloc'ed). */
 err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
+/* That scene, parsed (its errors name the file). */
+err_code snap_read_scene(const char *h5path, scene_t *s, err_t *e);
 
 /* Applies a stored bond-state array to a freshly built lattice of the same scene: bond
  * states, masks, and NODE_REMOVED for nodes whose every bond slot is removed or absent. */

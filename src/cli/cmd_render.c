@@ -56,12 +56,7 @@ static err_code load_run(rctx *c, const char *h5, err_t *e)
 {
     memset(c, 0, sizeof *c);
     c->h5 = h5;
-    char *text = NULL;
-    err_code rc = snap_read_scene_text(h5, &text, e);
-    if (rc)
-        return rc;
-    rc = scene_load_text(&c->s, text, strlen(text), h5, NULL, 0, e);
-    free(text);
+    err_code rc = snap_read_scene(h5, &c->s, e);
     if (rc || (rc = material_derive(&c->s.material, &c->mp, e)) || (rc = lattice_create(&c->lat, &c->s, e)))
         return rc;
     size_t n = c->lat.n;
