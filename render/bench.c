@@ -13,31 +13,21 @@
 #include <time.h>
 #include <unistd.h>
 
-static double now_ms(void)
+/* Clock c in ms: CLOCK_MONOTONIC (wall), CLOCK_PROCESS_CPUTIME_ID (the process's CPU, all
+ * threads) or CLOCK_THREAD_CPUTIME_ID (this thread's). */
+static double clock_ms(clockid_t c)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(c, &t);
     return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-static double cpu_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
+static double now_ms(void) { return clock_ms(CLOCK_MONOTONIC); }
 
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
-}
-
-static double thread_cpu_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 static double median_of(double *v, int n)
@@ -123,7 +113,8 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     res->create_ms = now_ms() - t0;
     if (st == RENDER_OK)
         st = render_image_alloc(&img, w, h, e);
-    double p0[RENDER_PROF_PARTS] = {0}, p1[RENDER_PROF_PARTS], draw_cpu = cpu_ms();
+    double p0[RENDER_PROF_PARTS] = {0}, p1[RENDER_PROF_PARTS];
+    double draw_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     if (st == RENDER_OK)
         render_profile(r, p0);
     for (int k = 0; k < nframes && st == RENDER_OK; k++) {
@@ -131,7 +122,7 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
         st = render_draw(r, &f, &img, e);
         times[k] = now_ms() - t0;
     }
-    draw_cpu = (cpu_ms() - draw_cpu) / nframes;
+    draw_cpu = (clock_ms(CLOCK_PROCESS_CPUTIME_ID) - draw_cpu) / nframes;
     if (st == RENDER_OK) {
         render_profile(r, p1);
         for (int q = 0; q < RENDER_PROF_PARTS && q < 4; q++)
@@ -167,12 +158,12 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     movie *m = NULL;
     if (st == RENDER_OK)
         st = movie_open(&m, path, w, h, &(movie_options){.fps = 30, .preset = opt.preset}, e);
-    double enc = 0, loop_cpu = cpu_ms();
+    double enc = 0, loop_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     double gen_cpu = 0; /* making the synthetic fields, not part of the encoder's CPU */
     for (int k = 0; k < nmovie && st == RENDER_OK; k++) {
-        double c0 = thread_cpu_ms();
+        double c0 = clock_ms(CLOCK_THREAD_CPUTIME_ID);
         fill_field(field, &g, 0.3 * k);
-        gen_cpu += thread_cpu_ms() - c0;
+        gen_cpu += clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
         f.r_l = 0.002 + 0.0002 * k;
         f.r_s = 0.6 * f.r_l;
         f.t_norm = 0.01 * k;
@@ -185,7 +176,7 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     t0 = now_ms();
     render_status cst = movie_close(m, st == RENDER_OK ? e : NULL);
     enc += now_ms() - t0;
-    loop_cpu = cpu_ms() - loop_cpu;
+    loop_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID) - loop_cpu;
     if (st == RENDER_OK)
         st = cst;
     if (st == RENDER_OK) {
