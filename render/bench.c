@@ -13,16 +13,6 @@
 #include <time.h>
 #include <unistd.h>
 
-/* Clock c in ms: CLOCK_MONOTONIC (wall), CLOCK_PROCESS_CPUTIME_ID (the process's CPU, all
- * threads) or CLOCK_THREAD_CPUTIME_ID (this thread's). */
-static double clock_ms(clockid_t c)
-{
-    struct timespec t;
-    clock_gettime(c, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-static double now_ms(void) { return clock_ms(CLOCK_MONOTONIC); }
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -106,23 +96,23 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     render_ctx *r = NULL;
     render_image img = {0};
     double *times = calloc((size_t)nframes, sizeof *times);
-    double t0 = now_ms();
+    double t0 = render_now_ms();
     render_status st = times ? render_create(&r, &(render_options){.width = w, .height = h,
                                                                     .backend = opt.backend}, e)
                              : RENDER_NOMEM;
-    res->create_ms = now_ms() - t0;
+    res->create_ms = render_now_ms() - t0;
     if (st == RENDER_OK)
         st = render_image_alloc(&img, w, h, e);
     double p0[RENDER_PROF_PARTS] = {0}, p1[RENDER_PROF_PARTS];
-    double draw_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    double draw_cpu = render_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     if (st == RENDER_OK)
         render_profile(r, p0);
     for (int k = 0; k < nframes && st == RENDER_OK; k++) {
-        t0 = now_ms();
+        t0 = render_now_ms();
         st = render_draw(r, &f, &img, e);
-        times[k] = now_ms() - t0;
+        times[k] = render_now_ms() - t0;
     }
-    draw_cpu = (clock_ms(CLOCK_PROCESS_CPUTIME_ID) - draw_cpu) / nframes;
+    draw_cpu = (render_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - draw_cpu) / nframes;
     if (st == RENDER_OK) {
         render_profile(r, p1);
         for (int q = 0; q < RENDER_PROF_PARTS && q < 4; q++)
@@ -135,9 +125,9 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     char tmp[64] = "";
     snprintf(tmp, sizeof tmp, "/tmp/rupert-bench-%ld.png", (long)getpid());
     for (int k = 0; k < nframes && st == RENDER_OK; k++) {
-        t0 = now_ms();
+        t0 = render_now_ms();
         st = image_write_png(tmp, &img, RENDER_PNG_FRAME_LEVEL, e);
-        times[k] = now_ms() - t0;
+        times[k] = render_now_ms() - t0;
     }
     if (st == RENDER_OK) {
         FILE *pf = fopen(tmp, "rb");
@@ -158,25 +148,25 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     movie *m = NULL;
     if (st == RENDER_OK)
         st = movie_open(&m, path, w, h, &(movie_options){.fps = 30, .preset = opt.preset}, e);
-    double enc = 0, loop_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    double enc = 0, loop_cpu = render_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     double gen_cpu = 0; /* making the synthetic fields, not part of the encoder's CPU */
     for (int k = 0; k < nmovie && st == RENDER_OK; k++) {
-        double c0 = clock_ms(CLOCK_THREAD_CPUTIME_ID);
+        double c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
         fill_field(field, &g, 0.3 * k);
-        gen_cpu += clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
+        gen_cpu += render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
         f.r_l = 0.002 + 0.0002 * k;
         f.r_s = 0.6 * f.r_l;
         f.t_norm = 0.01 * k;
         st = render_draw(r, &f, &img, e);
-        t0 = now_ms();
+        t0 = render_now_ms();
         if (st == RENDER_OK)
             st = movie_write(m, img.rgb, e);
-        enc += now_ms() - t0;
+        enc += render_now_ms() - t0;
     }
-    t0 = now_ms();
+    t0 = render_now_ms();
     render_status cst = movie_close(m, st == RENDER_OK ? e : NULL);
-    enc += now_ms() - t0;
-    loop_cpu = clock_ms(CLOCK_PROCESS_CPUTIME_ID) - loop_cpu;
+    enc += render_now_ms() - t0;
+    loop_cpu = render_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - loop_cpu;
     if (st == RENDER_OK)
         st = cst;
     if (st == RENDER_OK) {

@@ -12,12 +12,6 @@
 #include <stdlib.h>
 #include <time.h>
 
-static double now_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
 
 struct movie {
     AVFormatContext *fmt;
@@ -184,13 +178,13 @@ render_status movie_write(movie *m, const uint8_t *rgb, render_error *e)
         return movie_fail(e, err, "movie: frame buffer");
     const uint8_t *src[1] = {rgb};
     const int stride[1] = {3 * m->width};
-    double t0 = now_ms();
+    double t0 = render_now_ms();
     sws_scale(m->sws, src, stride, 0, m->frame->height, m->frame->data, m->frame->linesize);
-    double t1 = now_ms();
+    double t1 = render_now_ms();
     m->frame->pts = m->n++;
     render_status st = encode(m, m->frame, e);
     m->convert_ms += t1 - t0;
-    m->encode_ms += now_ms() - t1;
+    m->encode_ms += render_now_ms() - t1;
     return st;
 }
 

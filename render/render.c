@@ -45,12 +45,6 @@ struct render_ctx {
     double prof[RENDER_PROF_PARTS]; /* ms per part, summed over frames (render_profile) */
 };
 
-static double now_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
 
 void render_profile(const render_ctx *r, double ms[RENDER_PROF_PARTS])
 {
@@ -1296,7 +1290,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
      * the bottom layer (img) at readback */
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     scissor_view(r, &v);
-    double t0 = now_ms();
+    double t0 = render_now_ms();
     bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
     bool mesh = f->magnify > 0 && f->ux && f->uy;
     if (mask && has_grid && (f->fragment_id || mesh)) /* GL composites it there */
@@ -1319,7 +1313,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     }
     if (mask)
         memset(r->mask, 0, (size_t)r->w * (size_t)r->h);
-    r->prof[RENDER_PROF_FILL] += now_ms() - t0;
+    r->prof[RENDER_PROF_FILL] += render_now_ms() - t0;
     if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
         return st;
     static const float red[4] = {1, 0.15f, 0.1f, 1};
@@ -1404,12 +1398,12 @@ static void composite_row(const uint8_t *restrict s, const uint8_t *restrict b,
 static render_status finish(render_ctx *r, render_image *img, render_error *e)
 {
     reset_stale(r, NULL);
-    double t0 = now_ms();
+    double t0 = render_now_ms();
     glFinish(); /* the overlays' rasterisation, so that the readback is timed alone */
-    double t1 = now_ms();
+    double t1 = render_now_ms();
     backend_read_pixels(r->be, r->w, r->h, r->rgba);
     render_status st = gl_check(e, "readback");
-    double t2 = now_ms();
+    double t2 = render_now_ms();
     r->prof[RENDER_PROF_GL] += t1 - t0;
     r->prof[RENDER_PROF_READBACK] += t2 - t1;
     if (st != RENDER_OK)
@@ -1418,7 +1412,7 @@ static render_status finish(render_ctx *r, render_image *img, render_error *e)
         size_t src = (size_t)(r->h - 1 - y) * (size_t)r->w * 4;
         composite_row(r->rgba + src, r->img + src, img->rgb + (size_t)y * (size_t)r->w * 3, r->w);
     }
-    r->prof[RENDER_PROF_COMPOSITE] += now_ms() - t2;
+    r->prof[RENDER_PROF_COMPOSITE] += render_now_ms() - t2;
     return RENDER_OK;
 }
 
@@ -1430,11 +1424,11 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
     if (img->width != r->w || img->height != r->h)
         return render_fail(e, RENDER_ARG, "render_draw: image %d x %d, renderer %d x %d", img->width,
                     img->height, r->w, r->h);
-    double t0 = now_ms(), fill0 = r->prof[RENDER_PROF_FILL];
+    double t0 = render_now_ms(), fill0 = r->prof[RENDER_PROF_FILL];
     render_status st = begin(r, e);
     if (st == RENDER_OK)
         st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, e);
-    r->prof[RENDER_PROF_GL] += now_ms() - t0 - (r->prof[RENDER_PROF_FILL] - fill0);
+    r->prof[RENDER_PROF_GL] += render_now_ms() - t0 - (r->prof[RENDER_PROF_FILL] - fill0);
     if (st == RENDER_OK)
         st = finish(r, img, e);
     return st;

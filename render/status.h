@@ -1,8 +1,22 @@
-/* status.h: the renderer's internal helper for filling its error record. */
+/* status.h: the renderer's internal helpers: its error record and its clocks. */
 #ifndef RUPERT_RENDER_STATUS_H
 #define RUPERT_RENDER_STATUS_H
 
 #include "render.h"
+
+#include <time.h>
+
+/* Clock c in ms: CLOCK_MONOTONIC (wall), CLOCK_PROCESS_CPUTIME_ID (the process's CPU, all
+ * threads) or CLOCK_THREAD_CPUTIME_ID (this thread's). */
+static inline double render_clock_ms(clockid_t c)
+{
+    struct timespec t;
+    clock_gettime(c, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+/* Wall time in ms. */
+static inline double render_now_ms(void) { return render_clock_ms(CLOCK_MONOTONIC); }
 
 /* Sets e's code and message (when e is not NULL) and returns code, so that callers can
  * `return render_fail(e, RENDER_GL, "...")`. */

@@ -68,12 +68,6 @@ struct render_stream {
     size_t spare_size[NSPARE];
 };
 
-static double now_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
 
 
 static char *dup_str(const char *s)
@@ -218,16 +212,16 @@ static void *writer_main(void *arg)
         render_error e = {0};
         render_status st = RENDER_OK;
         if (!failed && w->m) {
-            double t0 = now_ms();
+            double t0 = render_now_ms();
             st = movie_write(w->m, w->img[k].rgb, &e);
-            w->encode_ms += now_ms() - t0;
+            w->encode_ms += render_now_ms() - t0;
         }
         if (!failed && st == RENDER_OK && s->png_pattern) {
             char path[1024];
             snprintf(path, sizeof path, s->png_pattern, w->frame[k]);
-            double t0 = now_ms();
+            double t0 = render_now_ms();
             st = image_write_png(path, &w->img[k], s->o.png_level > 0 ? s->o.png_level : RENDER_PNG_FRAME_LEVEL, &e);
-            w->png_ms += now_ms() - t0;
+            w->png_ms += render_now_ms() - t0;
         }
         pthread_mutex_lock(&w->lock);
         if (st != RENDER_OK && !w->failed) {
@@ -352,10 +346,10 @@ static void *stream_main(void *arg)
         pthread_mutex_unlock(&s->lock);
         if (!failed) { /* after a failure the queue is drained without work */
             int k = writing ? writer_take(&w) : 0;
-            double t0 = now_ms();
+            double t0 = render_now_ms();
             st = k < 0 ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory for a frame's image")
                        : render_draw(r, &j.f, &w.img[k], &e);
-            s->stats.render_ms += now_ms() - t0;
+            s->stats.render_ms += render_now_ms() - t0;
             if (st == RENDER_OK && writing)
                 st = writer_give(&w, k, frame, &e);
             if (st == RENDER_OK)
@@ -378,9 +372,9 @@ static void *stream_main(void *arg)
             set_failed(s, w.status, &w.err);
     }
     if (m) {
-        double t0 = now_ms();
+        double t0 = render_now_ms();
         st = movie_close(m, &e);
-        s->stats.encode_ms += now_ms() - t0;
+        s->stats.encode_ms += render_now_ms() - t0;
         if (st != RENDER_OK)
             set_failed(s, st, &e);
     }
@@ -475,7 +469,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     render_status st = copy_frame(s, f, &j, e);
     if (st != RENDER_OK)
         return st;
-    double t0 = now_ms();
+    double t0 = render_now_ms();
     pthread_mutex_lock(&s->lock);
     while ((s->count == s->cap || (s->count > 0 && s->bytes + j.size > s->max_bytes)) && !s->failed)
         pthread_cond_wait(&s->not_full, &s->lock);
@@ -490,7 +484,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
     s->bytes += j.size;
-    s->stats.submit_wait_ms += now_ms() - t0;
+    s->stats.submit_wait_ms += render_now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);
     return RENDER_OK;
