@@ -107,7 +107,13 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     double draw_cpu = render_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     if (st == RENDER_OK)
         render_profile(r, p0);
+    /* Every timed frame draws all its broken bonds: the list's order changes past the
+     * breaking ones (the same set, the same image), so it never extends the last frame's
+     * list, which the renderer would only add to. */
     for (int k = 0; k < nframes && st == RENDER_OK; k++) {
+        render_segment tmp = seg[20];
+        seg[20] = seg[nseg - 1];
+        seg[nseg - 1] = tmp;
         t0 = render_now_ms();
         st = render_draw(r, &f, &img, e);
         times[k] = render_now_ms() - t0;
@@ -120,6 +126,17 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
         res->ms_per_frame_median = median_of(times, nframes);
         res->ms_per_frame_min = times[0];
     }
+
+    /* Frames as in a run: each one's list extends the last frame's by 1,000 bonds. */
+    for (int k = 0; k < nframes && st == RENDER_OK; k++) {
+        f.n_broken = nseg - (size_t)(nframes - 1 - k) * 1000;
+        t0 = render_now_ms();
+        st = render_draw(r, &f, &img, e);
+        times[k] = render_now_ms() - t0;
+    }
+    f.n_broken = nseg;
+    if (st == RENDER_OK)
+        res->ms_per_frame_growing = median_of(times, nframes);
 
     /* The frame as a PNG frame file, at the stream's settings. */
     char tmp[64] = "";

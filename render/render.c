@@ -30,6 +30,11 @@ struct render_ctx {
     font font;
     uint8_t *rgba;
     uint8_t *mask;               /* w x h coverage of the broken bonds, framebuffer rows (y up) */
+    render_segment *mseg;        /* the segments in mask, for the view of mkey: bonds only
+                                    break, so the next frame's list starts with them */
+    size_t nmseg, capmseg;
+    double mkey[8];
+    bool mvalid, many;           /* mask holds mseg; any pixel of it is set */
     GLuint t_mask;
     uint8_t *img;                /* w x h RGBA: the bottom layer (background and field),
                                     framebuffer rows (y up); GL draws the rest over it */
@@ -269,6 +274,7 @@ void render_destroy(render_ctx *r)
     font_destroy(&r->font);
     free(r->rgba);
     free(r->mask);
+    free(r->mseg);
     free(r->img);
     free(r->q);
     free(r->segbuf);
@@ -1085,6 +1091,38 @@ static bool raster_mask(render_ctx *r, const view *v, const render_segment *seg,
     return any;
 }
 
+/* The mask of a frame's broken bonds.  A frame whose list starts with the segments already
+ * in the mask, in the same view, adds only the rest: in a run the list only grows, and
+ * checking the kept part costs a compare against rasterising it again.  Returns whether
+ * any pixel is set. */
+static bool update_mask(render_ctx *r, const view *v, const render_segment *seg, size_t n,
+                        double lw)
+{
+    double key[8] = {v->left, v->top, v->dw, v->dh, v->mpp, lw, v->pix[0], v->pix[1]};
+    bool keep = r->mvalid && memcmp(key, r->mkey, sizeof key) == 0 && n >= r->nmseg &&
+                memcmp(seg, r->mseg, r->nmseg * sizeof *seg) == 0;
+    if (!keep) {
+        if (r->mvalid || r->many)
+            memset(r->mask, 0, (size_t)r->w * (size_t)r->h);
+        r->nmseg = 0;
+        r->many = false;
+    }
+    r->many |= raster_mask(r, v, seg + r->nmseg, n - r->nmseg, lw);
+    r->mvalid = false;
+    if (n > r->capmseg) {
+        render_segment *m = realloc(r->mseg, (n + n / 4) * sizeof *m);
+        if (!m)
+            return r->many; /* not kept: the next frame starts again */
+        r->mseg = m;
+        r->capmseg = n + n / 4;
+    }
+    memcpy(r->mseg + r->nmseg, seg + r->nmseg, (n - r->nmseg) * sizeof *seg);
+    r->nmseg = n;
+    memcpy(r->mkey, key, sizeof key);
+    r->mvalid = true;
+    return r->many;
+}
+
 /* The broken-bond mask alone, white in the bottom layer, over the view's scissor box. */
 static void mask_layer(render_ctx *r, const view *v)
 {
@@ -1291,7 +1329,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     scissor_view(r, &v);
     double t0 = render_now_ms();
-    bool mask = f->n_broken && f->broken && raster_mask(r, &v, f->broken, f->n_broken, lw);
+    bool mask = f->n_broken && f->broken && update_mask(r, &v, f->broken, f->n_broken, lw);
     bool mesh = f->magnify > 0 && f->ux && f->uy;
     if (mask && has_grid && (f->fragment_id || mesh)) /* GL composites it there */
         upload_mask(r);
@@ -1311,8 +1349,6 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
                     (float)(v.left + v.dw), (float)(v.top + v.dh));
         glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
     }
-    if (mask)
-        memset(r->mask, 0, (size_t)r->w * (size_t)r->h);
     r->prof[RENDER_PROF_FILL] += render_now_ms() - t0;
     if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
         return st;

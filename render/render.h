@@ -290,6 +290,8 @@ typedef struct render_bench_result {
     int segments;                /* broken-bond segments drawn */
     double ms_per_frame_median;  /* render_draw wall time, ms */
     double ms_per_frame_min;     /* ms */
+    double ms_per_frame_growing; /* median ms of frames each adding 1,000 broken bonds to the
+                                  * last frame's, as in a run (the mask is kept) */
     double encode_fps;           /* movie frames per second of encode wall time */
     double encode_ms_per_frame;  /* ms */
     double create_ms;            /* renderer creation (context, shaders, font), ms */

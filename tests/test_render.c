@@ -235,6 +235,77 @@ static void test_geometry(void)
     render_destroy(r);
 }
 
+/* Whether frame f drawn by r (after whatever r drew before) is the image a fresh renderer
+ * draws of it. */
+static void same_as_fresh(render_ctx *r, const render_frame *f, const char *what)
+{
+    int w, h;
+    render_size(r, &w, &h);
+    render_ctx *fresh = make(w, h);
+    render_image a = {0}, b = {0};
+    if (fresh && draw(r, f, &a) && draw(fresh, f, &b)) {
+        size_t diff = 0;
+        for (size_t k = 0; k < (size_t)w * (size_t)h * 3; k++)
+            diff += a.rgb[k] != b.rgb[k];
+        t_check(diff == 0, what, "%zu bytes differ from a fresh renderer's", diff);
+    }
+    render_image_free(&a);
+    render_image_free(&b);
+    render_destroy(fresh);
+}
+
+/* The broken-bond mask kept between frames: a frame that extends the last one's list adds
+ * only its new segments, and anything else starts again; either way the image is the one
+ * drawn from scratch. */
+static void test_kept_mask(void)
+{
+    render_ctx *r = make(160, 120);
+    if (!r)
+        return;
+    enum { N = 3000 };
+    render_segment *seg = malloc(N * sizeof *seg);
+    unsigned x = 12345;
+    for (int k = 0; k < N; k++) {
+        float p[3];
+        for (int q = 0; q < 3; q++) {
+            x = x * 1103515245u + 12345u;
+            p[q] = (float)((x >> 8) & 0xffff) / 65536.0f;
+        }
+        float cx = -0.01f + 0.02f * p[0], cy = -0.01f + 0.02f * p[1], a = 6.2832f * p[2];
+        float len = k % 7 == 0 ? 6e-4f : 1.5e-4f; /* one pixel is 1.3e-4 m here */
+        seg[k] = (render_segment){cx, cy, cx + len * cosf(a), cy + len * sinf(a)};
+    }
+    float v[12 * 10];
+    for (int k = 0; k < 120; k++)
+        v[k] = (float)(k % 12) / 11.0f;
+    render_frame f = {.grid = {.cols = 12, .rows = 10, .a = 2e-3, .h = sqrt(3) * 1e-3,
+                               .x0 = -0.011, .y0 = -0.009},
+                      .field = {.values = v, .limits = RENDER_LIMITS_FIXED, .vmin = 0, .vmax = 1},
+                      .plate = {-0.01, -0.01, 0.01, 0.01}, .no_colorbar = true,
+                      .scale_bar_mm = -1, .broken = seg, .n_broken = N / 3};
+    render_image img = {0};
+    draw(r, &f, &img);
+    render_image_free(&img);
+    f.n_broken = N;
+    same_as_fresh(r, &f, "a frame extending the last frame's broken bonds");
+    seg[N / 4].x0 += 1e-3f; /* an earlier segment moved: not an extension */
+    same_as_fresh(r, &f, "a frame whose earlier broken bonds changed");
+    f.broken = seg + N / 2;
+    f.n_broken = N / 2;
+    same_as_fresh(r, &f, "a frame with fewer, other broken bonds than the last");
+    f.n_broken = 0;
+    same_as_fresh(r, &f, "a frame without broken bonds after one with them");
+    f.broken = seg;
+    f.n_broken = N;
+    same_as_fresh(r, &f, "the first frame's broken bonds again, after one without");
+    f.window[0] = -0.004, f.window[1] = -0.004, f.window[2] = 0.006, f.window[3] = 0.005;
+    same_as_fresh(r, &f, "the same broken bonds in another view");
+    f.grid.cols = 0; /* the mask on its own, without a field under it */
+    same_as_fresh(r, &f, "the broken bonds without a field");
+    free(seg);
+    render_destroy(r);
+}
+
 static void dump(const char *path)
 {
     scene s;
@@ -377,6 +448,7 @@ int main(int argc, char **argv)
     test_errors();
     test_png();
     test_geometry();
+    test_kept_mask();
     test_goldens();
     test_determinism(argv[0]);
     return t_done();

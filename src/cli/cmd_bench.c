@@ -103,6 +103,8 @@ int cmd_bench(int argc, char **argv)
         printf("  frame: median %.1f ms, min %.1f ms (target <= 40 ms)\n", r.ms_per_frame_median, r.ms_per_frame_min);
         printf("    field layer %.1f ms, GL overlays %.1f ms, readback %.1f ms, composite %.1f ms (means)\n",
                r.part_ms[0], r.part_ms[1], r.part_ms[2], r.part_ms[3]);
+        printf("  frame adding 1,000 broken bonds to the last frame's, as in a run: median %.1f ms\n",
+               r.ms_per_frame_growing);
         printf("  PNG frame file: median %.1f ms, %.0f kB\n", r.png_ms, r.png_bytes / 1e3);
         printf("  encode: %.1f frames/s, %.1f ms/frame (target >= 60 fps), %.1f ms of CPU/frame\n", r.encode_fps,
                r.encode_ms_per_frame, r.encode_cpu_ms);
