@@ -26,10 +26,13 @@ typedef struct job {
 #define NSPARE 4
 
 /* Images go round: the render thread draws one while the writer thread encodes others into
- * the movie and writes them as PNG, in drawing order.  Drawn images wait for the writer in
- * a buffer of up to png_buffer_mb (NIMG_MAX images), allocated as needed: the writer, at
- * idle priority, catches up when the caller leaves it a core (at the latest when the caller
- * finishes the stream), and a full buffer holds the drawing back. */
+ * the movie, in drawing order, and writes their PNG files.  Drawn images wait in a buffer
+ * of up to png_buffer_mb (NIMG_MAX images), allocated as needed.  While the caller lends
+ * the stream a core to catch up with its queue (render_stream_behind), the writer leaves
+ * that core to the drawing; it catches up later on the cores the caller leaves idle, at
+ * the latest when the caller finishes the stream.  The render thread writes PNG files too
+ * whenever it has nothing to draw, so that the two threads share the end.  A full buffer
+ * holds the drawing back, and then the writer works whatever the queue. */
 #define NIMG_MAX 512
 
 typedef struct writer {
@@ -39,14 +42,21 @@ typedef struct writer {
     render_image img[NIMG_MAX];
     int nimg, cap;           /* images allocated; the most allowed */
     int width, height;
-    bool busy[NIMG_MAX];     /* drawn, waiting for or being written */
+    bool busy[NIMG_MAX];     /* drawn, its movie frame or PNG file not yet done */
+    bool movie_due[NIMG_MAX], png_due[NIMG_MAX]; /* not yet taken up by a thread */
+    int pending[NIMG_MAX];   /* the image's tasks not yet done */
     int frame[NIMG_MAX];     /* frame number of a busy image */
-    int order[NIMG_MAX], count; /* busy images in submission order */
+    int order[NIMG_MAX], count; /* busy images in drawing order */
+    bool behind;             /* the queue of frames to draw is behind (as the render thread
+                                last saw it) */
+    bool starved;            /* the render thread waits for a free image */
     bool closing;
     bool failed;
     render_status status;
     render_error err;
     movie *m;                /* NULL: no movie */
+    const char *png_pattern; /* NULL: no PNG files */
+    int png_level;
     double png_ms, encode_ms;
 } writer;
 
@@ -194,47 +204,96 @@ static void set_failed(render_stream *s, render_status st, const render_error *e
     pthread_mutex_unlock(&s->lock);
 }
 
+/* The next task, under w->lock: the movie's next image when may_encode (the writer thread's
+ * alone, so that the movie stays in order), else the oldest PNG file nobody has taken up.
+ * Takes it up and returns the image, or -1 when there is none. */
+static int writer_next(writer *w, bool may_encode, bool *encode)
+{
+    for (int i = 0; may_encode && i < w->count; i++)
+        if (w->movie_due[w->order[i]]) {
+            w->movie_due[w->order[i]] = false;
+            *encode = true;
+            return w->order[i];
+        }
+    for (int i = 0; i < w->count; i++)
+        if (w->png_due[w->order[i]]) {
+            w->png_due[w->order[i]] = false;
+            *encode = false;
+            return w->order[i];
+        }
+    return -1;
+}
+
+/* Does a task taken up by writer_next, outside the lock, and marks it done: the image goes
+ * back to the free ones with its last task.  After a first error the tasks are dropped. */
+static void writer_run(writer *w, int k, bool encode)
+{
+    pthread_mutex_lock(&w->lock);
+    bool failed = w->failed;
+    pthread_mutex_unlock(&w->lock);
+    render_error e = {0};
+    render_status st = RENDER_OK;
+    double t0 = render_now_ms();
+    if (!failed && encode)
+        st = movie_write(w->m, w->img[k].rgb, &e);
+    else if (!failed) {
+        char path[1024];
+        snprintf(path, sizeof path, w->png_pattern, w->frame[k]);
+        st = image_write_png(path, &w->img[k], w->png_level, &e);
+    }
+    double ms = render_now_ms() - t0;
+    pthread_mutex_lock(&w->lock);
+    *(encode ? &w->encode_ms : &w->png_ms) += ms;
+    if (st != RENDER_OK && !w->failed) {
+        w->failed = true;
+        w->status = st;
+        w->err = e;
+    }
+    if (--w->pending[k] == 0) {
+        w->busy[k] = false;
+        int i = 0;
+        while (w->order[i] != k)
+            i++;
+        w->count--;
+        memmove(w->order + i, w->order + i + 1, (size_t)(w->count - i) * sizeof *w->order);
+    }
+    pthread_cond_broadcast(&w->changed);
+    pthread_mutex_unlock(&w->lock);
+}
+
 static void *writer_main(void *arg)
 {
-    render_stream *s = arg;
-    writer *w = s->w;
+    writer *w = arg;
+    (void)pthread_setname_np(pthread_self(), "rupert-write");
+    pthread_mutex_lock(&w->lock);
     for (;;) {
-        pthread_mutex_lock(&w->lock);
-        while (w->count == 0 && !w->closing)
-            pthread_cond_wait(&w->changed, &w->lock);
-        if (w->count == 0) {
+        bool encode = false;
+        int k = w->closing || w->starved || !w->behind ? writer_next(w, w->m != NULL, &encode) : -1;
+        if (k >= 0) {
             pthread_mutex_unlock(&w->lock);
-            return NULL;
+            writer_run(w, k, encode);
+            pthread_mutex_lock(&w->lock);
+        } else if (w->closing && w->count == 0) {
+            break;
+        } else {
+            pthread_cond_wait(&w->changed, &w->lock);
         }
-        int k = w->order[0];
-        bool failed = w->failed;
-        pthread_mutex_unlock(&w->lock);
-        render_error e = {0};
-        render_status st = RENDER_OK;
-        if (!failed && w->m) {
-            double t0 = render_now_ms();
-            st = movie_write(w->m, w->img[k].rgb, &e);
-            w->encode_ms += render_now_ms() - t0;
-        }
-        if (!failed && st == RENDER_OK && s->png_pattern) {
-            char path[1024];
-            snprintf(path, sizeof path, s->png_pattern, w->frame[k]);
-            double t0 = render_now_ms();
-            st = image_write_png(path, &w->img[k], s->o.png_level > 0 ? s->o.png_level : RENDER_PNG_FRAME_LEVEL, &e);
-            w->png_ms += render_now_ms() - t0;
-        }
-        pthread_mutex_lock(&w->lock);
-        if (st != RENDER_OK && !w->failed) {
-            w->failed = true;
-            w->status = st;
-            w->err = e;
-        }
-        w->busy[k] = false;
-        w->count--;
-        memmove(w->order, w->order + 1, (size_t)w->count * sizeof *w->order);
-        pthread_cond_broadcast(&w->changed);
-        pthread_mutex_unlock(&w->lock);
     }
+    pthread_mutex_unlock(&w->lock);
+    return NULL;
+}
+
+/* The render thread's part of the writing when it has nothing to draw: one PNG file.
+ * Returns whether there was one. */
+static bool writer_help(writer *w)
+{
+    bool encode = false;
+    pthread_mutex_lock(&w->lock);
+    int k = writer_next(w, false, &encode);
+    pthread_mutex_unlock(&w->lock);
+    if (k >= 0)
+        writer_run(w, k, encode);
+    return k >= 0;
 }
 
 /* A free image: one that is not busy, else a new one while the buffer allows, else the
@@ -255,25 +314,43 @@ static int writer_take(writer *w)
                 w->nimg++;
             break;
         }
+        w->starved = true;
+        pthread_cond_broadcast(&w->changed);
         pthread_cond_wait(&w->changed, &w->lock);
     }
+    w->starved = false;
     pthread_mutex_unlock(&w->lock);
     return k;
 }
 
-/* Hands image k over for writing as frame number frame; returns the writer's first error. */
-static render_status writer_give(writer *w, int k, int frame, render_error *e)
+/* Hands image k over for writing as frame number frame, with whether the queue of frames
+ * to draw is behind; returns the writer's first error. */
+static render_status writer_give(writer *w, int k, int frame, bool behind, render_error *e)
 {
     pthread_mutex_lock(&w->lock);
     w->busy[k] = true;
+    w->movie_due[k] = w->m != NULL;
+    w->png_due[k] = w->png_pattern != NULL;
+    w->pending[k] = w->movie_due[k] + w->png_due[k];
     w->frame[k] = frame;
     w->order[w->count++] = k;
+    w->behind = behind;
     render_status st = w->failed ? w->status : RENDER_OK;
     if (st != RENDER_OK)
         *e = w->err;
     pthread_cond_broadcast(&w->changed);
     pthread_mutex_unlock(&w->lock);
     return st;
+}
+
+bool render_stream_behind(render_stream *s)
+{
+    if (!s)
+        return false;
+    pthread_mutex_lock(&s->lock);
+    bool behind = 2 * s->count > s->cap || 2 * s->bytes > s->max_bytes;
+    pthread_mutex_unlock(&s->lock);
+    return behind;
 }
 
 static void *stream_main(void *arg)
@@ -312,8 +389,13 @@ static void *stream_main(void *arg)
         st = movie_open(&m, s->mp4_path, wd, ht, &mo, &e);
     }
     w.m = m;
+    w.png_pattern = s->png_pattern;
+    w.png_level = s->o.png_level > 0 ? s->o.png_level : RENDER_PNG_FRAME_LEVEL;
+    /* Named after the renderer and the encoder have started theirs, which keep the
+     * caller's name: the stream's two threads apart in top -H and perf. */
+    (void)pthread_setname_np(pthread_self(), "rupert-draw");
     if (st == RENDER_OK && (s->png_pattern || m)) {
-        if (pthread_create(&w.thread, NULL, writer_main, s) == 0)
+        if (pthread_create(&w.thread, NULL, writer_main, &w) == 0)
             writing = true;
         else
             st = render_fail(&e, RENDER_THREAD, "render stream: cannot start the writer thread");
@@ -330,6 +412,11 @@ static void *stream_main(void *arg)
 
     int frame = 0;
     for (;;) {
+        pthread_mutex_lock(&s->lock);
+        bool idle = s->count == 0 && !s->closing;
+        pthread_mutex_unlock(&s->lock);
+        if (idle && writing && writer_help(&w))
+            continue;
         pthread_mutex_lock(&s->lock);
         while (s->count == 0 && !s->closing)
             pthread_cond_wait(&s->not_empty, &s->lock);
@@ -351,7 +438,7 @@ static void *stream_main(void *arg)
                        : render_draw(r, &j.f, &w.img[k], &e);
             s->stats.render_ms += render_now_ms() - t0;
             if (st == RENDER_OK && writing)
-                st = writer_give(&w, k, frame, &e);
+                st = writer_give(&w, k, frame, render_stream_behind(s), &e);
             if (st == RENDER_OK)
                 s->stats.frames++;
             else
@@ -365,6 +452,8 @@ static void *stream_main(void *arg)
         w.closing = true;
         pthread_cond_broadcast(&w.changed);
         pthread_mutex_unlock(&w.lock);
+        while (writer_help(&w))
+            ;
         pthread_join(w.thread, NULL);
         s->stats.png_ms = w.png_ms;
         s->stats.encode_ms = w.encode_ms;
@@ -488,16 +577,6 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);
     return RENDER_OK;
-}
-
-bool render_stream_behind(render_stream *s)
-{
-    if (!s)
-        return false;
-    pthread_mutex_lock(&s->lock);
-    bool behind = 2 * s->count > s->cap || 2 * s->bytes > s->max_bytes;
-    pthread_mutex_unlock(&s->lock);
-    return behind;
 }
 
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

@@ -147,60 +147,114 @@ static void test_movie_errors(void)
             "%s %s", render_status_name(st), e.msg);
 }
 
-/* The smallest buffers (one queued copy, two images): every frame still goes through, in
- * order, and the stream says it is behind only while frames wait. */
-static void test_stream_tight(void)
+/* Decodes the movie at path (w x h) to RGB with ffmpeg: up to max frames into rgb. */
+static int decode(const char *path, int w, int h, uint8_t *rgb, int max)
 {
-    const int nframes = 8;
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ffmpeg -v error -i '%s' -f rawvideo -pix_fmt rgb24 -", path);
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return 0;
+    size_t fsz = (size_t)w * (size_t)h * 3;
+    int n = 0;
+    while (n < max && fread(rgb + (size_t)n * fsz, 1, fsz, p) == fsz)
+        n++;
+    uint8_t rest[4096];
+    while (fread(rest, 1, sizeof rest, p) > 0) /* more than max: read to the end */
+        n = max + 1;
+    return pclose(p) == 0 ? n : 0;
+}
+
+/* The smallest buffers (one queued copy, two images), with PNG frames and the movie, PNG
+ * frames alone or the movie alone: every frame still goes through, in order (each PNG is
+ * its own frame, each movie frame is nearest to its own frame), and the stream says it is
+ * behind only while frames wait. */
+static void stream_tight(bool png, bool mp4)
+{
+    enum { NF = 8, W = 96, H = 64 };
+    const char *what = png && mp4 ? "PNG frames and movie" : png ? "PNG frames alone" : "movie alone";
     render_error e = {0};
     render_stream *s = NULL;
-    render_stream_options o = {.render = {.width = 96, .height = 64}, .queue_mb = 1e-6,
-                               .png_buffer_mb = 1e-6, .png_pattern = "render_tight_%03d.png",
-                               .mp4_path = "render_tight.mp4", .fps = 10};
+    render_stream_options o = {.render = {.width = W, .height = H}, .queue_mb = 1e-6,
+                               .png_buffer_mb = 1e-6,
+                               .png_pattern = png ? "render_tight_%03d.png" : NULL,
+                               .mp4_path = mp4 ? "render_tight.mp4" : NULL, .fps = 10};
     if (!t_check(render_stream_start(&s, &o, &e) == RENDER_OK, "a stream with the smallest buffers starts",
-                 "%s", e.msg))
+                 "%s: %s", what, e.msg))
         return;
     bool idle = !render_stream_behind(s), submitted = true;
     scene sc;
     scene_make(&sc, 0);
-    for (int k = 0; k < nframes; k++) {
+    for (int k = 0; k < NF; k++) {
         scene_free(&sc);
         scene_make(&sc, 0.25 * k);
         submitted &= render_stream_submit(s, &sc.f, &e) == RENDER_OK;
     }
     render_stream_stats stats;
     render_status st = render_stream_finish(s, &stats, &e);
-    t_check(idle, "a new stream is not behind", " ");
-    t_check(submitted && st == RENDER_OK && stats.frames == nframes,
-            "with the smallest buffers every frame is accepted and rendered", "%d frames; %s", stats.frames, e.msg);
-    int same = 0;
-    for (int k = 0; k < nframes; k++) { /* in order: PNG k is frame k */
-        char p[64];
-        snprintf(p, sizeof p, "render_tight_%03d.png", k);
-        render_ctx *r = NULL;
-        render_image direct, png;
+    t_check(idle, "a new stream is not behind", "%s", what);
+    t_check(submitted && st == RENDER_OK && stats.frames == NF,
+            "with the smallest buffers every frame is accepted and rendered", "%s: %d frames; %s", what,
+            stats.frames, e.msg);
+    static uint8_t direct[NF][W * H * 3], decoded[NF + 1][W * H * 3];
+    render_ctx *r = NULL;
+    render_image img = {0};
+    bool drawn = render_create(&r, &o.render, &e) == RENDER_OK && render_image_alloc(&img, W, H, &e) == RENDER_OK;
+    for (int k = 0; k < NF && drawn; k++) {
         scene_free(&sc);
         scene_make(&sc, 0.25 * k);
-        if (render_create(&r, &o.render, &e) == RENDER_OK && render_image_alloc(&direct, 96, 64, &e) == RENDER_OK &&
-            render_draw(r, &sc.f, &direct, &e) == RENDER_OK) {
-            if (image_read_png(p, &png, &e) == RENDER_OK) {
-                same += memcmp(png.rgb, direct.rgb, 96 * 64 * 3) == 0;
-                render_image_free(&png);
-            }
-            render_image_free(&direct);
+        drawn = render_draw(r, &sc.f, &img, &e) == RENDER_OK;
+        memcpy(direct[k], img.rgb, sizeof direct[k]);
+    }
+    render_image_free(&img);
+    render_destroy(r);
+    scene_free(&sc);
+    t_check(drawn, "the frames are drawn directly for comparison", "%s", e.msg);
+    int same = 0, present = 0;
+    for (int k = 0; k < NF; k++) {
+        char p[64];
+        snprintf(p, sizeof p, "render_tight_%03d.png", k);
+        render_image pi;
+        if (image_read_png(p, &pi, NULL) == RENDER_OK) {
+            present++;
+            same += drawn && memcmp(pi.rgb, direct[k], sizeof direct[k]) == 0;
+            render_image_free(&pi);
         }
-        render_destroy(r);
         remove(p);
     }
-    scene_free(&sc);
-    t_check(same == nframes, "with the smallest buffers each PNG frame is its own frame", "%d of %d", same, nframes);
-    char codec[32] = "", pixfmt[32] = "";
-    int w = 0, h = 0;
-    long frames = 0;
-    double dur = 0;
-    bool probed = probe("render_tight.mp4", codec, &w, &h, &frames, &dur, pixfmt);
-    t_check(probed && frames == nframes, "with the smallest buffers the movie has every frame", "%ld", frames);
+    if (png)
+        t_check(same == NF, "with the smallest buffers each PNG frame is its own frame", "%s: %d of %d",
+                what, same, NF);
+    else
+        t_check(present == 0, "no PNG frames unless asked", "%d found", present);
+    if (mp4) {
+        int n = decode("render_tight.mp4", W, H, decoded[0], NF);
+        int ordered = 0;
+        for (int k = 0; k < n && k < NF && drawn; k++) { /* nearest drawn frame by squared error */
+            int best = -1;
+            double best_err = 0;
+            for (int q = 0; q < NF; q++) {
+                double err = 0;
+                for (size_t i = 0; i < sizeof direct[q]; i++) {
+                    double d = (double)decoded[k][i] - direct[q][i];
+                    err += d * d;
+                }
+                if (best < 0 || err < best_err)
+                    best = q, best_err = err;
+            }
+            ordered += best == k;
+        }
+        t_check(n == NF && ordered == NF, "with the smallest buffers the movie has every frame, in order",
+                "%s: %d frames decoded, %d nearest to their own frame", what, n, ordered);
+    }
     remove("render_tight.mp4");
+}
+
+static void test_stream_tight(void)
+{
+    stream_tight(true, true);
+    stream_tight(true, false);
+    stream_tight(false, true);
 }
 
 int main(int argc, char **argv)
