@@ -22,7 +22,7 @@ struct render_ctx {
     int fs;                      /* font size, pixels */
     GLuint fbo, rb, vao;
     GLuint p_field, p_seg, p_quad, p_mesh;
-    GLuint t_field, t_frag, t_ux, t_uy, t_lut[4], t_atlas;
+    GLuint t_field, t_frag, t_ux, t_uy, t_lut[4], t_luts, t_atlas; /* t_luts: the four rows */
     int tex_cols, tex_rows;
     GLuint vbo_seg, vbo_quad, ibo_mesh;
     int mesh_cols, mesh_rows;
@@ -43,7 +43,8 @@ struct render_ctx {
     int stale[16][4];            /* the previous frame's rectangles, not yet background again */
     int nstale;
     uint8_t lut[4][256 * 4];     /* the colour maps, as in t_lut */
-    float *q;                    /* pending quads: 8 floats each (rect, uv) */
+    float *q;                    /* pending quads: QUAD_FLOATS each (rect, uv, colour,
+                                    mode and colour map) */
     size_t nq, capq;
     float *segbuf;
     size_t capseg;
@@ -240,6 +241,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
     }
     r->t_lut[0] = r->t_lut[1];
     memcpy(r->lut[0], r->lut[1], sizeof r->lut[0]);
+    r->t_luts = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 256, 4, r->lut);
     r->t_mask = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->w, r->h, r->mask);
     r->t_atlas = make_tex(GL_R8, GL_RED, GL_UNSIGNED_BYTE, r->font.atlas_w, r->font.atlas_h,
                           r->font.atlas);
@@ -262,8 +264,8 @@ void render_destroy(render_ctx *r)
             if (progs[k])
                 glDeleteProgram(progs[k]);
         GLuint tex[] = {r->t_field, r->t_frag, r->t_ux, r->t_uy,
-                        r->t_lut[1], r->t_lut[2], r->t_lut[3], r->t_atlas, r->t_mask};
-        glDeleteTextures(9, tex);
+                        r->t_lut[1], r->t_lut[2], r->t_lut[3], r->t_luts, r->t_atlas, r->t_mask};
+        glDeleteTextures(10, tex);
         GLuint bufs[] = {r->vbo_seg, r->vbo_quad, r->ibo_mesh};
         glDeleteBuffers(3, bufs);
         glDeleteVertexArrays(1, &r->vao);
@@ -439,61 +441,67 @@ static void tick_label(char *buf, size_t n, double v, double step)
 /* ---------------------------------------------------------------------------------------- */
 /* Quads and text                                                                             */
 
+enum { QUAD_SOLID, QUAD_CMAP, QUAD_GLYPH, QUAD_FLOATS = 16 };
+
+/* Queues a rectangle (pixels, y down) with texture coordinates, drawn as mode: solid colour,
+ * colour map cmap along v, or glyph coverage from the atlas in colour. */
 static void quad_push(render_ctx *r, float x0, float y0, float x1, float y1, float u0,
-                      float v0, float u1, float v1)
+                      float v0, float u1, float v1, int mode, const float color[4], int cmap)
 {
     if (r->nq == r->capq) {
         size_t cap = r->capq ? 2 * r->capq : 256;
-        float *q = realloc(r->q, cap * 8 * sizeof *q);
+        float *q = realloc(r->q, cap * QUAD_FLOATS * sizeof *q);
         if (!q)
             return;
         r->q = q;
         r->capq = cap;
     }
-    float *p = r->q + 8 * r->nq++;
+    float *p = r->q + QUAD_FLOATS * r->nq++;
     p[0] = x0, p[1] = y0, p[2] = x1, p[3] = y1, p[4] = u0, p[5] = v0, p[6] = u1, p[7] = v1;
+    memcpy(p + 8, color, 4 * sizeof *p);
+    p[12] = (float)mode, p[13] = (float)cmap, p[14] = p[15] = 0;
 }
 
-/* Draws the pending quads in one mode and colour. */
-static void quad_flush(render_ctx *r, int mode, const float color[4], int cmap)
+/* Draws the queued quads in one call, in the order queued (which blending keeps): on
+ * llvmpipe every draw call costs about 0.1 ms of binning over the whole framebuffer,
+ * far more than the few hundred small rectangles of a frame's text. */
+static void quad_flush(render_ctx *r)
 {
     if (!r->nq)
         return;
     glUseProgram(r->p_quad);
     glUniform2f(glGetUniformLocation(r->p_quad, "u_fb"), (float)r->w, (float)r->h);
-    glUniform1i(glGetUniformLocation(r->p_quad, "u_mode"), mode);
-    glUniform4fv(glGetUniformLocation(r->p_quad, "u_color"), 1, color);
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, r->t_lut[cmap]);
-    glUniform1i(glGetUniformLocation(r->p_quad, "u_lut"), 0);
+    glBindTexture(GL_TEXTURE_2D, r->t_luts);
+    glUniform1i(glGetUniformLocation(r->p_quad, "u_luts"), 0);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, r->t_atlas);
     glUniform1i(glGetUniformLocation(r->p_quad, "u_atlas"), 1);
     glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
-    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->nq * 8 * sizeof(float)), r->q,
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->nq * QUAD_FLOATS * sizeof(float)), r->q,
                  GL_STREAM_DRAW);
-    glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), (void *)0);
-    glVertexAttribDivisor(0, 1);
-    glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float),
-                          (void *)(4 * sizeof(float)));
-    glVertexAttribDivisor(1, 1);
+    for (int a = 0; a < 4; a++) {
+        glEnableVertexAttribArray((GLuint)a);
+        glVertexAttribPointer((GLuint)a, 4, GL_FLOAT, GL_FALSE, QUAD_FLOATS * sizeof(float),
+                              (void *)(4 * a * sizeof(float)));
+        glVertexAttribDivisor((GLuint)a, 1);
+    }
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)r->nq);
-    glDisableVertexAttribArray(1);
-    glDisableVertexAttribArray(0);
+    for (int a = 0; a < 4; a++) {
+        glVertexAttribDivisor((GLuint)a, 0);
+        glDisableVertexAttribArray((GLuint)a);
+    }
     r->nq = 0;
 }
 
 static void rect_fill(render_ctx *r, double x0, double y0, double x1, double y1,
                       const float color[4])
 {
-    quad_push(r, (float)x0, (float)y0, (float)x1, (float)y1, 0, 0, 0, 0);
-    quad_flush(r, 0, color, 1);
+    quad_push(r, (float)x0, (float)y0, (float)x1, (float)y1, 0, 0, 0, 0, QUAD_SOLID, color, 0);
 }
 
-/* Queues a UTF-8 string with its baseline at y, starting at x (pixels, y down). */
-static void text_push(render_ctx *r, double x, double y, const char *s)
+/* Queues a UTF-8 string in colour with its baseline at y, starting at x (pixels, y down). */
+static void text_push(render_ctx *r, double x, double y, const char *s, const float color[4])
 {
     const font *f = &r->font;
     double pen = floor(x + 0.5);
@@ -506,7 +514,7 @@ static void text_push(render_ctx *r, double x, double y, const char *s)
             quad_push(r, x0, y0, x0 + (float)g->w, y0 + (float)g->h,
                       (float)g->x / (float)f->atlas_w, (float)g->y / (float)f->atlas_h,
                       (float)(g->x + g->w) / (float)f->atlas_w,
-                      (float)(g->y + g->h) / (float)f->atlas_h);
+                      (float)(g->y + g->h) / (float)f->atlas_h, QUAD_GLYPH, color, 0);
         }
         pen += g->advance;
     }
@@ -521,8 +529,7 @@ static void text_box(render_ctx *r, double x, double y, const char *s, const flo
     double pad = 0.25 * r->fs, w = font_text_width(&r->font, s);
     rect_fill(r, x, y, x + w + 2 * pad, y + r->font.ascent + r->font.descent + 2 * pad,
               backdrop);
-    text_push(r, x + pad, y + pad + r->font.ascent, s);
-    quad_flush(r, 2, color, 1);
+    text_push(r, x + pad, y + pad + r->font.ascent, s, color);
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -1259,8 +1266,7 @@ static void draw_scale_bar(render_ctx *r, const render_frame *f, const view *v)
     double x = v->left + 0.5 * r->fs, y = v->top + v->dh - 0.5 * r->fs - boxh;
     rect_fill(r, x, y, x + boxw, y + boxh, backdrop);
     rect_fill(r, x + pad, y + boxh - pad - th, x + pad + len, y + boxh - pad, white);
-    text_push(r, x + pad + 0.5 * (len - tw) * (len > tw), y + pad + r->font.ascent, s);
-    quad_flush(r, 2, white, 1);
+    text_push(r, x + pad + 0.5 * (len - tw) * (len > tw), y + pad + r->font.ascent, s, white);
 }
 
 /* The colour bar in the pixel rectangle (x, y, w, h), y down. */
@@ -1272,29 +1278,23 @@ static void draw_colorbar(render_ctx *r, const limits *l, const char *label, dou
     if (label) {
         double tw = font_text_width(&r->font, label);
         double tx = fmax(x, fmin(x + 0.5 * (w - tw), r->w - tw - 0.25 * fs));
-        text_push(r, tx, y + 0.9 * fs + r->font.ascent * 0.5, label);
-        quad_flush(r, 2, white, 1);
+        text_push(r, tx, y + 0.9 * fs + r->font.ascent * 0.5, label, white);
     }
     rect_fill(r, bx0 - 1, top - 1, bx1 + 1, bottom + 1, white);
-    quad_push(r, (float)bx0, (float)top, (float)bx1, (float)bottom, 0, 1, 1, 0);
-    quad_flush(r, 1, white, l->cmap);
+    quad_push(r, (float)bx0, (float)top, (float)bx1, (float)bottom, 0, 1, 1, 0, QUAD_CMAP, white,
+              l->cmap);
     double step = nice_step(l->hi - l->lo, 5);
-    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
-        double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
-        quad_push(r, (float)bx1, (float)(py - 0.5), (float)(bx1 + 0.4 * fs), (float)(py + 0.5),
-                  0, 0, 0, 0);
-        char s[48];
-        tick_label(s, sizeof s, t, step);
-        text_push(r, bx1 + 0.6 * fs, py + 0.5 * (r->font.ascent - r->font.descent), s);
-    }
-    quad_flush(r, 2, white, 1); /* glyphs; tick marks ride along with coverage 0 */
-    /* Tick marks are solid: draw them again as mode 0. */
-    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
-        double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
-        quad_push(r, (float)bx1, (float)(py - 0.5), (float)(bx1 + 0.4 * fs), (float)(py + 0.5),
-                  0, 0, 0, 0);
-    }
-    quad_flush(r, 0, white, 1);
+    for (int pass = 0; pass < 2; pass++) /* the labels, then the tick marks over them */
+        for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
+            double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
+            if (pass == 0) {
+                char s[48];
+                tick_label(s, sizeof s, t, step);
+                text_push(r, bx1 + 0.6 * fs, py + 0.5 * (r->font.ascent - r->font.descent), s, white);
+            } else {
+                rect_fill(r, bx1, py - 0.5, bx1 + 0.4 * fs, py + 0.5, white);
+            }
+        }
 }
 
 /* Everything of one frame inside the pixel rectangle (x, y, w, h), y down.  lim_in, when
@@ -1371,6 +1371,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     draw_scale_bar(r, f, &v);
     if (cbw > 0)
         draw_colorbar(r, &l, f->field.label, v.left + v.dw + 0.5 * r->fs, y, cbw, h); /* past the margin */
+    quad_flush(r); /* before whatever is drawn next, a panel beside this one */
     return gl_check(e, "overlays");
 }
 
@@ -1433,6 +1434,7 @@ static void composite_row(const uint8_t *restrict s, const uint8_t *restrict b,
 /* Reads the framebuffer and composites it over the bottom layer into img, top row first. */
 static render_status finish(render_ctx *r, render_image *img, render_error *e)
 {
+    quad_flush(r);
     reset_stale(r, NULL);
     double t0 = render_now_ms();
     glFinish(); /* the overlays' rasterisation, so that the readback is timed alone */
