@@ -138,7 +138,7 @@ render_status movie_open(movie **out, const char *path, int width, int height,
     m->frame->colorspace = c->colorspace;
     m->frame->color_range = c->color_range;
     err = av_frame_get_buffer(m->frame, 0);
-    m->sws = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BILINEAR,
+    m->sws = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_AREA,
                             NULL, NULL, NULL);
     if (err < 0 || !m->sws) {
         movie_free(m);
