@@ -1,5 +1,6 @@
 /* analysis.c: fragments, crack chains and crack speeds of a run, written as CSV, HDF5, JSON. */
 #include "analysis.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -348,9 +349,9 @@ static err_code table_write(const analysis_table *t, const char *dir, snap_file 
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/%s.csv", dir, t->name);
-    FILE *f = fopen(path, "w");
+    FILE *f = outfile_open(path, e);
     if (!f)
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+        return ERR_IO;
     for (int c = 0; c < t->ncol; c++)
         fprintf(f, "%s%s", c ? "," : "", t->col[c]);
     fputc('\n', f);
@@ -360,14 +361,12 @@ static err_code table_write(const analysis_table *t, const char *dir, snap_file 
             fprintf(f, "%s%.10g", c ? "," : "", row[c]);
         fputc('\n', f);
     }
-    if (fclose(f) != 0)
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    if (!h5)
-        return ERR_OK;
+    err_code rc = outfile_close(f, path, e);
+    if (rc || !h5)
+        return rc;
     double *col = malloc((t->nrow ? t->nrow : 1) * sizeof *col);
     if (!col)
         return err_set(e, ERR_NOMEM, "cannot allocate a column of %zu rows", t->nrow);
-    err_code rc = ERR_OK;
     for (int c = 0; c < t->ncol && !rc; c++) {
         for (size_t r = 0; r < t->nrow; r++)
             col[r] = ROW(t, r)[c];
@@ -756,11 +755,11 @@ err_code analysis_compare(const analysis_t *const *runs, const analysis_input *c
     }
     size_t m = 0;
     snprintf(path, sizeof path, "%s/fig9_inv_b_vs_Amean.csv", out_dir);
-    FILE *f = fopen(path, "w");
+    FILE *f = outfile_open(path, e);
     if (!f) {
         free(x);
         free(y);
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+        return ERR_IO;
     }
     fprintf(f, "run,A_mean_mm2,inv_b_mm2,b_per_mm2,alpha,R2,fragments\n");
     for (size_t k = 0; k < n; k++) {
@@ -777,13 +776,15 @@ err_code analysis_compare(const analysis_t *const *runs, const analysis_input *c
     if (fragment_fit_line(x, y, m, line, &le) == ERR_OK)
         fprintf(f, "# line: inv_b_mm2 = %.10g + %.10g A_mean_mm2, R2 %.6g\n", line->intercept,
                 line->slope, line->R2);
-    fclose(f);
     free(x);
     free(y);
+    rc = outfile_close(f, path, e);
+    if (rc)
+        return rc;
 
     snprintf(path, sizeof path, "%s/fig9_collapse.csv", out_dir);
-    if (!(f = fopen(path, "w")))
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (!(f = outfile_open(path, e)))
+        return ERR_IO;
     fprintf(f, "run,A_over_Amean,P\n");
     for (size_t k = 0; k < n; k++) {
         const analysis_t *a = runs[k];
@@ -800,27 +801,28 @@ err_code analysis_compare(const analysis_t *const *runs, const analysis_input *c
         free(A);
         free(P);
     }
-    fclose(f);
+    if ((rc = outfile_close(f, path, e)))
+        return rc;
 
     snprintf(path, sizeof path, "%s/fig4_Nc_runs.csv", out_dir);
-    if (!(f = fopen(path, "w")))
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (!(f = outfile_open(path, e)))
+        return ERR_IO;
     fprintf(f, "run,two_r_over_L,Nc,Nc_all\n");
     for (size_t k = 0; k < n; k++)
         for (size_t q = 0; q < runs[k]->nr; q++)
             fprintf(f, "%s,%.10g,%d,%d\n", ins[k]->name, 2 * runs[k]->r[q] / ins[k]->lat.size,
                     runs[k]->nc[q], runs[k]->nc_all[q]);
-    fclose(f);
+    if ((rc = outfile_close(f, path, e)))
+        return rc;
 
     snprintf(path, sizeof path, "%s/fig6_energy_runs.csv", out_dir);
-    if (!(f = fopen(path, "w")))
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (!(f = outfile_open(path, e)))
+        return ERR_IO;
     fprintf(f, "run,tn,U_J_per_m,U_spring_J_per_m,K_J_per_m\n");
     for (size_t k = 0; k < n; k++)
         for (size_t q = 0; q < ins[k]->nseries; q++) {
             const series_rec *s = &ins[k]->series[q];
             fprintf(f, "%s,%.10g,%.10g,%.10g,%.10g\n", ins[k]->name, s->tn, s->U, s->U_spring, s->K);
         }
-    fclose(f);
-    return ERR_OK;
+    return outfile_close(f, path, e);
 }

@@ -20,6 +20,7 @@
 #include "figures.h"
 #include "lattice.h"
 #include "material.h"
+#include "outfile.h"
 #include "paper.h"
 #include "plot.h"
 #include "scene.h"
@@ -394,15 +395,14 @@ static FILE *open_csv(const paper *p, const char *name, err_t *e)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/%s.csv", p->dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f)
-        err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    return f;
+    return outfile_open(path, e);
 }
 
-static err_code close_csv(FILE *f, const char *name, err_t *e)
+static err_code close_csv(const paper *p, FILE *f, const char *name, err_t *e)
 {
-    return fclose(f) == 0 ? ERR_OK : err_set(e, ERR_IO, "cannot write %s.csv", name);
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s.csv", p->dir, name);
+    return outfile_close(f, path, e);
 }
 
 static err_code save_fig(const paper *p, plot_fig *f, const char *name, err_t *e)
@@ -454,7 +454,7 @@ static err_code panel_fig1(paper *p, err_t *e)
             fprintf(f, "%.5f,%.5f,%.6g,%.6g,%.6g\n", px * 1e3, py * 1e3, smax[i] * 1e-6, smin[i] * 1e-6,
                     smax[i] / rc2);
         }
-        rc = close_csv(f, name, e);
+        rc = close_csv(p, f, name, e);
     }
     free(smax), free(smin);
     lattice_destroy(&lat);
@@ -484,7 +484,7 @@ static err_code panel_fig2(paper *p, err_t *e)
     for (int i = 0; i < NP; i++)
         fprintf(f, "%.6f,%.6f,%.8g,%.8g,%.8g\n", x[i], 0.5 * x[i] * L * 1e3, y[0][i] * 1e-3,
                 y[1][i] * 1e-3, y[2][i] * 1e-3);
-    err_code rc = close_csv(f, name, e);
+    err_code rc = close_csv(p, f, name, e);
     if (rc)
         return rc;
     plot_desc d = {.title = "eigenstrain profiles", .xlabel = "2 r / L", .ylabel = "e(r) (10^{-3})",
@@ -638,7 +638,7 @@ static err_code panel_fig5(paper *p, err_t *e)
         fprintf(f, "%.6g,%.6f,%lld,%zu\n", target, si[best].tn, (long long)si[best].step, broken);
     }
     free(si);
-    return close_csv(f, name, e);
+    return close_csv(p, f, name, e);
 }
 
 static err_code panel_fig7(paper *p, err_t *e)
@@ -679,7 +679,7 @@ static err_code speed_panel(paper *p, int k, size_t chain, const char *to, err_t
         for (size_t i = 0; i < tr[q].n; i++)
             fprintf(f, "%ld,%s,%.6f,%.5f,%.6g\n", a->sel[chain], tr[q].name, tr[q].s[i].tn,
                     tr[q].s[i].s * 1e3, tr[q].s[i].v);
-    return close_csv(f, to, e);
+    return close_csv(p, f, to, e);
 }
 
 static err_code panel_fig8(paper *p, err_t *e)
@@ -766,14 +766,14 @@ static err_code panel_summary(paper *p, err_t *e)
     for (int k = 0; k < NCASE; k++)
         for (int c = 0; c < NSUM; c++)
             fprintf(f, "%.10g%s", v[k][c], c + 1 < NSUM ? "," : "\n");
-    err_code rc = close_csv(f, "summary", e);
+    err_code rc = close_csv(p, f, "summary", e);
     if (rc)
         return rc;
 
     char path[1200];
     snprintf(path, sizeof path, "%s/summary.md", p->dir);
-    if (!(f = fopen(path, "w")))
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (!(f = outfile_open(path, e)))
+        return ERR_IO;
     const scene_t *s = &p->sc[1];
     bool study = s->fracture.faces == FACES_STUDY;
     fprintf(f, "# The study's six cases: summary\n\n");
@@ -821,7 +821,7 @@ static err_code panel_summary(paper *p, err_t *e)
                 p->bonds.box[0] * 1e3, p->bonds.box[2] * 1e3, p->bonds.box[1] * 1e3, p->bonds.box[3] * 1e3,
                 (long long)p->bonds.step0, (long long)p->bonds.step1, p->bonds.bonds, p->bonds.broken,
                 p->bonds.frames, p->bonds.mismatched ? " (re-run breaks differ from the log!)" : "");
-    return fclose(f) == 0 ? ERR_OK : err_set(e, ERR_IO, "cannot write %s", path);
+    return outfile_close(f, path, e);
 }
 
 /* --- command ---------------------------------------------------------------------------------- */

@@ -19,6 +19,7 @@
 #include "clock.h"
 #include "cli.h"
 #include "metrics.h"
+#include "outfile.h"
 #include "plot.h"
 #include "scene.h"
 #include "summary.h"
@@ -593,9 +594,9 @@ static err_code write_csv(const sweep *w, int nrows, err_t *e)
     char path[1100], tmp[1100];
     snprintf(path, sizeof path, "%s/sweep.csv", w->out);
     snprintf(tmp, sizeof tmp, "%s/.sweep.csv.tmp", w->out);
-    FILE *f = fopen(tmp, "w");
+    FILE *f = outfile_open(tmp, e);
     if (!f)
-        return err_set(e, ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+        return ERR_IO;
     for (int k = 0; k < w->nvary; k++) {
         const char *u = key_unit(w->v[k].key);
         fprintf(f, "%s%s%s,", w->v[k].key, u[0] ? "_" : "", u);
@@ -628,10 +629,10 @@ static err_code write_csv(const sweep *w, int nrows, err_t *e)
                     csv_num(f, r->rel[m]);
         fputc('\n', f);
     }
-    bool bad = ferror(f);
-    if (fclose(f) || bad || rename(tmp, path))
-        return err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    return ERR_OK;
+    err_code rc = outfile_close(f, tmp, e);
+    if (!rc && rename(tmp, path) != 0)
+        rc = err_set(e, ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    return rc;
 }
 
 /* --- plots ---------------------------------------------------------------------------- */

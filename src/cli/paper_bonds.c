@@ -16,6 +16,7 @@
 #include "cli.h"
 #include "frames.h"
 #include "material.h"
+#include "outfile.h"
 #include "paper.h"
 #include "render.h"
 #include "run.h"
@@ -347,9 +348,9 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
     if (!rc) {
         char csv[1200];
         snprintf(csv, sizeof csv, "%s.csv", stem);
-        FILE *f = fopen(csv, "w");
+        FILE *f = outfile_open(csv, e);
         if (!f) {
-            rc = err_set(e, ERR_IO, "cannot write %s: %s", csv, strerror(errno));
+            rc = ERR_IO;
         } else {
             fprintf(f, "label,bond,step,tn,x_mm,y_mm\n");
             for (int l = 1; l <= label; l++)
@@ -358,8 +359,7 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
                         fprintf(f, "%d,%lld,%lld,%.6f,%.5f,%.5f\n", l, (long long)c.wb[q].bond,
                                 (long long)c.wb[q].step, (double)c.wb[q].step * per, c.wb[q].xm * 1e3,
                                 c.wb[q].ym * 1e3);
-            if (fclose(f) != 0)
-                rc = err_set(e, ERR_IO, "cannot write %s", csv);
+            rc = outfile_close(f, csv, e);
         }
     }
     frames_free(&c.fb);
