@@ -1,5 +1,6 @@
 /* snap.c: static.h5 and run.h5 through the HDF5 C library (schema: docs/output.md). */
 #include "snap.h"
+#include "outfile.h"
 
 #include <hdf5.h>
 #include <math.h>
@@ -1024,11 +1025,11 @@ err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e)
         H5Fclose(fid);
         return rc;
     }
-    FILE *o = fopen(xmf_path, "w");
+    FILE *o = outfile_open(xmf_path, e);
     if (!o) {
         free(s);
         H5Fclose(fid);
-        return err_set(e, ERR_IO, "cannot write %s", xmf_path);
+        return ERR_IO;
     }
     const char *ref = h5_ref(h5path, xmf_path);
     fprintf(o, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
@@ -1047,8 +1048,9 @@ err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e)
         fprintf(o, "  </Grid>\n");
     }
     fprintf(o, "  </Domain>\n</Xdmf>\n");
-    if (fclose(o) != 0 && !rc)
-        rc = err_set(e, ERR_IO, "cannot finish writing %s", xmf_path);
+    err_t ec;
+    err_code crc = outfile_close(o, xmf_path, rc ? &ec : e);
+    rc = rc ? rc : crc;
     free(s);
     H5Fclose(fid);
     return rc;

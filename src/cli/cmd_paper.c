@@ -892,7 +892,7 @@ static void free_paper(paper *p)
         }
     }
     if (p->timing)
-        fclose(p->timing);
+        fclose(p->timing); /* an early return; the normal end closes it with its check */
 }
 
 int cmd_paper(int argc, char **argv)
@@ -948,9 +948,12 @@ int cmd_paper(int argc, char **argv)
             p->pending += case_estimate(p, k);
     p->pending += 2.0 * NPANEL;
     snprintf(tpath, sizeof tpath, "%.900s/timing.csv", p->dir);
-    p->timing = fopen(tpath, "w");
-    if (p->timing)
-        fprintf(p->timing, "item,action,seconds,static_s,dynamic_s\n");
+    if (!(p->timing = outfile_open(tpath, &e))) {
+        cli_print_error(&e);
+        free_paper(p);
+        return err_exit_status(e.code);
+    }
+    fprintf(p->timing, "item,action,seconds,static_s,dynamic_s\n");
     cli_log("paper: %s reading, a = %g mm, into %s", scene_faces_name(p->sc[1].fracture.faces),
             p->sc[1].lattice.a * 1e3, p->dir);
 
@@ -989,6 +992,12 @@ int cmd_paper(int argc, char **argv)
     char work[1100];
     snprintf(work, sizeof work, "%.900s/.work", p->dir);
     paper_rmtree(work);
+    err_t et = {0};
+    if (outfile_close(p->timing, tpath, &et) && !status) {
+        cli_print_error(&et);
+        status = err_exit_status(et.code);
+    }
+    p->timing = NULL;
     if (!status)
         cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", clock_seconds() - p->t0, p->started,
                 p->reused, p->dir);

@@ -17,6 +17,7 @@
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
+#include "outfile.h"
 #include "progress.h"
 #include "render.h"
 #include "run.h"
@@ -280,10 +281,13 @@ int cmd_run(int argc, char **argv)
     char *yaml = scene_yaml_text(&s);
     char path[1100];
     snprintf(path, sizeof path, "%s/scene.yaml", out);
-    FILE *sf = fopen(path, "w");
-    if (sf) {
+    FILE *sf = outfile_open(path, &e);
+    if (sf)
         fputs(yaml ? yaml : "", sf);
-        fclose(sf);
+    if (!sf || outfile_close(sf, path, &e)) {
+        free(yaml);
+        cli_print_error(&e);
+        return err_exit_status(e.code);
     }
     cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
 

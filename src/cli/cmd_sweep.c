@@ -936,15 +936,19 @@ int cmd_sweep(int argc, char **argv)
             w.rows[i].m[m] = w.rows[i].rel[m] = NAN;
     }
     FILE *angles = NULL;
+    char apath[1100] = "";
     if (wants(&w, SRC_CRACKS) && !w.static_only) {
-        snprintf(path, sizeof path, "%s/crack_angles.csv", w.out);
-        angles = fopen(path, "w");
-        if (angles) {
-            fputs("run,lattice_angle_deg,bonds", angles);
-            for (int k = 0; k < METRICS_ANGLE_BINS; k++)
-                fprintf(angles, ",frac_%d_%d_deg", 60 * k / METRICS_ANGLE_BINS, 60 * (k + 1) / METRICS_ANGLE_BINS);
-            fputc('\n', angles);
+        snprintf(apath, sizeof apath, "%s/crack_angles.csv", w.out);
+        angles = outfile_open(apath, &e);
+        if (!angles) {
+            cli_print_error(&e);
+            free(w.rows);
+            return 1;
         }
+        fputs("run,lattice_angle_deg,bonds", angles);
+        for (int k = 0; k < METRICS_ANGLE_BINS; k++)
+            fprintf(angles, ",frac_%d_%d_deg", 60 * k / METRICS_ANGLE_BINS, 60 * (k + 1) / METRICS_ANGLE_BINS);
+        fputc('\n', angles);
     }
     if (!w.quiet)
         fprintf(stderr, "rupert: sweep of %s: %d runs into %s\n", w.scene, nrows, w.out);
@@ -974,8 +978,11 @@ int cmd_sweep(int argc, char **argv)
             break;
         }
     }
-    if (angles)
-        fclose(angles);
+    err_t ea = {0};
+    err_code arc = outfile_close(angles, apath, &ea);
+    if (arc && !rc)
+        cli_print_error(&ea);
+    rc = rc ? rc : arc;
     if (!rc) {
         rc = write_plots(&w, &e);
         if (rc)
