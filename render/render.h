@@ -250,6 +250,10 @@ typedef struct render_stream_stats {
     double render_ms;            /* total time in render_draw, ms */
     double png_ms;               /* total time writing PNG frames, ms */
     double encode_ms;            /* total time encoding the movie, ms */
+    double render_cpu_ms, png_cpu_ms, encode_cpu_ms; /* the CPU time of the stream's own
+                                  * threads in the same calls, ms: the wall times above also
+                                  * hold the waits for a core; llvmpipe's and the encoder's
+                                  * worker threads are not counted */
     double submit_wait_ms;       /* time callers spent blocked on a full queue, ms */
 } render_stream_stats;
 

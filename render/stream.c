@@ -57,7 +57,7 @@ typedef struct writer {
     movie *m;                /* NULL: no movie */
     const char *png_pattern; /* NULL: no PNG files */
     int png_level;
-    double png_ms, encode_ms;
+    double png_ms, encode_ms, png_cpu_ms, encode_cpu_ms;
 } writer;
 
 struct render_stream {
@@ -233,7 +233,7 @@ static void writer_run(writer *w, int k, bool encode)
     pthread_mutex_unlock(&w->lock);
     render_error e = {0};
     render_status st = RENDER_OK;
-    double t0 = render_now_ms();
+    double t0 = render_now_ms(), c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
     if (!failed && encode)
         st = movie_write(w->m, w->img[k].rgb, &e);
     else if (!failed) {
@@ -241,9 +241,10 @@ static void writer_run(writer *w, int k, bool encode)
         snprintf(path, sizeof path, w->png_pattern, w->frame[k]);
         st = image_write_png(path, &w->img[k], w->png_level, &e);
     }
-    double ms = render_now_ms() - t0;
+    double ms = render_now_ms() - t0, cpu = render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
     pthread_mutex_lock(&w->lock);
     *(encode ? &w->encode_ms : &w->png_ms) += ms;
+    *(encode ? &w->encode_cpu_ms : &w->png_cpu_ms) += cpu;
     if (st != RENDER_OK && !w->failed) {
         w->failed = true;
         w->status = st;
@@ -433,10 +434,11 @@ static void *stream_main(void *arg)
         pthread_mutex_unlock(&s->lock);
         if (!failed) { /* after a failure the queue is drained without work */
             int k = writing ? writer_take(&w) : 0;
-            double t0 = render_now_ms();
+            double t0 = render_now_ms(), c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
             st = k < 0 ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory for a frame's image")
                        : render_draw(r, &j.f, &w.img[k], &e);
             s->stats.render_ms += render_now_ms() - t0;
+            s->stats.render_cpu_ms += render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
             if (st == RENDER_OK && writing)
                 st = writer_give(&w, k, frame, render_stream_behind(s), &e);
             if (st == RENDER_OK)
@@ -457,13 +459,16 @@ static void *stream_main(void *arg)
         pthread_join(w.thread, NULL);
         s->stats.png_ms = w.png_ms;
         s->stats.encode_ms = w.encode_ms;
+        s->stats.png_cpu_ms = w.png_cpu_ms;
+        s->stats.encode_cpu_ms = w.encode_cpu_ms;
         if (w.failed)
             set_failed(s, w.status, &w.err);
     }
     if (m) {
-        double t0 = render_now_ms();
+        double t0 = render_now_ms(), c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
         st = movie_close(m, &e);
         s->stats.encode_ms += render_now_ms() - t0;
+        s->stats.encode_cpu_ms += render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
         if (st != RENDER_OK)
             set_failed(s, st, &e);
     }

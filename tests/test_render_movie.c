@@ -93,6 +93,13 @@ static void test_stream(render_backend backend)
     t_check(st == RENDER_OK && stats.frames == nframes, "the stream renders every frame",
             "%d frames, %.1f ms rendering, %.1f ms PNG, %.1f ms encoding; %s", stats.frames,
             stats.render_ms, stats.png_ms, stats.encode_ms, e.msg);
+    /* Each thread's CPU time in a call is at most the call's wall time (clock steps aside). */
+    t_check(stats.render_cpu_ms > 0 && stats.png_cpu_ms > 0 && stats.encode_cpu_ms > 0 &&
+                stats.render_cpu_ms <= stats.render_ms + 1 && stats.png_cpu_ms <= stats.png_ms + 1 &&
+                stats.encode_cpu_ms <= stats.encode_ms + 1,
+            "the stream's CPU times are positive and within its wall times",
+            "CPU %.1f / %.1f / %.1f ms against wall %.1f / %.1f / %.1f ms", stats.render_cpu_ms,
+            stats.png_cpu_ms, stats.encode_cpu_ms, stats.render_ms, stats.png_ms, stats.encode_ms);
 
     /* Frame 5 was zeroed right after submission: the PNG must show the submitted state. */
     scene_free(&sc);

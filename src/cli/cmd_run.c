@@ -378,11 +378,13 @@ int cmd_run(int argc, char **argv)
         render_error re = {0};
         if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
             fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
-        else
-            cli_log("rendered %d frames (ms each: drawing %.1f, encoding %.1f, PNG %.1f; the run waited %.0f ms "
-                    "on the frames)", ss.frames, ss.frames ? ss.render_ms / ss.frames : 0.0,
-                    ss.frames ? ss.encode_ms / ss.frames : 0.0, ss.frames ? ss.png_ms / ss.frames : 0.0,
-                    ss.submit_wait_ms);
+        else {
+            double n = ss.frames ? ss.frames : 1;
+            cli_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
+                    "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames)",
+                    ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
+                    ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms);
+        }
         frames_free(&sc.fb);
     }
     run_result_free(&r);
