@@ -372,7 +372,9 @@ static void test_errors(void)
                                                            .shader_dir = "/nonexistent"}, &e);
     t_check(st == RENDER_SHADER && r == NULL && strstr(e.msg, "view.vert"),
             "a missing shader file is a SHADER error naming the file", "%s", e.msg);
-    char dir[] = "render_badshaders";
+    /* one folder per backend: the two test programs run at once in the same folder */
+    char dir[64];
+    snprintf(dir, sizeof dir, "render_badshaders_%s", render_backend_name(backend));
     char cmd[600];
     snprintf(cmd, sizeof cmd, "mkdir -p %s && cp %s/shaders/* %s/ && printf '#version 330 core\\nvoid main() { oops; }\\n' > %s/seg.frag",
              dir, RUPERT_SOURCE_DIR, dir, dir);
@@ -403,7 +405,7 @@ static void test_errors(void)
     t_check(near_rgb(c, 221, 221, 221, 1), "coolwarm is light gray at zero", "(%d, %d, %d)", c[0], c[1], c[2]);
 }
 
-/* PNG frames at the fast settings (level 1, Sub filter, run-length matches) decode to the
+/* PNG frames at the frame settings (level 1, no row filter) decode to the
  * same pixels, for noise (no runs), flat areas (runs across rows), a single pixel and odd
  * sizes. */
 static void test_png(void)
@@ -421,7 +423,7 @@ static void test_png(void)
             img.rgb[p] = x < (size_t)img.width / 3 ? (uint8_t)s : (uint8_t)(y / 5 * 40 + (x > 500) * 7);
         }
         char path[64];
-        snprintf(path, sizeof path, "render_png_%zu.png", k);
+        snprintf(path, sizeof path, "render_png_%s_%zu.png", render_backend_name(backend), k);
         render_status st = image_write_png(path, &img, 1, &e);
         bool ok = st == RENDER_OK && image_read_png(path, &back, &e) == RENDER_OK;
         ok = ok && back.width == img.width && back.height == img.height && !memcmp(back.rgb, img.rgb, n);
@@ -430,6 +432,7 @@ static void test_png(void)
         if (ok)
             render_image_free(&back);
         render_image_free(&img);
+        remove(path);
     }
 }
 
