@@ -10,8 +10,6 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
-
 
 struct movie {
     AVFormatContext *fmt;
@@ -22,7 +20,6 @@ struct movie {
     AVPacket *pkt;
     int width, height;       /* input size */
     long n;                  /* frames sent */
-    double convert_ms, encode_ms; /* time in sws_scale, and in the encoder and muxer */
     bool header_written;
 };
 
@@ -178,20 +175,9 @@ render_status movie_write(movie *m, const uint8_t *rgb, render_error *e)
         return movie_fail(e, err, "movie: frame buffer");
     const uint8_t *src[1] = {rgb};
     const int stride[1] = {3 * m->width};
-    double t0 = render_now_ms();
     sws_scale(m->sws, src, stride, 0, m->frame->height, m->frame->data, m->frame->linesize);
-    double t1 = render_now_ms();
     m->frame->pts = m->n++;
-    render_status st = encode(m, m->frame, e);
-    m->convert_ms += t1 - t0;
-    m->encode_ms += render_now_ms() - t1;
-    return st;
-}
-
-void movie_profile(const movie *m, double *convert_ms, double *encode_ms)
-{
-    *convert_ms = m->convert_ms;
-    *encode_ms = m->encode_ms;
+    return encode(m, m->frame, e);
 }
 
 long movie_frames(const movie *m)

@@ -24,8 +24,6 @@ render_status movie_write(movie *m, const uint8_t *rgb, render_error *e);
 /* Drains the encoder, writes the trailer, closes the file and frees m (also on error).
  * NULL is fine. */
 render_status movie_close(movie *m, render_error *e);
-/* Time spent so far in the colour conversion and in the encoder and muxer, ms. */
-void movie_profile(const movie *m, double *convert_ms, double *encode_ms);
 /* Frames written so far. */
 long movie_frames(const movie *m);
 

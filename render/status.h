@@ -23,7 +23,6 @@ static inline double render_now_ms(void) { return render_clock_ms(CLOCK_MONOTONI
 render_status render_fail(render_error *e, render_status code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
-
 /* Parts of render_draw, timed (ms summed over the renderer's frames): the bottom layer on
  * the CPU (field, broken-bond mask), the GL overlays (clearing the bottom layer's last
  * field, issuing the draws and waiting for llvmpipe), the readback, and the composite. */
