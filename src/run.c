@@ -183,6 +183,15 @@ static err_code emit_frame(dyn *d, err_t *e)
     return rc;
 }
 
+/* The time loop's thread count, and OpenMP's for the frames' field with it. */
+static void use_threads(step_state *st, int n)
+{
+    if (n != st->nthreads) {
+        step_set_threads(st, n);
+        omp_set_num_threads(n);
+    }
+}
+
 /* Threads for the next step: one fewer than the most while the frame consumer falls
  * behind.  With every core stepping, its threads would get only the engine's idle gaps and
  * the engine would wait on the full queue with the cores half idle; an engine thread
@@ -192,11 +201,7 @@ static void share_cores(dyn *d)
 {
     const run_hooks *h = &d->o->hooks;
     int most = d->st.max_threads;
-    int n = h->frame_behind && most > 1 && h->frame_behind(h->ctx) ? most - 1 : most;
-    if (n != d->st.nthreads) {
-        step_set_threads(&d->st, n);
-        omp_set_num_threads(n);
-    }
+    use_threads(&d->st, h->frame_behind && most > 1 && h->frame_behind(h->ctx) ? most - 1 : most);
 }
 
 static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
@@ -401,10 +406,8 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         rc = err_set(e, ERR_INTERRUPTED, "interrupted at step %lld of %lld; outputs hold everything up to it",
                      (long long)st->step, (long long)d.nsteps);
 done:
-    if (st->max_threads > 0 && st->nthreads != st->max_threads) { /* after share_cores */
-        step_set_threads(st, st->max_threads);
-        omp_set_num_threads(st->max_threads);
-    }
+    if (st->max_threads > 0) /* back from share_cores */
+        use_threads(st, st->max_threads);
     if (d.f) {
         err_t e2 = {0};
         if (rc == ERR_OK || rc == ERR_INTERRUPTED)
