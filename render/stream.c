@@ -73,7 +73,6 @@ struct render_stream {
     render_status status;    /* first error of the thread */
     render_error err;
     render_stream_stats stats;
-    writer *w;               /* the render thread's, NULL before it starts */
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
 };
@@ -372,7 +371,6 @@ static void *stream_main(void *arg)
     memset(&w, 0, sizeof w);
     pthread_mutex_init(&w.lock, NULL);
     pthread_cond_init(&w.changed, NULL);
-    s->w = &w;
     bool writing = false;
     render_status st = render_create(&r, &s->o.render, &e);
     int wd = 0, ht = 0;
@@ -476,7 +474,6 @@ static void *stream_main(void *arg)
         render_image_free(&w.img[k]);
     pthread_mutex_destroy(&w.lock);
     pthread_cond_destroy(&w.changed);
-    s->w = NULL;
     render_destroy(r);
     return NULL;
 }
