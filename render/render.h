@@ -227,12 +227,16 @@ render_status render_panels(const render_panels_options *o, const render_frame *
 /* Streaming: render on a thread of its own while the engine runs                             */
 
 #define RENDER_PNG_FRAME_LEVEL 1 /* zlib level of PNG frames */
+/* MB of frame copies a stream holds by default: room for every frame of case 2 (81 frames,
+ * up to 6 MB each), so that the stream draws them in the run's idle gaps and at its end
+ * rather than taking a core from the engine (docs/rendering.md, Streaming). */
+#define RENDER_QUEUE_MB 1024
 
 typedef struct render_stream_options {
     render_options render;       /* size, backend, font, shaders */
     int queue;                   /* frames held in the queue; 0: 1024 */
     double queue_mb;             /* ... and at most this many MB of their copies (at least one
-                                    frame); 0: 256 */
+                                    frame); 0: RENDER_QUEUE_MB */
     const char *png_pattern;     /* printf pattern with one int, e.g. "out/frame_%05d.png";
                                     NULL: no PNG frames */
     int png_level;               /* zlib level of PNG frames (libpng); 0: RENDER_PNG_FRAME_LEVEL,

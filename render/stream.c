@@ -503,7 +503,7 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory");
     s->o = *o;
     s->cap = o->queue > 0 ? o->queue : 1024;
-    s->max_bytes = (size_t)((o->queue_mb > 0 ? o->queue_mb : 256) * 1e6);
+    s->max_bytes = (size_t)((o->queue_mb > 0 ? o->queue_mb : RENDER_QUEUE_MB) * 1e6);
     s->q = calloc((size_t)s->cap, sizeof *s->q);
     s->png_pattern = dup_str(o->png_pattern);
     s->mp4_path = dup_str(o->mp4_path);

@@ -201,7 +201,9 @@ static void share_cores(dyn *d)
 {
     const run_hooks *h = &d->o->hooks;
     int most = d->st.max_threads;
-    use_threads(&d->st, h->frame_behind && most > 1 && h->frame_behind(h->ctx) ? most - 1 : most);
+    bool lend = h->frame_behind && most > 1 && h->frame_behind(h->ctx);
+    d->r->counts.frame_lent += lend;
+    use_threads(&d->st, lend ? most - 1 : most);
 }
 
 static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
@@ -568,6 +570,7 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_int(&j, "snapshot", r->counts.snapshot);
     json_int(&j, "series", r->counts.series);
     json_int(&j, "frame", r->counts.frame);
+    json_int(&j, "frame_lent_steps", r->counts.frame_lent);
     json_obj_end(&j);
     json_obj_end(&j);
     rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "dynamic", j.s, e);

@@ -51,6 +51,7 @@ typedef struct run_opts {
 typedef struct run_counts {
     step_counts step;
     int64_t stress_field, snapshot, frame, series;
+    int64_t frame_lent; /* steps on one thread fewer, while the frames fell behind */
 } run_counts;
 
 typedef struct run_result {

@@ -470,6 +470,7 @@ static const keydef keys[] = {
     B("render.mp4", render.mp4),
     W("render.gl", render.gl, w_gl),
     W("render.preset", render.preset, w_preset),
+    D("render.queue_mb", render.queue_mb, 1, 1e6, 0, "MB"),
     D("analysis.min_fragment_area", analysis.min_fragment_area, 0, INF, F_HI_OPEN, "m^2"),
     I("analysis.speed_window", analysis.speed_window, 1, 1e6, 0, "bonds"),
     I("analysis.chains", analysis.chains, 0, SCENE_MAX_CHAINS, 0, "chains"),
@@ -607,6 +608,7 @@ void scene_defaults(scene_t *s)
     s->render.png = s->render.mp4 = true;
     set_str(s->render.gl, sizeof s->render.gl, "osmesa");
     set_str(s->render.preset, sizeof s->render.preset, "ultrafast");
+    s->render.queue_mb = 1024; /* RENDER_QUEUE_MB */
     s->analysis.min_fragment_area = 2e-6;
     s->analysis.speed_window = 10;
     s->analysis.chains = 4;

@@ -106,6 +106,7 @@ typedef struct scene_t {
         bool mp4;           /* render.mp4: write movie.mp4 (true) */
         char gl[16];        /* render.gl: osmesa | egl (osmesa) */
         char preset[16];    /* render.preset: libx264 preset (ultrafast) */
+        double queue_mb;    /* render.queue_mb: frame copies the stream may hold, MB (1024) */
     } render;
 
     struct {

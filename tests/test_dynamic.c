@@ -226,7 +226,7 @@ static void fragment(void)
 
 /* A frame consumer that is busy on every third step and idle otherwise, with frames every
  * 5 steps that it ignores: the time loop switches between 2 threads and 1 as it runs. */
-static int busy_calls, busy_switches, busy_last = -1;
+static int busy_calls, busy_true, busy_switches, busy_last = -1;
 static err_code idle_frame(void *ctx, const run_frame *fr, err_t *e)
 {
     (void)ctx, (void)fr, (void)e;
@@ -236,6 +236,7 @@ static bool busy_behind(void *ctx)
 {
     (void)ctx;
     bool b = busy_calls++ % 3 == 0;
+    busy_true += b;
     busy_switches += busy_last >= 0 && b != busy_last;
     busy_last = b;
     return b;
@@ -256,6 +257,7 @@ static void threads(void)
     lattice_t lat;
     lattice_create(&lat, &s, &e);
     int after = 0;
+    int64_t lent = -1;
     for (int t = 0; t < 3; t++) {
         omp_set_num_threads(t ? 2 : 1);
         const char *dir = tmpdir();
@@ -265,7 +267,7 @@ static void threads(void)
             o.hooks = (run_hooks){.frame = idle_frame, .frame_every = 5, .frame_behind = busy_behind};
         run_scene(&s, &o, &r, &e);
         if (t == 2)
-            after = omp_get_max_threads();
+            after = omp_get_max_threads(), lent = r.counts.frame_lent;
         char p[512];
         snprintf(p, sizeof p, "%s/run.h5", dir);
         snap_read_breaks(p, &b[t], &nb[t], &e);
@@ -279,6 +281,8 @@ static void threads(void)
     t_check(!memcmp(ux[0], ux[1], lat.n * sizeof(double)), "1 and 2 threads: final displacement bit-identical", " ");
     t_check(busy_calls > 20 && busy_switches >= busy_calls / 2 && after == 2, "a busy frame consumer switches the thread count, and it is restored",
             "%d switches over %d steps, %d threads after the run", busy_switches, busy_calls, after);
+    t_check(lent == busy_true && lent > 0, "stage_counts.frame_lent_steps counts the steps on one thread fewer",
+            "%lld counted, %d lent", (long long)lent, busy_true);
     t_check(nb[2] == nb[1] && !memcmp(b[2], b[1], nb[1] * sizeof *b[1]) &&
                 !memcmp(ux[2], ux[1], lat.n * sizeof(double)),
             "threads switched between steps: break log and final displacement bit-identical",

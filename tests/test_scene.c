@@ -319,12 +319,13 @@ static void test_round_trip(void)
         "render: {width: 640, height: 480, fps: 24, crf: 30, every: 2, field: speed, colormap: viridis,\n"
         "  range: [-1.5, 2], layers: {cracks: false, fragments: true, fronts: false, labels: false,\n"
         "  scalebar: false}, magnify: 50, window: [-0.001, -0.002, 0.003, 0.004], bonds: true,\n"
-        "  png: false, mp4: false, gl: egl}\n"
+        "  png: false, mp4: false, gl: egl, preset: superfast, queue_mb: 300}\n"
         "analysis: {min_fragment_area: 1e-6, speed_window: 5, chains: 2, nc_points: 12, plots: false}\n";
     t_check(load_text(&s, full, "tests/rt.yaml", NULL, 0, &e) == ERR_OK, "a scene setting every key loads",
             "%s", e.msg);
     t_check(s.fracture.seed == UINT64_MAX && s.render.window[3] == 0.004 && !s.render.auto_range &&
-                s.render.vmin == -1.5 && s.prestress.profile == PROFILE_ERFC &&
+                s.render.vmin == -1.5 && s.prestress.profile == PROFILE_ERFC && s.render.queue_mb == 300 &&
+                !strcmp(s.render.preset, "superfast") &&
                 !strcmp(s.description, "quotes \" and \\ and a\ttab"),
             "every key of that scene is read", "seed %llu", (unsigned long long)s.fracture.seed);
     round_trip(&s, "a scene setting every key");

@@ -362,7 +362,8 @@ int cmd_render(int argc, char **argv)
                                            .height = h ? h : (c.s.render.on ? c.s.render.height : 720)},
                                 .png_pattern = pat, .mp4_path = mp4 ? movie : NULL,
                                 .fps = c.s.render.on ? (int)lround(c.s.render.fps) : 10,
-                                .crf = c.s.render.crf, .preset = c.s.render.preset};
+                                .crf = c.s.render.crf, .preset = c.s.render.preset,
+                                .queue_mb = c.s.render.queue_mb};
     render_error re = {0};
     render_stream *rs = NULL;
     if (render_backend_parse(gl, &so.render.backend, &re) != RENDER_OK || render_stream_start(&rs, &so, &re) != RENDER_OK) {

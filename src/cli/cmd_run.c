@@ -316,7 +316,7 @@ int cmd_run(int argc, char **argv)
                                     .png_pattern = s.render.png ? pat : NULL,
                                     .mp4_path = s.render.mp4 ? mp4 : NULL,
                                     .fps = (int)lround(s.render.fps), .crf = s.render.crf,
-                                    .preset = s.render.preset};
+                                    .preset = s.render.preset, .queue_mb = s.render.queue_mb};
         render_error re = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
         if (render_backend_parse(gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK) {
@@ -381,9 +381,11 @@ int cmd_run(int argc, char **argv)
         else {
             double n = ss.frames ? ss.frames : 1;
             cli_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
-                    "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames)",
+                    "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames and "
+                    "stepped on one thread fewer for %lld of %lld steps)",
                     ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
-                    ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms);
+                    ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms, (long long)r.counts.frame_lent,
+                    (long long)r.steps);
         }
         frames_free(&sc.fb);
     }
