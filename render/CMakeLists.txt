@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 pkg_check_modules(AV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
 find_program(GLAD_EXECUTABLE glad REQUIRED)
@@ -38,5 +39,5 @@ target_include_directories(rupert_render PRIVATE ${GLAD_DIR}/include)
 target_compile_definitions(rupert_render PRIVATE
   RUPERT_FONT_DEFAULT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 target_link_libraries(rupert_render PUBLIC
-  PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::FREETYPE PkgConfig::AV
+  PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::DEFLATE PkgConfig::FREETYPE PkgConfig::AV
   Threads::Threads m)

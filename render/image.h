@@ -4,9 +4,10 @@
 
 #include "render.h"
 
-/* Writes img as an 8-bit RGB PNG at zlib level (0..9).  At RENDER_PNG_FRAME_LEVEL and below,
- * the frames' settings: no row filter (fastest and smallest on rendered frames); above it,
- * every filter.  Writes to path.tmp and renames, so a reader never sees half a file. */
+/* Writes img as an 8-bit RGB PNG at compression level (0..9).  At RENDER_PNG_FRAME_LEVEL and
+ * below, the frames' settings: no row filter (fastest and smallest on rendered frames) and
+ * libdeflate at that level; above it, every filter and libpng's zlib.  Writes to path.tmp
+ * and renames, so a reader never sees half a file. */
 render_status image_write_png(const char *path, const render_image *img, int level,
                               render_error *e);
 /* Reads a PNG (any bit depth or colour type, converted to RGB8, alpha dropped) into img,

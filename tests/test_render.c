@@ -408,27 +408,52 @@ static void test_errors(void)
 /* PNG frames at the frame settings (level 1, no row filter) decode to the
  * same pixels, for noise (no runs), flat areas (runs across rows), a single pixel and odd
  * sizes. */
+/* Whether ffmpeg (a decoder other than libpng; a test dependency) decodes the PNG at path to
+ * img's RGB pixels. */
+static bool ffmpeg_same(const char *path, const render_image *img)
+{
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "ffmpeg -v error -i '%s' -f rawvideo -pix_fmt rgb24 -", path);
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return false;
+    size_t n = (size_t)img->width * (size_t)img->height * 3;
+    uint8_t *buf = malloc(n + 1);
+    size_t got = buf ? fread(buf, 1, n + 1, p) : 0;
+    bool same = pclose(p) == 0 && got == n && !memcmp(buf, img->rgb, n);
+    free(buf);
+    return same;
+}
+
+/* PNG files decode to their pixels: frames (libdeflate's stream in libpng's chunks, at the
+ * frames' level and at level 0, several IDAT chunks when the stream passes 1 MB) and stills
+ * (libpng's zlib, every filter), read back through libpng and through ffmpeg. */
 static void test_png(void)
 {
-    static const int sizes[][2] = {{1, 1}, {7, 3}, {640, 360}, {1281, 17}};
+    static const int sizes[][3] = {{1, 1, 1}, {7, 3, 1}, {640, 360, 1}, {1281, 17, 1}, {1024, 1024, 1},
+                                   {333, 100, 0}, {640, 360, 9}};
     uint64_t s = 0x2545f4914f6cdd1dull;
     for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
         render_image img, back;
         render_error e = {0};
+        int level = sizes[k][2];
         render_image_alloc(&img, sizes[k][0], sizes[k][1], &e);
         size_t n = (size_t)img.width * (size_t)img.height * 3;
-        for (size_t p = 0; p < n; p++) { /* noise in the left third, bands elsewhere */
+        size_t noisy = img.width == 1024 ? (size_t)img.width : (size_t)img.width / 3;
+        for (size_t p = 0; p < n; p++) { /* noise in the left third (all of 1024 x 1024), bands elsewhere */
             s ^= s << 13, s ^= s >> 7, s ^= s << 17;
             size_t x = (p / 3) % (size_t)img.width, y = p / 3 / (size_t)img.width;
-            img.rgb[p] = x < (size_t)img.width / 3 ? (uint8_t)s : (uint8_t)(y / 5 * 40 + (x > 500) * 7);
+            img.rgb[p] = x < noisy ? (uint8_t)s : (uint8_t)(y / 5 * 40 + (x > 500) * 7);
         }
         char path[64];
         snprintf(path, sizeof path, "render_png_%s_%zu.png", render_backend_name(backend), k);
-        render_status st = image_write_png(path, &img, 1, &e);
+        render_status st = image_write_png(path, &img, level, &e);
         bool ok = st == RENDER_OK && image_read_png(path, &back, &e) == RENDER_OK;
         ok = ok && back.width == img.width && back.height == img.height && !memcmp(back.rgb, img.rgb, n);
-        t_check(ok, "a PNG frame decodes to its pixels", "%d x %d: %s", img.width, img.height,
-                e.msg);
+        t_check(ok, "a PNG file decodes to its pixels (libpng)", "%d x %d at level %d: %s", img.width,
+                img.height, level, e.msg);
+        t_check(ok && ffmpeg_same(path, &img), "a PNG file decodes to its pixels (ffmpeg)",
+                "%d x %d at level %d", img.width, img.height, level);
         if (ok)
             render_image_free(&back);
         render_image_free(&img);
