@@ -1,5 +1,6 @@
 /* test_cli.c: the rupert command line: exit statuses, error messages, output folders,
  * the summary.json contract, and an interrupted run that keeps its outputs. */
+#include <ctype.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,61 @@ static int sh(char *out, size_t cap, const char *fmt, ...)
     out[n] = '\0';
     int st = pclose(p);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+/* Appends the file at the source-tree path rel to buf (of cap bytes, kept NUL-terminated). */
+static void read_doc(char *buf, size_t cap, const char *rel)
+{
+    size_t n = strlen(buf);
+    FILE *f = fopen(t_src(rel), "rb");
+    if (f) {
+        n += fread(buf + n, 1, cap - 1 - n, f);
+        fclose(f);
+    }
+    buf[n] = '\0';
+}
+
+static bool ident_char(char c)
+{
+    return c == '_' || isalnum((unsigned char)c);
+}
+
+/* Whether name occurs in text as a whole word (not inside a longer identifier). */
+static bool has_word(const char *text, const char *name)
+{
+    size_t len = strlen(name);
+    for (const char *p = text; (p = strstr(p, name)); p++)
+        if ((p == text || !ident_char(p[-1])) && !ident_char(p[len]))
+            return true;
+    return false;
+}
+
+/* Keys of the JSON text (every "name": whose name is an identifier) that the documents do not
+ * name; returns how many, the first in first. */
+static int undocumented_keys(const char *js, const char *docs, char *first, size_t cap)
+{
+    int missing = 0;
+    for (const char *p = js; (p = strchr(p, '"'));) {
+        const char *q = strchr(p + 1, '"');
+        if (!q)
+            break;
+        char name[128];
+        size_t len = (size_t)(q - p - 1);
+        bool ident = len > 0 && len < sizeof name && !isdigit((unsigned char)p[1]);
+        for (size_t k = 0; ident && k < len; k++)
+            ident = ident_char(p[1 + k]);
+        const char *r = q + 1;
+        while (*r == ' ')
+            r++;
+        if (ident && *r == ':') {
+            memcpy(name, p + 1, len);
+            name[len] = '\0';
+            if (!has_word(docs, name) && !missing++)
+                snprintf(first, cap, "%s", name);
+        }
+        p = q + 1;
+    }
+    return missing;
 }
 
 static bool exists(const char *dir, const char *name)
@@ -126,6 +182,14 @@ int main(int argc, char **argv)
             absent++;
         }
     t_check(js && absent == 0, "summary.json names every analysis key of the contract", "%d absent", absent);
+    static char docs[1 << 18];
+    docs[0] = '\0';
+    read_doc(docs, sizeof docs, "docs/output.md");
+    read_doc(docs, sizeof docs, "docs/analysis.md");
+    char first[128] = "";
+    int undocumented = js ? undocumented_keys(js, docs, first, sizeof first) : -1;
+    t_check(undocumented == 0, "docs/output.md and docs/analysis.md name every key of summary.json",
+            "%d not named (%s)", undocumented, first);
     free(js);
     t_check(exists(run1, "static.h5") && exists(run1, "run.h5") && exists(run1, "scene.yaml"),
             "the run folder holds static.h5, run.h5 and scene.yaml", "%s", run1);
