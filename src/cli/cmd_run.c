@@ -60,7 +60,12 @@ static const char run_help[] =
     "\n"
     "writes: summary.json, scene.yaml (resolved), static.h5, run.h5, frames/, movie.mp4,\n"
     "analysis/ (when the scene has an analysis section).  Exit status: 0 done, 2 bad input,\n"
-    "1 failure at run time (outputs keep everything computed up to it).\n";
+    "1 failure at run time (outputs keep everything computed up to it).\n"
+    "\n"
+    "Frames are drawn and written on threads of their own, from copies of the state that\n"
+    "wait in memory (up to render.queue_mb, 1024 MB by default); past half of it the run\n"
+    "steps on one thread fewer until the frames catch up.  Results are the same with or\n"
+    "without frames, bit for bit.\n";
 
 static const char check_help[] =
     "usage: rupert check SCENE [--set KEY=VALUE]...\n"
