@@ -127,6 +127,11 @@ typedef struct render_frame {
 
     const render_segment *broken;    /* broken bonds, white */
     size_t n_broken;
+    size_t broken_kept;              /* render_stream_submit: the first broken_kept segments
+                                        are those of the frame submitted before, unchanged
+                                        (as in a run, where bonds only break); the stream
+                                        keeps its own and copies only the rest, and does not
+                                        read them here.  0: all copied.  render_draw ignores it */
     const render_segment *breaking;  /* bonds breaking in this frame, marked */
     size_t n_breaking;
 

@@ -75,7 +75,35 @@ struct render_stream {
     render_stream_stats stats;
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
+    size_t submitted_broken; /* broken segments of the frame submitted last */
 };
+
+/* The render thread's copy of the broken-bond list: each job carries the segments past
+ * its broken_kept, which extend the copy cut to broken_kept. */
+typedef struct broken_list {
+    render_segment *seg;
+    size_t cap;
+} broken_list;
+
+/* Points the job's frame at the whole list: the kept part and the job's own segments. */
+static bool join_broken(broken_list *b, render_frame *f)
+{
+    size_t add = f->n_broken - f->broken_kept;
+    if (f->n_broken > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < f->n_broken)
+            cap *= 2;
+        render_segment *p = realloc(b->seg, cap * sizeof *p);
+        if (!p)
+            return false;
+        b->seg = p, b->cap = cap;
+    }
+    if (add)
+        memcpy(b->seg + f->broken_kept, f->broken, add * sizeof *b->seg);
+    f->broken = b->seg;
+    f->broken_kept = 0;
+    return true;
+}
 
 
 
@@ -146,7 +174,7 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
     size_t sz[8] = {
         f->field.values ? n * sizeof(float) : 0, f->fragment_id ? n * sizeof(uint32_t) : 0,
         f->ux ? n * sizeof(float) : 0, f->uy ? n * sizeof(float) : 0,
-        f->n_broken * sizeof(render_segment), f->n_breaking * sizeof(render_segment),
+        (f->n_broken - f->broken_kept) * sizeof(render_segment), f->n_breaking * sizeof(render_segment),
         f->n_bonds * sizeof(render_bond), f->n_labels * sizeof(render_label)};
     size_t lab = f->field.label ? strlen(f->field.label) + 1 : 0;
     size_t tit = f->title ? strlen(f->title) + 1 : 0;
@@ -159,7 +187,7 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
                     total);
     const void *src[8] = {f->field.values, f->fragment_id, f->ux, f->uy,
-                          f->broken, f->breaking, f->bonds, f->labels};
+                          f->broken + f->broken_kept, f->breaking, f->bonds, f->labels};
     void *dst[8];
     char *p = mem;
     for (int k = 0; k < 8; k++) {
@@ -410,6 +438,7 @@ static void *stream_main(void *arg)
     pthread_mutex_unlock(&s->lock);
 
     int frame = 0;
+    broken_list broken = {0};
     for (;;) {
         pthread_mutex_lock(&s->lock);
         bool idle = s->count == 0 && !s->closing;
@@ -434,7 +463,9 @@ static void *stream_main(void *arg)
             int k = writing ? writer_take(&w) : 0;
             double t0 = render_now_ms(), c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
             st = k < 0 ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory for a frame's image")
-                       : render_draw(r, &j.f, &w.img[k], &e);
+                 : !join_broken(&broken, &j.f) ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory "
+                                                             "for %zu broken bonds", j.f.n_broken)
+                                               : render_draw(r, &j.f, &w.img[k], &e);
             s->stats.render_ms += render_now_ms() - t0;
             s->stats.render_cpu_ms += render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
             if (st == RENDER_OK && writing)
@@ -475,6 +506,7 @@ static void *stream_main(void *arg)
     pthread_mutex_destroy(&w.lock);
     pthread_cond_destroy(&w.changed);
     render_destroy(r);
+    free(broken.seg);
     return NULL;
 }
 
@@ -556,6 +588,10 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
 {
     if (!s || !f)
         return render_fail(e, RENDER_ARG, "render stream: NULL stream or frame");
+    if (f->broken_kept > f->n_broken || f->broken_kept > s->submitted_broken)
+        return render_fail(e, RENDER_ARG,
+                           "render stream: %zu broken bonds kept from the last frame, which had %zu "
+                           "(this one has %zu)", f->broken_kept, s->submitted_broken, f->n_broken);
     job j;
     render_status st = copy_frame(s, f, &j, e);
     if (st != RENDER_OK)
@@ -575,6 +611,7 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
     s->bytes += j.size;
+    s->submitted_broken = f->n_broken;
     s->stats.submit_wait_ms += render_now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);

@@ -257,6 +257,73 @@ static void stream_tight(bool png, bool mp4)
     remove("render_tight.mp4");
 }
 
+/* Frames whose broken-bond lists grow, submitted with broken_kept: the stream draws each
+ * from its own copy of the kept segments.  The caller's kept segments are garbage here, so
+ * a stream that read them would draw other images than a renderer given the whole lists. */
+static void test_stream_kept(void)
+{
+    enum { NF = 9, W = 96, H = 64 };
+    render_error e = {0};
+    render_stream *s = NULL;
+    render_stream_options o = {.render = {.width = W, .height = H}, .png_pattern = "render_kept_%03d.png"};
+    if (!t_check(render_stream_start(&s, &o, &e) == RENDER_OK, "a stream for kept broken bonds starts", "%s",
+                 e.msg))
+        return;
+    scene sc;
+    scene_make(&sc, 0);
+    bool submitted = true, refused;
+    size_t last = 0;
+    for (int k = 0; k < NF; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        size_t n = 6 + 6 * (size_t)k; /* a prefix of the scene's 60 segments, growing */
+        render_segment *given = malloc(n * sizeof *given);
+        for (size_t q = 0; q < n; q++)
+            given[q] = q < last ? (render_segment){NAN, 1e9f, -1e9f, NAN} : sc.broken[q];
+        sc.f.broken = given;
+        sc.f.n_broken = n;
+        if (k == 4) { /* more kept than the last frame had: refused, the stream goes on */
+            sc.f.broken_kept = last + 1;
+            refused = render_stream_submit(s, &sc.f, &e) == RENDER_ARG;
+            t_check(refused, "a frame keeping more broken bonds than the last one had is refused", "%s", e.msg);
+            e = (render_error){0};
+        }
+        sc.f.broken_kept = last;
+        submitted &= render_stream_submit(s, &sc.f, &e) == RENDER_OK;
+        for (size_t q = 0; q < n; q++) /* the caller reuses its memory at once */
+            given[q] = (render_segment){NAN, NAN, NAN, NAN};
+        free(given);
+        last = n;
+    }
+    render_stream_stats stats;
+    render_status st = render_stream_finish(s, &stats, &e);
+    t_check(submitted && st == RENDER_OK && stats.frames == NF, "frames with kept broken bonds are rendered",
+            "%d frames; %s", stats.frames, e.msg);
+    render_ctx *r = NULL;
+    render_image img = {0};
+    bool drawn = render_create(&r, &o.render, &e) == RENDER_OK && render_image_alloc(&img, W, H, &e) == RENDER_OK;
+    int same = 0;
+    for (int k = 0; k < NF && drawn; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        sc.f.n_broken = 6 + 6 * (size_t)k;
+        drawn = render_draw(r, &sc.f, &img, &e) == RENDER_OK;
+        char p[64];
+        snprintf(p, sizeof p, "render_kept_%03d.png", k);
+        render_image pi;
+        if (drawn && image_read_png(p, &pi, NULL) == RENDER_OK) {
+            same += memcmp(pi.rgb, img.rgb, (size_t)W * H * 3) == 0;
+            render_image_free(&pi);
+        }
+        remove(p);
+    }
+    render_image_free(&img);
+    render_destroy(r);
+    scene_free(&sc);
+    t_check(drawn && same == NF, "each frame with kept broken bonds equals the frame drawn with the whole list",
+            "%d of %d; %s", same, NF, e.msg);
+}
+
 static void test_stream_tight(void)
 {
     stream_tight(true, true);
@@ -271,5 +338,6 @@ int main(int argc, char **argv)
     test_stream(RENDER_BACKEND_OSMESA);
     test_stream(RENDER_BACKEND_EGL);
     test_stream_tight();
+    test_stream_kept();
     return t_done();
 }

@@ -200,6 +200,7 @@ typedef struct stream_ctx {
     frame_buf fb;
     render_stream *rs;
     double rho_cr2, cl, cs;
+    size_t sent_broken; /* broken bonds of the last frame submitted */
     bool failed;
     char msg[512];
 } stream_ctx;
@@ -214,6 +215,8 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
         return rc;
     frames_set_field(&c->fb, fr->lat, fr->smax);
     render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, fr->t, fr->tn);
+    f.broken_kept = c->sent_broken; /* the list only grows: the stream copies the new bonds */
+    c->sent_broken = f.n_broken;
     render_error re = {0};
     if (render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
         /* A renderer failure costs the movie, never the run: report it at the end. */
