@@ -105,8 +105,6 @@ static bool join_broken(broken_list *b, render_frame *f)
     return true;
 }
 
-
-
 static char *dup_str(const char *s)
 {
     if (!s)
