@@ -36,18 +36,6 @@ static int sh(char *out, size_t cap, const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
-/* Appends the file at the source-tree path rel to buf (of cap bytes, kept NUL-terminated). */
-static void read_doc(char *buf, size_t cap, const char *rel)
-{
-    size_t n = strlen(buf);
-    FILE *f = fopen(t_src(rel), "rb");
-    if (f) {
-        n += fread(buf + n, 1, cap - 1 - n, f);
-        fclose(f);
-    }
-    buf[n] = '\0';
-}
-
 static bool ident_char(char c)
 {
     return c == '_' || isalnum((unsigned char)c);
@@ -183,9 +171,8 @@ int main(int argc, char **argv)
         }
     t_check(js && absent == 0, "summary.json names every analysis key of the contract", "%d absent", absent);
     static char docs[1 << 18];
-    docs[0] = '\0';
-    read_doc(docs, sizeof docs, "docs/output.md");
-    read_doc(docs, sizeof docs, "docs/analysis.md");
+    t_read_src("docs/output.md", docs, sizeof docs);
+    t_read_src("docs/analysis.md", docs, sizeof docs);
     char first[128] = "";
     int undocumented = js ? undocumented_keys(js, docs, first, sizeof first) : -1;
     t_check(undocumented == 0, "docs/output.md and docs/analysis.md name every key of summary.json",

@@ -414,12 +414,8 @@ static void test_validate_and_docs(void)
             "scene_defaults leaves the required plate.size to be given", "%s", e.key);
 
     /* docs/scenes.md documents every key of the schema. */
-    FILE *f = fopen(t_src("docs/scenes.md"), "rb");
     static char doc[1 << 17];
-    size_t n = f ? fread(doc, 1, sizeof doc - 1, f) : 0;
-    if (f)
-        fclose(f);
-    doc[n] = '\0';
+    t_read_src("docs/scenes.md", doc, sizeof doc);
     int missing = 0, total = 0;
     char first[128] = "";
     for (const char *k; (k = scene_key(total)); total++) {

@@ -67,3 +67,14 @@ const char *t_src(const char *rel)
     snprintf(buf[k], sizeof buf[k], "%s/%s", RUPERT_SOURCE_DIR, rel);
     return buf[k];
 }
+
+void t_read_src(const char *rel, char *buf, size_t cap)
+{
+    size_t n = strlen(buf);
+    FILE *f = fopen(t_src(rel), "rb");
+    if (f) {
+        n += fread(buf + n, 1, cap - 1 - n, f);
+        fclose(f);
+    }
+    buf[n] = '\0';
+}

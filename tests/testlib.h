@@ -3,6 +3,7 @@
 #define RUPERT_TESTLIB_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 /* Records a check; prints "ok"/"FAIL" with the property's name and the numbers. */
 bool t_check(bool ok, const char *property, const char *fmt, ...)
@@ -24,5 +25,8 @@ typedef struct t_case {
 int t_main(int argc, char **argv, const t_case *cases, int n);
 /* Path under the source tree, e.g. t_src("scenes/case2.yaml"), in a static buffer ring. */
 const char *t_src(const char *rel);
+/* Appends the source-tree file rel (e.g. "docs/scenes.md") to the text in buf (cap bytes),
+ * keeping it NUL-terminated; a missing file adds nothing. */
+void t_read_src(const char *rel, char *buf, size_t cap);
 
 #endif
