@@ -6,6 +6,8 @@
 
 #include <dlfcn.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 /* Keeps Mesa's DRI driver mapped after eglTerminate, so that LeakSanitizer can name the
@@ -92,6 +94,26 @@ static inline void scene_free(scene *s)
     free(s->ux);
     free(s->uy);
     free(s->frag);
+}
+
+/* Decodes the movie or image at path (w x h) to RGB with ffmpeg (a decoder other than
+ * rupert's, a test dependency): up to max frames into rgb.  Returns the frames decoded,
+ * max + 1 when there are more, 0 when ffmpeg fails. */
+static inline int scene_ffmpeg_decode(const char *path, int w, int h, uint8_t *rgb, int max)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ffmpeg -v error -i '%s' -f rawvideo -pix_fmt rgb24 -", path);
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return 0;
+    size_t fsz = (size_t)w * (size_t)h * 3;
+    int n = 0;
+    while (n < max && fread(rgb + (size_t)n * fsz, 1, fsz, p) == fsz)
+        n++;
+    uint8_t rest[4096];
+    while (fread(rest, 1, sizeof rest, p) > 0) /* more than max: read to the end */
+        n = max + 1;
+    return pclose(p) == 0 ? n : 0;
 }
 
 #endif

@@ -408,19 +408,13 @@ static void test_errors(void)
 /* PNG frames at the frame settings (level 1, no row filter) decode to the
  * same pixels, for noise (no runs), flat areas (runs across rows), a single pixel and odd
  * sizes. */
-/* Whether ffmpeg (a decoder other than libpng; a test dependency) decodes the PNG at path to
- * img's RGB pixels. */
+/* Whether ffmpeg decodes the PNG at path to img's RGB pixels, in one frame. */
 static bool ffmpeg_same(const char *path, const render_image *img)
 {
-    char cmd[256];
-    snprintf(cmd, sizeof cmd, "ffmpeg -v error -i '%s' -f rawvideo -pix_fmt rgb24 -", path);
-    FILE *p = popen(cmd, "r");
-    if (!p)
-        return false;
     size_t n = (size_t)img->width * (size_t)img->height * 3;
-    uint8_t *buf = malloc(n + 1);
-    size_t got = buf ? fread(buf, 1, n + 1, p) : 0;
-    bool same = pclose(p) == 0 && got == n && !memcmp(buf, img->rgb, n);
+    uint8_t *buf = malloc(n);
+    bool same = buf && scene_ffmpeg_decode(path, img->width, img->height, buf, 1) == 1 &&
+                !memcmp(buf, img->rgb, n);
     free(buf);
     return same;
 }

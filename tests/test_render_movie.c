@@ -154,24 +154,6 @@ static void test_movie_errors(void)
             "%s %s", render_status_name(st), e.msg);
 }
 
-/* Decodes the movie at path (w x h) to RGB with ffmpeg: up to max frames into rgb. */
-static int decode(const char *path, int w, int h, uint8_t *rgb, int max)
-{
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "ffmpeg -v error -i '%s' -f rawvideo -pix_fmt rgb24 -", path);
-    FILE *p = popen(cmd, "r");
-    if (!p)
-        return 0;
-    size_t fsz = (size_t)w * (size_t)h * 3;
-    int n = 0;
-    while (n < max && fread(rgb + (size_t)n * fsz, 1, fsz, p) == fsz)
-        n++;
-    uint8_t rest[4096];
-    while (fread(rest, 1, sizeof rest, p) > 0) /* more than max: read to the end */
-        n = max + 1;
-    return pclose(p) == 0 ? n : 0;
-}
-
 /* The smallest buffers (one queued copy, two images), with PNG frames and the movie, PNG
  * frames alone or the movie alone: every frame still goes through, in order (each PNG is
  * its own frame, each movie frame is nearest to its own frame), and the stream says it is
@@ -235,7 +217,7 @@ static void stream_tight(bool png, bool mp4)
     else
         t_check(present == 0, "no PNG frames unless asked", "%d found", present);
     if (mp4) {
-        int n = decode("render_tight.mp4", W, H, decoded[0], NF);
+        int n = scene_ffmpeg_decode("render_tight.mp4", W, H, decoded[0], NF);
         int ordered = 0;
         for (int k = 0; k < n && k < NF && drawn; k++) { /* nearest drawn frame by squared error */
             int best = -1;
