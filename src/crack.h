@@ -99,7 +99,7 @@ typedef struct crack_speed {
     double v;    /* apparent speed / c_r; +-inf when the two bonds broke in the same step */
 } crack_speed;
 
-/* Apparent speeds along chain c (MODEL §8), c_r in m/s.  single: v = (s_(k+1) - s_k) /
+/* Apparent speeds along chain c (docs/model.md §8), c_r in m/s.  single: v = (s_(k+1) - s_k) /
  * (t_(k+1) - t_k) between consecutive bonds (count - 1 points); window: the same over
  * `window` consecutive bonds, first to last (count - window + 1 points, none when the chain
  * is shorter); tip: the connected tip, the farthest bond whose every predecessor on the

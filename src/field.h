@@ -19,7 +19,7 @@ bool field_node_strain(const lattice_t *lat, const double *ux, const double *uy,
 double field_max_principal(double sxx, double syy, double sxy);
 void field_principal(double sxx, double syy, double sxy, double *smax, double *smin, double *angle);
 
-/* The strain of bond b (MODEL §5): the mean of its end nodes' tensors; an end without a
+/* The strain of bond b (docs/model.md §5): the mean of its end nodes' tensors; an end without a
  * strain of its own contributes nothing (the other end's tensor alone); with neither, the
  * bond's own elongation (u_ij . r)/a along r.  With e != NULL the eigenstrain e_i I is
  * subtracted at each end first (the elastic measure).  Returns the maximum principal value. */

@@ -90,7 +90,7 @@ err_code metrics_disk_error(const char *run_dir, metrics_disk *m, err_t *e)
             deg[bi[b]]++, deg[bj[b]]++;
     free(bj);
 
-    /* Classical disk (MODEL §3b) in 2D constants, for any e(r):
+    /* Classical disk (docs/model.md §3b) in 2D constants, for any e(r):
      * sigma_r = 2 mu beta [e_mean/2 - F/r^2], sigma_t = 2 mu beta [e_mean/2 + F/r^2 - e],
      * F(r) = int_0^r e s ds, plus the uniform shift -2 (l + mu) kappa e_mean / (2 (l + mu) + kappa).
      * F is tabulated by Simpson's rule, fine enough that its error is far below the lattice's. */

@@ -45,8 +45,8 @@ typedef struct series_rec {
     int64_t step;
     double t, tn;
     int64_t broken;     /* bonds broken so far */
-    double U;           /* stored elastic (residual) strain energy, MODEL §6 */
-    double U_spring;    /* spring energy of intact bonds, MODEL §6 */
+    double U;           /* stored elastic (residual) strain energy, docs/model.md §7 */
+    double U_spring;    /* spring energy of intact bonds, docs/model.md §7 */
     double V;           /* network potential: bond energies + potential of constant loads */
     double K;           /* kinetic energy */
     double W_drive;     /* work done by the driven hole edge */

@@ -414,7 +414,7 @@ row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, cons
         BOND(5, o5, 0.5, -SQ3_2)
 #undef BOND
         if (frac) {
-            /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (MODEL §5). */
+            /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5). */
             const double det = sxx * syy - sxy * sxy;
             const bool spans = det > 1e-9;
             const double id = spans ? ia / det : 0.0;
@@ -810,7 +810,7 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
 /* The energy terms per node, written to the row scratch w (six arrays of stride ws, index
  * i - i0): spring energy 2 U_spring and cross term sum F(u_N) . du_{N-1} over the forward
  * bonds (per unit mass), kinetic |v|^2, load potential -f . (u_{N-1} + u_N)/2, crack-face
- * term e . (u_{N-1} + u_N)/2, stored-energy density of MODEL §6 at u_N (J/m^3). */
+ * term e . (u_{N-1} + u_N)/2, stored-energy density of docs/model.md §7 at u_N (J/m^3). */
 enum { E_SPRING, E_CROSS, E_LOADS, E_KIN, E_FACES, E_STORED, E_TERMS };
 
 /* Full nodes [i0, i1) (mask 63: never driven or removed): forward bonds and the pair-form
@@ -945,7 +945,7 @@ EVARIANT(energy_study, true, true)
  *   K = 1/2 m sum_free |u_N - u_{N-1}|^2 / dt^2,
  *   V = 1/2 m sum_bonds du_{N-1} . K du_N - m sum_free f . (u_{N-1} + u_N)/2,
  * f the free-face loads; K + V is conserved exactly by undamped Verlet with linear bonds,
- * so the budget closes to round-off.  One pass with U of MODEL §6 beside it, row sums in a
+ * so the budget closes to round-off.  One pass with U of docs/model.md §7 beside it, row sums in a
  * fixed order: the same bits for any thread count. */
 void step_energy(step_state *st, series_rec *out)
 {

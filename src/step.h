@@ -16,7 +16,7 @@
  * energy each cut takes out of H booked in the same discrete form, so the budget closes to
  * round-off at any dt.
  * So the breaking criterion is applied after every step, on the new state, before the next
- * force evaluation, exactly as MODEL §6 orders it, with one pass over memory instead of two.
+ * force evaluation, exactly as docs/model.md §6 orders it, with one pass over memory instead of two.
  */
 #ifndef RUPERT_STEP_H
 #define RUPERT_STEP_H

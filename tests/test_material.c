@@ -10,13 +10,13 @@ int main(void)
     material_t g = material_glass();
     material_props p;
     t_check(material_derive(&g, &p, &e) == ERR_OK, "glass defaults are accepted", "%s", e.msg);
-    t_close(p.cl, 5577.7, 0.05, "c_l of glass, plane strain (MODEL §1: 5577.7 m/s)");
-    t_close(p.cs, 3415.7, 0.05, "c_s of glass (MODEL §1: 3415.7 m/s)");
+    t_close(p.cl, 5577.7, 0.05, "c_l of glass, plane strain (docs/model.md §1: 5577.7 m/s)");
+    t_close(p.cs, 3415.7, 0.05, "c_s of glass (docs/model.md §1: 3415.7 m/s)");
     t_close(p.eta, 0.91100, 5e-6, "c_r/c_s at nu = 0.2, plane strain (0.91100)");
     double q = p.cs / p.cl, eta = p.eta, e2 = eta * eta;
     double res = (2 - e2) * (2 - e2) - 4 * sqrt(1 - e2) * sqrt(1 - e2 * q * q);
     t_check(fabs(res) < 1e-12, "Rayleigh equation residual at the root is below 1e-12", "%.3g", res);
-    t_close(p.kappa, 4.861e9, 1e6, "kappa = (mu - lambda)/2 = 4.861 GPa (MODEL §3b)");
+    t_close(p.kappa, 4.861e9, 1e6, "kappa = (mu - lambda)/2 = 4.861 GPa (docs/model.md §3b)");
 
     material_t g25 = g;
     g25.nu = 0.25;

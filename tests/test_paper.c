@@ -271,7 +271,7 @@ int main(int argc, char **argv)
     for (int r = 0; cases_ok && r < 6; r++)
         cases_ok = s.num[r][cc] == r + 1 && s.num[r][cu] == want[r][0] && s.num[r][cm] == want[r][1] &&
                    s.num[r][ce] == want[r][2];
-    t_check(cases_ok, "summary rows are the cases of MODEL §7 in order (udot_r, m, eps0)", "%s", "");
+    t_check(cases_ok, "summary rows are the cases of docs/model.md §10 in order (udot_r, m, eps0)", "%s", "");
     free_table(&s);
     FILE *md = NULL;
     char mdp[1200], mdt[8192] = "";

@@ -385,7 +385,7 @@ static void test_shipped(void)
         char rel[64], prop[128];
         snprintf(rel, sizeof rel, "scenes/paper/%s.yaml", table[i].file);
         err_code rc = scene_load(&s, t_src(rel), NULL, 0, &e);
-        snprintf(prop, sizeof prop, "%s matches MODEL §7 (udot_r, m, eps0, eps_b 0.003)", rel);
+        snprintf(prop, sizeof prop, "%s matches docs/model.md §10 (udot_r, m, eps0, eps_b 0.003)", rel);
         t_check(rc == ERR_OK && s.impact.udot_r == table[i].udot && s.prestress.m == table[i].m &&
                     s.prestress.eps0 == table[i].eps0 && s.fracture.eps_b == 0.003,
                 prop, "%g %g %g", s.impact.udot_r, s.prestress.m, s.prestress.eps0);

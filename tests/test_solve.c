@@ -197,7 +197,7 @@ static void uniform(plate_shape shape, double nu, solver_kind kind, const char *
     }
     double bound = kappa_scale(&pb, L) * tol;
     snprintf(name, sizeof name,
-             "uniform eigenstrain, %s, %s: u = s x at every node, s = 2(l+m)e/(2(l+m)+kappa) (MODEL 3b)",
+             "uniform eigenstrain, %s, %s: u = s x at every node, s = 2(l+m)e/(2(l+m)+kappa) (docs/model.md §3b)",
              what, st.method);
     t_check(err <= bound * s * rmax && gone == 0.0, name, "s = %.6e, max |u - s x| / (s r_max) = %.3e <= kappa tol = %.3e",
             s, err / (s * rmax), bound);

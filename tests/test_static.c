@@ -68,7 +68,7 @@ static void uniform(const char *yaml, const char *what)
     char name[256];
     snprintf(name, sizeof name, "%s: expansion 4(l+m)e/(3l+5m) = 2(l+m)e/(2(l+m)+kappa)", what);
     t_rel(s, 2.0 * lm * e0 / (2.0 * lm + kap), 1e-14, name);
-    snprintf(name, sizeof name, "%s: closed-form residual stress is -9.26 MPa (MODEL 3b)", what);
+    snprintf(name, sizeof name, "%s: closed-form residual stress is -9.26 MPa (docs/model.md §3b)", what);
     t_close(sig * 1e-6, -9.26, 0.005, name);
 
     /* The exact discrete solution, independently of the solver: u* = s x satisfies

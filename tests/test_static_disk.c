@@ -37,7 +37,7 @@ static bool disk(double a, disk_err *out)
     const lattice_t *lat = &pc.lat;
     double lam = pc.mp.lambda, mu = pc.mp.mu, kap = pc.mp.kappa;
     double b = 0.5 * pc.s.plate.size, e0 = pc.s.prestress.eps0;
-    /* Closed form (MODEL 3b): E2 = 4 mu (l + m)/(l + 2 mu); e_mean = (2/b^2) int_0^b e r dr
+    /* Closed form (docs/model.md §3b): E2 = 4 mu (l + m)/(l + 2 mu); e_mean = (2/b^2) int_0^b e r dr
      * = e0/2; shift = -2 (l + m) kappa e_mean / (2 (l + m) + kappa). */
     double E2 = 4.0 * mu * (lam + mu) / (lam + 2.0 * mu);
     double emean = 0.5 * e0;
@@ -103,7 +103,7 @@ int main(void)
             t_check(false, "the disk is centred on a node", "a = b/%.0f", div[k]);
             return t_done();
         }
-    /* The convergence claim: 1% at a = b/300 (MODEL 3b), errors falling with a.  The ring
+    /* The convergence claim: 1% at a = b/300 (docs/model.md §3b), errors falling with a.  The ring
      * is the band b - 2.5 a < r <= b - 1.5 a; its hoop stress is the ring mean against the
      * ring mean of the closed form.  Node by node the ring scatters by a few percent about
      * that mean (the staircase rim's disturbance, decaying inward over a few spacings), and

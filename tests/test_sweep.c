@@ -216,7 +216,7 @@ static void failing_runs(void)
     free(t.text);
 }
 
-/* The closed-form disk error (MODEL 3b) falls with a; the observed order is printed. */
+/* The closed-form disk error (docs/model.md §3b) falls with a; the observed order is printed. */
 static void disk_order(void)
 {
     int rc = sh("%s sweep %s --stage static --vary lattice.a=1.2e-3,6e-4,3e-4 --metric STATIC "

@@ -1,4 +1,4 @@
-# The values the study's six cases share (MODEL §7); each case file states what differs.
+# The values the study's six cases share (docs/model.md §10); each case file states what differs.
 scene:
   name: paper-base
   description: "Study's common set-up: glass, 60 mm square, a = 0.1 mm, R = 0.84 L, 2.4 mm hole"
@@ -25,7 +25,7 @@ impact:
 fracture:
   eps_b: 0.003
   measure: total
-  crack_faces: study   # the study's algorithm as published (MODEL §3c)
+  crack_faces: study   # the study's algorithm as published (docs/model.md §3c)
 dynamics:
   dt_factor: 0.45
   zeta: 0.1

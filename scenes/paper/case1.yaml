@@ -1,4 +1,4 @@
-# Study case 1 (MODEL §7): the slower drive, udot_r = 8 m/s.
+# Study case 1 (docs/model.md §10): the slower drive, udot_r = 8 m/s.
 base: base.yaml
 scene:
   name: paper-case1

@@ -1,4 +1,4 @@
-# Study case 2 (MODEL §7): the reference case, the base's values, with the outputs its panels need.
+# Study case 2 (docs/model.md §10): the reference case, the base's values, with the outputs its panels need.
 base: base.yaml
 scene:
   name: paper-case2

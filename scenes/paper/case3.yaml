@@ -1,4 +1,4 @@
-# Study case 3 (MODEL §7): half the eigenstrain.
+# Study case 3 (docs/model.md §10): half the eigenstrain.
 base: base.yaml
 scene:
   name: paper-case3

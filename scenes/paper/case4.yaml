@@ -1,4 +1,4 @@
-# Study case 4 (MODEL §7): a quarter of the eigenstrain.
+# Study case 4 (docs/model.md §10): a quarter of the eigenstrain.
 base: base.yaml
 scene:
   name: paper-case4

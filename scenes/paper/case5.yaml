@@ -1,4 +1,4 @@
-# Study case 5 (MODEL §7): profile exponent 3.
+# Study case 5 (docs/model.md §10): profile exponent 3.
 base: base.yaml
 scene:
   name: paper-case5

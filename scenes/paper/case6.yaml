@@ -1,4 +1,4 @@
-# Study case 6 (MODEL §7): profile exponent 2.
+# Study case 6 (docs/model.md §10): profile exponent 2.
 base: base.yaml
 scene:
   name: paper-case6

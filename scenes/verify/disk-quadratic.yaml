@@ -1,4 +1,4 @@
-# Closed-form check (MODEL §3b): disk of radius b = 30 mm, e = eps0 (r/b)^2, a = b/300.
+# Closed-form check (docs/model.md §3b): disk of radius b = 30 mm, e = eps0 (r/b)^2, a = b/300.
 scene:
   name: verify-disk-quadratic
   description: "Disk b = 30 mm with e(r) = 0.002 (r/b)^2 at a = b/300, against the closed form"

@@ -1,4 +1,4 @@
-# Uniform eigenstrain on a disk (MODEL §3b): the same uniform stress as on the square.
+# Uniform eigenstrain on a disk (docs/model.md §3b): the same uniform stress as on the square.
 scene:
   name: verify-uniform-disk
   description: "Disk 20 mm across with uniform e = 0.002: expect -9.26 MPa isotropic, rim included"

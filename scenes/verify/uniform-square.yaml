@@ -1,4 +1,4 @@
-# Uniform eigenstrain on a square (MODEL §3b): a uniform isotropic residual stress everywhere.
+# Uniform eigenstrain on a square (docs/model.md §3b): a uniform isotropic residual stress everywhere.
 scene:
   name: verify-uniform-square
   description: "Square 20 mm with uniform e = 0.002: expect -9.26 MPa isotropic at every node"

@@ -1,4 +1,4 @@
-/* cmd_paper.c: `rupert paper`: the study's six cases, every figure panel of MODEL §9, two movies and a summary table. */
+/* cmd_paper.c: `rupert paper`: the study's six cases, every figure panel of docs/model.md §11, two movies and a summary table. */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
 #include <fcntl.h>
@@ -32,7 +32,7 @@
 #define CASE(k) (1u << ((k) - 1))
 #define ALL_CASES 0x3fu
 
-/* Every item the command makes, with the cases it needs (MODEL §9). */
+/* Every item the command makes, with the cases it needs (docs/model.md §11). */
 typedef struct panel_def {
     const char *id;
     unsigned cases;
@@ -58,7 +58,7 @@ enum { NPANEL = sizeof panels / sizeof panels[0] };
 static const char help[] =
     "usage: rupert paper [options]\n"
     "\n"
-    "Makes the study's simulation figures (MODEL §9) end to end: runs the six cases of\n"
+    "Makes the study's simulation figures (docs/model.md §11) end to end: runs the six cases of\n"
     "scenes/paper/ that the panels need (as `rupert run` does, into DIR/case1 .. DIR/case6),\n"
     "reusing a finished run whose resolved scene is identical and the cached static\n"
     "solutions in DIR/.cache, then writes every panel as PNG and PDF with a CSV beside it,\n"
@@ -777,7 +777,7 @@ static err_code panel_summary(paper *p, err_t *e)
     const scene_t *s = &p->sc[1];
     bool study = s->fracture.faces == FACES_STUDY;
     fprintf(f, "# The study's six cases: summary\n\n");
-    fprintf(f, "Crack-face reading: **`%s`** (MODEL §3c): %s\n\n", scene_faces_name(s->fracture.faces),
+    fprintf(f, "Crack-face reading: **`%s`** (docs/model.md §3c): %s\n\n", scene_faces_name(s->fracture.faces),
             study ? "the study's algorithm as published; after a break the inelastic body force is "
                     "recomputed over the intact bonds and the outer traction is kept, so new crack "
                     "faces carry a load of order T*."

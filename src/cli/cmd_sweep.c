@@ -53,7 +53,7 @@ static const char sweep_help[] =
     "\n"
     "metrics (groups in capitals; a run computes only what is asked):\n"
     "  STATIC   centre_err, ring_err, rim_err, rms_err: residual stress against the\n"
-    "           closed-form disk solution of docs/model.md 3b (disk scenes; relative to\n"
+    "           closed-form disk solution of docs/model.md §3b (disk scenes; relative to\n"
     "           |sigma(0)|); sigma_e_max_MPa; bond_strain_max\n"
     "  SOLVER   iterations, residual (final relative residual), solver_s\n"
     "  WAVES    cP_over_cl, cS_over_cs: P and S front speeds fitted to the velocity\n"

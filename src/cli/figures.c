@@ -1,4 +1,4 @@
-/* figures.c: the analysis figure panels (MODEL §9 items 3, 4, 6, 7, 8, 9) as PNG and PDF. */
+/* figures.c: the analysis figure panels (docs/model.md §11 items 3, 4, 6, 7, 8, 9) as PNG and PDF. */
 #include "figures.h"
 
 #include <math.h>
@@ -410,7 +410,7 @@ err_code figures_energy_runs(const analysis_input *const *ins, size_t n, const c
                              err_t *e)
 {
     /* U, the stored residual energy, beside U_spring, the energy of the total strain: the
-     * study's curves behave like the latter (MODEL §6), so the two are shown together */
+     * study's curves behave like the latter (docs/model.md §7), so the two are shown together */
     plot_desc d[2] = {{.title = "stored elastic energy U", .xlabel = "2 t c_{r} / L", .ylabel = "U (J/m)",
                        .grid = true},
                       {.title = "spring energy U_{spring}", .xlabel = "2 t c_{r} / L",

@@ -16,7 +16,7 @@ typedef struct paper_bonds_result {
     double seconds;       /* re-run and rendering, s */
 } paper_bonds_result;
 
-/* The bond-level movie of one branching window of a finished run (MODEL §8): the window is
+/* The bond-level movie of one branching window of a finished run (docs/model.md §8): the window is
  * a box of 16 a around the first branch point of the chain the analysis sequence follows
  * (else a micro-branch of it, else the sequence window).  The run is continued from its
  * latest snapshot before the window's first break, in WORK_DIR (an empty folder, cleared
