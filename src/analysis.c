@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "material.h"
+#include "derive.h"
 
 /* ---- loading ---------------------------------------------------------------------------- */
 
@@ -34,11 +34,11 @@ err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e)
     const char *base = strrchr(run_dir, '/');
     base = base && base[1] ? base + 1 : run_dir;
     snprintf(in->name, sizeof in->name, "%s", in->scene.name[0] ? in->scene.name : base);
-    material_props mp;
-    if ((rc = material_derive(&in->scene.material, &mp, e)))
+    derived_t d;
+    if ((rc = derive_scene(&in->scene, &d, e)))
         return rc;
-    in->cr = mp.cr;
-    in->dt = in->scene.dynamics.dt_factor * in->scene.lattice.a / mp.cr;
+    in->cr = d.mp.cr;
+    in->dt = d.dt;
     if ((rc = lattice_create(&in->lat, &in->scene, e)))
         return rc;
     size_t n3 = 3 * in->lat.n, len = 0;

@@ -6,10 +6,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#define SQRT3_2 0.86602540378443864676
-
 const double lattice_dir_x[6] = {1.0, 0.5, -0.5, -1.0, -0.5, 0.5};
-const double lattice_dir_y[6] = {0.0, SQRT3_2, SQRT3_2, 0.0, -SQRT3_2, -SQRT3_2};
+const double lattice_dir_y[6] = {0.0, LATTICE_SIN60, LATTICE_SIN60, 0.0, -LATTICE_SIN60, -LATTICE_SIN60};
 
 lattice_lsq lattice_lsq_table[64];
 
@@ -84,7 +82,7 @@ static void make_region(const scene_t *s, region *rg, double *pivx, double *pivy
 {
     memset(rg, 0, sizeof *rg);
     rg->a = s->lattice.a;
-    rg->h = SQRT3_2 * s->lattice.a;
+    rg->h = LATTICE_SIN60 * s->lattice.a;
     rg->shape = s->plate.shape;
     double ang = s->lattice.angle_deg * M_PI / 180.0;
     rg->cosa = cos(ang);
@@ -258,7 +256,7 @@ err_code lattice_create(lattice_t *lat, const scene_t *s, err_t *e)
     lat->angle = s->lattice.angle_deg * M_PI / 180.0;
     lat->size = s->plate.size;
     lat->shape = s->plate.shape;
-    lat->node_area = SQRT3_2 * rg.a * rg.a;
+    lat->node_area = LATTICE_SIN60 * rg.a * rg.a;
     lat->pivot_x = pivx - rg.cx;
     lat->pivot_y = pivy - rg.cy;
     lat->nrows = nrows;

@@ -28,6 +28,9 @@
 enum { BOND_ABSENT = 0, BOND_INTACT = 1, BOND_BROKEN = 2, BOND_REMOVED = 3 };
 enum { NODE_ACTIVE = 1, NODE_REMOVED = 2, NODE_DRIVEN = 4 };
 
+/* sin 60 degrees = sqrt(3)/2: the row pitch over a, and the node area A0 over a^2. */
+#define LATTICE_SIN60 0.86602540378443864676
+
 extern const double lattice_dir_x[6], lattice_dir_y[6]; /* unit vectors r_d */
 
 typedef struct lattice_t {

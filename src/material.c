@@ -4,6 +4,8 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "lattice.h" /* LATTICE_SIN60 */
+
 material_t material_glass(void)
 {
     return (material_t){.E = 70e9, .nu = 0.2, .rho = 2500.0, .plane = PLANE_STRAIN};
@@ -98,7 +100,7 @@ void material_bond_stiffness(const material_props *p, double a, double *kn, doub
 static double omega2_at(double kn, double kt, double kx, double ky)
 {
     static const double rx[3] = {1.0, 0.5, -0.5};
-    static const double ry[3] = {0.0, 0.86602540378443864676, 0.86602540378443864676};
+    static const double ry[3] = {0.0, LATTICE_SIN60, LATTICE_SIN60};
     double dxx = 0, dxy = 0, dyy = 0;
     for (int d = 0; d < 3; d++) {
         double w = 2.0 * (1.0 - cos(kx * rx[d] + ky * ry[d]));

@@ -71,10 +71,10 @@ static err_code write_common_attrs(snap_file *f, const scene_t *s, const run_res
     err_code rc;
     if ((rc = snap_attr_str(f, "scene_yaml", yaml ? yaml : "", e)) ||
         (rc = snap_attr_str(f, "rupert_version", "0.1.0", e)) ||
-        (rc = snap_attr_f64(f, "c_l", r->mp.cl, e)) || (rc = snap_attr_f64(f, "c_s", r->mp.cs, e)) ||
-        (rc = snap_attr_f64(f, "c_r", r->mp.cr, e)) || (rc = snap_attr_f64(f, "k_n", r->kn, e)) ||
-        (rc = snap_attr_f64(f, "k_t", r->kt, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
-        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) || (rc = snap_attr_f64(f, "dt", r->dt, e)))
+        (rc = snap_attr_f64(f, "c_l", r->der.mp.cl, e)) || (rc = snap_attr_f64(f, "c_s", r->der.mp.cs, e)) ||
+        (rc = snap_attr_f64(f, "c_r", r->der.mp.cr, e)) || (rc = snap_attr_f64(f, "k_n", r->der.kn, e)) ||
+        (rc = snap_attr_f64(f, "k_t", r->der.kt, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
+        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) || (rc = snap_attr_f64(f, "dt", r->der.dt, e)))
         return rc;
     return yaml ? write_scene_attrs(f, yaml, e) : ERR_OK;
 }
@@ -124,7 +124,7 @@ static void stress_now(dyn *d, bool full)
 {
     const lattice_t *lat = d->st.lat;
     field_out fo = {.smax = d->smax, .smin = full ? d->smin : NULL, .angle = full ? d->ang : NULL};
-    field_compute(lat, &d->r->mp, d->st.ux, d->st.uy, d->st.e, &fo);
+    field_compute(lat, &d->r->der.mp, d->st.ux, d->st.uy, d->st.e, &fo);
     d->r->counts.stress_field++;
 }
 
@@ -295,13 +295,11 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
                               err_t *e)
 {
     dyn d = {.s = s, .o = o, .r = r, .cap_bbuf = 4096};
-    err_code rc = step_init(&d.st, lat, s, &r->mp, r->ps.T, r->ps.e, r->ps.ux, r->ps.uy, e);
+    err_code rc = step_init(&d.st, lat, s, &r->der.mp, r->ps.T, r->ps.e, r->ps.ux, r->ps.uy, e);
     if (rc)
         return rc;
     step_state *st = &d.st;
-    double per = step_tn(st, 1);
-    d.nsteps = (int64_t)ceil(s->dynamics.t_end / per - 1e-9);
-    r->dt = st->dt;
+    d.nsteps = r->der.steps;
     r->t_end = s->dynamics.t_end;
     size_t n = lat->n;
     d.bbuf = malloc(d.cap_bbuf * sizeof *d.bbuf);
@@ -399,8 +397,8 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     r->steps = st->step;
     r->broken = st->broken;
     r->node_steps_per_second = r->seconds_dynamic > 0 ? (double)(st->step - first) * (double)n / r->seconds_dynamic : 0;
-    r->U1 = field_stored_energy(lat, &r->mp, st->ux, st->uy, st->e);
-    r->Us1 = field_spring_energy(lat, s->material.rho, r->kn, r->kt, st->ux, st->uy);
+    r->U1 = field_stored_energy(lat, &r->der.mp, st->ux, st->uy, st->e);
+    r->Us1 = field_spring_energy(lat, s->material.rho, r->der.kn, r->der.kt, st->ux, st->uy);
     r->counts.step = st->counts;
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "dynamic", st->step, d.nsteps, step_tn(st, st->step), st->broken);
@@ -432,42 +430,28 @@ done:
 err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
 {
     memset(r, 0, sizeof *r);
-    err_code rc = material_derive(&s->material, &r->mp, e);
+    err_code rc = derive_scene(s, &r->der, e);
     if (rc)
+        return rc;
+    bool dynamic = s->dynamics.on && !o->static_only;
+    if (dynamic && (rc = derive_check_dt(s, &r->der, e)))
         return rc;
     lattice_t lat;
     if ((rc = lattice_create(&lat, s, e)))
         return rc;
     r->nodes = lat.n;
     r->bonds = lat.nbonds;
-    material_bond_stiffness(&r->mp, lat.a, &r->kn, &r->kt);
-    bool dynamic = s->dynamics.on && !o->static_only;
-    if (dynamic) {
-        /* Verlet is stable for dt < 2 / omega_max (undamped). */
-        double wmax = material_omega_max(r->kn, r->kt), dt = s->dynamics.dt_factor * lat.a / r->mp.cr;
-        double dtmax = 2.0 / wmax;
-        if (dt >= dtmax) {
-            double a = lat.a;
-            lattice_destroy(&lat);
-            return err_set_at(e, ERR_DT_UNSTABLE, s->path, 0, "dynamics.dt_factor",
-                              "dt = %.4g s (dt_factor %.4g) is beyond the Verlet stability limit "
-                              "2/omega_max = %.4g s (omega_max = %.4g rad/s, dt_factor %.4f); "
-                              "expected dt_factor below %.4f",
-                              dt, s->dynamics.dt_factor, dtmax, wmax, dtmax * r->mp.cr / a,
-                              dtmax * r->mp.cr / a);
-        }
-    }
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
     double t0 = clock_seconds();
-    rc = prestress_solve(s, &lat, &r->mp, o->cache_dir, &r->ps, e);
+    rc = prestress_solve(s, &lat, &r->der.mp, o->cache_dir, &r->ps, e);
     r->seconds_static = clock_seconds() - t0;
     if (rc)
         goto done;
     if (s->fracture.on) {
         bool el = s->fracture.measure == MEASURE_ELASTIC;
         double smax = el ? r->ps.bond_strain_max_elastic : r->ps.bond_strain_max;
-        double eb = s->fracture.eps_b * (1.0 - fabs(s->fracture.eps_b_scatter));
+        double eb = r->der.eps_b_min;
         if (eb <= smax) {
             rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, "fracture.eps_b",
                             "the breaking strain %.6g%s is at or below the largest %s bond strain "
@@ -481,7 +465,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (s->output.fields_static) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
-        if ((rc = prestress_write(&r->ps, s, &lat, &r->mp, o->scene_yaml, path, e)))
+        if ((rc = prestress_write(&r->ps, s, &lat, &r->der.mp, o->scene_yaml, path, e)))
             goto done;
     }
     if (dynamic) {
@@ -517,11 +501,11 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     TOP("scene", "\"%s\"", s->name)
     TOP("nodes", "%zu", r->nodes)
     TOP("bonds", "%zu", r->bonds)
-    TOP("c_l", "%.10g", r->mp.cl)
-    TOP("c_s", "%.10g", r->mp.cs)
-    TOP("c_r", "%.10g", r->mp.cr)
-    TOP("k_n", "%.10g", r->kn)
-    TOP("k_t", "%.10g", r->kt)
+    TOP("c_l", "%.10g", r->der.mp.cl)
+    TOP("c_s", "%.10g", r->der.mp.cs)
+    TOP("c_r", "%.10g", r->der.mp.cr)
+    TOP("k_n", "%.10g", r->der.kn)
+    TOP("k_t", "%.10g", r->der.kt)
     TOP("interrupted", "%s", r->interrupted ? "true" : "false")
 #undef TOP
     json_buf j;
@@ -549,7 +533,7 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_init(&j);
     json_obj_begin(&j, NULL);
     json_int(&j, "steps", r->steps);
-    json_num(&j, "dt_s", r->dt);
+    json_num(&j, "dt_s", r->der.dt);
     json_int(&j, "bonds_broken", r->broken);
     json_num(&j, "t_end", r->t_end);
     json_num(&j, "seconds", r->seconds_dynamic);

@@ -6,6 +6,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "derive.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "scene.h"
@@ -56,12 +57,11 @@ typedef struct run_counts {
 
 typedef struct run_result {
     size_t nodes, bonds;
-    material_props mp;
-    double kn, kt;
+    derived_t der;          /* the scene's derived numbers: wave speeds, k_n, k_t, dt, ... */
     prestress_t ps;
     bool dynamic;
     int64_t steps;
-    double dt, t_end;
+    double t_end;
     int64_t broken;
     double seconds_static, seconds_dynamic;
     double node_steps_per_second;

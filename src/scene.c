@@ -1097,7 +1097,7 @@ static err_code validate(const walk *w, const scene_t *s, err_t *e)
     /* Nodes from the area alone (A0 = sqrt(3)/2 a^2 each): no allocation, no row scan, and
      * the boundary's few extra nodes do not change whether it fits. */
     double area = s->plate.shape == PLATE_DISK ? M_PI * L * L / 4 : L * L;
-    double nodes = area / (0.86602540378443864676 * a * a);
+    double nodes = area / (LATTICE_SIN60 * a * a);
     double need = nodes * LATTICE_BYTES_PER_NODE, have = physical_memory();
     if (!(need < have))
         return fail(w, s, e, ERR_SCENE_TOO_LARGE, "lattice.a",

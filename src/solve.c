@@ -669,7 +669,7 @@ static err_code coarsest_setup(ctx *c, level *L, int lev, err_t *e)
         for (size_t i = 0; i < n; i++) {
             int k = L->row_of[i];
             double xi = ((double)node_col(L, i) + 0.5 * parity(L->row_g[k])) * scale;
-            double yi = (double)L->row_g[k] * 0.86602540378443864676 * scale;
+            double yi = (double)L->row_g[k] * LATTICE_SIN60 * scale;
             R[2 * i] = -yi, R[2 * i + 1] = xi;
             mx += on[i] * xi, my += on[i] * yi;
         }

@@ -8,10 +8,9 @@
 #include <string.h>
 
 #include "clones.h"
+#include "derive.h"
 #include "eigen.h"
 #include "field.h"
-
-#define SQ3_2 0.86602540378443864676
 
 /* An upper bound of hypot(x, y) that exceeds it by at most 0.32%, without sqrt: with
  * m >= n >= 0 the moduli, t = m + (sqrt 2 - 1) n lies in [1, 1.082] hypot (the chord of
@@ -154,19 +153,22 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     }
     st->pad = maxrow + 16;
     size_t n = lat->n, pad = st->pad;
-    material_bond_stiffness(mp, lat->a, &st->kn, &st->kt);
+    derived_t der;
+    derive_from(s, mp, &der);
+    st->kn = der.kn, st->kt = der.kt;
     st->rho = s->material.rho;
     st->mp = *mp;
     st->cr = mp->cr;
     st->L = s->plate.size;
-    st->dt = s->dynamics.dt_factor * lat->a / mp->cr;
-    st->zeta = s->dynamics.zeta * 2.0 * mp->cr / s->plate.size;
+    st->dt = der.dt;
+    st->zeta = der.zeta_per_s;
     st->prestress = s->prestress.on;
     st->fracture = s->fracture.on;
     st->elastic = s->fracture.on && s->fracture.measure == MEASURE_ELASTIC && s->prestress.on;
     st->faces = s->fracture.faces;
     st->eps_b = s->fracture.eps_b;
     st->scatter = s->fracture.eps_b_scatter;
+    st->eps_b_min = der.eps_b_min;
     st->seed = s->fracture.seed;
     st->impact = s->impact.on;
     st->udot = s->impact.udot_r;
@@ -333,7 +335,7 @@ row_full(step_state *restrict st, size_t i0, size_t i1, const long *off, const b
     float *restrict lam = st->lam;
     const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
     const double zeta = st->zeta, i6a = 1.0 / (6.0 * st->lat->a);
-    const double c0 = kd + kt, c1 = 0.25 * kd + kt, c2 = 0.75 * kd + kt, c3 = SQ3_2 * 0.5 * kd;
+    const double c0 = kd + kt, c1 = 0.25 * kd + kt, c2 = 0.75 * kd + kt, c3 = LATTICE_SIN60 * 0.5 * kd;
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         const double uxi = ux[i], uyi = uy[i];
@@ -352,8 +354,8 @@ row_full(step_state *restrict st, size_t i0, size_t i1, const long *off, const b
             const double d0x = a0x - b0x, d0y = a0y - b0y;
             const double d1x = a1x - b1x, d1y = a1y - b1y;
             const double d2x = a2x - b2x, d2y = a2y - b2y;
-            const double P = d0x + 0.5 * (d1x - d2x), Q = SQ3_2 * (d1y + d2y);
-            const double R = SQ3_2 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y));
+            const double P = d0x + 0.5 * (d1x - d2x), Q = LATTICE_SIN60 * (d1y + d2y);
+            const double R = LATTICE_SIN60 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y));
             double l = ((P + Q) + hypot_up(P - Q, R)) * i6a;
             if (elastic)
                 l -= ee[i];
@@ -407,11 +409,11 @@ row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, cons
         }                                                                                  \
     }
         BOND(0, o0, 1.0, 0.0)
-        BOND(1, o1, 0.5, SQ3_2)
-        BOND(2, o2, -0.5, SQ3_2)
+        BOND(1, o1, 0.5, LATTICE_SIN60)
+        BOND(2, o2, -0.5, LATTICE_SIN60)
         BOND(3, o3, -1.0, 0.0)
-        BOND(4, o4, -0.5, -SQ3_2)
-        BOND(5, o5, 0.5, -SQ3_2)
+        BOND(4, o4, -0.5, -LATTICE_SIN60)
+        BOND(5, o5, 0.5, -LATTICE_SIN60)
 #undef BOND
         if (frac) {
             /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5). */
@@ -635,7 +637,7 @@ static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restr
 static err_code find_breaks(step_state *st, size_t *ncand, err_t *e)
 {
     const int nrows = st->lat->nrows;
-    double thr = 2.0 * st->eps_b * (1.0 - fabs(st->scatter)) * (1.0 - 1e-6);
+    double thr = 2.0 * st->eps_b_min * (1.0 - 1e-6);
     size_t counts[256] = {0};
     int nt = st->nthreads > 256 ? 256 : st->nthreads;
     size_t cap = st->cand_cap / (size_t)nt;
@@ -834,8 +836,8 @@ energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off
         const double q0x = px[i + o0] - pxi, q0y = py[i + o0] - pyi;
         const double q1x = px[i + o1] - pxi, q1y = py[i + o1] - pyi;
         const double q2x = px[i + o2] - pxi, q2y = py[i + o2] - pyi;
-        const double n0 = a0x, n1 = 0.5 * a1x + SQ3_2 * a1y, n2 = -0.5 * a2x + SQ3_2 * a2y;
-        const double m0 = q0x, m1 = 0.5 * q1x + SQ3_2 * q1y, m2 = -0.5 * q2x + SQ3_2 * q2y;
+        const double n0 = a0x, n1 = 0.5 * a1x + LATTICE_SIN60 * a1y, n2 = -0.5 * a2x + LATTICE_SIN60 * a2y;
+        const double m0 = q0x, m1 = 0.5 * q1x + LATTICE_SIN60 * q1y, m2 = -0.5 * q2x + LATTICE_SIN60 * q2y;
         const size_t r = i - i0;
         w[E_SPRING * ws + r] = kd * (n0 * n0 + n1 * n1 + n2 * n2) +
                                kt * ((a0x * a0x + a0y * a0y) + (a1x * a1x + a1y * a1y) + (a2x * a2x + a2y * a2y));
@@ -859,8 +861,8 @@ energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off
         const double d0x = a0x - (ux[i + o3] - uxi), d0y = a0y - (uy[i + o3] - uyi);
         const double d1x = a1x - (ux[i + o4] - uxi), d1y = a1y - (uy[i + o4] - uyi);
         const double d2x = a2x - (ux[i + o5] - uxi), d2y = a2y - (uy[i + o5] - uyi);
-        const double exx = (d0x + 0.5 * (d1x - d2x)) * i3a, eyy = SQ3_2 * (d1y + d2y) * i3a;
-        const double exy = 0.5 * i3a * (SQ3_2 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y)));
+        const double exx = (d0x + 0.5 * (d1x - d2x)) * i3a, eyy = LATTICE_SIN60 * (d1y + d2y) * i3a;
+        const double exy = 0.5 * i3a * (LATTICE_SIN60 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y)));
         const double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
         w[E_STORED * ws + r] = 0.5 * (lm * tr * tr + 2.0 * mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
     }

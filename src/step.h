@@ -63,6 +63,7 @@ typedef struct step_state {
     material_props mp;
     double udot;           /* m/s */
     double eps_b, scatter; /* breaking strain and its relative scatter */
+    double eps_b_min;      /* the lowest breaking strain of any bond (derived_t) */
     uint64_t seed;
     double cr, L;          /* for normalised time */
     bool prestress, fracture, elastic, impact;

@@ -16,6 +16,7 @@
 #include "clock.h"
 #include "analysis.h"
 #include "cli.h"
+#include "derive.h"
 #include "eigen.h"
 #include "figures.h"
 #include "lattice.h"
@@ -179,8 +180,9 @@ static bool exists(const char *dir, const char *name)
 
 static int64_t case_steps(const scene_t *s)
 {
-    double per = 2.0 * s->dynamics.dt_factor * s->lattice.a / s->plate.size;
-    return (int64_t)ceil(s->dynamics.t_end / per - 1e-9);
+    derived_t d;
+    err_t e = {0};
+    return derive_scene(s, &d, &e) ? 0 : d.steps;
 }
 
 /* What a case folder holds. */
@@ -440,9 +442,9 @@ static err_code panel_fig1(paper *p, err_t *e)
     if (!rc && !f)
         rc = e->code;
     if (f) {
-        material_props mp;
-        material_derive(&p->sc[1].material, &mp, e);
-        double rc2 = p->sc[1].material.rho * mp.cr * mp.cr;
+        derived_t der;
+        derive_scene(&p->sc[1], &der, e);
+        double rc2 = der.rho_cr2;
         int best = 0;
         for (int r = 0; r < lat.nrows; r++)
             if (fabs(lat.y[lat.row_start[r]]) < fabs(lat.y[lat.row_start[best]]))

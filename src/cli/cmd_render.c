@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "derive.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
@@ -45,7 +46,7 @@ typedef struct rctx {
     const char *h5;
     scene_t s;
     lattice_t lat;
-    material_props mp;
+    derived_t der; /* the stored scene's derived numbers */
     frame_buf fb;
     float *field;
     double *tmpa, *tmpb;
@@ -57,7 +58,7 @@ static err_code load_run(rctx *c, const char *h5, err_t *e)
     memset(c, 0, sizeof *c);
     c->h5 = h5;
     err_code rc = snap_read_scene(h5, &c->s, e);
-    if (rc || (rc = material_derive(&c->s.material, &c->mp, e)) || (rc = lattice_create(&c->lat, &c->s, e)))
+    if (rc || (rc = derive_scene(&c->s, &c->der, e)) || (rc = lattice_create(&c->lat, &c->s, e)))
         return rc;
     size_t n = c->lat.n;
     c->field = malloc(n * sizeof(float));
@@ -81,7 +82,7 @@ static err_code read_field(rctx *c, int64_t step, const char *field, double *sca
                            err_t *e)
 {
     size_t n = c->lat.n;
-    double rc2 = c->s.material.rho * c->mp.cr * c->mp.cr;
+    double rc2 = c->der.rho_cr2;
     err_code rc;
     if (!strcmp(field, "sigma_max") || !strcmp(field, "sigma_min")) {
         rc = snap_read_field(c->h5, step, field, c->field, n, e);
@@ -95,7 +96,7 @@ static err_code read_field(rctx *c, int64_t step, const char *field, double *sca
         return rc;
     for (size_t i = 0; i < n; i++)
         c->field[i] = (float)hypot(c->tmpa[i], c->tmpb[i]);
-    *scale = speed ? c->mp.cr : c->lat.a;
+    *scale = speed ? c->der.mp.cr : c->lat.a;
     *label = speed ? "|v| / c_r" : "|u| / a";
     return ERR_OK;
 }
@@ -114,7 +115,7 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
     frames_set_field(&c->fb, &c->lat, c->field);
     if ((rc = frames_set_broken(&c->fb, &c->lat, e)))
         return rc;
-    *f = frames_frame(&c->fb, &c->s, scale, c->mp.cl, c->mp.cs, si->t, si->tn);
+    *f = frames_frame(&c->fb, &c->s, scale, c->der.mp.cl, c->der.mp.cs, si->t, si->tn);
     f->field.label = label;
     if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min"))
         f->field.limits = RENDER_LIMITS_AUTO;
@@ -141,7 +142,7 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
             rc = snap_read(h5, "static/sigma_max", SNAP_F32, c.field, c.lat.n, e);
         if (!rc) {
             frames_set_field(&c.fb, &c.lat, c.field);
-            render_frame f = frames_frame(&c.fb, &c.s, c.s.material.rho * c.mp.cr * c.mp.cr, 0, 0, 0, 0);
+            render_frame f = frames_frame(&c.fb, &c.s, c.der.rho_cr2, 0, 0, 0, 0);
             f.fronts = false;
             f.show_time = false;
             f.title = "residual stress after static equilibration";

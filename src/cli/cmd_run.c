@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "derive.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
@@ -416,14 +417,13 @@ int cmd_check(int argc, char **argv)
     if ((rc0 = load_scene(&a, &s)))
         return rc0;
     err_t e = {0};
-    material_props mp;
-    if (material_derive(&s.material, &mp, &e)) {
+    derived_t d;
+    if (derive_scene(&s, &d, &e)) {
         cli_print_error(&e);
         return 2;
     }
+    const material_props *mp = &d.mp;
     scene_write_yaml(&s, stdout);
-    double kn, kt;
-    material_bond_stiffness(&mp, s.lattice.a, &kn, &kt);
     size_t n = lattice_count_nodes(&s);
     lattice_t lat;
     size_t nb = 0;
@@ -431,25 +431,19 @@ int cmd_check(int argc, char **argv)
         nb = lat.nbonds;
         lattice_destroy(&lat);
     }
-    double wmax = material_omega_max(kn, kt), dt = s.dynamics.dt_factor * s.lattice.a / mp.cr;
     printf("derived:\n");
-    printf("  lambda_Pa: %.6g\n  mu_Pa: %.6g\n  kappa_Pa: %.6g\n", mp.lambda, mp.mu, mp.kappa);
+    printf("  lambda_Pa: %.6g\n  mu_Pa: %.6g\n  kappa_Pa: %.6g\n", mp->lambda, mp->mu, mp->kappa);
     printf("  c_l: %.6f   # m/s\n  c_s: %.6f   # m/s\n  c_r: %.6f   # m/s\n  c_r_over_c_s: %.6f\n",
-           mp.cl, mp.cs, mp.cr, mp.eta);
-    printf("  k_n: %.6g   # 1/s^2\n  k_t: %.6g   # 1/s^2\n", kn, kt);
-    printf("  rho_cr2_Pa: %.6g   # stress unit of the normalised output\n", s.material.rho * mp.cr * mp.cr);
+           mp->cl, mp->cs, mp->cr, mp->eta);
+    printf("  k_n: %.6g   # 1/s^2\n  k_t: %.6g   # 1/s^2\n", d.kn, d.kt);
+    printf("  rho_cr2_Pa: %.6g   # stress unit of the normalised output\n", d.rho_cr2);
     printf("  nodes: %zu\n  bonds: %zu\n", n, nb);
-    printf("  node_area_m2: %.6g\n", 0.86602540378443864676 * s.lattice.a * s.lattice.a);
+    printf("  node_area_m2: %.6g\n", d.node_area);
     if (s.dynamics.on) {
-        double per = 2.0 * dt * mp.cr / s.plate.size;
-        printf("  dt_s: %.6g\n  dt_max_s: %.6g   # Verlet limit 2/omega_max\n  dt_factor_max: %.6f\n", dt,
-               2.0 / wmax, 2.0 / wmax * mp.cr / s.lattice.a);
-        printf("  steps: %.0f\n  zeta_per_s: %.6g\n", ceil(s.dynamics.t_end / per - 1e-9),
-               s.dynamics.zeta * 2.0 * mp.cr / s.plate.size);
-        if (dt >= 2.0 / wmax) {
-            err_set_at(&e, ERR_DT_UNSTABLE, s.path, 0, "dynamics.dt_factor",
-                       "dt_factor %.4g is beyond the Verlet stability limit %.4f", s.dynamics.dt_factor,
-                       2.0 / wmax * mp.cr / s.lattice.a);
+        printf("  dt_s: %.6g\n  dt_max_s: %.6g   # Verlet limit 2/omega_max\n  dt_factor_max: %.6f\n", d.dt,
+               d.dt_max, d.dt_factor_max);
+        printf("  steps: %lld\n  zeta_per_s: %.6g\n", (long long)d.steps, d.zeta_per_s);
+        if (derive_check_dt(&s, &d, &e)) {
             cli_print_error(&e);
             return 2;
         }

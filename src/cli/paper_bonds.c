@@ -286,19 +286,18 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
 
     /* the same scene, ending just after the window's last break, without outputs */
     scene_t s = in->scene;
-    material_props mp;
-    if ((rc = material_derive(&s.material, &mp, e))) {
+    derived_t der;
+    if ((rc = derive_scene(&s, &der, e))) {
         free(c.wb);
         return rc;
     }
-    double per = 2.0 * s.dynamics.dt_factor * s.lattice.a / mp.cr * mp.cr / s.plate.size;
-    s.dynamics.t_end = (double)(c.f1 + 1) * per;
+    s.dynamics.t_end = (double)(c.f1 + 1) * der.tn_per_step;
     s.output.n_times = 0;
     s.output.dt_snap = 0;
     s.output.fields_static = false;
     s.analysis.on = false;
     c.s = &in->scene;
-    c.rho_cr2 = s.material.rho * mp.cr * mp.cr;
+    c.rho_cr2 = der.rho_cr2;
     c.sat = s.material.E * s.fracture.eps_b / c.rho_cr2;
     c.bonds = malloc((c.nwb + 1) * sizeof *c.bonds);
     c.labels = malloc((c.nwb + 1) * sizeof *c.labels);
@@ -357,7 +356,7 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
                 for (size_t q = 0; q < c.nwb; q++)
                     if (c.wb[q].label == l)
                         fprintf(f, "%d,%lld,%lld,%.6f,%.5f,%.5f\n", l, (long long)c.wb[q].bond,
-                                (long long)c.wb[q].step, (double)c.wb[q].step * per, c.wb[q].xm * 1e3,
+                                (long long)c.wb[q].step, (double)c.wb[q].step * der.tn_per_step, c.wb[q].xm * 1e3,
                                 c.wb[q].ym * 1e3);
             rc = outfile_close(f, csv, e);
         }
