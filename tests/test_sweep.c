@@ -139,7 +139,8 @@ static void two_spacings(void)
     static const char *need[] = {"lattice.a_m", "run", "status", "exit", "error", "wall_s", "peak_MB",
                                  "static_s", "dynamic_s", "static_cached", "nodes", "sigma_e_max_MPa",
                                  "fragments", "A_mean_mm2", "b_per_mm2", "Nc_0.25", "Nc_0.45", "Nc_0.75",
-                                 "t_last_break", "broken_bonds", "budget_residual", "rel_fragments",
+                                 "t_last_break", "broken_bonds", "broken_per_mm2", "crack_mm_per_mm2",
+                                 "primary_cracks", "branches", "v_over_cr_median", "budget_residual", "rel_fragments",
                                  "rel_sigma_e_max_MPa", "rel_broken_bonds"};
     int missing = 0;
     for (size_t k = 0; k < sizeof need / sizeof need[0]; k++)
@@ -160,6 +161,19 @@ static void two_spacings(void)
         t_check(num(&t, r, "fragments") >= 1 && num(&t, r, "broken_bonds") > 0 && isfinite(num(&t, r, "t_last_break")),
                 "fracture metrics are read", "row %d: %g fragments, %g broken bonds", r, num(&t, r, "fragments"),
                 num(&t, r, "broken_bonds"));
+    }
+    /* the 60 mm square less the 2.4 mm hole */
+    double area = 3600.0 - M_PI * 1.2 * 1.2;
+    for (int r = 0; r < 2; r++) {
+        double nb = num(&t, r, "broken_bonds"), d = num(&t, r, "broken_per_mm2"), a_mm = r ? 0.8 : 0.6;
+        t_check(fabs(d * area - nb) <= 1e-6 * nb, "broken_per_mm2 is the broken bonds over the plate less the hole",
+                "row %d: %g x %g mm^2 against %g", r, d, area, nb);
+        t_check(fabs(num(&t, r, "crack_mm_per_mm2") - d * a_mm / 2) <= 1e-9 * d,
+                "crack_mm_per_mm2 counts a/2 of crack per broken bond", "row %d: %g against %g", r,
+                num(&t, r, "crack_mm_per_mm2"), d * a_mm / 2);
+        t_check(num(&t, r, "primary_cracks") >= 0 && num(&t, r, "branches") >= 0,
+                "the crack counts of the analysis are read", "row %d: %g primary, %g branches", r,
+                num(&t, r, "primary_cracks"), num(&t, r, "branches"));
     }
     t_check(num(&t, 1, "nodes") < num(&t, 0, "nodes"), "the coarser spacing has fewer nodes", "%g < %g",
             num(&t, 1, "nodes"), num(&t, 0, "nodes"));

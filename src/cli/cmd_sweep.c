@@ -59,7 +59,9 @@ static const char sweep_help[] =
     "  WAVES    cP_over_cl, cS_over_cs: P and S front speeds fitted to the velocity\n"
     "           snapshots (added at 2tc_r/L = 0.05 ... 0.45) against c_l and c_s\n"
     "  FRACTURE fragments, A_mean_mm2, b_per_mm2, Nc_0.25, Nc_0.45, Nc_0.75 (N_c at\n"
-    "           2r/L), t_last_break, broken_bonds\n"
+    "           2r/L), t_last_break, broken_bonds, broken_per_mm2 (over the plate's area\n"
+    "           less the hole), crack_mm_per_mm2 (a/2 of crack per broken bond, over the\n"
+    "           same area), primary_cracks, branches, v_over_cr_median\n"
     "  CRACKS   crack_c6, crack_r6, crack_c4: six-fold moments of the directions of broken\n"
     "           bonds within 5 mm of the impact point relative to the lattice, and the\n"
     "           four-fold one relative to the plate; DIR/crack_angles.csv has histograms\n"
@@ -85,7 +87,7 @@ static const char sweep_help[] =
 
 /* --- the metrics ------------------------------------------------------------------------ */
 
-typedef enum { SRC_SUMMARY, SRC_DISK, SRC_WAVES, SRC_CRACKS, SRC_NC } metric_src;
+typedef enum { SRC_SUMMARY, SRC_DISK, SRC_WAVES, SRC_CRACKS, SRC_NC, SRC_AREA } metric_src;
 
 typedef struct metric_def {
     const char *name;  /* column name, with its unit */
@@ -116,6 +118,11 @@ static const metric_def METRICS[] = {
     {"Nc_0.75", "FRACTURE", SRC_NC, "0.75", true, true},
     {"t_last_break", "FRACTURE", SRC_SUMMARY, "analysis.t_last_break", true, true},
     {"broken_bonds", "FRACTURE", SRC_SUMMARY, "dynamic.bonds_broken", true, true},
+    {"broken_per_mm2", "FRACTURE", SRC_AREA, "bonds", true, true},
+    {"crack_mm_per_mm2", "FRACTURE", SRC_AREA, "length", true, true},
+    {"primary_cracks", "FRACTURE", SRC_SUMMARY, "analysis.primary_cracks", true, true},
+    {"branches", "FRACTURE", SRC_SUMMARY, "analysis.branches", true, true},
+    {"v_over_cr_median", "FRACTURE", SRC_SUMMARY, "analysis.v_over_cr_median", true, true},
     {"crack_c6", "CRACKS", SRC_CRACKS, "c6", false, true},
     {"crack_r6", "CRACKS", SRC_CRACKS, "r6", false, true},
     {"crack_c4", "CRACKS", SRC_CRACKS, "c4", false, true},
@@ -435,6 +442,22 @@ static double nc_at(const char *dir, double want)
     return best;
 }
 
+/* The plate's area less the hole (mm^2) and the spacing (mm), from the run's own scene.yaml;
+ * false when it cannot be read. */
+static bool run_area(const char *dir, double *area_mm2, double *a_mm)
+{
+    char path[1500];
+    snprintf(path, sizeof path, "%s/scene.yaml", dir);
+    scene_t s;
+    err_t e = {0};
+    if (scene_load(&s, path, NULL, 0, &e) != ERR_OK)
+        return false;
+    double L = s.plate.size * 1e3, d = s.impact.on ? s.impact.hole_diameter * 1e3 : 0.0;
+    *area_mm2 = (s.plate.shape == PLATE_DISK ? M_PI * L * L / 4.0 : L * L) - M_PI * d * d / 4.0;
+    *a_mm = s.lattice.a * 1e3;
+    return *area_mm2 > 0;
+}
+
 static void note_error(run_row *r, const char *what, const err_t *e)
 {
     char buf[1200];
@@ -524,6 +547,12 @@ static void measure(const sweep *w, run_row *r, FILE *angles)
         case SRC_NC:
             r->m[i] = nc_at(dir, atof(m->path));
             break;
+        case SRC_AREA: {
+            double nb, area, a_mm;
+            if (js && summary_get_num(js, "dynamic.bonds_broken", &nb) && run_area(dir, &area, &a_mm))
+                r->m[i] = nb / area * (!strcmp(m->path, "length") ? a_mm / 2.0 : 1.0);
+            break;
+        }
         }
     }
     free(js);
@@ -687,8 +716,62 @@ static err_code plot_metric(const sweep *w, const char *name, const double *y, e
     bool ylog = ypos && hi / lo >= 10.0;
     char stem[1400], title[256];
     plot_err pe = {0};
-    /* against wall time */
-    {
+    /* against wall time; with a resolution key and other keys, one line per combination of
+     * the others through the resolution's values, each point labelled by its value */
+    int kres = -1;
+    for (int k = 0; k < w->nvary && kres < 0; k++)
+        if (w->nvary > 1 && finer_sign(w->v[k].key) && w->v[k].numeric)
+            kres = k;
+    if (kres >= 0) {
+        plot_desc d = {.width = 520, .height = 300, .xlabel = "wall time (s)", .ylabel = name,
+                       .xscale = PLOT_LOG10, .yscale = ypos ? PLOT_LOG10 : PLOT_LINEAR, .grid = true,
+                       .legend = PLOT_LEGEND_OUTSIDE};
+        snprintf(title, sizeof title, "%s against cost", name);
+        d.title = title;
+        plot_fig *f = plot_create(&d);
+        bool *done_row = f ? calloc((size_t)n, sizeof *done_row) : NULL;
+        if (!done_row) {
+            plot_destroy(f);
+            rc = err_set(e, ERR_NOMEM, "no memory for plots");
+            goto done;
+        }
+        int series = 0;
+        for (int i = 0; i < n; i++) {
+            if (done_row[i])
+                continue;
+            int m = 0;
+            for (int j = 0; j < w->v[kres].nv; j++)
+                for (int q = i; q < n; q++) {
+                    bool same = w->rows[q].idx[kres] == j;
+                    for (int o = 0; o < w->nvary && same; o++)
+                        if (o != kres && w->rows[q].idx[o] != w->rows[i].idx[o])
+                            same = false;
+                    if (!same)
+                        continue;
+                    done_row[q] = true;
+                    if (isfinite(y[q]) && w->rows[q].wall_s > 0 && (!ypos || y[q] > 0)) {
+                        wt[m] = w->rows[q].wall_s, yv[m] = y[q];
+                        snprintf(lab[m], sizeof lab[m], "%s", w->v[kres].val[j]);
+                        labp[m] = lab[m];
+                        m++;
+                    }
+                }
+            char slab[160];
+            run_label(w, &w->rows[i], slab, sizeof slab, kres);
+            plot_style st = {.label = slab, .color = 1u + (unsigned)(series++ % PLOT_PALETTE_SIZE),
+                             .marker = PLOT_MARKER_CIRCLE};
+            plot_line(f, wt, yv, (size_t)m, &st);
+            st.label = NULL;
+            plot_labels(f, wt, yv, labp, (size_t)m, &st);
+        }
+        free(done_row);
+        snprintf(stem, sizeof stem, "%s/plots/%s_vs_wall", w->out, name);
+        if (plot_save(f, stem, PLOT_PNG, &pe) != PLOT_ERR_OK)
+            rc = err_set(e, ERR_PLOT, "%s", pe.msg);
+        plot_destroy(f);
+        if (rc)
+            goto done;
+    } else {
         plot_desc d = {.width = 400, .height = 300, .title = NULL, .xlabel = "wall time (s)", .ylabel = name,
                        .xscale = PLOT_LOG10, .yscale = ypos ? PLOT_LOG10 : PLOT_LINEAR, .grid = true,
                        .legend = PLOT_LEGEND_NONE};
