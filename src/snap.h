@@ -11,13 +11,13 @@
  *   /lattice/node_id    int64 [n]        0 .. n-1: the point-cloud connectivity of the XDMF sidecar
  *   /breaks             compound, extendible, one row per broken bond (break_rec below)
  *   /series             compound, extendible, one row per series sample (series_rec below)
- *   /snapshots/NNNNNN   group per snapshot (NNNNNN = step), attributes step, t, tn:
+ *   /snapshots/NNNNNN   group per snapshot (NNNNNN = step), attributes step, t, tn, V0:
  *       ux, uy, vx, vy            float64 [n]  displacement (m), velocity (m/s)
- *       ux_prev, uy_prev          float64 [n]  displacement one step earlier (restart)
- *       fcx, fcy                  float64 [n]  constant loads per unit mass (restart)
  *       sigma_max, sigma_min      float32 [n]  principal residual stresses, Pa
  *       sigma_angle               float32 [n]  angle of sigma_max to the plate x axis, rad
  *       bond_state                uint8 [3n]
+ *       state/                    the rest of the restart point (step_save): ux_prev, uy_prev,
+ *                                 fcx, fcy, fex, fey, and ux, uy on a rotated lattice
  */
 #ifndef RUPERT_SNAP_H
 #define RUPERT_SNAP_H

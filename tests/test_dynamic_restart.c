@@ -1,6 +1,7 @@
 /* test_dynamic_restart.c: a run of N steps equals N/2 steps + restart + N/2 steps, bit for
  * bit (snapshot fields, restart state, break log, time series), in both crack-face
- * readings; a restart from a step without a snapshot is refused. */
+ * readings and on a rotated lattice (whose restart state keeps its own u_n); each array of a
+ * snapshot is stored once; a restart from a step without a snapshot is refused. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,29 +23,43 @@ static const char *tmpdir(void)
     return mkdtemp(buf[k]);
 }
 
-/* Fields of a snapshot group and their element sizes. */
+/* Fields of a snapshot group and their element sizes: study_only under crack_faces: study,
+ * rotated_only on a rotated lattice (u_n in the lattice frame). */
 static const struct {
     const char *name;
     size_t size, per_node;
-    bool study_only;
+    bool study_only, rotated_only;
 } fields[] = {
-    {"ux", 8, 1, false},          {"uy", 8, 1, false},          {"vx", 8, 1, false},
-    {"vy", 8, 1, false},          {"sigma_max", 4, 1, false},   {"sigma_min", 4, 1, false},
-    {"sigma_angle", 4, 1, false}, {"bond_state", 1, 3, false},  {"state/ux", 8, 1, false},
-    {"state/uy", 8, 1, false},    {"state/ux_prev", 8, 1, false}, {"state/uy_prev", 8, 1, false},
-    {"state/bond_state", 1, 3, false}, {"state/fcx", 8, 1, false}, {"state/fcy", 8, 1, false},
-    {"state/fex", 8, 1, true},    {"state/fey", 8, 1, true},
+    {"ux", 8, 1, false, false},           {"uy", 8, 1, false, false},
+    {"vx", 8, 1, false, false},           {"vy", 8, 1, false, false},
+    {"sigma_max", 4, 1, false, false},    {"sigma_min", 4, 1, false, false},
+    {"sigma_angle", 4, 1, false, false},  {"bond_state", 1, 3, false, false},
+    {"state/ux_prev", 8, 1, false, false}, {"state/uy_prev", 8, 1, false, false},
+    {"state/fcx", 8, 1, false, false},    {"state/fcy", 8, 1, false, false},
+    {"state/fex", 8, 1, true, false},     {"state/fey", 8, 1, true, false},
+    {"state/ux", 8, 1, false, true},      {"state/uy", 8, 1, false, true},
 };
+#define NFIELDS (sizeof fields / sizeof fields[0])
+
+/* True when dataset /snapshots/step/name exists. */
+static bool has_field(const char *path, int64_t step, const char *name)
+{
+    char d[256];
+    size_t len;
+    err_t e = {0};
+    snprintf(d, sizeof d, "snapshots/%06lld/%s", (long long)step, name);
+    return snap_dataset_length(path, d, &len, &e) == ERR_OK;
+}
 
 /* Compares every field of snapshot `step` of two run.h5 files byte for byte; returns the
  * number of fields that differ or cannot be read. */
-static int compare_snapshot(const char *pa, const char *pb, int64_t step, size_t n, bool study, char *which,
-                            size_t wlen)
+static int compare_snapshot(const char *pa, const char *pb, int64_t step, size_t n, bool study, bool rotated,
+                            char *which, size_t wlen)
 {
     int bad = 0;
     which[0] = '\0';
-    for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
-        if (fields[k].study_only && !study)
+    for (size_t k = 0; k < NFIELDS; k++) {
+        if ((fields[k].study_only && !study) || (fields[k].rotated_only && !rotated))
             continue;
         size_t cnt = n * fields[k].per_node;
         void *a = malloc(cnt * fields[k].size), *b = malloc(cnt * fields[k].size);
@@ -74,14 +89,15 @@ static int compare_snapshot(const char *pa, const char *pb, int64_t step, size_t
     return bad;
 }
 
-static void restart(const char *faces)
+static void restart(const char *faces, double angle)
 {
-    char text[512];
+    char text[512], lab[64];
+    snprintf(lab, sizeof lab, "crack_faces %s, lattice.angle %g", faces, angle);
     snprintf(text, sizeof text,
-             "plate: {shape: square, size: 0.06}\nlattice: {a: 6.0e-4}\n"
+             "plate: {shape: square, size: 0.06}\nlattice: {a: 6.0e-4, angle: %g}\n"
              "prestress: {eps0: 0.002, m: 5}\nimpact: {udot_r: 15}\n"
              "fracture: {eps_b: 0.003, crack_faces: %s, eps_b_scatter: 0.05}\n"
-             "dynamics: {dt_factor: 0.45, zeta: 0.1, t_end: 1, series_every: 7}\n", faces);
+             "dynamics: {dt_factor: 0.45, zeta: 0.1, t_end: 1, series_every: 7}\n", angle, faces);
     scene_t s;
     err_t e = {0};
     if (scene_load_text(&s, text, strlen(text), "test", NULL, 0, &e)) {
@@ -100,7 +116,7 @@ static void restart(const char *faces)
     run_result ra, rb;
     err_code rc = run_scene(&s, &oa, &ra, &e);
     char name[200];
-    snprintf(name, sizeof name, "crack_faces %s: the whole run (%d steps) runs", faces, N);
+    snprintf(name, sizeof name, "%s: the whole run (%d steps) runs", lab, N);
     if (!t_check(rc == ERR_OK && ra.steps == N, name, "%s, %lld steps", rc ? e.msg : "ok", (long long)ra.steps)) {
         run_result_free(&ra);
         return;
@@ -110,19 +126,32 @@ static void restart(const char *faces)
     snprintf(pb, sizeof pb, "%s/run.h5", db);
     run_opts ob = {.out_dir = db, .restart_h5 = pa, .restart_step = N / 2};
     rc = run_scene(&s, &ob, &rb, &e);
-    snprintf(name, sizeof name, "crack_faces %s: the restart from step %d runs to step %d", faces, N / 2, N);
+    snprintf(name, sizeof name, "%s: the restart from step %d runs to step %d", lab, N / 2, N);
     if (!t_check(rc == ERR_OK && rb.steps == N, name, "%s, %lld steps", rc ? e.msg : "ok", (long long)rb.steps)) {
         run_result_free(&ra), run_result_free(&rb);
         return;
     }
     size_t n = ra.nodes;
-    bool study = !strcmp(faces, "study");
+    bool study = !strcmp(faces, "study"), rotated = angle != 0;
     char which[512];
-    int bad = compare_snapshot(pa, pb, N / 2, n, study, which, sizeof which);
-    snprintf(name, sizeof name, "crack_faces %s: the restart point re-written at step %d is bit-identical", faces, N / 2);
+    /* One copy of each array: the restart state holds no field the snapshot group has. */
+    int present = 0, extra = 0;
+    for (size_t k = 0; k < NFIELDS; k++) {
+        bool want = (!fields[k].study_only || study) && (!fields[k].rotated_only || rotated);
+        bool has = has_field(pa, N / 2, fields[k].name);
+        present += want && has;
+        extra += has && !want;
+    }
+    const char *dups[] = {"state/bond_state", rotated ? "state/none" : "state/ux", rotated ? "state/none" : "state/uy"};
+    for (int k = 0; k < 3; k++)
+        extra += has_field(pa, N / 2, dups[k]);
+    snprintf(name, sizeof name, "%s: the snapshot holds each array once", lab);
+    t_check(extra == 0 && present > 0, name, "%d arrays as expected, %d not expected", present, extra);
+    int bad = compare_snapshot(pa, pb, N / 2, n, study, rotated, which, sizeof which);
+    snprintf(name, sizeof name, "%s: the restart point re-written at step %d is bit-identical", lab, N / 2);
     t_check(bad == 0, name, "%d differ:%s", bad, which);
-    bad = compare_snapshot(pa, pb, N, n, study, which, sizeof which);
-    snprintf(name, sizeof name, "crack_faces %s: final snapshot (fields, restart state, accounts) bit-identical", faces);
+    bad = compare_snapshot(pa, pb, N, n, study, rotated, which, sizeof which);
+    snprintf(name, sizeof name, "%s: final snapshot (fields, restart state, accounts) bit-identical", lab);
     t_check(bad == 0, name, "%d differ:%s", bad, which);
 
     break_rec *ba = NULL, *bb = NULL;
@@ -132,18 +161,18 @@ static void restart(const char *faces)
     size_t before = 0;
     for (size_t k = 0; k < nba; k++)
         before += ba[k].step < N / 2;
-    snprintf(name, sizeof name, "crack_faces %s: break logs bit-identical", faces);
+    snprintf(name, sizeof name, "%s: break logs bit-identical", lab);
     t_check(nba == nbb && nba > 0 && !memcmp(ba, bb, nba * sizeof *ba), name, "%zu and %zu breaks", nba, nbb);
-    snprintf(name, sizeof name, "crack_faces %s: bonds break in both halves (the comparison is not vacuous)", faces);
+    snprintf(name, sizeof name, "%s: bonds break in both halves (the comparison is not vacuous)", lab);
     t_check(before > 0 && before < nba, name, "%zu before step %d, %zu after", before, N / 2, nba - before);
 
     series_rec *sa = NULL, *sb = NULL;
     size_t nsa = 0, nsb = 0;
     snap_read_series(pa, &sa, &nsa, &e);
     snap_read_series(pb, &sb, &nsb, &e);
-    snprintf(name, sizeof name, "crack_faces %s: time series bit-identical", faces);
+    snprintf(name, sizeof name, "%s: time series bit-identical", lab);
     t_check(nsa == nsb && nsa > 0 && !memcmp(sa, sb, nsa * sizeof *sa), name, "%zu and %zu rows", nsa, nsb);
-    printf("crack_faces %s: %zu breaks (%zu before the restart), %zu series rows, budget %.3g and %.3g\n", faces,
+    printf("%s: %zu breaks (%zu before the restart), %zu series rows, budget %.3g and %.3g\n", lab,
            nba, before, nsa, ra.budget_residual, rb.budget_residual);
     free(ba), free(bb), free(sa), free(sb);
     run_result_free(&ra), run_result_free(&rb);
@@ -153,19 +182,20 @@ static void restart(const char *faces)
     run_opts oc = {.out_dir = dc, .restart_h5 = pa, .restart_step = N / 2 + 1};
     run_result rcr;
     rc = run_scene(&s, &oc, &rcr, &e);
-    snprintf(name, sizeof name, "crack_faces %s: a restart from a step without a snapshot is refused", faces);
+    snprintf(name, sizeof name, "%s: a restart from a step without a snapshot is refused", lab);
     t_check(rc == ERR_RESTART, name, "%s", e.msg);
     /* The refusal passes on the reader's cause: the dataset it did not find. */
     char want[128];
-    snprintf(want, sizeof want, "has no dataset /snapshots/%06d/state/ux", N / 2 + 1);
-    snprintf(name, sizeof name, "crack_faces %s: the refusal names the missing restart dataset", faces);
+    snprintf(want, sizeof want, "has no dataset /snapshots/%06d/state/ux_prev", N / 2 + 1);
+    snprintf(name, sizeof name, "%s: the refusal names the missing restart dataset", lab);
     t_check(strstr(e.msg, want) != NULL, name, "message \"%s\", expected to contain \"%s\"", e.msg, want);
     run_result_free(&rcr);
 }
 
 int main(void)
 {
-    restart("free");
-    restart("study");
+    restart("free", 0);
+    restart("study", 0);
+    restart("study", 30);
     return t_done();
 }
