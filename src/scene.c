@@ -378,14 +378,22 @@ done:
 typedef enum { T_DOUBLE, T_INT, T_U64, T_BOOL, T_ENUM, T_WORD, T_STRING, T_TIMES, T_RANGE, T_WINDOW } ktype;
 enum { F_REQ = 1, F_LO_OPEN = 2, F_HI_OPEN = 4, F_EVEN = 8, F_NORANGE = 16 };
 
+/* One row per key: the parser, the defaults, the range checks, the YAML writer and the key
+ * tables of docs/scenes.md all read it (scene_key_doc writes a row as docs/scenes.md shows
+ * it, and test_scene fails when the two disagree).  Adding a key is one row here, its
+ * field in scene_t, and its use. */
 typedef struct keydef {
-    const char *path;
+    const char *path;         /* dotted key path */
     ktype type;
-    size_t off, size;
+    size_t off, size;         /* the scene_t field it fills */
     const char *const *words; /* T_ENUM: index = value; T_WORD: allowed words */
-    double lo, hi;
+    double lo, hi;            /* T_DOUBLE, T_INT: the range, closed unless flags open it */
     unsigned flags;
-    const char *unit; /* and meaning, for messages */
+    const char *unit;         /* unit as docs show it, "-" for none */
+    const char *def;          /* default as YAML text; NULL: required, or not set */
+    const char *shown;        /* the default as docs show it, when not def itself */
+    const char *note;         /* appended to the range text: checks beyond [lo, hi] */
+    const char *meaning;      /* what the key does */
 } keydef;
 
 typedef struct secdef {
@@ -407,83 +415,154 @@ static const char *const w_preset[] = {"ultrafast", "superfast", "veryfast", "fa
 
 #define OFF(f) offsetof(scene_t, f)
 #define SZ(f) sizeof(((scene_t *)0)->f)
-#define D(p, f, lo, hi, fl, u) {p, T_DOUBLE, OFF(f), SZ(f), NULL, lo, hi, fl, u}
-#define I(p, f, lo, hi, fl, u) {p, T_INT, OFF(f), SZ(f), NULL, lo, hi, fl, u}
-#define B(p, f) {p, T_BOOL, OFF(f), SZ(f), NULL, 0, 0, 0, "true or false"}
-#define E(p, f, w) {p, T_ENUM, OFF(f), SZ(f), w, 0, 0, 0, ""}
-#define W(p, f, w) {p, T_WORD, OFF(f), SZ(f), w, 0, 0, 0, ""}
-#define S(p, f) {p, T_STRING, OFF(f), SZ(f), NULL, 0, 0, 0, "text"}
+#define K(p, t, f) .path = p, .type = t, .off = OFF(f), .size = SZ(f)
 #define INF INFINITY
 
 static const keydef keys[] = {
-    S("scene.name", name),
-    S("scene.description", description),
-    D("material.E", material.E, 0, INF, F_NORANGE, "Pa"),
-    D("material.nu", material.nu, 0, INF, F_NORANGE, ""),
-    D("material.rho", material.rho, 0, INF, F_NORANGE, "kg/m^3"),
-    E("material.plane", material.plane, w_plane),
-    E("plate.shape", plate.shape, w_shape),
-    D("plate.size", plate.size, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m"),
-    D("lattice.a", lattice.a, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m"),
-    D("lattice.angle", lattice.angle_deg, -360, 360, 0, "degrees"),
-    E("prestress.profile", prestress.profile, w_profile),
-    D("prestress.eps0", prestress.eps0, -0.05, 0.05, F_REQ, "(strain)"),
-    D("prestress.m", prestress.m, 0, 100, F_LO_OPEN, "(exponent)"),
-    D("prestress.R_over_L", prestress.R_over_L, 0, 100, F_LO_OPEN, "(R / plate.size)"),
-    D("prestress.width", prestress.width, 0, INF, F_HI_OPEN, "m (0: plate.size / 20)"),
-    D("static.tol", statics.tol, 0, 1, F_LO_OPEN | F_HI_OPEN, "(relative residual)"),
-    I("static.max_iter", statics.max_iter, 1, 1e9, 0, "(iterations)"),
-    E("static.solver", statics.solver, w_solver),
-    D("impact.hole_diameter", impact.hole_diameter, 0, INF, F_LO_OPEN | F_HI_OPEN, "m"),
-    D("impact.udot_r", impact.udot_r, 0, INF, F_REQ | F_LO_OPEN | F_HI_OPEN, "m/s"),
-    D("fracture.eps_b", fracture.eps_b, 0, 1, F_REQ | F_LO_OPEN | F_HI_OPEN, "(strain)"),
-    E("fracture.measure", fracture.measure, w_measure),
-    E("fracture.crack_faces", fracture.faces, w_faces),
-    D("fracture.eps_b_scatter", fracture.eps_b_scatter, 0, 1, F_HI_OPEN, "(fraction of eps_b)"),
-    {"fracture.seed", T_U64, OFF(fracture.seed), SZ(fracture.seed), NULL, 0, 0, 0, "(integer)"},
-    D("dynamics.dt_factor", dynamics.dt_factor, 0, 1, F_LO_OPEN, "(dt c_r / a)"),
-    D("dynamics.zeta", dynamics.zeta, 0, 1000, 0, "(units of 2 c_r / L)"),
-    D("dynamics.t_end", dynamics.t_end, 0, 10000, F_LO_OPEN, "(2 t c_r / L)"),
-    I("dynamics.series_every", dynamics.series_every, 1, 1e9, 0, "steps"),
-    D("output.snapshot_every", output.dt_snap, 0, 10000, 0, "(2 t c_r / L, 0: none)"),
-    {"output.snapshot_times", T_TIMES, OFF(output.times), SZ(output.times), NULL, 0, 10000, 0,
-     "(2 t c_r / L)"},
-    B("output.static_h5", output.fields_static),
-    I("render.width", render.width, 16, 16384, F_EVEN, "pixels"),
-    I("render.height", render.height, 16, 16384, F_EVEN, "pixels"),
-    D("render.fps", render.fps, 0, 1000, F_LO_OPEN, "frames/s"),
-    I("render.crf", render.crf, 0, 51, 0, "(x264 quality)"),
-    I("render.every", render.every, 1, 1e9, 0, "steps"),
-    W("render.field", render.field, w_field),
-    W("render.colormap", render.colormap, w_cmap),
-    {"render.range", T_RANGE, OFF(render.vmin), 0, NULL, 0, 0, 0, "\"auto\" or [vmin, vmax]"},
-    B("render.layers.cracks", render.cracks),
-    B("render.layers.fragments", render.fragments),
-    B("render.layers.fronts", render.fronts),
-    B("render.layers.labels", render.labels),
-    B("render.layers.scalebar", render.scalebar),
-    D("render.magnify", render.magnify, 0, 1e9, 0, "(displacement factor)"),
-    {"render.window", T_WINDOW, OFF(render.window), SZ(render.window), NULL, 0, 0, 0,
-     "[x0, y0, x1, y1] m"},
-    B("render.bonds", render.bonds_view),
-    B("render.png", render.png),
-    B("render.mp4", render.mp4),
-    W("render.gl", render.gl, w_gl),
-    W("render.preset", render.preset, w_preset),
-    D("render.queue_mb", render.queue_mb, 1, 1e6, 0, "MB"),
-    D("analysis.min_fragment_area", analysis.min_fragment_area, 0, INF, F_HI_OPEN, "m^2"),
-    I("analysis.speed_window", analysis.speed_window, 1, 1e6, 0, "bonds"),
-    I("analysis.chains", analysis.chains, 0, SCENE_MAX_CHAINS, 0, "chains"),
-    I("analysis.nc_points", analysis.nc_points, 2, 1e6, 0, "radii"),
-    B("analysis.plots", analysis.plots),
+    {K("scene.name", T_STRING, name), .unit = "-", .def = "", .note = "; letters, digits, `._-`",
+     .shown = "file name without extension",
+     .meaning = "run name and output folder; **not inherited** from a base file"},
+    {K("scene.description", T_STRING, description), .unit = "-", .def = "", .shown = "empty",
+     .meaning = "one line saying what the scene is for"},
+    {K("material.E", T_DOUBLE, material.E), .lo = 0, .hi = INF, .flags = F_NORANGE, .unit = "Pa",
+     .def = "70e9", .note = "> 0", .meaning = "Young's modulus"},
+    {K("material.nu", T_DOUBLE, material.nu), .lo = 0, .hi = INF, .flags = F_NORANGE, .unit = "-",
+     .def = "0.2",
+     .note = "(-1, 0.5) and `k_t >= 0`: `nu <= 1/4` (plane strain), `nu <= 1/3` (plane stress)",
+     .meaning = "Poisson's ratio; outside the `k_t >= 0` range the network is unstable ([model "
+                "§2](model.md#2-the-lattice))"},
+    {K("material.rho", T_DOUBLE, material.rho), .lo = 0, .hi = INF, .flags = F_NORANGE,
+     .unit = "kg/m^3", .def = "2500", .note = "> 0", .meaning = "density"},
+    {K("material.plane", T_ENUM, material.plane), .words = w_plane, .unit = "-", .def = "strain",
+     .meaning = "plane condition for the 2D Lamé constants"},
+    {K("plate.shape", T_ENUM, plate.shape), .words = w_shape, .unit = "-", .def = "square",
+     .meaning = "outline of the plate"},
+    {K("plate.size", T_DOUBLE, plate.size), .lo = 0, .hi = INF,
+     .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "m",
+     .meaning = "side of the square, or diameter of the disk (`L`)"},
+    {K("lattice.a", T_DOUBLE, lattice.a), .lo = 0, .hi = INF, .flags = F_REQ | F_LO_OPEN | F_HI_OPEN,
+     .unit = "m", .note = ", `<= plate.size / 4`, and the lattice must fit in memory",
+     .meaning = "bond spacing"},
+    {K("lattice.angle", T_DOUBLE, lattice.angle_deg), .lo = -360, .hi = 360, .unit = "degrees",
+     .def = "0",
+     .meaning = "rotation of the lattice relative to the plate (mesh-independence studies)"},
+    {K("prestress.profile", T_ENUM, prestress.profile), .words = w_profile, .unit = "-",
+     .def = "study",
+     .meaning = "shape of `e(r)`: `study` = `eps0 [1 - (1 - r/R)^m]`; `uniform` = `eps0`; `power` = "
+                "`eps0 (r/R)^m`; `erfc` = `eps0 erfc((R - r)/width)`; all `eps0` beyond `R`"},
+    {K("prestress.eps0", T_DOUBLE, prestress.eps0), .lo = -0.05, .hi = 0.05, .flags = F_REQ,
+     .unit = "strain", .meaning = "maximum eigenstrain"},
+    {K("prestress.m", T_DOUBLE, prestress.m), .lo = 0, .hi = 100, .flags = F_LO_OPEN, .unit = "-",
+     .def = "5", .meaning = "profile exponent (`study`, `power`)"},
+    {K("prestress.R_over_L", T_DOUBLE, prestress.R_over_L), .lo = 0, .hi = 100, .flags = F_LO_OPEN,
+     .unit = "-", .def = "0.84", .meaning = "`R / plate.size`"},
+    {K("prestress.width", T_DOUBLE, prestress.width), .lo = 0, .hi = INF, .flags = F_HI_OPEN,
+     .unit = "m", .def = "0", .shown = "`plate.size / 20`", .note = " (0: the default)",
+     .meaning = "width of the `erfc` profile"},
+    {K("static.tol", T_DOUBLE, statics.tol), .lo = 0, .hi = 1, .flags = F_LO_OPEN | F_HI_OPEN,
+     .unit = "-", .def = "1e-10", .meaning = "relative residual at which the solve stops"},
+    {K("static.max_iter", T_INT, statics.max_iter), .lo = 1, .hi = 1e9, .unit = "-", .def = "20000",
+     .meaning = "iteration cap"},
+    {K("static.solver", T_ENUM, statics.solver), .words = w_solver, .unit = "-", .def = "pcg-mg",
+     .meaning = "conjugate gradient with multigrid, Jacobi or no preconditioner"},
+    {K("impact.hole_diameter", T_DOUBLE, impact.hole_diameter), .lo = 0, .hi = INF,
+     .flags = F_LO_OPEN | F_HI_OPEN, .unit = "m", .def = "2.4e-3",
+     .note = ", `>= a`, `< plate.size - 2 a`",
+     .meaning = "diameter `D_c` of the excised central hole"},
+    {K("impact.udot_r", T_DOUBLE, impact.udot_r), .lo = 0, .hi = INF,
+     .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "m/s", .note = ", `< c_l`",
+     .meaning = "radial speed of the driven hole edge"},
+    {K("fracture.eps_b", T_DOUBLE, fracture.eps_b), .lo = 0, .hi = 1,
+     .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "strain",
+     .note = "; must exceed the static network's largest bond strain (checked after the static stage)",
+     .meaning = "breaking strain"},
+    {K("fracture.measure", T_ENUM, fracture.measure), .words = w_measure, .unit = "-",
+     .def = "total",
+     .meaning = "strain the criterion uses: total (the study's) or elastic `eps - eps*`"},
+    {K("fracture.crack_faces", T_ENUM, fracture.faces), .words = w_faces, .unit = "-", .def = "free",
+     .meaning = "crack-face reading of [model §3c](model.md#3c-crack-faces-two-readings)"},
+    {K("fracture.eps_b_scatter", T_DOUBLE, fracture.eps_b_scatter), .lo = 0, .hi = 1,
+     .flags = F_HI_OPEN, .unit = "fraction of `eps_b`", .def = "0",
+     .meaning = "relative random scatter of each bond's `eps_b`"},
+    {K("fracture.seed", T_U64, fracture.seed), .unit = "-", .def = "1",
+     .meaning = "seed of that scatter"},
+    {K("dynamics.dt_factor", T_DOUBLE, dynamics.dt_factor), .lo = 0, .hi = 1, .flags = F_LO_OPEN,
+     .unit = "-", .def = "0.45", .note = "; the stage also refuses a `dt` beyond the Verlet limit",
+     .meaning = "`dt = dt_factor a / c_r`"},
+    {K("dynamics.zeta", T_DOUBLE, dynamics.zeta), .lo = 0, .hi = 1000, .unit = "`2 c_r / L`",
+     .def = "0.1", .meaning = "damping coefficient"},
+    {K("dynamics.t_end", T_DOUBLE, dynamics.t_end), .lo = 0, .hi = 10000, .flags = F_LO_OPEN,
+     .unit = "`2 t c_r / L`", .def = "1.2", .meaning = "end time"},
+    {K("dynamics.series_every", T_INT, dynamics.series_every), .lo = 1, .hi = 1e9, .unit = "steps",
+     .def = "10", .meaning = "steps between time-series rows"},
+    {K("output.snapshot_every", T_DOUBLE, output.dt_snap), .lo = 0, .hi = 10000,
+     .unit = "`2 t c_r / L`", .def = "0", .shown = "0 (none)",
+     .meaning = "interval between snapshots"},
+    {K("output.snapshot_times", T_TIMES, output.times), .lo = 0, .hi = 10000,
+     .unit = "`2 t c_r / L`", .def = "[]",
+     .meaning = "listed snapshot times (times after `t_end` are never reached)"},
+    {K("output.static_h5", T_BOOL, output.fields_static), .unit = "-", .def = "true",
+     .meaning = "write `static.h5`"},
+    {K("render.width", T_INT, render.width), .lo = 16, .hi = 16384, .flags = F_EVEN,
+     .unit = "pixels", .def = "1280", .meaning = "frame width"},
+    {K("render.height", T_INT, render.height), .lo = 16, .hi = 16384, .flags = F_EVEN,
+     .unit = "pixels", .def = "720", .meaning = "frame height"},
+    {K("render.fps", T_DOUBLE, render.fps), .lo = 0, .hi = 1000, .flags = F_LO_OPEN,
+     .unit = "frames/s", .def = "30", .meaning = "movie frame rate"},
+    {K("render.crf", T_INT, render.crf), .lo = 0, .hi = 51, .unit = "-", .def = "20",
+     .meaning = "x264 quality (lower is better)"},
+    {K("render.every", T_INT, render.every), .lo = 1, .hi = 1e9, .unit = "steps", .def = "10",
+     .meaning = "steps between frames"},
+    {K("render.field", T_WORD, render.field), .words = w_field, .unit = "-", .def = "sigma_max",
+     .meaning = "field shown"},
+    {K("render.colormap", T_WORD, render.colormap), .words = w_cmap, .unit = "-", .def = "auto",
+     .meaning = "colour map; `auto` resolves at load: `coolwarm` for the signed stresses, `viridis` for "
+                "`fragment`, `inferno` for `u_mag` and `speed`"},
+    {K("render.range", T_RANGE, render.vmin), .unit = "the field's normalised units", .def = "auto",
+     .meaning = "colour range"},
+    {K("render.layers.cracks", T_BOOL, render.cracks), .unit = "-", .def = "true",
+     .meaning = "draw broken bonds"},
+    {K("render.layers.fragments", T_BOOL, render.fragments), .unit = "-", .def = "false",
+     .meaning = "colour fragments"},
+    {K("render.layers.fronts", T_BOOL, render.fronts), .unit = "-", .def = "true",
+     .meaning = "draw the `c_l t` and `c_s t` wave fronts"},
+    {K("render.layers.labels", T_BOOL, render.labels), .unit = "-", .def = "true",
+     .meaning = "time and scene labels"},
+    {K("render.layers.scalebar", T_BOOL, render.scalebar), .unit = "-", .def = "true",
+     .meaning = "scale bar"},
+    {K("render.magnify", T_DOUBLE, render.magnify), .lo = 0, .hi = 1e9, .unit = "-", .def = "0",
+     .shown = "0 (undeformed)", .meaning = "displacement magnification"},
+    {K("render.window", T_WINDOW, render.window), .unit = "m from the plate centre",
+     .shown = "whole plate", .meaning = "region shown"},
+    {K("render.bonds", T_BOOL, render.bonds_view), .unit = "-", .def = "false",
+     .meaning = "draw every bond of the window (bond-level movies)"},
+    {K("render.png", T_BOOL, render.png), .unit = "-", .def = "true",
+     .meaning = "write numbered PNG frames"},
+    {K("render.mp4", T_BOOL, render.mp4), .unit = "-", .def = "true", .meaning = "write `movie.mp4`"},
+    {K("render.gl", T_WORD, render.gl), .words = w_gl, .unit = "-", .def = "osmesa",
+     .meaning = "OpenGL back end"},
+    {K("render.preset", T_WORD, render.preset), .words = w_preset, .unit = "-", .def = "ultrafast",
+     .meaning = "libx264 preset: encoder CPU against file size at the quality `render.crf` sets "
+                "(docs/rendering.md)"},
+    {K("render.queue_mb", T_DOUBLE, render.queue_mb), .lo = 1, .hi = 1e6, .unit = "MB",
+     .def = "1024",
+     .meaning = "memory for copies of the frames a run has made and the stream has not yet drawn; past "
+                "half of it the engine steps on one core fewer until the stream catches up "
+                "(docs/rendering.md, Streaming)"},
+    {K("analysis.min_fragment_area", T_DOUBLE, analysis.min_fragment_area), .lo = 0, .hi = INF,
+     .flags = F_HI_OPEN, .unit = "m^2", .def = "2e-6",
+     .meaning = "fragments smaller than this are excluded from statistics"},
+    {K("analysis.speed_window", T_INT, analysis.speed_window), .lo = 1, .hi = 1e6, .unit = "bonds",
+     .def = "10", .meaning = "sliding window of the crack-speed estimate"},
+    {K("analysis.chains", T_INT, analysis.chains), .lo = 0, .hi = SCENE_MAX_CHAINS, .unit = "-",
+     .def = "4", .meaning = "longest crack chains traced"},
+    {K("analysis.nc_points", T_INT, analysis.nc_points), .lo = 2, .hi = 1e6, .unit = "-",
+     .def = "30", .meaning = "radii on the `N_c(r)` grid"},
+    {K("analysis.plots", T_BOOL, analysis.plots), .unit = "-", .def = "true",
+     .meaning = "draw the analysis plots"},
 };
 #define NKEYS ((int)(sizeof keys / sizeof keys[0]))
-#undef D
-#undef I
-#undef B
-#undef E
-#undef W
-#undef S
+#undef K
 #undef INF
 
 static const secdef sections[] = {
@@ -544,6 +623,95 @@ static bool section_on(const scene_t *s, int si)
 
 const char *scene_key(int i) { return i >= 0 && i < NKEYS ? keys[i].path : NULL; }
 
+/* The unit for messages: empty where docs show "-". */
+static const char *unit_of(const keydef *k) { return strcmp(k->unit, "-") ? k->unit : ""; }
+
+/* A bound as docs write it: %g without the exponent's sign and padding (1e9, 1e-5). */
+static void fmt_doc_number(char *buf, size_t size, double v)
+{
+    char t[32], *e;
+    snprintf(t, sizeof t, "%g", v);
+    if ((e = strchr(t, 'e'))) {
+        char *d = e + 1;
+        bool neg = *d == '-';
+        if (*d == '+' || *d == '-')
+            d++;
+        while (*d == '0' && d[1])
+            d++;
+        snprintf(buf, size, "%.*se%s%s", (int)(e - t), t, neg ? "-" : "", d);
+    } else {
+        snprintf(buf, size, "%s", t);
+    }
+}
+
+static const char *type_doc(ktype t)
+{
+    switch (t) {
+    case T_DOUBLE: return "number";
+    case T_INT:
+    case T_U64: return "integer";
+    case T_BOOL: return "boolean";
+    case T_ENUM:
+    case T_WORD: return "word";
+    case T_STRING: return "text";
+    case T_TIMES: return "list of numbers";
+    case T_RANGE: return "`auto` or `[vmin, vmax]`";
+    case T_WINDOW: return "`[x0, y0, x1, y1]`";
+    }
+    return "?";
+}
+
+int scene_key_doc(int i, char *buf, size_t size)
+{
+    if (i < 0 || i >= NKEYS)
+        return -1;
+    const keydef *k = &keys[i];
+    char range[640] = "", def[160], lo[32], hi[32];
+    size_t n = 0;
+    switch (k->type) {
+    case T_DOUBLE:
+    case T_INT:
+        if (k->flags & F_NORANGE)
+            break;
+        fmt_doc_number(lo, sizeof lo, k->lo);
+        fmt_doc_number(hi, sizeof hi, k->hi);
+        if (isinf(k->hi))
+            n = (size_t)snprintf(range, sizeof range, "%s %s", k->flags & F_LO_OPEN ? ">" : ">=", lo);
+        else
+            n = (size_t)snprintf(range, sizeof range, "%c%s, %s%c", k->flags & F_LO_OPEN ? '(' : '[', lo,
+                                 hi, k->flags & F_HI_OPEN ? ')' : ']');
+        if (k->flags & F_EVEN)
+            n += (size_t)snprintf(range + n, sizeof range - n, ", even");
+        break;
+    case T_U64: n = (size_t)snprintf(range, sizeof range, "[0, 2^64)"); break;
+    case T_BOOL: n = (size_t)snprintf(range, sizeof range, "-"); break;
+    case T_ENUM:
+    case T_WORD:
+        for (int w = 0; k->words[w] && n < sizeof range; w++)
+            n += (size_t)snprintf(range + n, sizeof range - n, "%s`%s`", w ? ", " : "", k->words[w]);
+        break;
+    case T_STRING: n = (size_t)snprintf(range, sizeof range, "< %zu bytes", k->size); break;
+    case T_TIMES:
+        n = (size_t)snprintf(range, sizeof range, "each in [0, %g], strictly increasing, at most %d",
+                             k->hi, SCENE_MAX_TIMES);
+        break;
+    case T_RANGE: n = (size_t)snprintf(range, sizeof range, "`vmin < vmax`"); break;
+    case T_WINDOW: n = (size_t)snprintf(range, sizeof range, "`x0 < x1`, `y0 < y1`"); break;
+    }
+    if (k->note && n < sizeof range)
+        snprintf(range + n, sizeof range - n, "%s", k->note);
+    if (k->shown)
+        snprintf(def, sizeof def, "%s", k->shown);
+    else if (k->flags & F_REQ)
+        snprintf(def, sizeof def, "req.");
+    else if (k->type == T_ENUM || k->type == T_WORD || k->type == T_TIMES || k->type == T_RANGE)
+        snprintf(def, sizeof def, "`%s`", k->def);
+    else
+        snprintf(def, sizeof def, "%s", k->def ? k->def : "-");
+    return snprintf(buf, size, "| `%s` | %s | %s | %s | %s | %s |", k->path, type_doc(k->type), k->unit,
+                    def, range, k->meaning);
+}
+
 /* ---------------------------------------------------------------------------------------
  * Names. */
 
@@ -571,49 +739,37 @@ static void set_str(char *dst, size_t size, const char *src)
     snprintf(dst, size, "%s", src);
 }
 
+/* The default of one key from its row's text (numbers through strtod, as a file's are). */
+static void apply_default(scene_t *s, const keydef *k)
+{
+    char *f = (char *)s + k->off;
+    if (!k->def)
+        return; /* required, or a key that is only ever set (render.window) */
+    switch (k->type) {
+    case T_DOUBLE: *(double *)f = strtod(k->def, NULL); break;
+    case T_INT: *(int *)f = (int)strtol(k->def, NULL, 10); break;
+    case T_U64: *(uint64_t *)f = (uint64_t)strtoull(k->def, NULL, 10); break;
+    case T_BOOL: *(bool *)f = !strcmp(k->def, "true"); break;
+    case T_ENUM:
+        for (int i = 0; k->words[i]; i++)
+            if (!strcmp(k->words[i], k->def))
+                *(int *)f = i;
+        break;
+    case T_WORD:
+    case T_STRING: set_str(f, k->size, k->def); break;
+    case T_TIMES: s->output.n_times = 0; break; /* "[]" */
+    case T_RANGE: s->render.auto_range = true; break; /* "auto" */
+    case T_WINDOW: break;
+    }
+}
+
 void scene_defaults(scene_t *s)
 {
+    /* Zeroed first, padding included: two default scenes compare equal with memcmp, and
+     * every section with an on flag starts off. */
     memset(s, 0, sizeof *s);
-    /* Field by field: a struct assignment may leave padding bytes that memcmp would see. */
-    material_t g = material_glass();
-    s->material.E = g.E;
-    s->material.nu = g.nu;
-    s->material.rho = g.rho;
-    s->material.plane = g.plane;
-    s->plate.shape = PLATE_SQUARE;
-    s->prestress.profile = PROFILE_STUDY;
-    s->prestress.m = 5.0;
-    s->prestress.R_over_L = 0.84;
-    s->statics.tol = 1e-10;
-    s->statics.max_iter = 20000;
-    s->statics.solver = SOLVER_PCG_MG;
-    s->impact.hole_diameter = 2.4e-3;
-    s->fracture.measure = MEASURE_TOTAL;
-    s->fracture.faces = FACES_FREE;
-    s->fracture.seed = 1;
-    s->dynamics.dt_factor = 0.45;
-    s->dynamics.zeta = 0.1;
-    s->dynamics.t_end = 1.2;
-    s->dynamics.series_every = 10;
-    s->output.fields_static = true;
-    s->render.width = 1280;
-    s->render.height = 720;
-    s->render.fps = 30.0;
-    s->render.crf = 20;
-    s->render.every = 10;
-    set_str(s->render.field, sizeof s->render.field, "sigma_max");
-    set_str(s->render.colormap, sizeof s->render.colormap, "auto");
-    s->render.auto_range = true;
-    s->render.cracks = s->render.fronts = s->render.labels = s->render.scalebar = true;
-    s->render.png = s->render.mp4 = true;
-    set_str(s->render.gl, sizeof s->render.gl, "osmesa");
-    set_str(s->render.preset, sizeof s->render.preset, "ultrafast");
-    s->render.queue_mb = 1024; /* RENDER_QUEUE_MB */
-    s->analysis.min_fragment_area = 2e-6;
-    s->analysis.speed_window = 10;
-    s->analysis.chains = 4;
-    s->analysis.nc_points = 30;
-    s->analysis.plots = true;
+    for (int i = 0; i < NKEYS; i++)
+        apply_default(s, &keys[i]);
 }
 
 /* ---------------------------------------------------------------------------------------
@@ -1020,7 +1176,8 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
             double v = k->type == T_DOUBLE ? *(const double *)f : (double)*(const int *)f;
             if (!in_range(k, v))
                 return fail(w, s, e, ERR_SCENE_RANGE, k->path,
-                            "%g is out of range; expected a value in %s %s", v, b, k->unit);
+                            "%g is out of range; expected a value in %s%s%s", v, b,
+                            unit_of(k)[0] ? " " : "", unit_of(k));
             if ((k->flags & F_EVEN) && ((int)v & 1))
                 return fail(w, s, e, ERR_SCENE_RANGE, k->path,
                             "%g is odd; expected an even number (4:2:0 video needs even sizes)", v);
@@ -1032,7 +1189,8 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
                 double t = s->output.times[j];
                 if (!in_range(k, t))
                     return fail(w, s, e, ERR_SCENE_RANGE, k->path,
-                                "time %g is out of range; expected times in %s %s", t, b, k->unit);
+                                "time %g is out of range; expected times in %s %s", t, b,
+                                unit_of(k));
                 if (j > 0 && !(t > s->output.times[j - 1]))
                     return fail(w, s, e, ERR_SCENE_RANGE, k->path,
                                 "time %g does not follow %g; expected strictly increasing times",
@@ -1473,8 +1631,9 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
         parent_of(keys[i].path, up, sizeof up);
         if ((keys[i].flags & F_REQ) && !w.key[i].file && section_on(tmp, find_section(up)))
             rc = fail(&w, tmp, e, ERR_SCENE_MISSING, keys[i].path,
-                      "required value missing; expected '%s: <value>' %s in section '%s'",
-                      strrchr(keys[i].path, '.') + 1, keys[i].unit, up);
+                      "required value missing; expected '%s: <value>' (%s) in section '%s'",
+                      strrchr(keys[i].path, '.') + 1, unit_of(&keys[i])[0] ? unit_of(&keys[i]) : "",
+                      up);
     }
     if (!rc) {
         if (!w.key[find_key("scene.name")].file)

@@ -156,4 +156,8 @@ const char *scene_plane_name(plane_t k);
  * texts, sweeps that check a --vary key, and the test that keeps docs/scenes.md complete. */
 const char *scene_key(int i);
 
+/* Writes the i-th key's row of docs/scenes.md ("| `material.E` | number | Pa | 70e9 | ... |",
+ * without newline) into buf; returns snprintf's count, or -1 past the last key. */
+int scene_key_doc(int i, char *buf, size_t size);
+
 #endif

@@ -1,4 +1,5 @@
 /* test_scene.c: the scene loader: bad-scene corpus, --set, base files, round trip, shipped scenes. */
+#include <ctype.h>
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
@@ -400,6 +401,19 @@ static void test_shipped(void)
             "coarse-case2 is case 2 at a = 0.6 mm", "%s", "");
 }
 
+/* A table row whose first cell is a dotted key path: "| `render.width` | ...". */
+static bool key_row(const char *r)
+{
+    const char *k = r + 3, *q = k;
+    bool dot = false;
+    for (; *q && *q != '`'; q++) {
+        if (!isalnum((unsigned char)*q) && *q != '_' && *q != '.')
+            return false;
+        dot = dot || *q == '.';
+    }
+    return dot && q > k && *q == '`';
+}
+
 static void test_validate_and_docs(void)
 {
     scene_t s;
@@ -413,21 +427,39 @@ static void test_validate_and_docs(void)
     t_check(scene_validate(&s, &e) == ERR_SCENE_RANGE && !strcmp(e.key, "plate.size"),
             "scene_defaults leaves the required plate.size to be given", "%s", e.key);
 
-    /* docs/scenes.md documents every key of the schema. */
+    /* The defaults come from the schema table; the material's are the glass of material.h. */
+    material_t g = material_glass();
+    t_check(s.material.E == g.E && s.material.nu == g.nu && s.material.rho == g.rho &&
+                s.material.plane == g.plane,
+            "the schema's material defaults are material_glass()", "E %g nu %g rho %g", s.material.E,
+            s.material.nu, s.material.rho);
+
+    /* The key tables of docs/scenes.md are the schema's rows, each key once, in its order. */
     static char doc[1 << 17];
     t_read_src("docs/scenes.md", doc, sizeof doc);
-    int missing = 0, total = 0;
-    char first[128] = "";
-    for (const char *k; (k = scene_key(total)); total++) {
-        char quoted[160];
-        snprintf(quoted, sizeof quoted, "`%s`", k);
-        if (!strstr(doc, quoted)) {
-            if (!missing++)
-                snprintf(first, sizeof first, "%s", k);
+    int total = 0, differ = 0, extra = 0;
+    const char *p = doc;
+    char row[2048], first[2200] = "";
+    for (; scene_key_doc(total, row, sizeof row) >= 0; total++) {
+        /* the next row of a dotted key in the docs */
+        const char *r = p;
+        while ((r = strstr(r, "\n| `")) && !key_row(r + 1))
+            r++;
+        size_t len = r ? strcspn(r + 1, "\n") : 0;
+        if (!r || len != strlen(row) || memcmp(r + 1, row, len)) {
+            if (!differ++)
+                snprintf(first, sizeof first, "expected the row\n%s\ngot\n%.*s", row, (int)(len < 600 ? len : 600),
+                         r ? r + 1 : "(no more rows)");
         }
+        if (r)
+            p = r + 1 + len;
     }
-    t_check(total > 50 && missing == 0, "docs/scenes.md documents every schema key", "%d keys, %d missing (%s)",
-            total, missing, first);
+    for (const char *r = p; (r = strstr(r, "\n| `")); r++)
+        if (key_row(r + 1))
+            extra++;
+    t_check(total > 50 && differ == 0 && extra == 0,
+            "docs/scenes.md's key tables are the schema table, row for row", "%d keys, %d differ, %d extra: %s",
+            total, differ, extra, first);
 }
 
 int main(void)
