@@ -120,7 +120,12 @@ render_status movie_open(movie **out, const char *path, int width, int height,
         movie_free(m);
         return movie_fail(e, err, "movie %s: cannot open for writing", path);
     }
-    err = avformat_write_header(m->fmt, NULL);
+    /* the index (moov) at the front, so that the movie plays while it downloads: the muxer
+     * moves it there when the file is closed */
+    AVDictionary *mux = NULL;
+    av_dict_set(&mux, "movflags", "+faststart", 0);
+    err = avformat_write_header(m->fmt, &mux);
+    av_dict_free(&mux);
     if (err < 0) {
         movie_free(m);
         return movie_fail(e, err, "movie %s: cannot write the mp4 header", path);
