@@ -48,6 +48,8 @@ struct render_ctx {
     size_t nq, capq;
     float *segbuf;
     size_t capseg;
+    float *slv;                  /* a field on its symmetric-log axis */
+    size_t capslv;
     double prof[RENDER_PROF_PARTS]; /* ms per part, summed over frames (render_profile) */
 };
 
@@ -60,9 +62,19 @@ void render_profile(const render_ctx *r, double ms[RENDER_PROF_PARTS])
 #define BG_U8 31 /* the background grey, 0.12, as the framebuffer stores it */
 
 typedef struct limits {
-    double lo, hi;               /* displayed units */
+    double lo, hi;               /* displayed units; with symlog, on the scale's axis */
     render_cmap cmap;
+    double symlog;               /* > 0: lo and hi are sl(v) = sign(v) log10(1 + |v| / symlog) */
+    bool robust;                 /* this frame's own range (RENDER_LIMITS_ROBUST) */
+    bool show;                   /* the range is written under the colour bar */
+    double vmax;                 /* the largest |v| of the range, displayed units */
 } limits;
+
+/* The symmetric-log axis of a displayed value. */
+static double sl(double v, double c)
+{
+    return copysign(log10(1 + fabs(v) / c), v);
+}
 
 typedef struct view {
     double x0, y0, x1, y1;       /* plate window, m */
@@ -280,6 +292,7 @@ void render_destroy(render_ctx *r)
     free(r->img);
     free(r->q);
     free(r->segbuf);
+    free(r->slv);
     free(r);
 }
 
@@ -312,18 +325,72 @@ static void grid_bounds(const render_grid *g, double b[4])
 static double nice_step(double range, int target);
 static void tick_label(char *buf, size_t n, double v, double step);
 
-/* Width of the colour-bar column: the bar, its ticks and their labels, and the title. */
+#define BAR_TICKS 64
+
+/* The colour bar's ticks: values (displayed units), their positions on the bar (0 at the
+ * bottom, 1 at the top) and labels.  Linear: 1-2-5 steps; symmetric log: 0 and +-c 10^k. */
+static int bar_ticks(const limits *l, double pos[BAR_TICKS], char lab[BAR_TICKS][48])
+{
+    int n = 0;
+    double span = l->hi - l->lo;
+    if (l->symlog > 0) {
+        double c = l->symlog;
+        for (int k = 0; k < 12 && n + 3 <= BAR_TICKS; k++) {
+            double v = c * pow(10, k);
+            if (sl(v, c) > l->hi + 1e-9 * span)
+                break;
+            for (int sg = -1; sg <= 1; sg += 2) {
+                if (-sl(v, c) * sg < l->lo - 1e-9 * span)
+                    continue;
+                pos[n] = (sg * sl(v, c) - l->lo) / span;
+                tick_label(lab[n], sizeof lab[n], sg * v, v);
+                n++;
+            }
+        }
+        if (l->lo <= 0 && l->hi >= 0) {
+            pos[n] = -l->lo / span;
+            tick_label(lab[n], sizeof lab[n], 0, 1);
+            n++;
+        }
+        return n;
+    }
+    double step = nice_step(span, 5);
+    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step && n < BAR_TICKS;
+         t += step) {
+        pos[n] = (t - l->lo) / span;
+        tick_label(lab[n], sizeof lab[n], t, step);
+        n++;
+    }
+    return n;
+}
+
+/* The line under the colour bar that states the range, or "" when there is none. */
+static void bar_note(const limits *l, char *buf, size_t n)
+{
+    buf[0] = '\0';
+    if (!l->show && !l->robust)
+        return;
+    char v[48];
+    tick_label(v, sizeof v, l->vmax, l->vmax > 0 ? pow(10, floor(log10(l->vmax)) - 1) : 1);
+    snprintf(buf, n, "%s\xc2\xb1%s%s", l->robust ? "this frame " : "range ", v,
+             l->symlog > 0 ? ", log" : "");
+}
+
+/* Width of the colour-bar column: the bar, its ticks and their labels, the title and the
+ * range line. */
 static double colorbar_width(const font *fn, int fs, const limits *l, const char *label)
 {
     double w = 6 * fs;
-    double step = nice_step(l->hi - l->lo, 5);
-    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
-        char s[48];
-        tick_label(s, sizeof s, t, step);
-        w = fmax(w, 2.2 * fs + font_text_width(fn, s) + 0.5 * fs);
-    }
+    double pos[BAR_TICKS];
+    char lab[BAR_TICKS][48], note[96];
+    int n = bar_ticks(l, pos, lab);
+    for (int k = 0; k < n; k++)
+        w = fmax(w, 2.2 * fs + font_text_width(fn, lab[k]) + 0.5 * fs);
     if (label)
         w = fmax(w, font_text_width(fn, label) + 0.5 * fs);
+    bar_note(l, note, sizeof note);
+    if (note[0])
+        w = fmax(w, font_text_width(fn, note) + 0.5 * fs);
     return ceil(w);
 }
 
@@ -377,14 +444,27 @@ static void field_limits(const render_frame *f, limits *l)
 {
     const render_field *fd = &f->field;
     double scale = fd->scale != 0 ? fd->scale : 1;
+    size_t cells = (size_t)f->grid.cols * (size_t)f->grid.rows;
     l->cmap = fd->cmap;
+    l->symlog = 0;
+    l->robust = fd->limits == RENDER_LIMITS_ROBUST;
+    l->show = fd->show_range || l->robust;
     if (fd->limits == RENDER_LIMITS_FIXED) {
         l->lo = fd->vmin;
         l->hi = fd->vmax;
+    } else if (fd->limits == RENDER_LIMITS_ROBUST) {
+        render_range_sample smp = {0};
+        double q = 0;
+        if (render_range_add(&smp, fd->values, cells, scale, NULL) == RENDER_OK)
+            q = render_range_round(render_range_quantile(&smp, RENDER_RANGE_QUANTILE));
+        render_range_free(&smp);
+        l->lo = -q;
+        l->hi = q;
+        if (l->cmap == RENDER_CMAP_DEFAULT)
+            l->cmap = RENDER_CMAP_COOLWARM;
     } else {
         double lo = INFINITY, hi = -INFINITY;
-        size_t n = (size_t)f->grid.cols * (size_t)f->grid.rows;
-        for (size_t k = 0; k < n; k++) {
+        for (size_t k = 0; k < cells; k++) {
             float v = fd->values[k];
             if (isfinite(v)) {
                 lo = v < lo ? v : lo;
@@ -403,7 +483,7 @@ static void field_limits(const render_frame *f, limits *l)
     }
     if (l->cmap == RENDER_CMAP_DEFAULT)
         l->cmap = l->lo < 0 && l->hi > 0 ? RENDER_CMAP_COOLWARM : RENDER_CMAP_VIRIDIS;
-    if (l->cmap == RENDER_CMAP_COOLWARM && fd->limits != RENDER_LIMITS_FIXED) {
+    if (l->cmap == RENDER_CMAP_COOLWARM && fd->limits == RENDER_LIMITS_AUTO) {
         double m = fmax(fabs(l->lo), fabs(l->hi));
         l->lo = -m;
         l->hi = m;
@@ -412,6 +492,12 @@ static void field_limits(const render_frame *f, limits *l)
         double c = l->lo, d = fabs(c) > 0 ? 0.5 * fabs(c) : 1;
         l->lo = c - d;
         l->hi = c + d;
+    }
+    l->vmax = fmax(fabs(l->lo), fabs(l->hi));
+    if (fd->symlog > 0) {
+        l->symlog = fd->symlog;
+        l->lo = sl(l->lo, fd->symlog);
+        l->hi = sl(l->hi, fd->symlog);
     }
 }
 
@@ -1273,8 +1359,12 @@ static void draw_scale_bar(render_ctx *r, const render_frame *f, const view *v)
 static void draw_colorbar(render_ctx *r, const limits *l, const char *label, double x,
                           double y, double w, double h)
 {
-    double fs = r->fs, top = y + 2.2 * fs, bottom = y + h - 1.2 * fs;
+    char note[96];
+    bar_note(l, note, sizeof note);
+    double fs = r->fs, top = y + 2.2 * fs, bottom = y + h - 1.2 * fs - (note[0] ? 1.4 * fs : 0);
     double bx0 = x + 0.6 * fs, bx1 = bx0 + fs;
+    if (note[0])
+        text_push(r, bx0 - 0.1 * fs, y + h - 1.0 * fs, note, white);
     if (label) {
         double tw = font_text_width(&r->font, label);
         double tx = fmax(x, fmin(x + 0.5 * (w - tw), r->w - tw - 0.25 * fs));
@@ -1283,18 +1373,40 @@ static void draw_colorbar(render_ctx *r, const limits *l, const char *label, dou
     rect_fill(r, bx0 - 1, top - 1, bx1 + 1, bottom + 1, white);
     quad_push(r, (float)bx0, (float)top, (float)bx1, (float)bottom, 0, 1, 1, 0, QUAD_CMAP, white,
               l->cmap);
-    double step = nice_step(l->hi - l->lo, 5);
+    double pos[BAR_TICKS];
+    char lab[BAR_TICKS][48];
+    int nt = bar_ticks(l, pos, lab);
     for (int pass = 0; pass < 2; pass++) /* the labels, then the tick marks over them */
-        for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step; t += step) {
-            double py = bottom - (t - l->lo) / (l->hi - l->lo) * (bottom - top);
+        for (int k = 0; k < nt; k++) {
+            double py = bottom - pos[k] * (bottom - top);
             if (pass == 0) {
-                char s[48];
-                tick_label(s, sizeof s, t, step);
-                text_push(r, bx1 + 0.6 * fs, py + 0.5 * (r->font.ascent - r->font.descent), s, white);
+                text_push(r, bx1 + 0.6 * fs, py + 0.5 * (r->font.ascent - r->font.descent), lab[k], white);
             } else {
                 rect_fill(r, bx1, py - 0.5, bx1 + 0.4 * fs, py + 0.5, white);
             }
         }
+}
+
+/* A copy of the frame whose field is sl(v / scale) in r->slv, with scale 1. */
+static render_status symlog_values(render_ctx *r, const render_frame *f, double c,
+                                   render_frame *out, render_error *e)
+{
+    size_t n = (size_t)f->grid.cols * (size_t)f->grid.rows;
+    if (n > r->capslv) {
+        float *p = realloc(r->slv, n * sizeof *p);
+        if (!p)
+            return render_fail(e, RENDER_NOMEM, "symmetric-log field: out of memory");
+        r->slv = p, r->capslv = n;
+    }
+    double inv = 1 / (f->field.scale != 0 ? f->field.scale : 1);
+    for (size_t k = 0; k < n; k++) {
+        float v = f->field.values[k];
+        r->slv[k] = isfinite(v) ? (float)sl(v * inv, c) : v;
+    }
+    *out = *f;
+    out->field.values = r->slv;
+    out->field.scale = 1;
+    return RENDER_OK;
 }
 
 /* Everything of one frame inside the pixel rectangle (x, y, w, h), y down.  lim_in, when
@@ -1311,7 +1423,7 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     if (g->cols > 16384 || g->rows > 16384)
         return render_fail(e, RENDER_ARG, "frame grid %d x %d: at most 16384 per side", g->cols,
                     g->rows);
-    limits l = {0, 1, RENDER_CMAP_VIRIDIS};
+    limits l = {.lo = 0, .hi = 1, .cmap = RENDER_CMAP_VIRIDIS};
     bool has_field = has_grid && !f->fragment_id;
     if (lim_in)
         l = *lim_in;
@@ -1333,6 +1445,12 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     bool mesh = f->magnify > 0 && f->ux && f->uy;
     if (mask && has_grid && (f->fragment_id || mesh)) /* GL composites it there */
         upload_mask(r);
+    render_frame fsl; /* with a symmetric-log scale, the field on the scale's axis */
+    if (has_field && l.symlog > 0) {
+        if ((st = symlog_values(r, f, l.symlog, &fsl, e)) != RENDER_OK)
+            return st;
+        f = &fsl;
+    }
     if (has_grid && (st = draw_grid(r, f, &v, &l, mask && !mesh, e)) != RENDER_OK)
         return st;
     if (mask && !has_grid) /* the mask on its own, into the bottom layer */
@@ -1486,7 +1604,7 @@ render_status render_panels(const render_panels_options *o, const render_frame *
     /* Shared limits: the union over the panels, or the first frame's fixed ones. */
     const render_frame *f0 = &frames[0];
     bool has_field = f0->field.values && !f0->fragment_id;
-    limits l = {0, 1, RENDER_CMAP_VIRIDIS};
+    limits l = {.lo = 0, .hi = 1, .cmap = RENDER_CMAP_VIRIDIS};
     if (has_field) {
         field_limits(f0, &l);
         for (int k = 1; k < n && f0->field.limits != RENDER_LIMITS_FIXED; k++) {
@@ -1498,6 +1616,7 @@ render_status render_panels(const render_panels_options *o, const render_frame *
             field_limits(&fk, &lk);
             l.lo = fmin(l.lo, lk.lo);
             l.hi = fmax(l.hi, lk.hi);
+            l.vmax = fmax(l.vmax, lk.vmax);
         }
     }
     int fs = (int)lround(ph / 40.0);

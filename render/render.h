@@ -78,7 +78,13 @@ typedef enum render_cmap {
 typedef enum render_limits {
     RENDER_LIMITS_AUTO = 0,  /* [min, max] of the finite values; symmetric +-max|v| for coolwarm */
     RENDER_LIMITS_FIXED,     /* [vmin, vmax] as given, in displayed (scaled) units */
+    RENDER_LIMITS_ROBUST,    /* this frame's own: +-RENDER_RANGE_QUANTILE of |v|, rounded up to
+                                two significant digits; the colour bar says "this frame" */
 } render_limits;
+
+/* The quantile of |v| that robust ranges use: a few extreme nodes (the crack tips, the rim
+ * of the impact) do not set the colour range. */
+#define RENDER_RANGE_QUANTILE 0.995
 
 /* A scalar field on the grid.  Displayed value = values[n] / scale.  NaN = no material. */
 typedef struct render_field {
@@ -88,6 +94,9 @@ typedef struct render_field {
     render_cmap cmap;
     render_limits limits;
     double vmin, vmax;       /* displayed units, for RENDER_LIMITS_FIXED */
+    double symlog;           /* > 0: a diverging symmetric-log scale, linear within +-symlog
+                                (displayed units) and logarithmic beyond; 0: linear */
+    bool show_range;         /* the range under the colour bar ("range +-0.0029") */
 } render_field;
 
 /* A straight segment in the plate frame, m from the plate centre. */
@@ -158,6 +167,27 @@ typedef struct render_frame {
 } render_frame;
 
 #define RENDER_NO_FRAGMENT UINT32_MAX
+
+/* ---------------------------------------------------------------------------------------- */
+/* Colour ranges (range.c)                                                                    */
+
+/* A pooled sample of |value / scale| over any number of fields, for one range shared by
+ * every frame and panel of a run.  Zero-initialise; free with render_range_free. */
+typedef struct render_range_sample {
+    float *abs;              /* the magnitudes, displayed units; owned */
+    size_t n, cap;
+    double max;              /* the largest of them */
+} render_range_sample;
+
+/* Adds the finite values of v[0..n) divided by scale (0 means 1). */
+render_status render_range_add(render_range_sample *s, const float *v, size_t n, double scale,
+                               render_error *e);
+/* The q-quantile (0..1) of the sample, the value of rank floor(q (n - 1)); 0 for an empty
+ * sample.  Reorders the sample. */
+double render_range_quantile(render_range_sample *s, double q);
+void render_range_free(render_range_sample *s);
+/* v rounded up to two significant digits (0.002874 -> 0.0029); 0 stays 0. */
+double render_range_round(double v);
 
 /* ---------------------------------------------------------------------------------------- */
 /* Images                                                                                     */

@@ -508,18 +508,25 @@ static const keydef keys[] = {
     {K("render.height", T_INT, render.height), .lo = 16, .hi = 16384, .flags = F_EVEN,
      .unit = "pixels", .def = "720", .meaning = "frame height"},
     {K("render.fps", T_DOUBLE, render.fps), .lo = 0, .hi = 1000, .flags = F_LO_OPEN,
-     .unit = "frames/s", .def = "30", .meaning = "movie frame rate"},
+     .unit = "frames/s", .def = "10", .meaning = "movie frame rate: the 81 frames of case 2 last 8.1 s"},
     {K("render.crf", T_INT, render.crf), .lo = 0, .hi = 51, .unit = "-", .def = "20",
      .meaning = "x264 quality (lower is better)"},
     {K("render.every", T_INT, render.every), .lo = 1, .hi = 1e9, .unit = "steps", .def = "10",
      .meaning = "steps between frames"},
     {K("render.field", T_WORD, render.field), .words = w_field, .unit = "-", .def = "sigma_max",
-     .meaning = "field shown"},
+     .meaning = "field shown; a run's own frames show `sigma_max`, and `rupert render RUN_DIR --field "
+                "NAME` draws any of these from the snapshots"},
     {K("render.colormap", T_WORD, render.colormap), .words = w_cmap, .unit = "-", .def = "auto",
      .meaning = "colour map; `auto` resolves at load: `coolwarm` for the signed stresses, `viridis` for "
                 "`fragment`, `inferno` for `u_mag` and `speed`"},
     {K("render.range", T_RANGE, render.vmin), .unit = "the field's normalised units", .def = "auto",
-     .meaning = "colour range"},
+     .meaning = "colour range. `auto`: one symmetric range for the whole movie and every panel of the "
+                "run, +- the 99.5th percentile of the field's magnitude over the static state and the "
+                "frames up to `2 t c_r / L = 0.3`, rounded up to two digits, written to `summary.json` "
+                "(`render.range`) and under the colour bar; `per_frame`: each frame's own such range, "
+                "marked \"this frame\" under its colour bar; `symlog`: a diverging symmetric-log scale "
+                "out to the largest magnitude of that sample, linear within the decade below a tenth "
+                "of the `auto` range; `[vmin, vmax]`: fixed (docs/rendering.md, *Colour ranges*)"},
     {K("render.layers.cracks", T_BOOL, render.cracks), .unit = "-", .def = "true",
      .meaning = "draw broken bonds"},
     {K("render.layers.fragments", T_BOOL, render.fragments), .unit = "-", .def = "false",
@@ -655,7 +662,7 @@ static const char *type_doc(ktype t)
     case T_WORD: return "word";
     case T_STRING: return "text";
     case T_TIMES: return "list of numbers";
-    case T_RANGE: return "`auto` or `[vmin, vmax]`";
+    case T_RANGE: return "`auto`, `per_frame`, `symlog` or `[vmin, vmax]`";
     case T_WINDOW: return "`[x0, y0, x1, y1]`";
     }
     return "?";
@@ -758,7 +765,7 @@ static void apply_default(scene_t *s, const keydef *k)
     case T_WORD:
     case T_STRING: set_str(f, k->size, k->def); break;
     case T_TIMES: s->output.n_times = 0; break; /* "[]" */
-    case T_RANGE: s->render.auto_range = true; break; /* "auto" */
+    case T_RANGE: set_str(s->render.range, sizeof s->render.range, "auto"); break;
     case T_WINDOW: break;
     }
 }
@@ -961,15 +968,16 @@ static err_code set_value(walk *w, int ki, const node *n)
         return ERR_OK;
     }
     case T_RANGE: {
-        if (n->kind == N_SCALAR && strcmp(n->text, "auto") == 0) {
-            w->s->render.auto_range = true;
+        if (n->kind == N_SCALAR && (!strcmp(n->text, "auto") || !strcmp(n->text, "per_frame") ||
+                                    !strcmp(n->text, "symlog"))) {
+            set_str(w->s->render.range, sizeof w->s->render.range, n->text);
             w->s->render.vmin = w->s->render.vmax = 0.0;
             return ERR_OK;
         }
         double v[2];
-        if ((rc = number_list(w, k, n, v, 2, 2, NULL, "\"auto\" or [vmin, vmax]")))
+        if ((rc = number_list(w, k, n, v, 2, 2, NULL, "auto, per_frame, symlog or [vmin, vmax]")))
             return rc;
-        w->s->render.auto_range = false;
+        set_str(w->s->render.range, sizeof w->s->render.range, "fixed");
         w->s->render.vmin = v[0];
         w->s->render.vmax = v[1];
         return ERR_OK;
@@ -1197,7 +1205,7 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
                                 t, s->output.times[j - 1]);
             }
         } else if (k->type == T_RANGE) {
-            if (!s->render.auto_range && !(isfinite(s->render.vmin) && isfinite(s->render.vmax) &&
+            if (!strcmp(s->render.range, "fixed") && !(isfinite(s->render.vmin) && isfinite(s->render.vmax) &&
                                            s->render.vmin < s->render.vmax))
                 return fail(w, s, e, ERR_SCENE_RANGE, k->path,
                             "[%g, %g] is empty; expected vmin < vmax", s->render.vmin,
@@ -1749,8 +1757,8 @@ static void write_value(FILE *f, const scene_t *s, const keydef *k)
         fputc(']', f);
         break;
     case T_RANGE:
-        if (s->render.auto_range) {
-            fputs("auto", f);
+        if (strcmp(s->render.range, "fixed")) {
+            fputs(s->render.range, f);
         } else {
             fmt_double(b, sizeof b, s->render.vmin);
             fprintf(f, "[%s, ", b);

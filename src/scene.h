@@ -90,12 +90,12 @@ typedef struct scene_t {
     struct {
         bool on;            /* the section is present */
         int width, height;  /* render.width / render.height, pixels (1280 x 720) */
-        double fps;         /* render.fps (30) */
+        double fps;         /* render.fps (10) */
         int crf;            /* render.crf: x264 quality, 0..51 (20) */
         int every;          /* render.every: steps between streamed frames (10) */
         char field[32];     /* render.field: sigma_max | sigma_min | u_mag | speed | fragment */
         char colormap[32];  /* render.colormap: viridis | inferno | coolwarm (auto by field) */
-        bool auto_range;    /* render.range absent or "auto" */
+        char range[16];     /* render.range: auto | per_frame | symlog | fixed ([vmin, vmax] given) */
         double vmin, vmax;  /* render.range: [vmin, vmax] in the field's normalised units */
         bool cracks, fragments, fronts, labels, scalebar; /* render.layers.* (cracks, fronts, labels, scalebar on) */
         double magnify;     /* render.magnify: displacement magnification (0: undeformed) */

@@ -200,6 +200,14 @@ static void test_sets(void)
     t_check(scene_load(&s, path, text, 2, &e) == ERR_OK && !strcmp(s.description, "Case 2: fast") &&
                 !strcmp(s.name, "c2-fast"),
             "--set of text keys takes the text as written", "'%s'", s.description);
+    const char *modes[] = {"auto", "per_frame", "symlog"};
+    for (int m = 0; m < 3; m++) {
+        char set[64];
+        snprintf(set, sizeof set, "render.range=%s", modes[m]);
+        const char *one[] = {set};
+        t_check(scene_load(&s, path, one, 1, &e) == ERR_OK && !strcmp(s.render.range, modes[m]),
+                "render.range takes auto, per_frame and symlog", "%s: '%s' %s", set, s.render.range, e.msg);
+    }
     const char *order[] = {"impact.udot_r=20", "impact.udot_r=8"};
     t_check(scene_load(&s, path, order, 2, &e) == ERR_OK && s.impact.udot_r == 8,
             "--set overrides apply in order, the last wins", "%g", s.impact.udot_r);
@@ -215,6 +223,8 @@ static void test_sets(void)
         {"render.window=[0,0", ERR_SCENE_SET, "render.window"},
         {"render.wdth=640", ERR_SCENE_UNKNOWN_KEY, "render.wdth"},
         {"render.width=abc", ERR_SCENE_TYPE, "render.width"},
+        {"render.range=loud", ERR_SCENE_TYPE, "render.range"},
+        {"render.range=[0.1, -0.1]", ERR_SCENE_RANGE, "render.range"},
         {"render.width=641", ERR_SCENE_RANGE, "render.width"},
         {"plate.shape=hexagon", ERR_SCENE_CHOICE, "plate.shape"},
         {"render.layers=false", ERR_SCENE_STRUCTURE, "render.layers"},
@@ -324,7 +334,7 @@ static void test_round_trip(void)
         "analysis: {min_fragment_area: 1e-6, speed_window: 5, chains: 2, nc_points: 12, plots: false}\n";
     t_check(load_text(&s, full, "tests/rt.yaml", NULL, 0, &e) == ERR_OK, "a scene setting every key loads",
             "%s", e.msg);
-    t_check(s.fracture.seed == UINT64_MAX && s.render.window[3] == 0.004 && !s.render.auto_range &&
+    t_check(s.fracture.seed == UINT64_MAX && s.render.window[3] == 0.004 && !strcmp(s.render.range, "fixed") &&
                 s.render.vmin == -1.5 && s.prestress.profile == PROFILE_ERFC && s.render.queue_mb == 300 &&
                 !strcmp(s.render.preset, "superfast") &&
                 !strcmp(s.description, "quotes \" and \\ and a\ttab"),

@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "derive.h"
+#include "fragment.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
@@ -15,6 +16,7 @@
 #include "render.h"
 #include "scene.h"
 #include "snap.h"
+#include "summary.h"
 
 static const char help[] =
     "usage: rupert render RUN_DIR [options]\n"
@@ -25,11 +27,14 @@ static const char help[] =
     "the scene's snapshot times (fig5_evolution.png).\n"
     "\n"
     "options:\n"
-    "  --field NAME        sigma_max (default), sigma_min, u_mag, speed\n"
+    "  --field NAME        sigma_max (default), sigma_min, u_mag, speed, or fragment (each\n"
+    "                      fragment of area >= analysis.min_fragment_area in its own colour,\n"
+    "                      smaller ones background, as the analysis labels them)\n"
     "  --window X0,Y0,X1,Y1  a window in m from the plate centre (default: the whole plate)\n"
     "  --size WxH          frame size in pixels (default the scene's render size or 1280x720)\n"
     "  --out DIR           where frames go (default RUN_DIR/render)\n"
-    "  --mp4               also write DIR/movie.mp4 (H.264)\n"
+    "  --mp4               also write DIR/movie.mp4 (H.264, index at the front)\n"
+    "  --fps N             the movie's frame rate (default the scene's render.fps, 10)\n"
     "  --bonds             with --window: the bond-level view, every bond of the window\n"
     "                      (intact gray, broken white, the latest breaks marked) numbered in\n"
     "                      failure order, one frame per snapshot (DIR/bonds_NNNNN.png)\n"
@@ -84,10 +89,10 @@ static err_code read_field(rctx *c, int64_t step, const char *field, double *sca
     size_t n = c->lat.n;
     double rc2 = c->der.rho_cr2;
     err_code rc;
+    *label = frames_field_label(field);
     if (!strcmp(field, "sigma_max") || !strcmp(field, "sigma_min")) {
         rc = snap_read_field(c->h5, step, field, c->field, n, e);
         *scale = rc2;
-        *label = !strcmp(field, "sigma_max") ? "\xcf\x83_max / \xcf\x81 c_r\xc2\xb2" : "\xcf\x83_min / \xcf\x81 c_r\xc2\xb2";
         return rc;
     }
     bool speed = !strcmp(field, "speed");
@@ -97,8 +102,54 @@ static err_code read_field(rctx *c, int64_t step, const char *field, double *sca
     for (size_t i = 0; i < n; i++)
         c->field[i] = (float)hypot(c->tmpa[i], c->tmpb[i]);
     *scale = speed ? c->der.mp.cr : c->lat.a;
-    *label = speed ? "|v| / c_r" : "|u| / a";
     return ERR_OK;
+}
+
+/* The run's colour range of a field (render.range auto, symlog) into c->fb: for sigma_max,
+ * the one the run wrote to summary.json; else RENDER_RANGE_QUANTILE of |field| over the
+ * static state (for the stresses) and the snapshots up to FRAMES_RANGE_TN (the first one
+ * when none is that early). */
+static err_code run_range(rctx *c, const char *run_dir, const char *field, const snap_info *si,
+                          size_t ns, err_t *e)
+{
+    c->fb.range = c->fb.range_max = 0;
+    if (!frames_range_pooled(&c->s))
+        return ERR_OK;
+    if (!strcmp(field, "sigma_max")) {
+        err_t ej = {0};
+        char *json = summary_read(run_dir, &ej);
+        bool have = frames_range_from_summary(&c->fb, &c->s, json);
+        free(json);
+        if (have)
+            return ERR_OK;
+    }
+    render_range_sample smp = {0};
+    render_error re = {0};
+    err_code rc = ERR_OK;
+    double rc2 = c->der.rho_cr2;
+    char st[1100];
+    snprintf(st, sizeof st, "%s/static.h5", run_dir);
+    bool stress = !strcmp(field, "sigma_max") || !strcmp(field, "sigma_min");
+    if (stress && access(st, R_OK) == 0) {
+        char dset[64];
+        snprintf(dset, sizeof dset, "static/%s", field);
+        if (!(rc = snap_read(st, dset, SNAP_F32, c->field, c->lat.n, e)) &&
+            render_range_add(&smp, c->field, c->lat.n, rc2, &re) != RENDER_OK)
+            rc = err_set(e, ERR_NOMEM, "%s", re.msg);
+    }
+    for (size_t q = 0; q < ns && !rc; q++) {
+        if (si[q].tn > FRAMES_RANGE_TN + 1e-9 && q > 0)
+            break;
+        double scale;
+        const char *label;
+        if (!(rc = read_field(c, si[q].step, field, &scale, &label, e)) &&
+            render_range_add(&smp, c->field, c->lat.n, scale, &re) != RENDER_OK)
+            rc = err_set(e, ERR_NOMEM, "%s", re.msg);
+    }
+    if (!rc)
+        frames_set_range(&c->fb, &smp);
+    render_range_free(&smp);
+    return rc;
 }
 
 static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, const double *window,
@@ -106,7 +157,9 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
 {
     double scale;
     const char *label;
-    err_code rc = read_field(c, si->step, field, &scale, &label, e);
+    bool frag = !strcmp(field, "fragment");
+    err_code rc = frag ? read_field(c, si->step, "sigma_max", &scale, &label, e)
+                       : read_field(c, si->step, field, &scale, &label, e);
     if (!rc)
         rc = snap_read_field(c->h5, si->step, "bond_state", c->state, 3 * c->lat.n, e);
     if (rc)
@@ -115,17 +168,34 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
     frames_set_field(&c->fb, &c->lat, c->field);
     if ((rc = frames_set_broken(&c->fb, &c->lat, e)))
         return rc;
+    if (frag) { /* the analysis' labels of this bond state, the small fragments left out */
+        fragment_set fs = {0};
+        bool *keep = NULL;
+        if (!(rc = fragment_find(&c->lat, c->state, &fs, e))) {
+            keep = malloc((fs.count + 1) * sizeof *keep);
+            if (!keep)
+                rc = err_set(e, ERR_NOMEM, "fragments");
+            for (size_t q = 0; keep && q < fs.count; q++)
+                keep[q] = fs.area[q] >= c->s.analysis.min_fragment_area;
+            if (!rc)
+                rc = frames_set_fragments(&c->fb, &c->lat, fs.label, keep, e);
+        }
+        free(keep);
+        fragment_free(&fs);
+        if (rc)
+            return rc;
+    }
     *f = frames_frame(&c->fb, &c->s, scale, c->der.mp.cl, c->der.mp.cs, si->t, si->tn);
     f->field.label = label;
-    if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min"))
-        f->field.limits = RENDER_LIMITS_AUTO;
+    if (frag)
+        f->fragment_id = c->fb.frag;
     if (window)
         memcpy(f->window, window, sizeof f->window);
     return ERR_OK;
 }
 
 /* fig1: the residual stress of the static stage; fig5: the strip of snapshots at the scene's
- * listed times (or four evenly spaced ones). */
+ * listed times (or four evenly spaced ones).  Both in the run's colour range (run_range). */
 err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
 {
     char h5[1100], png[1100];
@@ -133,39 +203,53 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
     render_error re = {0};
     if (render_backend_parse(gl && gl[0] ? gl : "osmesa", &po.backend, &re) != RENDER_OK)
         return err_set(e, ERR_CLI, "%s", re.msg);
-    snprintf(h5, sizeof h5, "%s/static.h5", run_dir);
     err_code rc = ERR_OK;
+    rctx c;
+    snap_info *si = NULL;
+    size_t ns = 0;
+    bool run = false;
+    double range = 0, range_max = 0;
+    snprintf(h5, sizeof h5, "%s/run.h5", run_dir);
     if (access(h5, R_OK) == 0) {
-        rctx c;
-        rc = load_run(&c, h5, e);
+        run = true;
+        if ((rc = load_run(&c, h5, e)) || (rc = snap_list(h5, &si, &ns, e)) ||
+            (rc = run_range(&c, run_dir, "sigma_max", si, ns, e))) {
+            free_run(&c);
+            free(si);
+            return rc;
+        }
+        range = c.fb.range, range_max = c.fb.range_max;
+    }
+    char sh5[1100]; /* c keeps h5 */
+    snprintf(sh5, sizeof sh5, "%s/static.h5", run_dir);
+    if (access(sh5, R_OK) == 0) {
+        rctx cs;
+        rc = load_run(&cs, sh5, e);
+        if (!rc && !run)
+            rc = run_range(&cs, run_dir, "sigma_max", NULL, 0, e);
+        else
+            cs.fb.range = range, cs.fb.range_max = range_max;
         if (!rc)
-            rc = snap_read(h5, "static/sigma_max", SNAP_F32, c.field, c.lat.n, e);
+            rc = snap_read(sh5, "static/sigma_max", SNAP_F32, cs.field, cs.lat.n, e);
         if (!rc) {
-            frames_set_field(&c.fb, &c.lat, c.field);
-            render_frame f = frames_frame(&c.fb, &c.s, c.der.rho_cr2, 0, 0, 0, 0);
+            frames_set_field(&cs.fb, &cs.lat, cs.field);
+            render_frame f = frames_frame(&cs.fb, &cs.s, cs.der.rho_cr2, 0, 0, 0, 0);
             f.fronts = false;
             f.show_time = false;
             f.title = "residual stress after static equilibration";
-            f.field.limits = RENDER_LIMITS_AUTO;
-            f.field.cmap = RENDER_CMAP_COOLWARM;
+            if (f.field.cmap == RENDER_CMAP_DEFAULT)
+                f.field.cmap = RENDER_CMAP_COOLWARM;
             f.n_broken = f.n_breaking = 0;
             snprintf(png, sizeof png, "%s/fig1_residual_stress.png", run_dir);
             po.png_path = png;
             if (render_panels(&po, &f, 1, NULL, &re) != RENDER_OK)
                 rc = err_set(e, ERR_GL, "fig1: %s", re.msg);
         }
-        free_run(&c);
-        if (rc)
-            return rc;
+        free_run(&cs);
     }
-    snprintf(h5, sizeof h5, "%s/run.h5", run_dir);
-    if (access(h5, R_OK) != 0)
-        return ERR_OK;
-    rctx c;
-    snap_info *si = NULL;
-    size_t ns = 0;
-    if ((rc = load_run(&c, h5, e)) || (rc = snap_list(h5, &si, &ns, e)) || ns == 0) {
-        free_run(&c);
+    if (rc || !run || ns == 0) {
+        if (run)
+            free_run(&c);
         free(si);
         return rc;
     }
@@ -174,7 +258,6 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
     if (want > 8)
         want = 8;
     render_frame frames[8];
-    frame_buf fbs[8];
     float *vals[8] = {0};
     int nf = 0;
     for (int k = 0; k < want && !rc; k++) {
@@ -187,7 +270,6 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
         if ((rc = snapshot_frame(&c, &si[best], "sigma_max", NULL, &f, e)))
             break;
         /* each panel keeps its own copy of the field and segments */
-        fbs[nf] = c.fb;
         vals[nf] = malloc(c.fb.cells * sizeof(float));
         render_segment *seg = malloc((c.fb.n_broken + 1) * sizeof *seg);
         if (!vals[nf] || !seg) {
@@ -214,7 +296,6 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
         free(vals[k]);
         free((void *)frames[k].broken);
     }
-    (void)fbs;
     free(si);
     free_run(&c);
     return rc;
@@ -249,6 +330,7 @@ int cmd_render(int argc, char **argv)
     double window[4];
     bool have_window = false, mp4 = false, panels_only = false, bonds = false, force = false;
     int w = 0, h = 0;
+    long fps = 0;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
         bool more = i + 1 < argc;
@@ -258,8 +340,15 @@ int cmd_render(int argc, char **argv)
         } else if (!strcmp(s, "--field") && more) {
             field = argv[++i];
             if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min") && strcmp(field, "u_mag") &&
-                strcmp(field, "speed")) {
-                fprintf(stderr, "rupert: error: --field takes sigma_max, sigma_min, u_mag or speed (got '%s')\n", field);
+                strcmp(field, "speed") && strcmp(field, "fragment")) {
+                fprintf(stderr, "rupert: error: --field takes sigma_max, sigma_min, u_mag, speed or fragment (got '%s')\n", field);
+                return 2;
+            }
+        } else if (!strcmp(s, "--fps") && more) {
+            char *end = NULL;
+            fps = strtol(argv[++i], &end, 10);
+            if (!end || *end || fps < 1 || fps > 1000) {
+                fprintf(stderr, "rupert: error: --fps wants a whole number of frames per second in [1, 1000] (got '%s')\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(s, "--window") && more) {
@@ -349,6 +438,12 @@ int cmd_render(int argc, char **argv)
         free_run(&c);
         return err_exit_status(rc);
     }
+    if (strcmp(field, "fragment") && (rc = run_range(&c, dir, field, si, ns, &e))) {
+        cli_print_error(&e);
+        free(si);
+        free_run(&c);
+        return err_exit_status(rc);
+    }
     snprintf(pat, sizeof pat, "%s/%s_%%05d.png", odir, bonds ? "bonds" : field);
     break_rec *breaks = NULL;
     size_t nbreaks = 0;
@@ -362,7 +457,7 @@ int cmd_render(int argc, char **argv)
     render_stream_options so = {.render = {.width = w ? w : (c.s.render.on ? c.s.render.width : 1280),
                                            .height = h ? h : (c.s.render.on ? c.s.render.height : 720)},
                                 .png_pattern = pat, .mp4_path = mp4 ? movie : NULL,
-                                .fps = c.s.render.on ? (int)lround(c.s.render.fps) : 10,
+                                .fps = fps ? (int)fps : c.s.render.on ? (int)lround(c.s.render.fps) : 10,
                                 .crf = c.s.render.crf, .preset = c.s.render.preset,
                                 .queue_mb = c.s.render.queue_mb};
     render_error re = {0};

@@ -23,6 +23,7 @@
 #include "render.h"
 #include "run.h"
 #include "scene.h"
+#include "summary.h"
 
 #define MAX_SETS 128
 
@@ -196,15 +197,92 @@ static int load_scene(const run_args *a, scene_t *s)
 
 /* --- frames during a run ---------------------------------------------------------------- */
 
+/* A frame held back until the run's colour range is known. */
+typedef struct held_frame {
+    float *values;              /* the field, grid layout */
+    render_segment *breaking;   /* this frame's breaking bonds */
+    size_t n_breaking, n_broken;
+    double t, tn;
+} held_frame;
+
 typedef struct stream_ctx {
     const scene_t *s;
     frame_buf fb;
     render_stream *rs;
     double rho_cr2, cl, cs;
     size_t sent_broken; /* broken bonds of the last frame submitted */
+    bool pooling;       /* render.range auto or symlog, the range not yet known */
+    render_range_sample smp;
+    held_frame *held;
+    size_t n_held, cap_held;
     bool failed;
     char msg[512];
 } stream_ctx;
+
+/* Submits a frame of the buffers, with the field, breaking bonds and broken-bond count given. */
+static void submit(stream_ctx *c, const float *values, const render_segment *breaking,
+                   size_t n_breaking, size_t n_broken, double t, double tn)
+{
+    render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, t, tn);
+    f.field.values = values;
+    if (f.broken) {
+        f.breaking = breaking, f.n_breaking = n_breaking;
+        f.n_broken = n_broken; /* a prefix of the list, which only grows */
+    }
+    f.broken_kept = c->sent_broken; /* the stream copies only the new bonds */
+    c->sent_broken = f.n_broken;
+    render_error re = {0};
+    if (!c->failed && render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
+        /* A renderer failure costs the movie, never the run: report it at the end. */
+        c->failed = true;
+        snprintf(c->msg, sizeof c->msg, "%s", re.msg);
+    }
+}
+
+/* The range from the pooled sample, then the held frames in order. */
+static void release_held(stream_ctx *c)
+{
+    if (!c->pooling)
+        return;
+    c->pooling = false;
+    frames_set_range(&c->fb, &c->smp);
+    render_range_free(&c->smp);
+    for (size_t k = 0; k < c->n_held; k++) {
+        held_frame *h = &c->held[k];
+        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn);
+        free(h->values);
+        free(h->breaking);
+    }
+    free(c->held);
+    c->held = NULL;
+    c->n_held = c->cap_held = 0;
+}
+
+/* Keeps a copy of the buffers' frame and adds its field to the range's sample. */
+static err_code hold(stream_ctx *c, const run_frame *fr, err_t *e)
+{
+    render_error re = {0};
+    if (render_range_add(&c->smp, c->fb.values, c->fb.cells, c->rho_cr2, &re) != RENDER_OK)
+        return err_set(e, ERR_NOMEM, "colour range: %s", re.msg);
+    if (c->n_held == c->cap_held) {
+        size_t cap = c->cap_held ? 2 * c->cap_held : 32;
+        held_frame *p = realloc(c->held, cap * sizeof *p);
+        if (!p)
+            return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+        c->held = p, c->cap_held = cap;
+    }
+    held_frame h = {.values = malloc(c->fb.cells * sizeof(float)),
+                    .breaking = malloc((c->fb.n_breaking + 1) * sizeof(render_segment)),
+                    .n_breaking = c->fb.n_breaking, .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
+    if (!h.values || !h.breaking) {
+        free(h.values), free(h.breaking);
+        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+    }
+    memcpy(h.values, c->fb.values, c->fb.cells * sizeof(float));
+    memcpy(h.breaking, c->fb.breaking, c->fb.n_breaking * sizeof(render_segment));
+    c->held[c->n_held++] = h;
+    return ERR_OK;
+}
 
 static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
 {
@@ -215,15 +293,14 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     if (rc)
         return rc;
     frames_set_field(&c->fb, fr->lat, fr->smax);
-    render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, fr->t, fr->tn);
-    f.broken_kept = c->sent_broken; /* the list only grows: the stream copies the new bonds */
-    c->sent_broken = f.n_broken;
-    render_error re = {0};
-    if (render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
-        /* A renderer failure costs the movie, never the run: report it at the end. */
-        c->failed = true;
-        snprintf(c->msg, sizeof c->msg, "%s", re.msg);
+    if (c->pooling) { /* the static state and the early frames set the movie's range */
+        if ((rc = hold(c, fr, e)))
+            return rc;
+        if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
+            release_held(c);
+        return ERR_OK;
     }
+    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn);
     return ERR_OK;
 }
 
@@ -300,7 +377,7 @@ int cmd_run(int argc, char **argv)
     }
     cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
 
-    stream_ctx sc = {.s = &s};
+    stream_ctx sc = {.s = &s, .pooling = frames_range_pooled(&s)};
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
                   .static_only = a.static_only, .restart_h5 = a.restart ? rpath : NULL,
                   .restart_step = rstep, .stop = &stop_flag};
@@ -351,9 +428,23 @@ int cmd_run(int argc, char **argv)
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     progress_clear();
+    if (frames)
+        release_held(&sc); /* a run that ended before FRAMES_RANGE_TN */
     err_t e2 = {0};
     if (rc == ERR_OK || r.nodes > 0)
         run_write_summary(&s, &r, out, &e2);
+    if (frames && (rc == ERR_OK || r.nodes > 0)) {
+        char *rj = frames_range_json(&sc.fb, &s, "sigma_max", "rho c_r^2");
+        json_buf j;
+        json_init(&j);
+        json_obj_begin(&j, NULL);
+        json_raw(&j, "range", rj ? rj : "null");
+        json_obj_end(&j);
+        if (!j.failed)
+            summary_put(out, "render", j.s, &e2);
+        json_free(&j);
+        free(rj);
+    }
     if (rc == ERR_OK) {
         cli_log("static: sigma_e max %.2f MPa, min %.2f MPa, bond strain max %.5f, %s %d iterations, "
                 "residual %.2e, %.2f s%s",

@@ -2,8 +2,11 @@
 #include "frames.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "summary.h"
 
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e)
 {
@@ -55,6 +58,24 @@ void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *v)
             fb->values[base + (i - lat->row_start[k])] =
                 (lat->flag[i] & NODE_REMOVED) ? NAN : v[i];
     }
+}
+
+err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
+                              const bool *keep, err_t *e)
+{
+    if (!fb->frag && !(fb->frag = malloc(fb->cells * sizeof *fb->frag)))
+        return err_set(e, ERR_NOMEM, "cannot allocate a fragment grid of %zu cells", fb->cells);
+    for (size_t c = 0; c < fb->cells; c++)
+        fb->frag[c] = RENDER_NO_FRAGMENT;
+    for (int k = 0; k < lat->nrows; k++) {
+        size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
+            long l = label[i];
+            if (l >= 0 && keep[l] && !(lat->flag[i] & NODE_REMOVED))
+                fb->frag[base + (i - lat->row_start[k])] = (uint32_t)l;
+        }
+    }
+    return ERR_OK;
 }
 
 render_segment frames_segment(const lattice_t *lat, size_t i, size_t j)
@@ -190,6 +211,103 @@ static render_cmap cmap_of(const char *name)
     return RENDER_CMAP_DEFAULT;
 }
 
+bool frames_range_pooled(const scene_t *s)
+{
+    return !strcmp(s->render.range, "auto") || !strcmp(s->render.range, "symlog");
+}
+
+void frames_set_range(frame_buf *fb, render_range_sample *smp)
+{
+    double q = render_range_quantile(smp, RENDER_RANGE_QUANTILE);
+    fb->range = render_range_round(q);
+    fb->range_max = render_range_round(smp->max);
+}
+
+/* symlog's linear part: the decade below a tenth of the robust range, so that its ticks fall
+ * on 1 x 10^k and the decades above it reach the extremes. */
+static double symlog_linear(double range)
+{
+    return range > 0 ? pow(10, floor(log10(0.1 * range) + 1e-9)) : 0;
+}
+
+char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field, const char *unit)
+{
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_str(&j, "mode", s->render.range);
+    json_str(&j, "field", field);
+    json_str(&j, "unit", unit);
+    if (!strcmp(s->render.range, "fixed")) {
+        json_num(&j, "vmin", s->render.vmin);
+        json_num(&j, "vmax", s->render.vmax);
+    } else if (frames_range_pooled(s) && fb->range > 0) {
+        bool sym = !strcmp(s->render.range, "symlog");
+        double m = sym ? fb->range_max : fb->range;
+        json_num(&j, "vmin", -m);
+        json_num(&j, "vmax", m);
+        json_num(&j, "quantile", RENDER_RANGE_QUANTILE);
+        json_num(&j, "abs_quantile", fb->range);
+        json_num(&j, "abs_max", fb->range_max);
+        json_num(&j, "until_tn", FRAMES_RANGE_TN);
+        if (sym)
+            json_num(&j, "linear_within", symlog_linear(fb->range));
+    }
+    json_obj_end(&j);
+    if (j.failed) {
+        json_free(&j);
+        return NULL;
+    }
+    return j.s;
+}
+
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *json)
+{
+    double q, m;
+    if (!json || !frames_range_pooled(s) || !summary_get_num(json, "render.range.abs_quantile", &q) ||
+        !summary_get_num(json, "render.range.abs_max", &m) || !(q > 0))
+        return false;
+    fb->range = q;
+    fb->range_max = m;
+    return true;
+}
+
+const char *frames_field_label(const char *field)
+{
+    /* subscripts as the time label has them: U+2098 U+2090 U+2093 (max), U+1D62 U+2099 (in),
+     * U+1D63 (r) */
+    if (!strcmp(field, "sigma_min"))
+        return "\xcf\x83\xe2\x82\x98\xe1\xb5\xa2\xe2\x82\x99 / \xcf\x81 c\xe1\xb5\xa3\xc2\xb2";
+    if (!strcmp(field, "speed"))
+        return "|v| / c\xe1\xb5\xa3";
+    if (!strcmp(field, "u_mag"))
+        return "|u| / a";
+    return "\xcf\x83\xe2\x82\x98\xe2\x82\x90\xe2\x82\x93 / \xcf\x81 c\xe1\xb5\xa3\xc2\xb2";
+}
+
+/* The field's colour range as the scene's render.range says. */
+static void set_limits(render_field *fd, const frame_buf *fb, const scene_t *s)
+{
+    const char *m = s->render.range;
+    if (!strcmp(m, "fixed")) {
+        fd->limits = RENDER_LIMITS_FIXED;
+        fd->vmin = s->render.vmin;
+        fd->vmax = s->render.vmax;
+    } else if (!strcmp(m, "per_frame")) {
+        fd->limits = RENDER_LIMITS_ROBUST;
+    } else if (fb->range > 0) { /* auto and symlog: the run's range */
+        bool sym = !strcmp(m, "symlog");
+        double r = sym ? fmax(fb->range_max, fb->range) : fb->range;
+        fd->limits = RENDER_LIMITS_FIXED;
+        fd->vmin = -r;
+        fd->vmax = r;
+        fd->symlog = sym ? symlog_linear(fb->range) : 0;
+        fd->show_range = true;
+    } else { /* not known (no sample): this frame's */
+        fd->limits = RENDER_LIMITS_ROBUST;
+    }
+}
+
 render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2, double cl,
                           double cs, double t, double tn)
 {
@@ -198,11 +316,9 @@ render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2,
     f.grid = fb->grid;
     f.field.values = fb->values;
     f.field.scale = rho_cr2;
-    f.field.label = "\xcf\x83_max / \xcf\x81 c_r\xc2\xb2";
+    f.field.label = frames_field_label("sigma_max");
     f.field.cmap = cmap_of(s->render.colormap);
-    f.field.limits = s->render.auto_range ? RENDER_LIMITS_AUTO : RENDER_LIMITS_FIXED;
-    f.field.vmin = s->render.vmin;
-    f.field.vmax = s->render.vmax;
+    set_limits(&f.field, fb, s);
     if (!s->render.on || s->render.cracks) {
         f.broken = fb->broken;
         f.n_broken = fb->n_broken;

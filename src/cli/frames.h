@@ -22,7 +22,29 @@ typedef struct frame_buf {
     size_t n_bonds, cap_bonds;
     render_label *labels;          /* failure order of the window's broken bonds */
     size_t n_labels, cap_labels;
+    double range;                  /* the run's colour range +-range (render.range auto), and
+                                      symlog's linear part, displayed units; 0: not known */
+    double range_max;              /* symlog: the range's end, displayed units */
 } frame_buf;
+
+/* The run's colour range (render.range auto and symlog) comes from the static state and the
+ * frames up to this 2 t c_r / L: RENDER_RANGE_QUANTILE of |sigma| over them.  Later frames
+ * hold the compressed fragments and the crack tips, whose values would wash out the
+ * residual stress and the wave fronts. */
+#define FRAMES_RANGE_TN 0.3
+
+/* Whether the scene's render.range wants the run's range (auto, symlog). */
+bool frames_range_pooled(const scene_t *s);
+/* Sets fb->range and fb->range_max from a pooled sample of |field| (displayed units). */
+void frames_set_range(frame_buf *fb, render_range_sample *smp);
+/* The summary.json member `render.range`, as JSON text (malloc'ed), for the scene's mode and
+ * fb's range; the field and the unit name what the numbers are. */
+char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field, const char *unit);
+/* fb's range from a run's summary.json text, when it holds the same mode; false if not. */
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *json);
+
+/* The colour-bar title of a field, typeset as the time label is (sigma_max -> "σₘₐₓ / ρ cᵣ²"). */
+const char *frames_field_label(const char *field);
 
 /* The grid of a lattice: one texel per node, rows as stored. */
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e);
@@ -30,6 +52,10 @@ void frames_free(frame_buf *fb);
 
 /* Node values (Pa, or any unit) into the grid; removed nodes become NaN. */
 void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *node_values);
+/* Fragment ids into the grid (fb->frag, allocated here): each node's label, or
+ * RENDER_NO_FRAGMENT for removed nodes and for fragments not kept (keep[label] false). */
+err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
+                              const bool *keep, err_t *e);
 /* A bond's segment in the plate frame (reference positions). */
 render_segment frames_segment(const lattice_t *lat, size_t i, size_t j);
 /* Appends breaks: to the broken set, and, when current, to this frame's breaking set. */

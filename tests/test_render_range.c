@@ -1,0 +1,256 @@
+/* test_render_range.c: the colour range of a run's frames and panels shows the field: one
+ * range for the whole movie, from a robust statistic, that the drawn field fills.
+ * Usage: test_render_range RUPERT [part] */
+#include "image.h"
+#include "render.h"
+#include "summary.h"
+#include "testlib.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+static const char *rupert;
+static char tmp[] = "/tmp/rupert-range-XXXXXX";
+
+static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int sh(const char *fmt, ...)
+{
+    char cmd[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    int st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+/* A coarse case 2 (a = 0.6 mm) into tmp/NAME with extra --set options. */
+static bool run_case(const char *name, const char *sets)
+{
+    int st = sh("%s run %s --out %s/%s --set lattice.a=6e-4 --set render.mp4=false %s --quiet "
+                ">%s/%s.log 2>&1",
+                rupert, t_src("scenes/case2.yaml"), tmp, name, sets, tmp, name);
+    return t_check(st == 0, "a coarse case 2 runs", "%s: exit %d", name, st);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The colour-bar positions (0..1) of the field's pixels in columns [x0, x1) of img: pixels
+ * within 3 of an entry of the coolwarm map (the crack lines, fronts, text and background
+ * are not); returns the 1st-99th percentile span and the count in *n. */
+static double drawn_span(const render_image *img, int x0, int x1, size_t *n)
+{
+    uint8_t lut[256][3];
+    for (int k = 0; k < 256; k++)
+        render_cmap_rgb(RENDER_CMAP_COOLWARM, k / 255.0, lut[k]);
+    double *pos = malloc((size_t)img->width * (size_t)img->height * sizeof *pos);
+    size_t m = 0;
+    for (int y = 0; y < img->height; y++)
+        for (int x = x0; x < x1; x++) {
+            const uint8_t *p = img->rgb + 3 * ((size_t)y * (size_t)img->width + (size_t)x);
+            int best = -1, bd = 1 << 30;
+            for (int k = 0; k < 256; k++) {
+                int d = abs(p[0] - lut[k][0]) + abs(p[1] - lut[k][1]) + abs(p[2] - lut[k][2]);
+                if (d < bd)
+                    bd = d, best = k;
+            }
+            if (bd <= 3)
+                pos[m++] = best / 255.0;
+        }
+    *n = m;
+    double span = 0;
+    if (m > 100) {
+        qsort(pos, m, sizeof *pos, cmp_double);
+        span = pos[(size_t)(0.99 * (double)(m - 1))] - pos[(size_t)(0.01 * (double)(m - 1))];
+    }
+    free(pos);
+    return span;
+}
+
+static bool fopen_ok(const char *p)
+{
+    FILE *f = fopen(p, "rb");
+    if (f)
+        fclose(f);
+    return f != NULL;
+}
+
+static bool read_png(const char *name, render_image *img)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", tmp, name);
+    render_error e = {0};
+    return t_check(image_read_png(p, img, &e) == RENDER_OK, "a drawn image reads back", "%s %s", p, e.msg);
+}
+
+/* The colour-bar column of a frame (right of the view) as bytes, for comparing frames. */
+static bool same_bar(const render_image *a, const render_image *b, int x0)
+{
+    for (int y = 0; y < a->height; y++)
+        if (memcmp(a->rgb + 3 * ((size_t)y * (size_t)a->width + (size_t)x0),
+                   b->rgb + 3 * ((size_t)y * (size_t)b->width + (size_t)x0), 3 * (size_t)(a->width - x0)))
+            return false;
+    return true;
+}
+
+/* The default, render.range auto: every frame and panel of the run fills at least half of
+ * one shared colour bar, and summary.json states the range. */
+static void auto_range(void)
+{
+    if (!run_case("auto", ""))
+        return;
+    char dir[300];
+    snprintf(dir, sizeof dir, "%s/auto", tmp);
+    err_t e = {0};
+    char *js = summary_read(dir, &e);
+    double vmin = 0, vmax = 0, q = 0, mx = 0;
+    bool have = js && summary_get_num(js, "render.range.vmin", &vmin) &&
+                summary_get_num(js, "render.range.vmax", &vmax) &&
+                summary_get_num(js, "render.range.abs_quantile", &q) &&
+                summary_get_num(js, "render.range.abs_max", &mx);
+    free(js);
+    t_check(have && vmin == -vmax && vmax == q && vmax > 0, "summary.json has render.range, symmetric",
+            "vmin %g vmax %g abs_quantile %g", vmin, vmax, q);
+    t_check(have && mx > 3 * q, "the range is robust, well inside the extremes", "range %g, largest |sigma| %g",
+            q, mx);
+    /* the frames: 1280 x 720, the view left of x = 930 */
+    render_image first = {0};
+    int nfr = 0; /* the frames written, 0 .. nfr - 1 */
+    for (char p[400]; snprintf(p, sizeof p, "%s/frames/frame_%05d.png", dir, nfr), fopen_ok(p);)
+        nfr++;
+    t_check(nfr >= 10, "the run wrote its frames", "%d frames", nfr);
+    /* frame 0 is the static state, one-signed (the residual tension of the mid-plane): on a
+     * symmetric range it fills less than half the bar, and only its bar is compared */
+    int frames[] = {0, 1, nfr / 3, 2 * nfr / 3, nfr - 1};
+    for (int k = 0; k < 5; k++) {
+        char name[64];
+        snprintf(name, sizeof name, "auto/frames/frame_%05d.png", frames[k]);
+        render_image img = {0};
+        if (!read_png(name, &img))
+            continue;
+        size_t n = 0;
+        double span = drawn_span(&img, 0, 930, &n);
+        if (k == 0)
+            printf("note  the static state (frame 0) spans %.3f of the bar over %zu field pixels\n", span, n);
+        else
+            t_check(span >= 0.5, "the 1st-99th percentile span of a frame's field covers half the colour bar",
+                    "frame %d of %d: span %.3f of the bar over %zu field pixels", frames[k], nfr, span, n);
+        if (k == 0)
+            first = img;
+        else {
+            t_check(same_bar(&first, &img, 930), "every frame has the same colour bar (one range for the movie)",
+                    "frame %d against frame 0", frames[k]);
+            render_image_free(&img);
+        }
+    }
+    render_image_free(&first);
+    /* fig5: four panels of 600 px and the shared bar */
+    render_image img = {0};
+    if (read_png("auto/fig5_evolution.png", &img)) {
+        for (int k = 0; k < 4; k++) {
+            size_t n = 0;
+            double span = drawn_span(&img, 600 * k, 600 * k + 600, &n);
+            t_check(span >= 0.5, "the 1st-99th percentile span of a fig5 panel covers half the colour bar",
+                    "panel %d: span %.3f over %zu field pixels", k + 1, span, n);
+        }
+        render_image_free(&img);
+    }
+}
+
+/* render.range per_frame: each frame its own range (the colour bars differ and say so);
+ * [vmin, vmax]: the range as given, in summary.json. */
+static void other_modes(void)
+{
+    if (run_case("per", "--set render.range=per_frame --set render.every=50")) {
+        render_image a = {0}, b = {0};
+        if (read_png("per/frames/frame_00001.png", &a) && read_png("per/frames/frame_00003.png", &b)) {
+            size_t n = 0;
+            double span = drawn_span(&b, 0, 930, &n);
+            t_check(!same_bar(&a, &b, 930), "per_frame: the colour bars of two frames differ", "frames 1 and 3");
+            printf("note  per_frame: frame 3 spans %.3f of its bar over %zu field pixels\n", span, n);
+        }
+        render_image_free(&a);
+        render_image_free(&b);
+    }
+    if (run_case("fixed", "--set 'render.range=[-0.004, 0.004]' --set render.every=100")) {
+        char dir[300];
+        snprintf(dir, sizeof dir, "%s/fixed", tmp);
+        err_t e = {0};
+        char *js = summary_read(dir, &e);
+        double vmin = 0, vmax = 0;
+        bool have = js && summary_get_num(js, "render.range.vmin", &vmin) &&
+                    summary_get_num(js, "render.range.vmax", &vmax);
+        free(js);
+        t_check(have && vmin == -0.004 && vmax == 0.004, "a fixed range is the one given", "[%g, %g]", vmin, vmax);
+    }
+    if (run_case("symlog", "--set render.range=symlog --set render.every=50")) {
+        char dir[300];
+        snprintf(dir, sizeof dir, "%s/symlog", tmp);
+        err_t e = {0};
+        char *js = summary_read(dir, &e);
+        double vmax = 0, lin = 0, q = 0;
+        bool have = js && summary_get_num(js, "render.range.vmax", &vmax) &&
+                    summary_get_num(js, "render.range.linear_within", &lin) &&
+                    summary_get_num(js, "render.range.abs_quantile", &q);
+        free(js);
+        t_check(have && lin > 0 && lin <= 0.1 * q && vmax > q,
+                "symlog: linear within a decade below the robust range, out to the largest value",
+                "linear within %g, robust %g, to %g", lin, q, vmax);
+        render_image a = {0};
+        if (read_png("symlog/frames/frame_00003.png", &a)) {
+            size_t n = 0;
+            double span = drawn_span(&a, 0, 930, &n);
+            t_check(span >= 0.5, "symlog: a late frame's field covers half the colour bar", "span %.3f", span);
+        }
+        render_image_free(&a);
+    }
+}
+
+/* The statistic itself, against sorted arrays. */
+static void quantile(void)
+{
+    render_range_sample s = {0};
+    float v[1001];
+    for (int k = 0; k <= 1000; k++)
+        v[k] = (float)((k % 2 ? -1 : 1) * (1000 - k) * 1e-3); /* |v| = 0 .. 1 by 1e-3, signs mixed */
+    v[500] = NAN;
+    render_range_add(&s, v, 1001, 0.5, NULL); /* displayed = |v| / 0.5 */
+    t_check(s.n == 1000, "non-finite values are left out", "%zu values", s.n);
+    double q = render_range_quantile(&s, 0.995), mx = s.max;
+    /* 1000 values 2 x {0, 1e-3, ..., 1} without 2 x 0.5: rank floor(0.995 * 999) = 994 */
+    t_close(q, 2 * 0.995, 1e-6, "the 0.995-quantile of |v| / scale is the value of rank floor(q (n - 1))");
+    t_close(mx, 2.0, 1e-6, "the sample keeps its largest value");
+    t_close(render_range_quantile(&s, 0), 0, 0, "the 0-quantile is the smallest");
+    render_range_free(&s);
+    t_close(render_range_round(0.002874), 0.0029, 0, "the range rounds up to two significant digits");
+    t_close(render_range_round(0.0025), 0.0025, 0, "a range of two digits stays");
+    t_close(render_range_round(0.04476), 0.045, 0, "0.04476 rounds up to 0.045");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_render_range RUPERT [part]\n");
+        return 2;
+    }
+    rupert = argv[1];
+    if (!mkdtemp(tmp)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    static const t_case cases[] = {{"quantile", quantile}, {"auto", auto_range}, {"modes", other_modes}};
+    int rc = t_main(argc - 1, argv + 1, cases, 3);
+    if (rc == 0)
+        sh("rm -rf %s", tmp);
+    else
+        fprintf(stderr, "outputs kept in %s\n", tmp);
+    return rc;
+}
