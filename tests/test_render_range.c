@@ -214,6 +214,84 @@ static void other_modes(void)
     }
 }
 
+/* The top-level boxes of an MP4 in file order, as four-letter names into out (e.g.
+ * "ftyp moov free mdat "); false when the file cannot be read. */
+static bool mp4_boxes(const char *path, char *out, size_t cap)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    out[0] = '\0';
+    unsigned char h[16];
+    while (fread(h, 1, 8, f) == 8 && strlen(out) + 6 < cap) {
+        unsigned long long size = ((unsigned long long)h[0] << 24) | (h[1] << 16) | (h[2] << 8) | h[3];
+        long hdr = 8;
+        if (size == 1 && fread(h + 8, 1, 8, f) == 8) {
+            size = 0;
+            for (int k = 8; k < 16; k++)
+                size = (size << 8) | h[k];
+            hdr = 16;
+        }
+        size_t l = strlen(out);
+        memcpy(out + l, h + 4, 4);
+        out[l + 4] = ' ';
+        out[l + 5] = '\0';
+        if (size == 0 || fseek(f, (long)size - hdr, SEEK_CUR) != 0)
+            break;
+    }
+    fclose(f);
+    return true;
+}
+
+/* rupert render: --field fragment, --fps, and the movie's index at the front. */
+static void render_cmd(void)
+{
+    if (!run_case("rend", "--set render.every=1000 --set render.png=false"))
+        return;
+    int st = sh("%s render %s/rend --field fragment --mp4 --fps 4 --quiet >%s/rend.log 2>&1", rupert, tmp, tmp);
+    t_check(st == 0, "rupert render takes --field fragment and --fps", "exit %d", st);
+    render_image img = {0};
+    if (read_png("rend/render/fragment_00003.png", &img)) {
+        /* the fragments: many distinct colours over the plate */
+        int seen = 0;
+        static uint32_t col[4096];
+        for (size_t p = 0; p < (size_t)img.width * (size_t)img.height && seen < 4096; p += 7) {
+            const uint8_t *c = img.rgb + 3 * p;
+            uint32_t v = (uint32_t)c[0] << 16 | (uint32_t)c[1] << 8 | c[2];
+            bool known = false;
+            for (int k = 0; k < seen && !known; k++)
+                known = col[k] == v;
+            if (!known)
+                col[seen++] = v;
+        }
+        t_check(seen > 40, "the fragment frame colours the fragments apart", "%d distinct colours", seen);
+        render_image_free(&img);
+    }
+    char mp4[400], out[4096], boxes[256];
+    snprintf(mp4, sizeof mp4, "%s/rend/render/movie.mp4", tmp);
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ffprobe -v error -select_streams v:0 -show_entries stream=r_frame_rate "
+             "-of default=nw=1:nk=1 %s", mp4);
+    FILE *p = popen(cmd, "r");
+    size_t n = p ? fread(out, 1, sizeof out - 1, p) : 0;
+    out[n] = '\0';
+    if (p)
+        pclose(p);
+    t_check(!strncmp(out, "4/1", 3), "--fps 4 gives a movie of 4 frames per second", "ffprobe: %s", out);
+    bool ok = mp4_boxes(mp4, boxes, sizeof boxes);
+    const char *moov = strstr(boxes, "moov"), *mdat = strstr(boxes, "mdat");
+    t_check(ok && moov && mdat && moov < mdat, "the movie's index (moov) comes before its data (faststart)",
+            "boxes: %s", ok ? boxes : "(unreadable)");
+    /* the run's own movie takes render.fps, 10 by default */
+    snprintf(cmd, sizeof cmd, "%s check %s | grep -c 'fps: 10$'", rupert, t_src("scenes/case2.yaml"));
+    p = popen(cmd, "r");
+    n = p ? fread(out, 1, sizeof out - 1, p) : 0;
+    out[n] = '\0';
+    if (p)
+        pclose(p);
+    t_check(atoi(out) == 1, "render.fps defaults to 10 (case 2's 81 frames last 8.1 s)", "rupert check: %s", out);
+}
+
 /* The statistic itself, against sorted arrays. */
 static void quantile(void)
 {
@@ -246,8 +324,9 @@ int main(int argc, char **argv)
         perror("mkdtemp");
         return 1;
     }
-    static const t_case cases[] = {{"quantile", quantile}, {"auto", auto_range}, {"modes", other_modes}};
-    int rc = t_main(argc - 1, argv + 1, cases, 3);
+    static const t_case cases[] = {{"quantile", quantile}, {"auto", auto_range}, {"modes", other_modes},
+                                   {"render", render_cmd}};
+    int rc = t_main(argc - 1, argv + 1, cases, 4);
     if (rc == 0)
         sh("rm -rf %s", tmp);
     else
