@@ -12,6 +12,7 @@
 #include "field.h"
 #include "snap.h"
 #include "summary.h"
+#include "xdmf.h"
 
 void run_result_free(run_result *r) { prestress_free(&r->ps); }
 
@@ -415,6 +416,11 @@ done:
         else
             flush_tables(&d, &e2);
         snap_close(d.f, &e2);
+        /* The ParaView sidecar, also for a run that stopped early: it describes the
+         * snapshots the file holds. */
+        err_code xrc = xdmf_write_beside(path, rc ? &e2 : e);
+        if (rc == ERR_OK)
+            rc = xrc;
     }
     r->counts.step = st->counts;
     r->steps = st->step;
@@ -465,7 +471,8 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (s->output.fields_static) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
-        if ((rc = prestress_write(&r->ps, s, &lat, &r->der.mp, o->scene_yaml, path, e)))
+        if ((rc = prestress_write(&r->ps, s, &lat, &r->der.mp, o->scene_yaml, path, e)) ||
+            (rc = xdmf_write_beside(path, e)))
             goto done;
     }
     if (dynamic) {

@@ -65,6 +65,7 @@ static hid_t mem_type(snap_type t)
     case SNAP_U8: return H5T_NATIVE_UINT8;
     case SNAP_I64: return H5T_NATIVE_INT64;
     case SNAP_I32: return H5T_NATIVE_INT32;
+    case SNAP_NONE: break;
     }
     return H5I_INVALID_HID;
 }
@@ -78,6 +79,7 @@ static hid_t file_type(snap_type t)
     case SNAP_U8: return H5T_STD_U8LE;
     case SNAP_I64: return H5T_STD_I64LE;
     case SNAP_I32: return H5T_STD_I32LE;
+    case SNAP_NONE: break;
     }
     return H5I_INVALID_HID;
 }
@@ -330,6 +332,35 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
     return rc;
 }
 
+/* /lattice/xy: the positions as one [n, 2] array, which the Xdmf3 readers of ParaView need
+ * for a point geometry (they crash on XDMF's two-array X_Y form).  A virtual dataset over
+ * /lattice/x and /lattice/y of the same file: no byte is stored twice. */
+static err_code write_xy_view(snap_file *f, size_t n, err_t *e)
+{
+    if (n == 0)
+        return ERR_OK;
+    hsize_t dims[2] = {(hsize_t)n, 2}, sdims[1] = {(hsize_t)n};
+    hid_t vsp = H5Screate_simple(2, dims, NULL), ssp = H5Screate_simple(1, sdims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    const char *src[2] = {"/lattice/x", "/lattice/y"};
+    for (int c = 0; c < 2; c++) {
+        hsize_t start[2] = {0, (hsize_t)c}, count[2] = {(hsize_t)n, 1};
+        H5Sselect_hyperslab(vsp, H5S_SELECT_SET, start, NULL, count, NULL);
+        H5Pset_virtual(dcpl, vsp, ".", src[c], ssp);
+    }
+    H5Sselect_all(vsp);
+    err_code rc = ERR_OK;
+    hid_t d = H5Dcreate2(f->fid, "lattice/xy", H5T_IEEE_F64LE, vsp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (d < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot create the virtual dataset /lattice/xy", f->path);
+    else
+        H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(ssp);
+    H5Sclose(vsp);
+    return rc;
+}
+
 static const char *shape_name(plate_shape s) { return s == PLATE_DISK ? "disk" : "square"; }
 
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
@@ -362,6 +393,7 @@ err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
         (rc = snap_write(f, "lattice/bond_j", SNAP_I64, bj, 3 * n, true, e)) ||
         (rc = snap_write(f, "lattice/bond_state0", SNAP_U8, lat->bond, 3 * n, true, e)) ||
         (rc = snap_write(f, "lattice/node_id", SNAP_I64, id, n, true, e)) ||
+        (rc = write_xy_view(f, n, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "a", lat->a, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "size", lat->size, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "angle", lat->angle * 180.0 / M_PI, e)) ||
@@ -891,167 +923,77 @@ void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state)
     }
 }
 
-/* --- XDMF sidecar ------------------------------------------------------------------------ */
-
-/* The h5 file as the xmf names it: relative when both sit in one folder, so the pair can be
- * moved together. */
-static const char *h5_ref(const char *h5path, const char *xmf_path)
+/* The members of a group: subgroups, and datasets with their element type and length. */
+err_code snap_group_list(const char *h5path, const char *group, snap_entry **out, size_t *n,
+                         err_t *e)
 {
-    const char *hs = strrchr(h5path, '/'), *xs = strrchr(xmf_path, '/');
-    size_t hd = hs ? (size_t)(hs - h5path) : 0, xd = xs ? (size_t)(xs - xmf_path) : 0;
-    if (hd == xd && strncmp(h5path, xmf_path, hd) == 0)
-        return hs ? hs + 1 : h5path;
-    return h5path;
-}
-
-static void xml_text(FILE *o, const char *s)
-{
-    for (; *s; s++) {
-        switch (*s) {
-        case '&': fputs("&amp;", o); break;
-        case '<': fputs("&lt;", o); break;
-        case '>': fputs("&gt;", o); break;
-        case '"': fputs("&quot;", o); break;
-        default: fputc(*s, o);
-        }
-    }
-}
-
-static void xdmf_item(FILE *o, const char *ref, const char *dset, size_t n, const char *ntype,
-                      size_t prec)
-{
-    fprintf(o, "        <DataItem Dimensions=\"%zu\" NumberType=\"%s\" Precision=\"%zu\" Format=\"HDF\">",
-            n, ntype, prec);
-    xml_text(o, ref);
-    fprintf(o, ":/%s</DataItem>\n", dset);
-}
-
-/* The node-length datasets of group as nodal scalars, named prefix + dataset name; one
- * level of subgroups is followed (a snapshot's restart state may sit in "state/"). */
-static err_code xdmf_attrs(FILE *o, hid_t fid, const char *path, const char *ref,
-                           const char *group, const char *prefix, size_t n, int depth, err_t *e)
-{
-    hid_t g = H5Gopen2(fid, group, H5P_DEFAULT);
-    if (g < 0)
-        return h5_fail(e, ERR_IO, "%s: /%s is not a group", path, group);
-    name_list l;
-    err_code rc = list_names(g, path, group, &l, e);
-    H5Gclose(g);
-    if (rc)
-        return rc;
-    for (size_t k = 0; !rc && k < l.n; k++) {
-        char dset[512], name[256];
-        snprintf(dset, sizeof dset, "%s/%s", group, l.v[k]);
-        snprintf(name, sizeof name, "%s%s", prefix, l.v[k]);
-        H5O_info_t oi;
-        if (H5Oget_info_by_name2(fid, dset, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0)
-            continue;
-        if (oi.type == H5O_TYPE_GROUP && depth == 0) {
-            char sub[sizeof name + 1];
-            snprintf(sub, sizeof sub, "%s/", name);
-            rc = xdmf_attrs(o, fid, path, ref, dset, sub, n, 1, e);
-            continue;
-        }
-        hid_t d;
-        size_t len;
-        err_t ignore;
-        if (oi.type != H5O_TYPE_DATASET || dset_open(fid, path, dset, &d, &len, &ignore))
-            continue;
-        hid_t ft = H5Dget_type(d);
-        H5T_class_t cls = H5Tget_class(ft);
-        size_t size = H5Tget_size(ft);
-        bool sgn = cls == H5T_INTEGER && H5Tget_sign(ft) == H5T_SGN_2;
-        H5Tclose(ft);
-        H5Dclose(d);
-        /* bond_state (3n) is bond data, not nodal: left out */
-        if (len != n || (cls != H5T_FLOAT && cls != H5T_INTEGER))
-            continue;
-        const char *nt = cls == H5T_FLOAT ? "Float" : sgn ? "Int" : "UInt";
-        if (cls == H5T_INTEGER && size == 1)
-            nt = sgn ? "Char" : "UChar";
-        fprintf(o, "      <Attribute Name=\"");
-        xml_text(o, name);
-        fprintf(o, "\" AttributeType=\"Scalar\" Center=\"Node\">\n");
-        xdmf_item(o, ref, dset, n, nt, size);
-        fprintf(o, "      </Attribute>\n");
-    }
-    names_free(&l);
-    H5Eclear2(H5E_DEFAULT);
-    return rc;
-}
-
-/* One grid: the nodes as a point cloud at their reference positions, with the group's
- * node-length datasets as attributes. */
-static err_code xdmf_grid(FILE *o, hid_t fid, const char *path, const char *ref,
-                          const char *gname, const char *group, size_t n, const snap_info *time,
-                          err_t *e)
-{
-    fprintf(o, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n", gname);
-    if (time)
-        fprintf(o, "      <Time Value=\"%.17g\"/>\n", time->tn);
-    fprintf(o, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" NodesPerElement=\"1\">\n", n);
-    xdmf_item(o, ref, "lattice/node_id", n, "Int", 8);
-    fprintf(o, "      </Topology>\n      <Geometry GeometryType=\"X_Y\">\n");
-    xdmf_item(o, ref, "lattice/x", n, "Float", 8);
-    xdmf_item(o, ref, "lattice/y", n, "Float", 8);
-    fprintf(o, "      </Geometry>\n");
-    err_code rc = ERR_OK;
-    if (group && path_exists(fid, group))
-        rc = xdmf_attrs(o, fid, path, ref, group, "", n, 0, e);
-    fprintf(o, "    </Grid>\n");
-    return rc;
-}
-
-err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e)
-{
-    hid_t fid, d;
-    size_t n;
+    *out = NULL;
+    *n = 0;
+    hid_t fid;
     err_code rc = open_ro(h5path, &fid, e);
     if (rc)
         return rc;
-    if ((rc = dset_open(fid, h5path, "lattice/x", &d, &n, e))) {
+    const char *gp = group[0] == '/' ? group + 1 : group;
+    hid_t g = path_exists(fid, gp) ? H5Gopen2(fid, gp[0] ? gp : "/", H5P_DEFAULT) : H5I_INVALID_HID;
+    if (g < 0) {
+        H5Eclear2(H5E_DEFAULT);
         H5Fclose(fid);
-        return rc;
+        return err_set(e, ERR_IO, "%s has no group /%s", h5path, gp);
     }
-    H5Dclose(d);
-    if (!path_exists(fid, "lattice/node_id")) {
-        H5Fclose(fid);
-        return err_set(e, ERR_IO, "%s has no dataset /lattice/node_id (the point-cloud "
-                                  "connectivity snap_write_lattice writes)", h5path);
-    }
-    snap_info *s;
-    size_t ns;
-    if ((rc = list_snaps(fid, h5path, &s, &ns, e))) {
-        H5Fclose(fid);
-        return rc;
-    }
-    FILE *o = outfile_open(xmf_path, e);
-    if (!o) {
-        free(s);
-        H5Fclose(fid);
-        return ERR_IO;
-    }
-    const char *ref = h5_ref(h5path, xmf_path);
-    fprintf(o, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-               "<Xdmf Version=\"2.0\">\n  <Domain>\n");
-    if (ns == 0) {
-        /* static.h5: one grid with the static fields. */
-        rc = xdmf_grid(o, fid, h5path, ref, "static", "static", n, NULL, e);
-    } else {
-        fprintf(o, "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
-        for (size_t k = 0; !rc && k < ns; k++) {
-            char gname[64], group[96];
-            snprintf(gname, sizeof gname, "step_%06lld", (long long)s[k].step);
-            snprintf(group, sizeof group, "snapshots/%06lld", (long long)s[k].step);
-            rc = xdmf_grid(o, fid, h5path, ref, gname, group, n, &s[k], e);
+    name_list l;
+    rc = list_names(g, h5path, gp, &l, e);
+    H5Gclose(g);
+    snap_entry *v = rc ? NULL : calloc(l.n ? l.n : 1, sizeof *v);
+    if (!rc && !v)
+        rc = err_set(e, ERR_NOMEM, "%s: cannot list /%s", h5path, gp);
+    size_t k = 0;
+    for (size_t i = 0; !rc && i < l.n; i++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s%s%s", gp, gp[0] ? "/" : "", l.v[i]);
+        H5O_info_t oi;
+        if (H5Oget_info_by_name2(fid, path, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0)
+            continue;
+        snap_entry *s = &v[k];
+        snprintf(s->name, sizeof s->name, "%s", l.v[i]);
+        if (oi.type == H5O_TYPE_GROUP) {
+            s->group = true;
+            k++;
+            continue;
         }
-        fprintf(o, "  </Grid>\n");
+        if (oi.type != H5O_TYPE_DATASET)
+            continue;
+        hid_t d = H5Dopen2(fid, path, H5P_DEFAULT);
+        if (d < 0)
+            continue;
+        hid_t sp = H5Dget_space(d), ft = H5Dget_type(d);
+        int rank = H5Sget_simple_extent_ndims(sp);
+        hsize_t dims[2] = {0, 0};
+        if (rank >= 1 && rank <= 2)
+            H5Sget_simple_extent_dims(sp, dims, NULL);
+        s->rank = rank;
+        s->len = (size_t)dims[0];
+        s->cols = rank == 2 ? (size_t)dims[1] : 1;
+        H5T_class_t cls = H5Tget_class(ft);
+        size_t size = H5Tget_size(ft);
+        bool sgn = cls == H5T_INTEGER && H5Tget_sign(ft) == H5T_SGN_2;
+        s->type = SNAP_NONE;
+        if (cls == H5T_FLOAT)
+            s->type = size == 8 ? SNAP_F64 : size == 4 ? SNAP_F32 : SNAP_NONE;
+        else if (cls == H5T_INTEGER)
+            s->type = size == 8 && sgn ? SNAP_I64 : size == 4 && sgn ? SNAP_I32 : size == 1 && !sgn ? SNAP_U8 : SNAP_NONE;
+        H5Tclose(ft);
+        H5Sclose(sp);
+        H5Dclose(d);
+        k++;
     }
-    fprintf(o, "  </Domain>\n</Xdmf>\n");
-    err_t ec;
-    err_code crc = outfile_close(o, xmf_path, rc ? &ec : e);
-    rc = rc ? rc : crc;
-    free(s);
+    names_free(&l);
+    H5Eclear2(H5E_DEFAULT);
     H5Fclose(fid);
-    return rc;
+    if (rc) {
+        free(v);
+        return rc;
+    }
+    *out = v;
+    *n = k;
+    return ERR_OK;
 }

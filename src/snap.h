@@ -9,6 +9,7 @@
  *   /lattice/bond_i, bond_j  int64 [3n]  end nodes of each bond slot (-1 where absent)
  *   /lattice/bond_state0     uint8 [3n]  state after hole excision (BOND_* of lattice.h)
  *   /lattice/node_id    int64 [n]        0 .. n-1: the point-cloud connectivity of the XDMF sidecar
+ *   /lattice/xy         float64 [n, 2]   x and y side by side: a virtual dataset (no storage)
  *   /breaks             compound, extendible, one row per broken bond (break_rec below)
  *   /series             compound, extendible, one row per series sample (series_rec below)
  *   /snapshots/NNNNNN   group per snapshot (NNNNNN = step), attributes step, t, tn, V0:
@@ -65,7 +66,7 @@ typedef struct snap_info {
 /* --- writing -------------------------------------------------------------------------- */
 
 typedef struct snap_file snap_file; /* an HDF5 file open for writing; opaque */
-typedef enum { SNAP_F64 = 0, SNAP_F32 = 1, SNAP_U8 = 2, SNAP_I64 = 3, SNAP_I32 = 4 } snap_type;
+typedef enum { SNAP_F64 = 0, SNAP_F32 = 1, SNAP_U8 = 2, SNAP_I64 = 3, SNAP_I32 = 4, SNAP_NONE = -1 } snap_type;
 
 /* Creates path (which must not exist: callers decide about overwriting).  */
 err_code snap_create(snap_file **f, const char *path, err_t *e);
@@ -89,7 +90,7 @@ err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, 
  * true; otherwise stored contiguous for speed. */
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
                     bool compress, err_t *e);
-/* The lattice: /lattice/x, y (plate frame), bond_i, bond_j, bond_state0, and attributes
+/* The lattice: /lattice/x, y (plate frame), the view xy, node_id, bond_i, bond_j, bond_state0, and attributes
  * a, size, angle, shape, nodes, bonds. */
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e);
 
@@ -123,17 +124,23 @@ err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
 /* That scene, parsed (its errors name the file). */
 err_code snap_read_scene(const char *h5path, scene_t *s, err_t *e);
 
+/* A member of a group, as snap_group_list gives it. */
+typedef struct snap_entry {
+    char name[128];
+    bool group;     /* a subgroup (the fields below are then zero) */
+    snap_type type; /* the dataset's element type, SNAP_NONE for any other (compound, string) */
+    int rank;       /* 1 or 2 for the datasets rupert writes */
+    size_t len;     /* elements along the first dimension */
+    size_t cols;    /* elements along the second (1 for a 1-D dataset) */
+} snap_entry;
+
+/* The members of group ("snapshots/000120", "static", "" for the root), in name order;
+ * *out is malloc'ed, caller frees. */
+err_code snap_group_list(const char *h5path, const char *group, snap_entry **out, size_t *n,
+                         err_t *e);
+
 /* Applies a stored bond-state array to a freshly built lattice of the same scene: bond
  * states, masks, and NODE_REMOVED for nodes whose every bond slot is removed or absent. */
 void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state);
-
-/* --- ParaView ----------------------------------------------------------------------------- */
-
-/* Writes an XDMF 2 sidecar (xmf_path) for h5path: the nodes as a Polyvertex point cloud at
- * their reference positions, with every node-length dataset of each snapshot as a nodal
- * attribute, one grid per snapshot in a temporal collection (time value tn).  A file
- * without snapshots (static.h5) gives one grid with the fields of /static.  The h5 file is
- * named relative to the xmf when both sit in the same folder. */
-err_code snap_write_xdmf(const char *h5path, const char *xmf_path, err_t *e);
 
 #endif

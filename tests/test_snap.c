@@ -12,6 +12,7 @@
 
 #include "lattice.h"
 #include "snap.h"
+#include "xdmf.h"
 #include "testlib.h"
 
 #define DIR "snap_out"
@@ -189,8 +190,6 @@ static bool series_equal(const series_rec *r, size_t n)
     }
     return true;
 }
-
-static bool have_h5py(void) { return system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") == 0; }
 
 int main(void)
 {
@@ -477,10 +476,10 @@ int main(void)
     rc = rc ? rc : snap_close(f, &e);
     t_check(rc == ERR_OK, "static.h5 with two compressed fields writes", "%s", emsg(&e));
     const char *xmf = out("run.xmf"), *sxmf = out("static.xmf");
-    rc = snap_write_xdmf(run, xmf, &e);
-    t_check(rc == ERR_OK, "snap_write_xdmf writes run.xmf", "%s", emsg(&e));
-    rc = snap_write_xdmf(stat_h5, sxmf, &e);
-    t_check(rc == ERR_OK, "snap_write_xdmf writes static.xmf", "%s", emsg(&e));
+    rc = xdmf_write(run, xmf, &e);
+    t_check(rc == ERR_OK, "xdmf_write writes run.xmf", "%s", emsg(&e));
+    rc = xdmf_write(stat_h5, sxmf, &e);
+    t_check(rc == ERR_OK, "xdmf_write writes static.xmf", "%s", emsg(&e));
     FILE *xf_ = fopen(xmf, "r");
     char *xml = calloc(1 << 20, 1);
     size_t xl = xf_ ? fread(xml, 1, (1 << 20) - 1, xf_) : 0;
@@ -493,14 +492,13 @@ int main(void)
         grids++;
     t_check(xl > 0 && times == 3 && grids == 3 && strstr(xml, "Polyvertex") && strstr(xml, "\"run.h5:/") == NULL &&
                 strstr(xml, ">run.h5:/snapshots/000120/sigma_max<") &&
-                strstr(xml, "Name=\"state/ux\"") && !strstr(xml, "bond_state"),
-            "run.xmf: 3 time steps of a Polyvertex grid, run.h5 named relatively, subgroup fields in, bond data out", "%d times, %d grids", times, grids);
+                strstr(xml, "GeometryType=\"XY\"") && strstr(xml, ">run.h5:/lattice/xy<") &&
+                !strstr(xml, "state/") && !strstr(xml, "bond_state"),
+            "run.xmf: 3 time steps of a Polyvertex grid on the XY view, run.h5 named relatively, restart state and bond data out", "%d times, %d grids", times, grids);
     free(xml);
 
     /* ---- h5py and an XML parser read what was written ---- */
-    if (!have_h5py()) {
-        printf("note: /usr/bin/python3 cannot import h5py; h5py and XDMF parse checks skipped\n");
-    } else {
+    if (t_have_tool("h5py", "/usr/bin/python3 -c 'import h5py, numpy'", "the h5py and XDMF parse checks")) {
         char cmd[4096];
         snprintf(cmd, sizeof cmd,
                  "/usr/bin/python3 - %s %s %s %zu <<'EOF'\n"
@@ -520,6 +518,8 @@ int main(void)
                  "y = y.decode() if isinstance(y, bytes) else y\n"
                  "assert isinstance(y, str) and len(y) == 9000\n"
                  "assert f['lattice'].attrs['shape'] in ('square', b'square') and f['lattice/x'].shape == (n,)\n"
+                 "import numpy as np\n"
+                 "assert f['lattice/xy'].is_virtual and (f['lattice/xy'][:] == np.stack([f['lattice/x'][:], f['lattice/y'][:]], 1)).all()\n"
                  "for path, steps in ((xmf, 3), (sxmf, 0)):\n"
                  "    root = ET.parse(path).getroot()\n"
                  "    assert len(root.findall('.//Time')) == steps, path\n"
@@ -527,7 +527,7 @@ int main(void)
                  "    h = h5py.File(path.replace('.xmf', '.h5'), 'r')\n"
                  "    for it in items:\n"
                  "        fn, ds = it.text.strip().split(':')\n"
-                 "        assert h[ds].shape == (int(it.get('Dimensions')),), ds\n"
+                 "        assert h[ds].shape == tuple(int(d) for d in it.get('Dimensions').split()), ds\n"
                  "    assert steps or [a.get('Name') for a in root.findall('.//Attribute')] == ['ux', 'uy']\n"
                  "print('python: all h5py and XDMF checks passed')\n"
                  "EOF",

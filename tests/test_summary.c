@@ -61,7 +61,7 @@ int main(void)
     snprintf(path, sizeof path, "%s/summary.json", dir);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "/usr/bin/python3 -c 'import json,sys; json.load(open(\"%s\"))' 2>/dev/null", path);
-    if (access("/usr/bin/python3", X_OK) == 0)
+    if (t_have_tool("python3", "/usr/bin/python3 -c 'import json'", "the python json parse check"))
         t_check(system(cmd) == 0, "python's json module parses the merged file", "%s", path);
     unlink(path);
     rmdir(dir);

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int checks, failures;
@@ -57,6 +58,21 @@ int t_main(int argc, char **argv, const t_case *cases, int n)
     if (!found)
         t_check(false, "the part asked for exists", "no part '%s' in this program", w);
     return t_done();
+}
+
+bool t_have_tool(const char *what, const char *probe, const char *skipped)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "%s >/dev/null 2>&1", probe);
+    if (system(cmd) == 0)
+        return true;
+    const char *ci = getenv("CI");
+    if (ci && !strcmp(ci, "true"))
+        t_check(false, "every tool the tests use is installed in CI", "%s is missing (`%s` failed): %s cannot run",
+                what, probe, skipped);
+    else
+        printf("skip  %s: %s is missing (`%s` failed); CI=true makes this a failure\n", skipped, what, probe);
+    return false;
 }
 
 const char *t_src(const char *rel)

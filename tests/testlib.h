@@ -23,6 +23,10 @@ typedef struct t_case {
 /* main of a program of n parts: runs the part named argv[1] ("all" or none: every part);
  * an unknown name is a failed check.  Returns t_done(). */
 int t_main(int argc, char **argv, const t_case *cases, int n);
+/* True when the external tool `what` is there: the shell command `probe` exits 0.  When it
+ * is not: under CI (environment CI=true), which installs every tool, a failed check; elsewhere
+ * a printed "skip" line naming `skipped`, what goes unchecked. */
+bool t_have_tool(const char *what, const char *probe, const char *skipped);
 /* Path under the source tree, e.g. t_src("scenes/case2.yaml"), in a static buffer ring. */
 const char *t_src(const char *rel);
 /* Appends the source-tree file rel (e.g. "docs/scenes.md") to the text in buf (cap bytes),
