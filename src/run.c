@@ -89,8 +89,23 @@ typedef struct dyn {
     step_state st;
     snap_file *f;
     int64_t nsteps;
-    int64_t *snap_steps;
-    size_t nsnap, next_snap;
+    int64_t *snap_steps;        /* the snapshot event's listed steps, sorted, unique */
+    size_t nsnap;
+    struct trigger {
+        bool on;
+        int64_t every;          /* due at multiples of this many steps (0: not periodic) */
+        int64_t last;           /* also due at this step (-1: none) */
+        const int64_t *at;      /* also due at these steps (sorted) ... */
+        size_t nat, next;       /* ... of which next is the first not yet reached */
+        double every_s;         /* due when this much wall time passed since *since, s */
+        double *since;
+        bool at_end;            /* runs once more on the final state */
+    } trig[RUN_NEVENTS];
+    series_rec rec;             /* the step's energy record, when the series event is due */
+    size_t nb;                  /* bonds the step broke */
+    int64_t n0;                 /* the step's first index n */
+    double now;                 /* wall clock after the step, s */
+    bool stopping;              /* the stop event fired */
     float *smax, *smin, *ang;   /* stress at snapshot/frame times */
     double *tmp[4];
     break_rec *bbuf;            /* breaks not yet in the file */
@@ -166,7 +181,6 @@ static err_code write_snapshot(dyn *d, err_t *e)
     if (!rc) rc = step_save(st, d->f, g, e);
     if (!rc)
         rc = flush_tables(d, e);
-    d->r->counts.snapshot++;
     return rc;
 }
 
@@ -180,7 +194,6 @@ static err_code emit_frame(dyn *d, err_t *e)
                     .tn = step_tn(&d->st, d->st.step)};
     err_code rc = d->o->hooks.frame(d->o->hooks.ctx, &fr, e);
     d->nfbuf = 0;
-    d->r->counts.frame++;
     return rc;
 }
 
@@ -264,9 +277,6 @@ static err_code schedule_snapshots(dyn *d, err_t *e)
         if (u == 0 || d->snap_steps[i] != d->snap_steps[u - 1])
             d->snap_steps[u++] = d->snap_steps[i];
     d->nsnap = u;
-    d->next_snap = 0;
-    while (d->next_snap < d->nsnap && d->snap_steps[d->next_snap] < d->st.step)
-        d->next_snap++;
     return ERR_OK;
 }
 
@@ -290,6 +300,148 @@ static err_code copy_history(dyn *d, err_t *e)
     free(b);
     free(sr);
     return rc;
+}
+
+/* --- the schedule: what the time loop does besides stepping ------------------------------
+ *
+ * One row per event: its stage_counts name, whether it runs before the step (on u_n) or
+ * after it, and how its trigger follows from the scene.  The loop walks the rows; adding an
+ * output is adding a row (and its action). */
+
+static err_code ev_snapshot(dyn *d, err_t *e) { return write_snapshot(d, e); }
+
+static err_code ev_frame(dyn *d, err_t *e) { return emit_frame(d, e); }
+
+/* The energy record of the step just taken (the step computed it because this event was
+ * due): the budget residual, the non-finite check, a row of /series. */
+static err_code ev_series(dyn *d, err_t *e)
+{
+    run_result *r = d->r;
+    const series_rec *rec = &d->rec;
+    if (!d->have_V0) {
+        d->V0 = d->st.H0;
+        d->have_V0 = true;
+    }
+    double scale = r->U0 > 0 ? r->U0 : (fabs(d->V0) + fabs(rec->W_drive) > 0 ? fabs(d->V0) + fabs(rec->W_drive) : 1.0);
+    double rel = fabs(rec->residual) / scale;
+    if (!isfinite(rec->K) || !isfinite(rec->V))
+        return err_set(e, ERR_NONFINITE, "the state became non-finite at step %lld (2 t c_r / L = %.4f)",
+                       (long long)(d->st.step - 1), rec->tn);
+    if (rel > r->budget_residual)
+        r->budget_residual = rel;
+    d->sbuf[d->nsbuf++] = *rec;
+    if (d->nsbuf == 64) {
+        err_code rc = snap_append_series(d->f, d->sbuf, d->nsbuf, e);
+        if (rc)
+            return rc;
+        d->nsbuf = 0;
+    }
+    return ERR_OK;
+}
+
+static err_code ev_breaks(dyn *d, err_t *e) { return d->nb ? keep_breaks(d, d->nb, d->n0, e) : ERR_OK; }
+
+static err_code ev_flush(dyn *d, err_t *e) { return flush_tables(d, e); }
+
+static err_code ev_progress(dyn *d, err_t *e)
+{
+    const step_state *st = &d->st;
+    d->o->hooks.progress(d->o->hooks.ctx, "dynamic", st->step, d->nsteps, step_tn(st, st->step), st->broken);
+    d->last_progress = d->now;
+    return ERR_OK;
+}
+
+static err_code ev_stop(dyn *d, err_t *e)
+{
+    if (*d->o->stop) {
+        d->r->interrupted = true;
+        d->stopping = true;
+    }
+    return ERR_OK;
+}
+
+static void plan_snapshot(dyn *d, struct trigger *t)
+{
+    /* In the loop the listed steps below nsteps; the final state, always, at the end. */
+    size_t k = 0;
+    while (k < d->nsnap && d->snap_steps[k] < d->st.step)
+        k++;
+    *t = (struct trigger){.on = true, .last = -1, .at = d->snap_steps, .nat = d->nsnap, .next = k,
+                          .at_end = true};
+}
+
+static void plan_frame(dyn *d, struct trigger *t)
+{
+    const run_hooks *h = &d->o->hooks;
+    *t = (struct trigger){.on = h->frame != NULL, .every = h->frame_every > 0 ? h->frame_every : 10,
+                          .last = -1, .at_end = h->frame != NULL};
+}
+
+static void plan_series(dyn *d, struct trigger *t)
+{
+    int every = d->s->dynamics.series_every > 0 ? d->s->dynamics.series_every : 10;
+    *t = (struct trigger){.on = true, .every = every, .last = d->nsteps - 1};
+}
+
+static void plan_breaks(dyn *d, struct trigger *t) { *t = (struct trigger){.on = true, .every = 1, .last = -1}; }
+
+static void plan_flush(dyn *d, struct trigger *t)
+{
+    *t = (struct trigger){.on = true, .last = -1, .every_s = 2.0, .since = &d->last_flush};
+}
+
+static void plan_progress(dyn *d, struct trigger *t)
+{
+    bool on = d->o->hooks.progress != NULL;
+    *t = (struct trigger){.on = on, .last = -1, .every_s = 0.5, .since = &d->last_progress, .at_end = on};
+}
+
+static void plan_stop(dyn *d, struct trigger *t)
+{
+    *t = (struct trigger){.on = d->o->stop != NULL, .every = 1, .last = -1};
+}
+
+static const struct event {
+    const char *name; /* its stage_counts key, NULL: not counted there */
+    bool after;       /* runs after the step (else before it, on u_n) */
+    void (*plan)(dyn *d, struct trigger *t);
+    err_code (*run)(dyn *d, err_t *e);
+} events[RUN_NEVENTS] = {
+    [RUN_EV_SNAPSHOT] = {"snapshot", false, plan_snapshot, ev_snapshot},
+    [RUN_EV_SERIES] = {"series", true, plan_series, ev_series},
+    [RUN_EV_BREAKS] = {NULL, true, plan_breaks, ev_breaks},
+    [RUN_EV_FRAME] = {"frame", false, plan_frame, ev_frame},
+    [RUN_EV_FLUSH] = {NULL, true, plan_flush, ev_flush},
+    [RUN_EV_PROGRESS] = {NULL, true, plan_progress, ev_progress},
+    [RUN_EV_STOP] = {NULL, true, plan_stop, ev_stop},
+};
+
+const char *run_event_name(int k) { return k >= 0 && k < RUN_NEVENTS ? events[k].name : NULL; }
+
+/* Whether event k is due at the step from n0 (wall-clock triggers read d->now). */
+static bool due(const dyn *d, int k, int64_t n0)
+{
+    const struct trigger *t = &d->trig[k];
+    return t->on && ((t->every > 0 && n0 % t->every == 0) || n0 == t->last ||
+                     (t->next < t->nat && t->at[t->next] == n0) ||
+                     (t->every_s > 0 && d->now - *t->since > t->every_s));
+}
+
+/* Runs the due events of one phase in table order. */
+static err_code run_events(dyn *d, bool after, int64_t n0, err_t *e)
+{
+    for (int k = 0; k < RUN_NEVENTS; k++) {
+        struct trigger *t = &d->trig[k];
+        if (events[k].after != after || !due(d, k, n0))
+            continue;
+        err_code rc = events[k].run(d, e);
+        if (rc)
+            return rc;
+        d->r->counts.event[k]++;
+        if (t->next < t->nat && t->at[t->next] == n0)
+            t->next++;
+    }
+    return ERR_OK;
 }
 
 static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *lat, run_result *r,
@@ -333,67 +485,31 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         goto done;
     r->U0 = r->ps.U;
     r->Us0 = r->ps.U_spring;
-    int every = s->dynamics.series_every > 0 ? s->dynamics.series_every : 10;
-    int fevery = o->hooks.frame ? (o->hooks.frame_every > 0 ? o->hooks.frame_every : 10) : 0;
     double t0 = clock_seconds();
-    d.last_flush = d.last_progress = t0;
+    d.last_flush = d.last_progress = d.now = t0;
+    for (int k = 0; k < RUN_NEVENTS; k++)
+        events[k].plan(&d, &d.trig[k]);
     int64_t first = st->step;
-    for (; st->step < d.nsteps; ) {
+    while (st->step < d.nsteps && !d.stopping) {
         int64_t n0 = st->step;
         share_cores(&d);
-        if (d.next_snap < d.nsnap && d.snap_steps[d.next_snap] == n0) {
-            if ((rc = write_snapshot(&d, e)))
-                goto done;
-            d.next_snap++;
-        }
-        if (fevery && n0 % fevery == 0 && (rc = emit_frame(&d, e)))
+        if ((rc = run_events(&d, false, n0, e)))
             goto done;
-        bool energy = n0 % every == 0 || n0 == d.nsteps - 1;
-        series_rec rec;
-        size_t nb = 0;
-        if ((rc = step_advance(st, energy, &rec, &nb, e)))
+        bool energy = due(&d, RUN_EV_SERIES, n0);
+        d.n0 = n0, d.nb = 0;
+        if ((rc = step_advance(st, energy, &d.rec, &d.nb, e)))
             goto done;
-        if (energy) {
-            if (!d.have_V0) {
-                d.V0 = st->H0;
-                d.have_V0 = true;
-            }
-            double scale = r->U0 > 0 ? r->U0 : (fabs(d.V0) + fabs(rec.W_drive) > 0 ? fabs(d.V0) + fabs(rec.W_drive) : 1.0);
-            double rel = fabs(rec.residual) / scale;
-            if (!isfinite(rec.K) || !isfinite(rec.V)) {
-                rc = err_set(e, ERR_NONFINITE, "the state became non-finite at step %lld (2 t c_r / L = %.4f)",
-                             (long long)n0, rec.tn);
-                goto done;
-            }
-            if (rel > r->budget_residual)
-                r->budget_residual = rel;
-            d.sbuf[d.nsbuf++] = rec;
-            r->counts.series++;
-            if (d.nsbuf == 64) {
-                if ((rc = snap_append_series(d.f, d.sbuf, d.nsbuf, e)))
-                    goto done;
-                d.nsbuf = 0;
-            }
-        }
-        if (nb && (rc = keep_breaks(&d, nb, n0, e)))
+        d.now = clock_seconds();
+        if ((rc = run_events(&d, true, n0, e)))
             goto done;
-        double tw = clock_seconds();
-        if (tw - d.last_flush > 2.0 && (rc = flush_tables(&d, e)))
-            goto done;
-        if (o->hooks.progress && tw - d.last_progress > 0.5) {
-            o->hooks.progress(o->hooks.ctx, "dynamic", st->step, d.nsteps, step_tn(st, st->step), st->broken);
-            d.last_progress = tw;
-        }
-        if (o->stop && *o->stop) {
-            r->interrupted = true;
-            break;
-        }
     }
-    /* The final state: snapshot (a restart point), frame, energies. */
-    if ((rc = write_snapshot(&d, e)))
-        goto done;
-    if (fevery && (rc = emit_frame(&d, e)))
-        goto done;
+    /* The final state: a snapshot (a restart point), a frame, the progress line. */
+    for (int k = 0; k < RUN_NEVENTS; k++)
+        if (d.trig[k].at_end) {
+            if ((rc = events[k].run(&d, e)))
+                goto done;
+            r->counts.event[k]++;
+        }
     r->seconds_dynamic = clock_seconds() - t0;
     r->steps = st->step;
     r->broken = st->broken;
@@ -401,8 +517,6 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     r->U1 = field_stored_energy(lat, &r->der.mp, st->ux, st->uy, st->e);
     r->Us1 = field_spring_energy(lat, s->material.rho, r->der.kn, r->der.kt, st->ux, st->uy);
     r->counts.step = st->counts;
-    if (o->hooks.progress)
-        o->hooks.progress(o->hooks.ctx, "dynamic", st->step, d.nsteps, step_tn(st, st->step), st->broken);
     if (r->interrupted)
         rc = err_set(e, ERR_INTERRUPTED, "interrupted at step %lld of %lld; outputs hold everything up to it",
                      (long long)st->step, (long long)d.nsteps);
@@ -558,9 +672,9 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_int(&j, "drive", r->counts.step.drive);
     json_int(&j, "energy", r->counts.step.energy);
     json_int(&j, "stress_field", r->counts.stress_field);
-    json_int(&j, "snapshot", r->counts.snapshot);
-    json_int(&j, "series", r->counts.series);
-    json_int(&j, "frame", r->counts.frame);
+    for (int k = 0; k < RUN_NEVENTS; k++)
+        if (run_event_name(k))
+            json_int(&j, run_event_name(k), r->counts.event[k]);
     json_int(&j, "frame_lent_steps", r->counts.frame_lent);
     json_obj_end(&j);
     json_obj_end(&j);

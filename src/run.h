@@ -48,10 +48,27 @@ typedef struct run_opts {
     run_hooks hooks;
 } run_opts;
 
+/* The time loop's events, in table order (src/run.c: one row each, {trigger, action}). */
+enum {
+    RUN_EV_SNAPSHOT, /* before the step: a snapshot group of run.h5, at the listed steps and at the end */
+    RUN_EV_SERIES,   /* after it: a /series row, every dynamics.series_every steps and the last */
+    RUN_EV_BREAKS,   /* after it: the step's breaks into /breaks and the next frame */
+    RUN_EV_FRAME,    /* before it: a frame to the hooks, every frame_every steps and at the end */
+    RUN_EV_FLUSH,    /* after it: the tables to disk, every 2 s of wall time */
+    RUN_EV_PROGRESS, /* after it: the progress hook, every 0.5 s and at the end */
+    RUN_EV_STOP,     /* after it: the stop flag ends the loop */
+    RUN_NEVENTS
+};
+
+/* The stage_counts name of event k ("snapshot", "series", "frame"), NULL for the events
+ * summary.json does not count. */
+const char *run_event_name(int k);
+
 /* Stage counts of the whole run, stage name to number of times it ran. */
 typedef struct run_counts {
     step_counts step;
-    int64_t stress_field, snapshot, frame, series;
+    int64_t stress_field;
+    int64_t event[RUN_NEVENTS]; /* times each event ran */
     int64_t frame_lent; /* steps on one thread fewer, while the frames fell behind */
 } run_counts;
 

@@ -471,8 +471,8 @@ static void counts(void)
                "drive %lld, stress_field %lld, snapshot %lld, frame %lld, series %lld; %zu breaks in %lld steps\n",
                names[v], (long long)N, (long long)c->step.bond_forces, (long long)c->step.inelastic_loads,
                (long long)c->step.strain, (long long)c->step.break_check, (long long)c->step.energy,
-               (long long)c->step.drive, (long long)c->stress_field, (long long)c->snapshot, (long long)c->frame,
-               (long long)c->series, nb, (long long)break_steps);
+               (long long)c->step.drive, (long long)c->stress_field, (long long)c->event[RUN_EV_SNAPSHOT],
+               (long long)c->event[RUN_EV_FRAME], (long long)c->event[RUN_EV_SERIES], nb, (long long)break_steps);
 #define COUNT(field, want, why)                                                            \
     snprintf(name, sizeof name, "stage counts, %s: %s %s", names[v], #field, why);         \
     t_check(c->field == (want), name, "%lld, want %lld", (long long)c->field, (long long)(want));
@@ -483,9 +483,9 @@ static void counts(void)
               pre && frac ? "= steps with breaks (prestress and fracture)" : "= 0 (no prestress or no fracture)")
         COUNT(step.drive, imp ? N : 0, imp ? "= steps (impact)" : "= 0 (no impact)")
         COUNT(step.energy, series, "= series samples scheduled")
-        COUNT(series, series, "= series samples scheduled")
-        COUNT(snapshot, snap, "= snapshots scheduled + the final one")
-        COUNT(frame, frame, frames ? "= frames scheduled + the final one" : "= 0 (no frame hook)")
+        COUNT(event[RUN_EV_SERIES], series, "= series samples scheduled")
+        COUNT(event[RUN_EV_SNAPSHOT], snap, "= snapshots scheduled + the final one")
+        COUNT(event[RUN_EV_FRAME], frame, frames ? "= frames scheduled + the final one" : "= 0 (no frame hook)")
         COUNT(stress_field, snap + frame, "= snapshots + frames")
 #undef COUNT
         if (frames)

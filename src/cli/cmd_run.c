@@ -289,7 +289,11 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     stream_ctx *c = ctx;
     if (c->failed)
         return ERR_OK;
-    err_code rc = frames_add_breaks(&c->fb, fr->lat, fr->new_breaks, fr->n_new_breaks, true, e);
+    /* The frame grid comes from the run's own lattice, at its first frame. */
+    err_code rc = c->fb.values ? ERR_OK : frames_init(&c->fb, fr->lat, e);
+    if (rc)
+        return rc;
+    rc = frames_add_breaks(&c->fb, fr->lat, fr->new_breaks, fr->n_new_breaks, true, e);
     if (rc)
         return rc;
     frames_set_field(&c->fb, fr->lat, fr->smax);
@@ -383,16 +387,11 @@ int cmd_run(int argc, char **argv)
                   .restart_step = rstep, .stop = &stop_flag};
     o.hooks.progress = cli_quiet ? NULL : on_progress;
     bool frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames;
-    material_props mp;
-    material_derive(&s.material, &mp, &e);
+    derived_t der;
+    derive_scene(&s, &der, &e);
     if (frames) {
-        lattice_t lat;
-        if (lattice_create(&lat, &s, &e) == ERR_OK) {
-            frames_init(&sc.fb, &lat, &e);
-            lattice_destroy(&lat);
-        }
-        sc.rho_cr2 = s.material.rho * mp.cr * mp.cr;
-        sc.cl = mp.cl, sc.cs = mp.cs;
+        sc.rho_cr2 = der.rho_cr2;
+        sc.cl = der.mp.cl, sc.cs = der.mp.cs;
         char pat[1100], mp4[1100];
         snprintf(pat, sizeof pat, "%s/frames", out);
         cli_mkdirs(pat, &e);
