@@ -408,7 +408,7 @@ typedef struct axis_layout {
 
 struct plot_fig {
     plot_desc d;
-    char *title, *xlabel, *ylabel;
+    char *title, *xlabel, *ylabel, *caption;
     series *s;
     size_t ns, cap;
     unsigned next_color;
@@ -476,12 +476,13 @@ static plot_fig *fig_new(const plot_desc *d)
     f->title = dupstr(f->d.title);
     f->xlabel = dupstr(f->d.xlabel);
     f->ylabel = dupstr(f->d.ylabel);
+    f->caption = dupstr(f->d.caption);
     if ((f->d.title && !f->title) || (f->d.xlabel && !f->xlabel) ||
-        (f->d.ylabel && !f->ylabel)) {
+        (f->d.ylabel && !f->ylabel) || (f->d.caption && !f->caption)) {
         plot_destroy(f);
         return NULL;
     }
-    f->d.title = f->d.xlabel = f->d.ylabel = NULL;
+    f->d.title = f->d.xlabel = f->d.ylabel = f->d.caption = NULL;
     if (f->d.xscale != PLOT_LOG10) f->d.xscale = PLOT_LINEAR;
     if (f->d.yscale != PLOT_LOG10) f->d.yscale = PLOT_LINEAR;
     check_fixed(f);
@@ -513,6 +514,7 @@ void plot_destroy(plot_fig *f)
     free(f->insets);
     free(f->title);
     free(f->xlabel);
+    free(f->caption);
     free(f->ylabel);
     free(f->cbar_label);
     free(f);
@@ -1190,7 +1192,8 @@ static void layout(plot_fig *f, cairo_t *cr, double ox, double oy, double W, dou
     double xlab_h = f->ax.log_labels ? 1.15 * fs : 0.75 * fs;
     double top = pad + (f->title ? 0.75 * tfs + pad : 0.4 * fs);
     if (f->ay.log_labels) top += 0.2 * fs;
-    double bottom = gap + xlab_h + (f->xlabel ? pad + 0.95 * lfs : 0) + pad;
+    double bottom = gap + xlab_h + (f->xlabel ? pad + 0.95 * lfs : 0) + pad +
+                    (f->caption ? 0.95 * fs + pad : 0);
     double left = pad + (f->ylabel ? 0.95 * lfs + pad : 0) + ylab_w + gap;
     double right = pad + fmax(0.4 * fs, 0.5 * max_label_width(cr, &f->ax, fs));
     double cb_room = 0;
@@ -1592,25 +1595,50 @@ static void draw_fig(plot_fig *f, cairo_t *cr)
             cairo_set_line_width(cr, s->st.line_width);
             set_dash(cr, s->st.dash, s->st.line_width);
             cairo_stroke(cr);
-            if (s->text) {
-                if (h) {
-                    text_at(cr, f->bx1 - 0.4 * fs, p - 0.3 * fs, s->text, fs - 1, 1, 1);
-                } else {
-                    cairo_save(cr);
-                    cairo_translate(cr, p - 0.3 * fs, f->by0 + 0.5 * fs);
-                    cairo_rotate(cr, -PI / 2);
-                    text_at(cr, 0, 0, s->text, fs - 1, 1, 1);
-                    cairo_restore(cr);
-                }
-            }
-        } else if (s->kind == S_LINE || s->kind == S_STEP) {
+        } else if ((s->kind == S_LINE || s->kind == S_STEP) && !s->st.on_top) {
             draw_path(f, cr, s);
         }
     }
     for (size_t i = 0; i < f->ns; i++) {
         const series *s = &f->s[i];
-        if (s->kind == S_LINE || s->kind == S_STEP || s->kind == S_POINTS || s->kind == S_LABELS)
+        if ((s->kind == S_LINE || s->kind == S_STEP || s->kind == S_POINTS || s->kind == S_LABELS) &&
+            !s->st.on_top)
             draw_markers(f, cr, s);
+    }
+    for (size_t i = 0; i < f->ns; i++) { /* lines over the markers */
+        const series *s = &f->s[i];
+        if ((s->kind == S_LINE || s->kind == S_STEP) && s->st.on_top) {
+            draw_path(f, cr, s);
+            draw_markers(f, cr, s);
+        }
+    }
+    for (size_t i = 0; i < f->ns; i++) { /* reference-line labels, readable over the data */
+        const series *s = &f->s[i];
+        if ((s->kind != S_HLINE && s->kind != S_VLINE) || !s->text) continue;
+        bool h = s->kind == S_HLINE;
+        if (!usable(s->x[0], h ? f->d.yscale : f->d.xscale)) continue;
+        double p = h ? map_y(f, s->x[0]) : map_x(f, s->x[0]);
+        double tw = text_width(cr, s->text, fs - 1), th = 0.73 * (fs - 1), m = 0.2 * fs;
+        cairo_save(cr);
+        if (h) {
+            double x1 = f->bx1 - 0.4 * fs, yb = p - 0.3 * fs;
+            cairo_rectangle(cr, x1 - tw - m, yb - th - m, tw + 2 * m, th + 2 * m);
+        } else {
+            cairo_translate(cr, p - 0.3 * fs, f->by0 + 0.5 * fs);
+            cairo_rotate(cr, -PI / 2);
+            cairo_rectangle(cr, -tw - m, -th - m, tw + 2 * m, th + 2 * m);
+        }
+        cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+        cairo_fill(cr);
+        set_rgb(cr, s->rgb);
+        if (h)
+            text_at(cr, f->bx1 - 0.4 * fs, p - 0.3 * fs, s->text, fs - 1, 1, 1);
+        else
+            text_at(cr, 0, 0, s->text, fs - 1, 1, 1);
+        cairo_restore(cr);
+    }
+    for (size_t i = 0; i < f->ns; i++) {
+        const series *s = &f->s[i];
         if (s->kind == S_LABELS) {
             set_rgb(cr, 0x202020);
             for (size_t k = 0; k < s->n; k++)
@@ -1637,7 +1665,10 @@ static void draw_fig(plot_fig *f, cairo_t *cr)
     cairo_stroke(cr);
     draw_ticks(f, cr);
     if (f->title) text_at(cr, 0.5 * (f->bx0 + f->bx1), f->oy + pad, f->title, tfs, 0.5, 0);
-    if (f->xlabel) text_at(cr, 0.5 * (f->bx0 + f->bx1), f->oy + f->H - pad, f->xlabel, lfs, 0.5, 1);
+    double cap_h = f->caption ? 0.95 * fs + pad : 0;
+    if (f->xlabel)
+        text_at(cr, 0.5 * (f->bx0 + f->bx1), f->oy + f->H - pad - cap_h, f->xlabel, lfs, 0.5, 1);
+    if (f->caption) text_at(cr, f->ox + pad, f->oy + f->H - pad, f->caption, fs, 0, 1);
     if (f->ylabel) {
         cairo_save(cr);
         cairo_translate(cr, f->ox + pad, 0.5 * (f->by0 + f->by1));

@@ -75,6 +75,8 @@ typedef struct plot_desc {
     bool equal_aspect;       /* one data unit is as long in x as in y (maps, patterns) */
     bool tight;              /* automatic ranges end at the data, without nice rounding */
     plot_legend_pos legend;
+    const char *caption;     /* one line under the x label, left-aligned (what the panel
+                                shows and why); NULL = none */
 } plot_desc;
 
 /* Colours for plot_style.color: 0 picks the next palette colour of the axes; the named
@@ -121,6 +123,7 @@ typedef struct plot_style {
     plot_marker marker;
     double marker_size;  /* points across; default 4.5 */
     bool marker_open;    /* outline only, for overlaid point sets */
+    bool on_top;         /* the line is drawn over every series' markers, not under them */
 } plot_style;
 
 typedef struct plot_fig plot_fig;

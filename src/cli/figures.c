@@ -103,8 +103,12 @@ static err_code fig_distribution(const analysis_t *a, const analysis_input *in, 
             for (int k = 0; k < 2; k++)
                 y[k] = a->fit.alpha * exp(-a->fit.b * x[k] / scale);
             char lab[160];
-            snprintf(lab, sizeof lab, "%.3g exp(-%.3g A), R^{2} = %.3f", a->fit.alpha,
-                     normalised ? a->fit.b * a->fit.A_mean : a->fit.b / 1e6, a->fit.R2);
+            if (normalised) /* the axis is A / A_mean: b A_mean is the exponent's factor */
+                snprintf(lab, sizeof lab, "%.3g exp(-%.3g A / A_{mean}), R^{2} = %.3f", a->fit.alpha,
+                         a->fit.b * a->fit.A_mean, a->fit.R2);
+            else
+                snprintf(lab, sizeof lab, "%.3g exp(-%.3g A / mm^{2}), R^{2} = %.3f", a->fit.alpha,
+                         a->fit.b / 1e6, a->fit.R2);
             plot_line(f, x, y, 2, &(plot_style){.label = lab, .color = PLOT_VERMILLION});
         }
         char note[160];
@@ -156,8 +160,24 @@ static err_code fig_energy(const analysis_input *in, const char *dir, err_t *e)
     }
     static const char *lab[7] = {"U (residual elastic)", "U_{spring}", "kinetic K", "work of the drive",
                                  "damping", "carried off by broken bonds", "work of crack-face loads"};
+    /* A log axis: K and the crack-face work reach 1e5 J/m in the study reading, where the
+     * crack-face loads keep pushing the broken faces apart, while U and U_spring stay near
+     * 1e1-1e3 J/m; on a linear axis those lie flat on zero.  Values <= 0 are left out. */
+    char cap[200];
+    double kmax = 0, wmax = 0, top = 1;
+    for (size_t k = 0; k < n; k++) {
+        kmax = fmax(kmax, in->series[k].K), wmax = fmax(wmax, in->series[k].W_faces);
+        for (int q = 0; q < 7; q++)
+            top = fmax(top, y[(size_t)q * n + k]);
+    }
+    if (wmax > 0.5 * kmax && wmax > 0)
+        snprintf(cap, sizeof cap, "log axis, from 0.1 J/m: the crack-face loads' work (%.2g J/m) feeds the "
+                 "kinetic energy (%.2g J/m)", wmax, kmax);
+    else
+        snprintf(cap, sizeof cap, "log axis, from 0.1 J/m: the kinetic energy reaches %.2g J/m", kmax);
     plot_desc d = {.title = in->name, .xlabel = "2 t c_{r} / L", .ylabel = "energy (J/m)",
-                   .grid = true, .legend = PLOT_LEGEND_OUTSIDE, .width = 480};
+                   .grid = true, .legend = PLOT_LEGEND_OUTSIDE, .width = 540, .yscale = PLOT_LOG10,
+                   .ymin = 0.1, .ymax = pow(10, ceil(log10(top))), .caption = cap};
     plot_fig *f = plot_create(&d);
     for (int q = 0; q < 7 && f; q++)
         plot_line(f, t, y + (size_t)q * n, n,
@@ -195,9 +215,10 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
                    .equal_aspect = true, .grid = true};
     plot_fig *f = plot_create(&d);
     if (f) {
-        plot_line(f, x, y, nc, &(plot_style){.label = "crack chain", .color = PLOT_BLACK});
         plot_points(f, mx, my, nm, &(plot_style){.label = "micro-branches", .color = PLOT_VERMILLION,
                                                   .marker_size = 2.5});
+        plot_line(f, x, y, nc, &(plot_style){.label = "crack chain", .color = PLOT_BLACK, .line_width = 1.5,
+                                             .on_top = true});
         double bx[5] = {a->window[0], a->window[2], a->window[2], a->window[0], a->window[0]};
         double by[5] = {a->window[1], a->window[1], a->window[3], a->window[3], a->window[1]};
         for (int k = 0; k < 5; k++)
@@ -222,17 +243,18 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
                 ox[no] = x[k], oy[no++] = y[k];
             ni++;
         }
-        snprintf(title, sizeof title, "%s: failure order in the window (%zu bonds, %zu out of order)",
-                 in->name, ni, no);
-        plot_desc d2 = {.width = 360, .height = 360, .title = title, .xlabel = "x (mm)",
+        snprintf(title, sizeof title, "%s: failure order, %zu bonds (%zu out of order)", in->name, ni, no);
+        /* room for the labels, which stand right of their bonds */
+        double ww = (a->window[2] - a->window[0]) * 1e3, wh = (a->window[3] - a->window[1]) * 1e3;
+        plot_desc d2 = {.width = 540, .height = 540, .font_size = 7, .title = title, .xlabel = "x (mm)",
                         .ylabel = "y (mm)", .equal_aspect = true,
-                        .xmin = a->window[0] * 1e3, .xmax = a->window[2] * 1e3,
-                        .ymin = a->window[1] * 1e3, .ymax = a->window[3] * 1e3};
+                        .xmin = a->window[0] * 1e3 - 0.04 * ww, .xmax = a->window[2] * 1e3 + 0.1 * ww,
+                        .ymin = a->window[1] * 1e3 - 0.04 * wh, .ymax = a->window[3] * 1e3 + 0.04 * wh};
         plot_fig *g = plot_create(&d2);
         if (g) {
             plot_labels(g, x, y, (const char *const *)txt, ni,
                         &(plot_style){.label = "broken bond (label: order)", .color = PLOT_BLACK,
-                                      .marker_size = 3});
+                                      .marker_size = 2});
             plot_points(g, ox, oy, no, &(plot_style){.label = "out of order", .color = PLOT_VERMILLION,
                                                       .marker_size = 6, .marker_open = true});
         }
@@ -253,9 +275,6 @@ static err_code fig_speed(const analysis_t *a, const analysis_input *in, const c
         char title[320], name[64];
         snprintf(title, sizeof title, "%s: chain %ld (%zu bonds)", in->name, a->sel[k],
                  a->net.chains[a->sel[k]].count);
-        plot_desc d = {.title = title, .xlabel = "2 t c_{r} / L", .ylabel = "v / c_{r}",
-                       .grid = true, .ymin = -2, .ymax = 3, .legend = PLOT_LEGEND_OUTSIDE, .width = 480};
-        plot_fig *f = plot_create(&d);
         const struct {
             const crack_speed *s;
             size_t n;
@@ -264,6 +283,18 @@ static err_code fig_speed(const analysis_t *a, const analysis_input *in, const c
         } tr[3] = {{a->sp_single[k], a->n_single[k], "single bond", 0},
                    {a->sp_window[k], a->n_window[k], "sliding window", 1},
                    {a->sp_tip[k], a->n_tip[k], "connected tip", 2}};
+        /* the range is fixed: the caption says how many speeds lie outside it */
+        size_t out = 0, all = 0;
+        for (int q = 0; q < 3; q++)
+            for (size_t i = 0; i < tr[q].n; i++, all++)
+                out += !(tr[q].s[i].v >= -2 && tr[q].s[i].v <= 3);
+        char cap[160];
+        snprintf(cap, sizeof cap, "%zu of %zu speeds lie outside -2 to 3 and are not drawn (same-step pairs: inf)",
+                 out, all);
+        plot_desc d = {.title = title, .xlabel = "2 t c_{r} / L", .ylabel = "v / c_{r}",
+                       .grid = true, .ymin = -2, .ymax = 3, .legend = PLOT_LEGEND_OUTSIDE, .width = 480,
+                       .caption = cap};
+        plot_fig *f = plot_create(&d);
         for (int q = 0; q < 3 && f; q++) {
             double *x = malloc((tr[q].n + 1) * sizeof *x), *y = malloc((tr[q].n + 1) * sizeof *y);
             if (!x || !y) {
@@ -308,7 +339,8 @@ static err_code fig_history(const analysis_t *a, const analysis_input *in, const
     for (size_t k = 0; k < n; k++)
         t[k] = a->hist_tn[k], y[k] = (double)a->hist_retained[k];
     plot_desc d = {.title = in->name, .xlabel = "2 t c_{r} / L",
-                   .ylabel = "fragments (area >= A_{min})", .grid = true};
+                   .ylabel = "fragments (area >= A_{min})", .grid = true,
+                   .xmin = 0, .xmax = n > 0 ? t[n - 1] : 0}; /* to the last break, not beyond */
     plot_fig *f = plot_create(&d);
     if (f)
         plot_step(f, t, y, n, &(plot_style){.label = in->name});
