@@ -188,7 +188,7 @@ render_status render_create(render_ctx **out, const render_options *o, render_er
         return render_fail(e, RENDER_NOMEM, "renderer: out of memory");
     r->w = opt.width;
     r->h = opt.height;
-    r->fs = (int)lround(r->h / 40.0);
+    r->fs = opt.font_px > 0 ? opt.font_px : (int)lround(r->h / 40.0);
     if (r->fs < 11)
         r->fs = 11;
     r->rgba = malloc((size_t)r->w * (size_t)r->h * 4);
@@ -390,7 +390,7 @@ static double colorbar_width(const font *fn, int fs, const limits *l, const char
         w = fmax(w, font_text_width(fn, label) + 0.5 * fs);
     bar_note(l, note, sizeof note);
     if (note[0])
-        w = fmax(w, font_text_width(fn, note) + 0.5 * fs);
+        w = fmax(w, font_text_width(fn, note) + 0.8 * fs);
     return ceil(w);
 }
 
@@ -1409,11 +1409,39 @@ static render_status symlog_values(render_ctx *r, const render_frame *f, double 
     return RENDER_OK;
 }
 
+/* Ticks and labels in mm along the view's bottom and left edges, outside it. */
+static void draw_axes_mm(render_ctx *r, const view *v)
+{
+    double fs = r->fs, tl = 0.35 * fs;
+    for (int ax = 0; ax < 2; ax++) {
+        double lo = (ax ? v->y0 : v->x0) * 1e3, hi = (ax ? v->y1 : v->x1) * 1e3;
+        double step = nice_step(hi - lo, 5);
+        for (double t = ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step) {
+            char s[48];
+            tick_label(s, sizeof s, t, step);
+            double tw = font_text_width(&r->font, s);
+            if (ax == 0) {
+                double px = v->left + (t * 1e-3 - v->x0) / v->mpp, py = v->top + v->dh;
+                rect_fill(r, px - 0.5, py, px + 0.5, py + tl, white);
+                text_push(r, px - 0.5 * tw, py + tl + 0.2 * fs + r->font.ascent, s, white);
+            } else {
+                double py = v->top + (v->y1 - t * 1e-3) / v->mpp, px = v->left;
+                rect_fill(r, px - tl, py - 0.5, px, py + 0.5, white);
+                text_push(r, px - tl - 0.25 * fs - tw, py + 0.5 * (r->font.ascent - r->font.descent), s, white);
+            }
+        }
+    }
+    const char *unit = "mm";
+    double uw = font_text_width(&r->font, unit);
+    /* the unit (of both axes) centred under the x labels */
+    text_push(r, v->left + 0.5 * (v->dw - uw), v->top + v->dh + tl + 1.4 * fs + r->font.ascent, unit, white);
+}
+
 /* Everything of one frame inside the pixel rectangle (x, y, w, h), y down.  lim_in, when
  * not NULL, overrides the frame's limits; colorbar draws the bar at the rectangle's right. */
 static render_status draw_frame_rect(render_ctx *r, const render_frame *f, double x, double y,
                                      double w, double h, const limits *lim_in, bool colorbar,
-                                     render_error *e)
+                                     view *vout, render_error *e)
 {
     const render_grid *g = &f->grid;
     bool has_grid = g->cols > 0 && g->rows > 0 && (f->field.values || f->fragment_id);
@@ -1432,6 +1460,8 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     double cbw = colorbar && has_field ? colorbar_width(&r->font, r->fs, &l, f->field.label) : 0;
     view v;
     layout_view(r, f, x, y, w, h, cbw, &v);
+    if (vout)
+        *vout = v;
     double lw = fmax(1.0, r->h / 720.0);
     render_status st = RENDER_OK;
 
@@ -1583,7 +1613,7 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
     double t0 = render_now_ms(), fill0 = r->prof[RENDER_PROF_FILL];
     render_status st = begin(r, e);
     if (st == RENDER_OK)
-        st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, e);
+        st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, NULL, e);
     r->prof[RENDER_PROF_GL] += render_now_ms() - t0 - (r->prof[RENDER_PROF_FILL] - fill0);
     if (st == RENDER_OK)
         st = finish(r, img, e);
@@ -1619,7 +1649,9 @@ render_status render_panels(const render_panels_options *o, const render_frame *
             l.vmax = fmax(l.vmax, lk.vmax);
         }
     }
-    int fs = (int)lround(ph / 40.0);
+    /* text of a still panel: large enough to read once the strip is scaled to a page (fig5's
+     * four panels of 600 px: 21 px) */
+    int fs = (int)lround(ph / (o->axes_mm ? 28.0 : 40.0));
     fs = fs < 11 ? 11 : fs;
     int cbw = 0;
     if (has_field) { /* wide enough for the title and the tick labels */
@@ -1631,7 +1663,7 @@ render_status render_panels(const render_panels_options *o, const render_frame *
         font_destroy(&fn);
     }
     render_options ro = {.width = n * pw + cbw, .height = ph, .backend = o->backend,
-                         .font_path = o->font_path, .shader_dir = o->shader_dir};
+                         .font_path = o->font_path, .shader_dir = o->shader_dir, .font_px = fs};
     render_ctx *r;
     render_status st = render_create(&r, &ro, e);
     if (st != RENDER_OK)
@@ -1641,8 +1673,15 @@ render_status render_panels(const render_panels_options *o, const render_frame *
         goto done;
     if ((st = begin(r, e)) != RENDER_OK)
         goto done;
-    for (int k = 0; k < n && st == RENDER_OK; k++)
-        st = draw_frame_rect(r, &frames[k], k * pw, 0, pw, ph, has_field ? &l : NULL, false, e);
+    /* with mm axes, each panel's view leaves room for the tick labels at its left and bottom */
+    double ml = o->axes_mm ? 3.4 * fs : 0, mb = o->axes_mm ? 3.2 * fs : 0;
+    for (int k = 0; k < n && st == RENDER_OK; k++) {
+        view v;
+        st = draw_frame_rect(r, &frames[k], k * pw + ml, 0, pw - ml, ph - mb, has_field ? &l : NULL, false,
+                             &v, e);
+        if (st == RENDER_OK && o->axes_mm)
+            draw_axes_mm(r, &v);
+    }
     if (st == RENDER_OK && has_field) {
         draw_colorbar(r, &l, f0->field.label, n * pw, 0, cbw, ph);
         st = gl_check(e, "colour bar");

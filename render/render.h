@@ -220,6 +220,7 @@ typedef struct render_options {
     render_backend backend;
     const char *font_path;       /* TrueType font; NULL: DejaVuSans */
     const char *shader_dir;      /* read shaders/NAME.vert and .frag from here; NULL: built-in copies */
+    int font_px;                 /* text size, pixels; 0: height / 40 (at least 11) */
 } render_options;
 
 typedef struct render_ctx render_ctx;
@@ -249,6 +250,8 @@ typedef struct render_panels_options {
     render_backend backend;
     const char *font_path, *shader_dir; /* as in render_options */
     const char *png_path;        /* written when not NULL (compression level 1) */
+    bool axes_mm;                /* ticks in mm along each panel's bottom and left edges, and
+                                    text of 1/28 of the panel height (else 1/40) */
 } render_panels_options;
 
 /* Renders n frames side by side, each with its own time label, and one colour bar at the

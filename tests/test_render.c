@@ -154,6 +154,18 @@ static void test_goldens(void)
         golden("render_panels", &img);
     }
     render_image_free(&img);
+    /* the still panels of a run (fig1, fig5): mm axes, larger text, the range under the bar */
+    for (int k = 0; k < 2; k++) {
+        fr[k].field.limits = RENDER_LIMITS_FIXED;
+        fr[k].field.vmin = -0.8, fr[k].field.vmax = 0.8;
+        fr[k].field.show_range = true;
+    }
+    st = render_panels(&(render_panels_options){.panel_width = 240, .panel_height = 240, .backend = backend,
+                                                .axes_mm = true},
+                       fr, 2, &img, &e);
+    if (t_check(st == RENDER_OK, "two panels with mm axes render", "%s", e.msg))
+        golden("render_panels_mm", &img);
+    render_image_free(&img);
     for (int k = 0; k < 4; k++)
         scene_free(&sc[k]);
     scene_free(&s);

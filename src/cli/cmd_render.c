@@ -199,7 +199,7 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
 err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
 {
     char h5[1100], png[1100];
-    render_panels_options po = {.panel_width = 800, .panel_height = 800};
+    render_panels_options po = {.panel_width = 800, .panel_height = 800, .axes_mm = true};
     render_error re = {0};
     if (render_backend_parse(gl && gl[0] ? gl : "osmesa", &po.backend, &re) != RENDER_OK)
         return err_set(e, ERR_CLI, "%s", re.msg);
