@@ -22,6 +22,8 @@ void derive_from(const scene_t *s, const material_props *mp, derived_t *d)
     d->node_area = LATTICE_SIN60 * a * a;
     d->eps_b_min = s->fracture.eps_b * (1.0 - fabs(s->fracture.eps_b_scatter));
     d->rho_cr2 = s->material.rho * mp->cr * mp->cr;
+    if (s->fracture.on)
+        d->tough = scene_toughness(s, mp);
 }
 
 err_code derive_scene(const scene_t *s, derived_t *d, err_t *e)

@@ -26,6 +26,8 @@ typedef struct derived_t {
     double node_area;     /* A0 = sqrt(3)/2 a^2, m^2 per unit thickness */
     double eps_b_min;     /* lowest breaking strain of any bond: eps_b (1 - |scatter|) */
     double rho_cr2;       /* stress unit of the normalised output rho c_r^2, Pa */
+    toughness_t tough;    /* the breaking threshold at lattice.a as eps_b, G_c, K_Ic and
+                           * strength (fracture on; docs/model.md §5a) */
 } derived_t;
 
 /* Derives everything from the scene; fails only as material_derive does (a material the

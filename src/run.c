@@ -572,13 +572,28 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
         bool el = s->fracture.measure == MEASURE_ELASTIC;
         double smax = el ? r->ps.bond_strain_max_elastic : r->ps.bond_strain_max;
         double eb = r->der.eps_b_min;
-        if (eb <= smax) {
+        if (eb <= smax && s->fracture.input == TOUGH_EPS_B) {
             rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, "fracture.eps_b",
                             "the breaking strain %.6g%s is at or below the largest %s bond strain "
                             "of the pre-stressed plate, %.6g: the plate would break before it is "
                             "struck; expected fracture.eps_b above %.6g",
                             eb, s->fracture.eps_b_scatter != 0 ? " (lowest with scatter)" : "",
                             el ? "elastic" : "total", smax, smax);
+            goto done;
+        }
+        if (eb <= smax) {
+            /* eps_b falls as a^-1/2: the spacing at which the (lowest) threshold clears the
+             * static strain, which itself hardly depends on a. */
+            const toughness_t t = r->der.tough;
+            double v = s->fracture.input == TOUGH_G_C ? s->fracture.G_c : s->fracture.K_Ic;
+            double amax = toughness_max_spacing(&t, smax / (1.0 - fabs(s->fracture.eps_b_scatter)));
+            const char *key = s->fracture.input == TOUGH_G_C ? "fracture.G_c" : "fracture.K_Ic";
+            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, key,
+                            "%s = %g gives the breaking strain %.6g%s at lattice.a = %g m, at or "
+                            "below the largest %s bond strain of the pre-stressed plate, %.6g: the "
+                            "plate would break before it is struck; needs lattice.a <= %.3g m",
+                            key, v, eb, s->fracture.eps_b_scatter != 0 ? " (lowest with scatter)" : "",
+                            s->lattice.a, el ? "elastic" : "total", smax, amax);
             goto done;
         }
     }
@@ -649,6 +664,21 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_obj_end(&j);
     rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "static", j.s, e);
     json_free(&j);
+    if (!rc && s->fracture.on) {
+        /* The threshold at this spacing, in all four forms (docs/model.md §5a). */
+        const toughness_t t = r->der.tough;
+        json_init(&j);
+        json_obj_begin(&j, NULL);
+        json_num(&j, "eps_b", t.eps_b);
+        json_num(&j, "G_c_J_per_m2", t.G_c);
+        json_num(&j, "K_Ic_Pa_sqrt_m", t.K_Ic);
+        json_num(&j, "strength_MPa", t.strength * 1e-6);
+        json_str(&j, "input", toughness_input_name(t.input));
+        json_num(&j, "C", t.C);
+        json_obj_end(&j);
+        rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "fracture", j.s, e);
+        json_free(&j);
+    }
     if (rc || !r->dynamic)
         return rc;
     json_init(&j);

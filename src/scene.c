@@ -376,7 +376,9 @@ done:
  * The schema. */
 
 typedef enum { T_DOUBLE, T_INT, T_U64, T_BOOL, T_ENUM, T_WORD, T_STRING, T_TIMES, T_RANGE, T_WINDOW } ktype;
-enum { F_REQ = 1, F_LO_OPEN = 2, F_HI_OPEN = 4, F_EVEN = 8, F_NORANGE = 16 };
+/* F_ALT: one of the threshold's three alternative keys (checked only when it is the one
+ * given; the others are derived, toughness.h). */
+enum { F_REQ = 1, F_LO_OPEN = 2, F_HI_OPEN = 4, F_EVEN = 8, F_NORANGE = 16, F_ALT = 32 };
 
 /* One row per key: the parser, the defaults, the range checks, the YAML writer and the key
  * tables of docs/scenes.md all read it (scene_key_doc writes a row as docs/scenes.md shows
@@ -473,9 +475,19 @@ static const keydef keys[] = {
      .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "m/s", .note = ", `< c_l`",
      .meaning = "radial speed of the driven hole edge"},
     {K("fracture.eps_b", T_DOUBLE, fracture.eps_b), .lo = 0, .hi = 1,
-     .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "strain",
-     .note = "; must exceed the static network's largest bond strain (checked after the static stage)",
-     .meaning = "breaking strain"},
+     .flags = F_REQ | F_ALT | F_LO_OPEN | F_HI_OPEN, .unit = "strain",
+     .note = "; must exceed the static network's largest bond strain (checked after the static "
+             "stage); one of `eps_b`, `G_c`, `K_Ic`",
+     .meaning = "breaking strain, the same at every spacing"},
+    {K("fracture.G_c", T_DOUBLE, fracture.G_c), .lo = 0, .hi = INF,
+     .flags = F_REQ | F_ALT | F_LO_OPEN | F_HI_OPEN, .unit = "J/m^2",
+     .note = ", giving `eps_b` in (0, 1); one of `eps_b`, `G_c`, `K_Ic`",
+     .meaning = "fracture energy: the threshold becomes `eps_b(a) = sqrt(G_c / (C E' a))` "
+                "([model §5a](model.md#5a-the-threshold-from-a-fracture-energy))"},
+    {K("fracture.K_Ic", T_DOUBLE, fracture.K_Ic), .lo = 0, .hi = INF,
+     .flags = F_REQ | F_ALT | F_LO_OPEN | F_HI_OPEN, .unit = "Pa sqrt(m)",
+     .note = ", giving `eps_b` in (0, 1); one of `eps_b`, `G_c`, `K_Ic`",
+     .meaning = "toughness: `G_c = K_Ic^2 / E'`, `E'` of the scene's plane condition"},
     {K("fracture.measure", T_ENUM, fracture.measure), .words = w_measure, .unit = "-",
      .def = "total",
      .meaning = "strain the criterion uses: total (the study's) or elastic `eps - eps*`"},
@@ -603,6 +615,17 @@ static int find_section(const char *path)
         if (strcmp(sections[i].path, path) == 0)
             return i;
     return -1;
+}
+
+/* The threshold's three alternative keys, in tough_input order. */
+static const char *const alt_keys[] = {"fracture.eps_b", "fracture.G_c", "fracture.K_Ic"};
+
+static bool is_alt_key(const char *path)
+{
+    for (int q = 0; q < 3; q++)
+        if (!strcmp(path, alt_keys[q]))
+            return true;
+    return false;
 }
 
 /* The section a key or section path belongs to ("render.layers.cracks" -> "render.layers"). */
@@ -1176,7 +1199,9 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
         const keydef *k = &keys[i];
         char up[PATH_LEN], b[96];
         parent_of(k->path, up, sizeof up);
-        if (!section_on(s, find_section(up)) || (k->flags & F_NORANGE))
+        if (!section_on(s, find_section(up)) || (k->flags & F_NORANGE) ||
+            ((k->flags & F_ALT) && strcmp(k->path + strlen("fracture."),
+                                          toughness_input_name(s->fracture.input)) != 0))
             continue;
         const char *f = (const char *)s + k->off;
         fmt_bound(b, sizeof b, k);
@@ -1382,6 +1407,43 @@ static void merge(node *dst, node *src)
     }
 }
 
+/* One file gives at most one of eps_b, G_c, K_Ic. */
+static err_code check_alternatives(loader *L, const node *root, const char *file)
+{
+    const node *fr = child(root, "fracture");
+    const node *first = NULL;
+    for (const node *c = fr && fr->kind == N_MAP ? fr->first : NULL; c; c = c->next) {
+        char path[PATH_LEN];
+        join_path(path, sizeof path, "fracture", c->key);
+        if (!is_alt_key(path))
+            continue;
+        if (first)
+            return err_set_at(L->e, ERR_SCENE_INCONSISTENT, file, c->key_line, path,
+                              "both fracture.%s (line %d) and fracture.%s given; expected one "
+                              "of fracture.eps_b, fracture.G_c and fracture.K_Ic",
+                              first->key, first->key_line, c->key);
+        first = c;
+    }
+    return ERR_OK;
+}
+
+/* A threshold key in src's fracture section replaces whichever of the three dst gave. */
+static void alt_replace(node *dst, const node *src)
+{
+    const node *sf = child(src, "fracture");
+    node *df = child(dst, "fracture");
+    if (!sf || sf->kind != N_MAP || !df || df->kind != N_MAP)
+        return;
+    bool any = false;
+    for (int q = 0; q < 3; q++)
+        any = any || child(sf, alt_keys[q] + strlen("fracture.")) != NULL;
+    for (int q = 0; any && q < 3; q++) {
+        node *o = child(df, alt_keys[q] + strlen("fracture."));
+        if (o)
+            remove_child(df, o);
+    }
+}
+
 typedef struct chain {
     const char *real[MAX_BASE_DEPTH + 1];
     int n;
@@ -1443,6 +1505,7 @@ static err_code load_base(loader *L, node *root, node *b, const char *file, chai
     if (nm)
         remove_child(sc, nm);
     remove_child(root, b);
+    alt_replace(base, root);
     merge(base, root);
     *out = base;
     return ERR_OK;
@@ -1461,7 +1524,7 @@ static err_code load_tree(loader *L, const char *text, size_t len, const char *f
         return err_set_at(L->e, ERR_SCENE_STRUCTURE, file, root->line, "",
                           "the scene is not a mapping; expected sections such as 'plate:' and "
                           "'lattice:'");
-    if ((rc = normalise(L, root)))
+    if ((rc = normalise(L, root)) || (rc = check_alternatives(L, root, file)))
         return rc;
     node *b = child(root, "base");
     if (b)
@@ -1571,6 +1634,12 @@ static err_code apply_set(loader *L, node *root, const char *arg, int index)
         cur = c;
         part = dot + 1;
     }
+    if (is_alt_key(key)) /* --set fracture.G_c=... replaces the eps_b a file gave */
+        for (int q = 0; q < 3; q++) {
+            node *o = strcmp(alt_keys[q], key) ? child(cur, alt_keys[q] + strlen("fracture.")) : NULL;
+            if (o)
+                remove_child(cur, o);
+        }
     node *old = child(cur, part);
     if (old) {
         replace_child(cur, old, v);
@@ -1580,6 +1649,33 @@ static err_code apply_set(loader *L, node *root, const char *arg, int index)
             return nomem(L);
         append(cur, v);
     }
+    return ERR_OK;
+}
+
+toughness_t scene_toughness(const scene_t *s, const material_props *mp)
+{
+    double v = s->fracture.input == TOUGH_G_C   ? s->fracture.G_c
+               : s->fracture.input == TOUGH_K_IC ? s->fracture.K_Ic
+                                                 : s->fracture.eps_b;
+    return toughness_resolve(s->fracture.input, v, mp, s->lattice.a);
+}
+
+/* eps_b at lattice.a from the G_c or K_Ic the scene gave (toughness.h). */
+static err_code derive_threshold(const walk *w, scene_t *s, err_t *e)
+{
+    material_props mp;
+    err_t me = {0};
+    if (material_derive(&s->material, &mp, &me))
+        return err_set(e, me.code, "%s", me.msg); /* validate has already accepted it */
+    toughness_t t = scene_toughness(s, &mp);
+    double v = s->fracture.input == TOUGH_G_C ? s->fracture.G_c : s->fracture.K_Ic;
+    const char *key = alt_keys[s->fracture.input];
+    if (!(t.eps_b > 0 && t.eps_b < 1))
+        return fail(w, s, e, ERR_SCENE_RANGE, key,
+                    "%s = %g gives a breaking strain of %g at lattice.a = %g m; expected a value "
+                    "that gives a strain in (0, 1)",
+                    key, v, t.eps_b, s->lattice.a);
+    s->fracture.eps_b = t.eps_b;
     return ERR_OK;
 }
 
@@ -1634,10 +1730,25 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
     rc = walk_map(&w, root, "");
 
     /* Required values, in schema order, pointing at their section when it is in the file. */
+    /* The threshold: the one of eps_b, G_c, K_Ic that is left after bases and overrides
+     * (each replaces the others, alt_replace). */
+    static const tough_input alt_kind[] = {TOUGH_EPS_B, TOUGH_G_C, TOUGH_K_IC};
+    bool alt_given = false;
+    for (int q = 0; q < 3; q++)
+        if (w.key[find_key(alt_keys[q])].file) {
+            tmp->fracture.input = alt_kind[q];
+            alt_given = true;
+        }
     for (int i = 0; !rc && i < NKEYS; i++) {
         char up[PATH_LEN];
         parent_of(keys[i].path, up, sizeof up);
-        if ((keys[i].flags & F_REQ) && !w.key[i].file && section_on(tmp, find_section(up)))
+        if ((keys[i].flags & F_ALT) && alt_given)
+            continue;
+        if ((keys[i].flags & F_ALT) && !w.key[i].file && section_on(tmp, find_section(up)))
+            rc = fail(&w, tmp, e, ERR_SCENE_MISSING, keys[i].path,
+                      "required value missing; expected one of 'eps_b: <strain>', "
+                      "'G_c: <J/m^2>' or 'K_Ic: <Pa sqrt(m)>' in section '%s'", up);
+        else if ((keys[i].flags & F_REQ) && !w.key[i].file && section_on(tmp, find_section(up)))
             rc = fail(&w, tmp, e, ERR_SCENE_MISSING, keys[i].path,
                       "required value missing; expected '%s: <value>' (%s) in section '%s'",
                       strrchr(keys[i].path, '.') + 1, unit_of(&keys[i])[0] ? unit_of(&keys[i]) : "",
@@ -1657,6 +1768,8 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
                                                                        : "inferno");
         }
         rc = validate(&w, tmp, e);
+        if (!rc && tmp->fracture.on && tmp->fracture.input != TOUGH_EPS_B)
+            rc = derive_threshold(&w, tmp, e);
     }
     if (!rc)
         memcpy(s, tmp, sizeof *s); /* padding too: equal scenes compare equal with memcmp */
@@ -1785,6 +1898,13 @@ static void write_section(FILE *f, const scene_t *s, const char *prefix, int ind
         parent_of(keys[i].path, up, sizeof up);
         if (strcmp(up, prefix) != 0)
             continue;
+        if ((keys[i].flags & F_ALT) && strcmp(keys[i].path, alt_keys[s->fracture.input])) {
+            /* Only the key given is written, so the text reads back as the same scene. */
+            if (keys[i].off == OFF(fracture.eps_b))
+                fprintf(f, "%*s# eps_b: %.6g at lattice.a, from %s\n", indent, "", s->fracture.eps_b,
+                        alt_keys[s->fracture.input]);
+            continue;
+        }
         if (keys[i].type == T_WINDOW && !s->render.window_on) {
             fprintf(f, "%*s# %s: not set (the whole plate)\n", indent, "", keys[i].path + plen + 1);
             continue;

@@ -9,6 +9,7 @@
 
 #include "error.h"
 #include "material.h"
+#include "toughness.h"
 
 #define SCENE_MAX_TIMES 64
 #define SCENE_MAX_CHAINS 16
@@ -65,7 +66,11 @@ typedef struct scene_t {
 
     struct {
         bool on;                 /* the section is present */
-        double eps_b;            /* fracture.eps_b: breaking strain (required) */
+        double eps_b;            /* the breaking strain at lattice.a: fracture.eps_b as given, or
+                                  * derived from fracture.G_c or fracture.K_Ic (toughness.h) */
+        double G_c;              /* fracture.G_c: fracture energy, J/m^2 (when given) */
+        double K_Ic;             /* fracture.K_Ic: toughness, Pa sqrt(m) (when given) */
+        tough_input input;       /* which of the three the scene gave (exactly one) */
         strain_measure measure;  /* fracture.measure: total | elastic (total) */
         crack_faces faces;       /* fracture.crack_faces: free | study (free) */
         double eps_b_scatter;    /* fracture.eps_b_scatter: relative scatter of eps_b (0) */
@@ -143,6 +148,10 @@ void scene_write_yaml(const scene_t *s, void *file /* FILE* */);
 /* The same YAML as one malloc'ed string (what run folders and HDF5 files store); NULL when
  * out of memory. */
 char *scene_yaml_text(const scene_t *s);
+
+/* The scene's breaking threshold at its spacing in all four forms (eps_b, G_c, K_Ic,
+ * strength), from whichever of fracture.eps_b, .G_c, .K_Ic it gave. */
+toughness_t scene_toughness(const scene_t *s, const material_props *mp);
 
 /* Names of enumerations, for printing and HDF5 attributes. */
 const char *scene_profile_name(profile_kind k);

@@ -10,7 +10,8 @@ if(RUPERT_FUZZ)
   set(RUPERT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
       -fno-omit-frame-pointer -g -O1)
   add_executable(fuzz_scene ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene.c
-    ${CMAKE_SOURCE_DIR}/src/scene.c ${CMAKE_SOURCE_DIR}/src/error.c ${CMAKE_SOURCE_DIR}/src/material.c)
+    ${CMAKE_SOURCE_DIR}/src/scene.c ${CMAKE_SOURCE_DIR}/src/error.c ${CMAKE_SOURCE_DIR}/src/material.c
+    ${CMAKE_SOURCE_DIR}/src/toughness.c)
   target_include_directories(fuzz_scene PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(fuzz_scene PRIVATE ${RUPERT_FUZZ_FLAGS})
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -529,6 +529,15 @@ int cmd_check(int argc, char **argv)
     printf("  rho_cr2_Pa: %.6g   # stress unit of the normalised output\n", d.rho_cr2);
     printf("  nodes: %zu\n  bonds: %zu\n", n, nb);
     printf("  node_area_m2: %.6g\n", d.node_area);
+    if (s.fracture.on) {
+        toughness_t t = d.tough;
+        printf("  eps_b: %.6g   # at lattice.a%s\n", t.eps_b,
+               t.input == TOUGH_EPS_B ? ", as given" : t.input == TOUGH_G_C ? ", from G_c" : ", from K_Ic");
+        printf("  G_c_J_per_m2: %.6g   # G_c = C E' eps_b^2 a\n", t.G_c);
+        printf("  K_Ic_Pa_sqrt_m: %.6g   # K_Ic = sqrt(G_c E')\n", t.K_Ic);
+        printf("  strength_MPa: %.6g   # E' eps_b\n", t.strength * 1e-6);
+        printf("  E_prime_Pa: %.6g\n  toughness_C: %.6g\n", t.E_prime, t.C);
+    }
     if (s.dynamics.on) {
         printf("  dt_s: %.6g\n  dt_max_s: %.6g   # Verlet limit 2/omega_max\n  dt_factor_max: %.6f\n", d.dt,
                d.dt_max, d.dt_factor_max);
