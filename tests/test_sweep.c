@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "snap.h"
+#include "toughness.h"
 #include "testlib.h"
 
 static const char *BIN;
@@ -204,6 +205,38 @@ static void two_spacings(void)
     free(t.text);
 }
 
+/* A spacing sweep of a scene given by its fracture energy: every run gets the threshold of
+ * its own spacing, eps_b(a) = sqrt(G_c / (C E' a)) (docs/model.md 5a), with E' = E / (1 - nu^2)
+ * in plane strain; the fracture metrics are measured at each. */
+static void fixed_fracture_energy(void)
+{
+    const double G_c = 200.0; /* J/m^2: eps_b 0.0025 at a = 0.8 mm, above the static 0.00205 */
+    int rc = sh("%s sweep %s --vary lattice.a=8e-4,6e-4,4e-4 --set fracture.G_c=%g --set dynamics.t_end=0.3 "
+                "--metric eps_b,fragments,broken_per_mm2,crack_mm_per_mm2,primary_cracks --out sweep_gc --force --quiet",
+                BIN, t_src("scenes/verify/coarse-case2.yaml"), G_c);
+    t_check(rc == 0, "a spacing sweep at fixed fracture.G_c exits 0", "exit %d", rc);
+    table t;
+    bool ok = read_table("sweep_gc/sweep.csv", &t);
+    t_check(ok && t.nrow == 3, "one row per spacing", "%d rows", t.nrow);
+    if (!ok || t.nrow != 3)
+        return;
+    const double Ep = 70e9 / (1 - 0.2 * 0.2), a[3] = {8e-4, 6e-4, 4e-4};
+    for (int r = 0; r < 3; r++) {
+        double want = sqrt(G_c / (TOUGHNESS_C * Ep * a[r])), got = num(&t, r, "eps_b");
+        t_check(!strcmp(str(&t, r, "status"), "ok") && fabs(got - want) <= 1e-8 * want,
+                "each run's threshold is sqrt(G_c / (C E' a)) at its own spacing", "a = %g: eps_b %.10g, want %.10g",
+                a[r], got, want);
+        t_check(num(&t, r, "broken_per_mm2") > 0 && num(&t, r, "fragments") >= 1,
+                "each run is measured", "a = %g: %g broken/mm^2, %g fragments", a[r], num(&t, r, "broken_per_mm2"),
+                num(&t, r, "fragments"));
+    }
+    t_check(fabs(num(&t, 2, "eps_b") / num(&t, 0, "eps_b") - sqrt(2.0)) <= 1e-8,
+            "halving the spacing raises the threshold by sqrt 2", "%.10g", num(&t, 2, "eps_b") / num(&t, 0, "eps_b"));
+    t_check(exists("sweep_gc/plots/fragments_vs_a.png") && exists("sweep_gc/plots/crack_mm_per_mm2_vs_wall.png"),
+            "the metrics are plotted against a and against wall time", "-");
+    free(t.text);
+}
+
 /* Runs that fail (a value out of range, a time step beyond the Verlet limit) are rows. */
 static void failing_runs(void)
 {
@@ -317,6 +350,7 @@ int main(int argc, char **argv)
     }
     BIN = argv[1];
     two_spacings();
+    fixed_fracture_energy();
     failing_runs();
     disk_order();
     rotation();

@@ -58,8 +58,9 @@ static const char sweep_help[] =
     "  SOLVER   iterations, residual (final relative residual), solver_s\n"
     "  WAVES    cP_over_cl, cS_over_cs: P and S front speeds fitted to the velocity\n"
     "           snapshots (added at 2tc_r/L = 0.05 ... 0.45) against c_l and c_s\n"
-    "  FRACTURE fragments, A_mean_mm2, b_per_mm2, Nc_0.25, Nc_0.45, Nc_0.75 (N_c at\n"
-    "           2r/L), t_last_break, broken_bonds, broken_per_mm2 (over the plate's area\n"
+    "  FRACTURE eps_b (the threshold at the run's spacing, as given or from fracture.G_c\n"
+    "           or K_Ic), fragments, A_mean_mm2, b_per_mm2, Nc_0.25, Nc_0.45, Nc_0.75 (N_c\n"
+    "           at 2r/L), t_last_break, broken_bonds, broken_per_mm2 (over the plate's area\n"
     "           less the hole), crack_mm_per_mm2 (a/2 of crack per broken bond, over the\n"
     "           same area), primary_cracks, branches, v_over_cr_median\n"
     "  CRACKS   crack_c6, crack_r6, crack_c4: six-fold moments of the directions of broken\n"
@@ -110,6 +111,7 @@ static const metric_def METRICS[] = {
     {"solver_s", "SOLVER", SRC_SUMMARY, "static.solver_seconds", false, false},
     {"cP_over_cl", "WAVES", SRC_WAVES, "P", false, true},
     {"cS_over_cs", "WAVES", SRC_WAVES, "S", false, true},
+    {"eps_b", "FRACTURE", SRC_SUMMARY, "fracture.eps_b", false, false},
     {"fragments", "FRACTURE", SRC_SUMMARY, "analysis.fragments", true, true},
     {"A_mean_mm2", "FRACTURE", SRC_SUMMARY, "analysis.A_mean_mm2", true, true},
     {"b_per_mm2", "FRACTURE", SRC_SUMMARY, "analysis.b_per_mm2", true, true},
