@@ -1,0 +1,38 @@
+#!/bin/sh
+# bench/glass.sh: soda-lime glass at its measured toughness (scenes/glass/, docs/validation.md):
+# centre tensions of about 30, 45 and 60 MPa, each at the coarsest usable spacing (0.2 mm) and
+# a finer one (0.1 mm), in both crack-face readings; then the largest lattice of this machine.
+# Tables: bench/glass_tables.py OUT.
+# usage: bench/glass.sh RUPERT_BINARY OUT_DIR [PART...]
+#   ct      the three scenes x {0.2, 0.1 mm} x {study, free}
+#   limits  the largest usable spacing of each scene under both strain measures (the refusal
+#           after the static stage says "needs lattice.a <= X")
+#   big     ct60 at a = 15 um (18.5 M nodes) to 2 t c_r / L = 0.02, under /usr/bin/time -v:
+#           bytes per node, node-steps per second
+set -u
+R=${1:?rupert binary}; O=${2:?output folder}; shift 2
+S=$(cd "$(dirname "$0")/.." && pwd)/scenes/glass
+parts=${*:-ct limits big}
+for p in $parts; do
+  case $p in
+  ct)     for ct in 30 45 60; do
+            "$R" sweep "$S/ct$ct.yaml" --out "$O/ct$ct" --force --threads 2 \
+              --vary fracture.crack_faces=study,free --vary lattice.a=2e-4,1e-4 --metric FRACTURE,ENERGY
+          done ;;
+  limits) for ct in 30 45 60; do for m in total elastic; do
+            printf 'ct%s %s: ' $ct $m
+            "$R" run "$S/ct$ct.yaml" --set fracture.measure=$m --set lattice.a=2.4e-3 --out "$O/limit-$ct-$m" \
+              --force --quiet 2>&1 | grep -o 'largest [a-z]* bond strain[^:]*, [0-9.e-]*\|needs lattice.a <= [0-9.e+-]*' \
+              | tr '\n' ' '
+            echo
+          done; done ;;
+  big)    /usr/bin/time -v "$R" run "$S/ct60.yaml" --set lattice.a=1.5e-5 --set dynamics.t_end=0.02 \
+            --set analysis=false --set output.static_h5=false --out "$O/big" --force --threads 2 --no-cache \
+            > "$O/big.log" 2> "$O/big.time"
+          grep -E 'Maximum resident|Elapsed' "$O/big.time"
+          python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('nodes', d['nodes'], \
+'static s', d['static']['seconds'], 'dynamic s', d['dynamic']['seconds'], 'steps', d['dynamic']['steps'], \
+'node-steps/s', d['dynamic']['node_steps_per_second'])" "$O/big/summary.json" ;;
+  *) echo "unknown part $p" >&2; exit 2 ;;
+  esac
+done
