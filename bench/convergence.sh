@@ -5,7 +5,7 @@
 # usage: bench/convergence.sh RUPERT_BINARY OUT_DIR [PART...]
 #   gc      fracture.G_c fixed at the value eps_b = 0.003 implies at a = 0.1 mm;
 #           a = 0.2, 0.141, 0.1, 0.071, 0.05 mm (a ratio of sqrt 2), study and free
-#   gc035   the same at a = 0.035 mm (3.4 M nodes, 3,400 steps)
+#   gc035   the same at a = 0.035 mm (3.33 M nodes, 2,263 steps)
 #   eps     the contrast: fracture.eps_b = 0.003 at every spacing, a = 0.4 ... 0.071 mm
 #   check   (after gc) a = 0.1 mm given as fracture.eps_b = 0.003 against the gc run there (the
 #           G_c it implies): every fracture number of the two summary.json files must agree

@@ -79,5 +79,10 @@ for part, what in [("gc", "fixed G_c"), ("gc035", "fixed G_c, a = 0.035 mm"), ("
             for r in sel:
                 r.setdefault("eps_b", "0.003")
         table(sel, f"{what}, crack faces {faces}")
-        if part != "gc035":
+        if part == "gc":
+            extra = [r for r in rd("gc035") if r.get("fracture.crack_faces") == faces and r["status"] == "ok"]
+            orders(sel, f"{what}, {faces}")
+            if extra:
+                orders(sel + extra, f"{what}, {faces}, with a = 0.035 mm")
+        elif part != "gc035":
             orders(sel, f"{what}, {faces}")
