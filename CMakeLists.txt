@@ -33,6 +33,8 @@ add_library(rupert_engine STATIC ${RUPERT_ENGINE_SOURCES})
 # field.c reads no errno after sqrt: without the errno branch its frame loop vectorises.
 set_source_files_properties(src/field.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# The version, one place: `rupert --version` and the files' rupert_version attribute.
+target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
 
 add_subdirectory(plot)

@@ -37,7 +37,7 @@ int main(int argc, char **argv)
         return argc < 2 ? 2 : 0;
     }
     if (!strcmp(argv[1], "--version")) {
-        puts("rupert 0.1.0");
+        puts("rupert " RUPERT_VERSION);
         return 0;
     }
     static const struct {

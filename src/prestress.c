@@ -147,8 +147,7 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
 }
 
 err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_t *lat,
-                         const material_props *mp, const char *scene_yaml, const char *path,
-                         err_t *e)
+                         const derived_t *d, const char *scene_yaml, const char *path, err_t *e)
 {
     size_t n = lat->n;
     snap_file *f = NULL;
@@ -167,10 +166,7 @@ err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_
         lattice_vec_to_plate(lat, ps->ux[i], ps->uy[i], &px[i], &py[i]);
         lattice_tensor_to_plate(lat, ps->sxx[i], ps->syy[i], ps->sxy[i], &txx[i], &tyy[i], &txy[i]);
     }
-    if ((rc = snap_write_lattice(f, lat, e)) || (rc = snap_attr_str(f, "scene_yaml", scene_yaml, e)) ||
-        (rc = snap_attr_f64(f, "c_l", mp->cl, e)) || (rc = snap_attr_f64(f, "c_s", mp->cs, e)) ||
-        (rc = snap_attr_f64(f, "c_r", mp->cr, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
-        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) ||
+    if ((rc = snap_write_lattice(f, lat, e)) || (rc = snap_write_scene(f, s, d, scene_yaml, e)) ||
         (rc = snap_write(f, "static/ux", SNAP_F64, px, n, false, e)) ||
         (rc = snap_write(f, "static/uy", SNAP_F64, py, n, false, e)) ||
         (rc = snap_write(f, "static/sxx", SNAP_F64, txx, n, false, e)) ||
@@ -183,7 +179,7 @@ err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_
         (rc = snap_write(f, "static/T_star", SNAP_F64, ps->T, n, false, e)) ||
         (rc = snap_write(f, "static/bond_state", SNAP_U8, lat->bond, 3 * n, false, e)))
         goto done;
-    rc = snap_group_attr_f64(f, "static", "iterations", ps->stats.iterations, e);
+    rc = snap_group_attr_i64(f, "static", "iterations", (int64_t)ps->stats.iterations, e);
     if (!rc)
         rc = snap_group_attr_f64(f, "static", "relative_residual", ps->stats.relative_residual, e);
 done:

@@ -4,6 +4,7 @@
 
 #include <stdbool.h>
 
+#include "derive.h"
 #include "field.h"
 #include "lattice.h"
 #include "material.h"
@@ -37,9 +38,9 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
 void prestress_free(prestress_t *ps);
 
 /* Writes static.h5 (positions, displacement, residual stress tensor and principal values,
- * eigenstrain, bonds with states, scene parameters as attributes) at path. */
+ * eigenstrain, bonds with states, the scene and its derived constants as attributes, as
+ * snap_write_scene writes them) at path. */
 err_code prestress_write(const prestress_t *ps, const scene_t *s, const lattice_t *lat,
-                         const material_props *mp, const char *scene_yaml, const char *path,
-                         err_t *e);
+                         const derived_t *d, const char *scene_yaml, const char *path, err_t *e);
 
 #endif

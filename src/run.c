@@ -16,70 +16,6 @@
 
 void run_result_free(run_result *r) { prestress_free(&r->ps); }
 
-/* Every scalar of the resolved scene as a root attribute with its dotted name, read back
- * from the YAML that scene_write_yaml produced (one "key: value" per line, two-space
- * indentation per level). */
-static err_code write_scene_attrs(snap_file *f, const char *yaml, err_t *e)
-{
-    char path[8][64] = {{0}};
-    const char *p = yaml;
-    while (*p) {
-        const char *eol = strchr(p, '\n');
-        size_t len = eol ? (size_t)(eol - p) : strlen(p);
-        char line[512];
-        if (len >= sizeof line)
-            len = sizeof line - 1;
-        memcpy(line, p, len);
-        line[len] = '\0';
-        p += len + (eol != NULL);
-        int ind = 0;
-        while (line[ind] == ' ')
-            ind++;
-        if (!line[ind] || line[ind] == '#' || line[ind] == '-')
-            continue;
-        char *colon = strchr(line + ind, ':');
-        if (!colon)
-            continue;
-        *colon = '\0';
-        int level = ind / 2;
-        if (level >= 8)
-            continue;
-        snprintf(path[level], sizeof path[level], "%s", line + ind);
-        char *val = colon + 1;
-        while (*val == ' ')
-            val++;
-        if (!*val)
-            continue; /* a section header */
-        char key[600] = "";
-        for (int l = 0; l <= level; l++) {
-            strcat(key, path[l]);
-            if (l < level)
-                strcat(key, ".");
-        }
-        char *end;
-        double v = strtod(val, &end);
-        err_code rc = (*end == '\0' && end != val) ? snap_attr_f64(f, key, v, e)
-                                                   : snap_attr_str(f, key, val, e);
-        if (rc)
-            return rc;
-    }
-    return ERR_OK;
-}
-
-static err_code write_common_attrs(snap_file *f, const scene_t *s, const run_result *r,
-                                   const char *yaml, err_t *e)
-{
-    err_code rc;
-    if ((rc = snap_attr_str(f, "scene_yaml", yaml ? yaml : "", e)) ||
-        (rc = snap_attr_str(f, "rupert_version", "0.1.0", e)) ||
-        (rc = snap_attr_f64(f, "c_l", r->der.mp.cl, e)) || (rc = snap_attr_f64(f, "c_s", r->der.mp.cs, e)) ||
-        (rc = snap_attr_f64(f, "c_r", r->der.mp.cr, e)) || (rc = snap_attr_f64(f, "k_n", r->der.kn, e)) ||
-        (rc = snap_attr_f64(f, "k_t", r->der.kt, e)) || (rc = snap_attr_f64(f, "L", s->plate.size, e)) ||
-        (rc = snap_attr_f64(f, "a", s->lattice.a, e)) || (rc = snap_attr_f64(f, "dt", r->der.dt, e)))
-        return rc;
-    return yaml ? write_scene_attrs(f, yaml, e) : ERR_OK;
-}
-
 /* --- the dynamic stage ---------------------------------------------------------------- */
 
 typedef struct dyn {
@@ -476,7 +412,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     }
     char path[1100];
     snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
-    if ((rc = snap_create(&d.f, path, e)) || (rc = write_common_attrs(d.f, s, r, o->scene_yaml, e)) ||
+    if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
         (rc = snap_write_lattice(d.f, lat, e)))
         goto done;
     if (o->restart_h5 && (rc = copy_history(&d, e)))
@@ -600,7 +536,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (s->output.fields_static) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
-        if ((rc = prestress_write(&r->ps, s, &lat, &r->der.mp, o->scene_yaml, path, e)) ||
+        if ((rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, path, e)) ||
             (rc = xdmf_write_beside(path, e)))
             goto done;
     }

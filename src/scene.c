@@ -1950,3 +1950,59 @@ char *scene_yaml_text(const scene_t *s)
     fclose(f);
     return buf;
 }
+
+/* ---------------------------------------------------------------------------------------
+ * The resolved values, typed, for writers that keep types (the HDF5 attributes). */
+
+int scene_each(const scene_t *s, int (*fn)(void *ctx, const scene_value *v), void *ctx)
+{
+    for (int i = 0; i < NSECS; i++) {
+        if (sections[i].on_off < 0)
+            continue;
+        char up[PATH_LEN];
+        parent_of(sections[i].path, up, sizeof up);
+        if (up[0] && !section_on(s, find_section(up)))
+            continue;
+        scene_value v = {.path = sections[i].path, .kind = SCENE_BOOL, .flag = section_on(s, i)};
+        int r = fn(ctx, &v);
+        if (r)
+            return r;
+    }
+    for (int i = 0; i < NKEYS; i++) {
+        const keydef *k = &keys[i];
+        char up[PATH_LEN];
+        parent_of(k->path, up, sizeof up);
+        if (!section_on(s, find_section(up)))
+            continue;
+        const char *p = (const char *)s + k->off;
+        scene_value v = {.path = k->path};
+        switch (k->type) {
+        case T_DOUBLE: v.kind = SCENE_REAL, v.real = *(const double *)p; break;
+        case T_INT: v.kind = SCENE_INT, v.integer = *(const int *)p; break;
+        case T_U64: v.kind = SCENE_UINT, v.uinteger = *(const uint64_t *)p; break;
+        case T_BOOL: v.kind = SCENE_BOOL, v.flag = *(const bool *)p; break;
+        case T_ENUM: v.kind = SCENE_TEXT, v.text = word_of(k->words, *(const int *)p); break;
+        case T_WORD:
+        case T_STRING: v.kind = SCENE_TEXT, v.text = p; break;
+        case T_TIMES: v.kind = SCENE_REALS, v.reals = s->output.times, v.nreals = s->output.n_times; break;
+        case T_RANGE:
+            if (strcmp(s->render.range, "fixed")) {
+                v.kind = SCENE_TEXT, v.text = s->render.range;
+            } else {
+                v.kind = SCENE_REALS, v.nreals = 2;
+                v.pair[0] = s->render.vmin, v.pair[1] = s->render.vmax;
+                v.reals = v.pair;
+            }
+            break;
+        case T_WINDOW:
+            if (!s->render.window_on)
+                continue;
+            v.kind = SCENE_REALS, v.reals = s->render.window, v.nreals = 4;
+            break;
+        }
+        int r = fn(ctx, &v);
+        if (r)
+            return r;
+    }
+    return 0;
+}

@@ -169,4 +169,24 @@ const char *scene_key(int i);
  * without newline) into buf; returns snprintf's count, or -1 past the last key. */
 int scene_key_doc(int i, char *buf, size_t size);
 
+/* One value of a resolved scene, with its type, as scene_each gives it. */
+typedef enum { SCENE_REAL, SCENE_INT, SCENE_UINT, SCENE_BOOL, SCENE_TEXT, SCENE_REALS } scene_kind;
+typedef struct scene_value {
+    const char *path; /* dotted key ("fracture.seed"), or a section with an on flag ("fracture") */
+    scene_kind kind;
+    double real;        /* SCENE_REAL */
+    int64_t integer;    /* SCENE_INT */
+    uint64_t uinteger;  /* SCENE_UINT (fracture.seed) */
+    bool flag;          /* SCENE_BOOL: a key, or whether a section is on */
+    const char *text;   /* SCENE_TEXT: words and names, without YAML quotes */
+    const double *reals; /* SCENE_REALS: lists (output.snapshot_times, render.window, a fixed */
+    int nreals;          /* render.range) */
+    double pair[2];
+} scene_value;
+
+/* Calls fn for each section that has an on flag (whose parent is on) and for each key of
+ * the sections that are on (render.window only when set), in schema order; stops at and
+ * returns the first non-zero return of fn. */
+int scene_each(const scene_t *s, int (*fn)(void *ctx, const scene_value *v), void *ctx);
+
 #endif

@@ -295,6 +295,146 @@ err_code snap_attr_str(snap_file *f, const char *name, const char *v, err_t *e)
     return group_attr_str(f, "", name, v, e);
 }
 
+/* HDF5 has no boolean type: h5py's convention, an int8 enum {FALSE = 0, TRUE = 1}, which
+ * numpy reads as bool. */
+static hid_t bool_type(void)
+{
+    hid_t t = H5Tenum_create(H5T_NATIVE_INT8);
+    int8_t f = 0, v = 1;
+    H5Tenum_insert(t, "FALSE", &f);
+    H5Tenum_insert(t, "TRUE", &v);
+    return t;
+}
+
+static err_code root_attr_f64s(snap_file *f, const char *name, const double *v, int n, err_t *e)
+{
+    hid_t root = H5Gopen2(f->fid, "/", H5P_DEFAULT);
+    if (H5Aexists(root, name) > 0)
+        H5Adelete(root, name);
+    hsize_t dims[1] = {(hsize_t)n};
+    hid_t sp = n > 0 ? H5Screate_simple(1, dims, NULL) : H5Screate(H5S_NULL);
+    hid_t a = H5Acreate2(root, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    err_code rc = ERR_OK;
+    if (a < 0 || (n > 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, v) < 0))
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write attribute %s of /", f->path, name);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    H5Gclose(root);
+    return rc;
+}
+
+typedef struct scene_attrs {
+    snap_file *f;
+    err_t *e;
+    err_code rc;
+} scene_attrs;
+
+static int scene_attr(void *ctx, const scene_value *v)
+{
+    scene_attrs *c = ctx;
+    snap_file *f = c->f;
+    switch (v->kind) {
+    case SCENE_REAL: c->rc = snap_attr_f64(f, v->path, v->real, c->e); break;
+    case SCENE_INT: c->rc = snap_attr_i64(f, v->path, v->integer, c->e); break;
+    case SCENE_UINT:
+        c->rc = group_attr(f, "", v->path, H5T_STD_U64LE, H5T_NATIVE_UINT64, &v->uinteger, c->e);
+        break;
+    case SCENE_BOOL: {
+        hid_t t = bool_type();
+        int8_t b = v->flag;
+        c->rc = group_attr(f, "", v->path, t, t, &b, c->e);
+        H5Tclose(t);
+        break;
+    }
+    case SCENE_TEXT: c->rc = snap_attr_str(f, v->path, v->text, c->e); break;
+    case SCENE_REALS: c->rc = root_attr_f64s(f, v->path, v->reals, v->nreals, c->e); break;
+    }
+    return c->rc != ERR_OK;
+}
+
+err_code snap_write_scene(snap_file *f, const scene_t *s, const derived_t *d, const char *yaml,
+                          err_t *e)
+{
+    err_code rc;
+    if ((rc = snap_attr_str(f, "scene_yaml", yaml ? yaml : "", e)) ||
+        (rc = snap_attr_str(f, "rupert_version", RUPERT_VERSION, e)) ||
+        (rc = snap_attr_f64(f, "c_l", d->mp.cl, e)) || (rc = snap_attr_f64(f, "c_s", d->mp.cs, e)) ||
+        (rc = snap_attr_f64(f, "c_r", d->mp.cr, e)) || (rc = snap_attr_f64(f, "k_n", d->kn, e)) ||
+        (rc = snap_attr_f64(f, "k_t", d->kt, e)) || (rc = snap_attr_f64(f, "dt", d->dt, e)) ||
+        (rc = snap_attr_f64(f, "L", s->plate.size, e)) || (rc = snap_attr_f64(f, "a", s->lattice.a, e)))
+        return rc;
+    scene_attrs c = {.f = f, .e = e};
+    scene_each(s, scene_attr, &c);
+    return c.rc;
+}
+
+/* --- units ------------------------------------------------------------------------------- */
+
+/* The unit of each dataset rupert writes, by its name (the last component of its path):
+ * the one place the files take their `units` attributes from.  "1" is a pure number (a
+ * count, an id, a code, a strain, a time in 2 t c_r / L).  Names that are not listed follow
+ * the analysis tables' convention of a unit suffix (_mm, _mm2, _J_per_m, ...). */
+static const struct {
+    const char *name, *unit;
+} units[] = {
+    {"x", "m"}, {"y", "m"}, {"xy", "m"}, {"node_id", "1"}, {"bond_i", "1"}, {"bond_j", "1"},
+    {"bond_state0", "1"}, {"bond_state", "1"},
+    {"ux", "m"}, {"uy", "m"}, {"ux_prev", "m"}, {"uy_prev", "m"}, {"vx", "m/s"}, {"vy", "m/s"},
+    {"fcx", "m/s^2"}, {"fcy", "m/s^2"}, {"fex", "m/s^2"}, {"fey", "m/s^2"},
+    {"sxx", "Pa"}, {"syy", "Pa"}, {"sxy", "Pa"}, {"sigma_max", "Pa"}, {"sigma_min", "Pa"},
+    {"sigma_angle", "rad"}, {"eigenstrain", "1"}, {"T_star", "Pa"},
+};
+
+static const struct {
+    const char *suffix, *unit;
+} suffixes[] = {
+    {"_mm", "mm"}, {"_mm2", "mm^2"}, {"_m", "m"}, {"_m2", "m^2"}, {"_s", "s"}, {"_J_per_m", "J/m"},
+};
+
+const char *snap_unit(const char *path)
+{
+    const char *name = strrchr(path, '/');
+    name = name ? name + 1 : path;
+    for (size_t k = 0; k < sizeof units / sizeof units[0]; k++)
+        if (!strcmp(units[k].name, name))
+            return units[k].unit;
+    size_t len = strlen(name);
+    for (size_t k = 0; k < sizeof suffixes / sizeof suffixes[0]; k++) {
+        size_t sl = strlen(suffixes[k].suffix);
+        if (len > sl && !strcmp(name + len - sl, suffixes[k].suffix))
+            return suffixes[k].unit;
+    }
+    return "1";
+}
+
+/* The units of the members of /breaks and /series, in member order. */
+static const char *const break_units[] = {"1", "1", "1", "1", "s", "1", "m", "m", "1"};
+static const char *const series_units[] = {"1", "s", "1", "1", "J/m", "J/m", "J/m",
+                                           "J/m", "J/m", "J/m", "J/m", "J/m", "J/m"};
+
+/* A string attribute (variable-length UTF-8) on an open object; an array when n > 1. */
+static err_code obj_attr_strs(snap_file *f, hid_t loc, const char *where, const char *name,
+                              const char *const *v, size_t n, err_t *e)
+{
+    if (H5Aexists(loc, name) > 0 && H5Adelete(loc, name) < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot replace attribute %s of %s", f->path, name, where);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    hsize_t dims[1] = {(hsize_t)n};
+    hid_t sp = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, dims, NULL);
+    hid_t a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    err_code rc = ERR_OK;
+    if (a < 0 || H5Awrite(a, t, v) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write attribute %s of %s", f->path, name, where);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return rc;
+}
+
 /* --- datasets ---------------------------------------------------------------------------- */
 
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
@@ -324,6 +464,10 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
         rc = h5_fail(e, ERR_HDF5, "%s: cannot create dataset /%s of %zu elements", f->path, p, n);
     else if (n > 0 && H5Dwrite(d, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
         rc = h5_fail(e, ERR_HDF5, "%s: cannot write dataset /%s", f->path, p);
+    if (!rc) {
+        const char *u = snap_unit(p);
+        rc = obj_attr_strs(f, d, p, "units", &u, 1, e);
+    }
     if (d >= 0)
         H5Dclose(d);
     H5Pclose(dcpl);
@@ -351,10 +495,13 @@ static err_code write_xy_view(snap_file *f, size_t n, err_t *e)
     H5Sselect_all(vsp);
     err_code rc = ERR_OK;
     hid_t d = H5Dcreate2(f->fid, "lattice/xy", H5T_IEEE_F64LE, vsp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-    if (d < 0)
+    if (d < 0) {
         rc = h5_fail(e, ERR_HDF5, "%s: cannot create the virtual dataset /lattice/xy", f->path);
-    else
+    } else {
+        const char *u = snap_unit("xy");
+        rc = obj_attr_strs(f, d, "lattice/xy", "units", &u, 1, e);
         H5Dclose(d);
+    }
     H5Pclose(dcpl);
     H5Sclose(ssp);
     H5Sclose(vsp);
@@ -431,6 +578,10 @@ static err_code table_open(snap_file *f, const char *name, hid_t type, hid_t *d,
     err_code rc = ERR_OK;
     if (*d < 0)
         rc = h5_fail(e, ERR_HDF5, "%s: cannot create table /%s", f->path, name);
+    else if (!strcmp(name, "breaks"))
+        rc = obj_attr_strs(f, *d, name, "units", break_units, sizeof break_units / sizeof *break_units, e);
+    else if (!strcmp(name, "series"))
+        rc = obj_attr_strs(f, *d, name, "units", series_units, sizeof series_units / sizeof *series_units, e);
     H5Pclose(dcpl);
     H5Sclose(sp);
     return rc;

@@ -27,6 +27,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "derive.h"
 #include "error.h"
 #include "lattice.h"
 
@@ -81,6 +82,17 @@ err_code snap_flush(snap_file *f, err_t *e);
 err_code snap_attr_f64(snap_file *f, const char *name, double v, err_t *e);
 err_code snap_attr_i64(snap_file *f, const char *name, int64_t v, err_t *e);
 err_code snap_attr_str(snap_file *f, const char *name, const char *v, err_t *e);
+/* The root attributes static.h5 and run.h5 both carry: the resolved scene text
+ * (scene_yaml); every scene value under its dotted name with its own type (float64, int64,
+ * uint64 for fracture.seed, a boolean as the int8 enum {FALSE, TRUE} that h5py reads as
+ * bool, a string without YAML quotes, a float64 array for lists); each section's on flag
+ * as a boolean ("fracture"); the derived constants c_l, c_s, c_r (m/s), k_n, k_t (1/s^2),
+ * dt (s), L and a (m). */
+err_code snap_write_scene(snap_file *f, const scene_t *s, const derived_t *d, const char *yaml,
+                          err_t *e);
+/* The unit of a dataset rupert writes, by its path ("snapshots/000120/vx" -> "m/s"; "1" for
+ * a pure number): what snap_write stores as the dataset's `units` attribute. */
+const char *snap_unit(const char *path);
 /* Attributes of a group given by path (created with its parents if absent). */
 err_code snap_group_attr_f64(snap_file *f, const char *group, const char *name, double v, err_t *e);
 err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, int64_t v, err_t *e);

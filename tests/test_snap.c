@@ -569,9 +569,10 @@ int main(void)
         struct stat sb;
         stat(big, &sb);
         printf("timing: 417,094-node snapshot (8 float64 + 3 float32 fields + 1.25 MB bond states, "
-               "36.9 MB): write+flush %.1f ms uncompressed, %.1f ms compressed; reading the 8 "
+               "%.1f MB): write+flush %.1f ms uncompressed, %.1f ms compressed; reading the 8 "
                "float64 fields %.1f ms; file %.1f MB\n",
-               1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t4 - t3), (double)sb.st_size / 1e6);
+               (double)N * (8 * 8 + 3 * 4 + 3) / 1e6, 1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t4 - t3),
+               (double)sb.st_size / 1e6);
         t_check(same, "a 417,094-node snapshot reads back bit for bit, contiguous and compressed", "%s", emsg(&e));
         free(bstate);
         remove(big);
