@@ -279,7 +279,8 @@ static err_code hold(stream_ctx *c, const run_frame *fr, err_t *e)
         return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
     }
     memcpy(h.values, c->fb.values, c->fb.cells * sizeof(float));
-    memcpy(h.breaking, c->fb.breaking, c->fb.n_breaking * sizeof(render_segment));
+    if (c->fb.n_breaking) /* fb.breaking is NULL before the first break */
+        memcpy(h.breaking, c->fb.breaking, c->fb.n_breaking * sizeof(render_segment));
     c->held[c->n_held++] = h;
     return ERR_OK;
 }
