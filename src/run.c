@@ -413,7 +413,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     char path[1100];
     snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
     if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
-        (rc = snap_write_lattice(d.f, lat, e)))
+        (rc = snap_write_lattice(d.f, lat, e)) || (rc = snap_append_breaks(d.f, NULL, 0, e)))
         goto done;
     if (o->restart_h5 && (rc = copy_history(&d, e)))
         goto done;

@@ -1,6 +1,8 @@
 # `rupert paper` end to end at a = 0.6 mm: files, CSV columns, summary rows, reuse of runs.
-# About 10 s in a Release build, 20 s under AddressSanitizer.
-rupert_test(test_paper SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_paper.c ARGS $<TARGET_FILE:rupert> TIMEOUT 600)
+# One to three minutes in a Release build on two shared cores: labelled slow, so CI runs it
+# in a step of its own and not under the sanitizers.
+rupert_test(test_paper SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_paper.c ARGS $<TARGET_FILE:rupert> TIMEOUT 600
+            LABELS slow)
 add_dependencies(test_paper rupert)
 if(RUPERT_SANITIZE)
   # The bond-level movie renders in this process: Mesa's exit-time allocations are suppressed.

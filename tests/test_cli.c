@@ -104,6 +104,15 @@ int main(int argc, char **argv)
     st = sh(out, sizeof out, "%s run --help", rupert);
     t_check(st == 0 && strstr(out, "--set KEY=VALUE") && strstr(out, "--force"),
             "rupert run --help documents --set and --force", "status %d", st);
+    /* A scene that inherits analysis from its base and switches fracture off: the unbroken
+     * plate is one fragment, not an error after the whole dynamic stage (issue 14). */
+    st = sh(out, sizeof out, "%s run %s --out %s/nofracture --set fracture=false --set dynamics.t_end=0.1 --no-frames",
+            rupert, coarse, tmp);
+    char nf[1200];
+    snprintf(nf, sizeof nf, "%s/nofracture", tmp);
+    t_check(st == 0 && exists(nf, "analysis/fragments.csv") && strstr(out, "1 fragments"),
+            "fracture: false under an inherited analysis runs to the end: one fragment, exit 0",
+            "status %d: %.300s", st, out);
     st = sh(out, sizeof out, "%s frobnicate", rupert);
     t_check(st == 2 && strstr(out, "unknown command"), "an unknown command exits 2 and says so", "status %d", st);
     st = sh(out, sizeof out, "%s run %s --threads zero", rupert, coarse);

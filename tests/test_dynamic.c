@@ -19,20 +19,13 @@ static int load(scene_t *s, const char *text)
 {
     err_t e = {0};
     if (scene_load_text(s, text, strlen(text), "test", NULL, 0, &e)) {
-        printf("scene: %s\n", e.msg);
+        t_check(false, "the test's scene loads", "%s", e.msg);
         return 1;
     }
     return 0;
 }
 
-static const char *tmpdir(void)
-{
-    static char buf[8][256];
-    static int k;
-    k = (k + 1) % 8;
-    snprintf(buf[k], sizeof buf[k], "/tmp/rupert-dyn-XXXXXX");
-    return mkdtemp(buf[k]);
-}
+static const char *tmpdir(void) { return t_tmpdir("dyn"); }
 
 static err_code run_in(const scene_t *s, const char *dir, run_result *r, err_t *e)
 {

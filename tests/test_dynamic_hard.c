@@ -39,14 +39,7 @@ static int load(scene_t *s, const char *text, const char *const *sets, int nsets
     return 0;
 }
 
-static const char *tmpdir(void)
-{
-    static char buf[8][256];
-    static int k;
-    k = (k + 1) % 8;
-    snprintf(buf[k], sizeof buf[k], "/tmp/rupert-hard-XXXXXX");
-    return mkdtemp(buf[k]);
-}
+static const char *tmpdir(void) { return t_tmpdir("hard"); }
 
 static size_t count_nonfinite(const double *v, size_t n)
 {

@@ -14,14 +14,7 @@
 #include "step.h"
 #include "testlib.h"
 
-static const char *tmpdir(void)
-{
-    static char buf[8][256];
-    static int k;
-    k = (k + 1) % 8;
-    snprintf(buf[k], sizeof buf[k], "/tmp/rupert-restart-XXXXXX");
-    return mkdtemp(buf[k]);
-}
+static const char *tmpdir(void) { return t_tmpdir("restart"); }
 
 /* Fields of a snapshot group and their element sizes: study_only under crack_faces: study,
  * rotated_only on a rotated lattice (u_n in the lattice frame). */

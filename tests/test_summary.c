@@ -26,8 +26,9 @@ static char *section(const char *name, double v)
 
 int main(void)
 {
-    char dir[] = "/tmp/rupert-summary-XXXXXX";
-    t_check(mkdtemp(dir) != NULL, "a temporary folder is made", "%s", dir);
+    const char *dir = t_tmpdir("summary");
+    if (!dir)
+        return t_done();
     err_t e = {0};
     char *a = section("static", 1.5), *b = section("dynamic", 2.25);
     t_check(summary_put(dir, "static", a, &e) == ERR_OK, "a first section creates summary.json", "%s", e.msg);

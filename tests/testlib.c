@@ -1,6 +1,9 @@
 /* testlib.c: named checks with their numbers printed, and the pass/fail count. */
+#define _XOPEN_SOURCE 700 /* nftw */
 #include "testlib.h"
 
+#include <errno.h>
+#include <ftw.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -40,10 +43,36 @@ bool t_rel(double got, double want, double rtol, const char *property)
                    want, err, rtol);
 }
 
+static char tmpdirs[64][256];
+static int ntmp;
+
+const char *t_tmpdir(const char *tag)
+{
+    char *d = tmpdirs[ntmp % 64];
+    snprintf(d, sizeof tmpdirs[0], "/tmp/rupert-%s-XXXXXX", tag);
+    if (!mkdtemp(d)) {
+        t_check(false, "a temporary folder is made", "%s: %s", d, strerror(errno));
+        return NULL;
+    }
+    ntmp++;
+    return d;
+}
+
+static int rm_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    return remove(path);
+}
+
 int t_done(void)
 {
+    if (!getenv("RUPERT_KEEP_TMP"))
+        for (int k = 0; k < ntmp && k < 64; k++)
+            if (nftw(tmpdirs[k], rm_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
+                t_check(false, "a temporary folder is removed", "%s: %s", tmpdirs[k], strerror(errno));
+    if (checks == 0)
+        printf("FAIL  the program checked something: no check ran\n");
     printf("%d checks, %d failed\n", checks, failures);
-    return failures ? 1 : 0;
+    return failures || checks == 0 ? 1 : 0;
 }
 
 int t_main(int argc, char **argv, const t_case *cases, int n)

@@ -12,8 +12,13 @@ bool t_check(bool ok, const char *property, const char *fmt, ...)
 bool t_close(double got, double want, double tol, const char *property);
 /* Relative: |got - want| <= rtol |want|. */
 bool t_rel(double got, double want, double rtol, const char *property);
-/* Exit status for main: 0 when every check passed. */
+/* Exit status for main: 0 when every check passed and at least one ran (a program that
+ * checked nothing fails).  Removes the folders of t_tmpdir. */
 int t_done(void);
+
+/* A new folder /tmp/rupert-TAG-XXXXXX (in a static ring of 64), removed with its contents by
+ * t_done unless RUPERT_KEEP_TMP is set; NULL, and a failed check, if it cannot be made. */
+const char *t_tmpdir(const char *tag);
 
 /* A named part of a test program, which ctest runs by name. */
 typedef struct t_case {
