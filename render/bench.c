@@ -163,7 +163,7 @@ render_status render_bench(const render_bench_options *o, render_bench_result *r
     }
     movie *m = NULL;
     if (st == RENDER_OK)
-        st = movie_open(&m, path, w, h, &(movie_options){.fps = 30, .preset = opt.preset}, e);
+        st = movie_open(&m, path, w, h, &(movie_options){.fps = 30, .crf = RENDER_CRF_DEFAULT, .preset = opt.preset}, e);
     double enc = 0, loop_cpu = render_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     double gen_cpu = 0; /* making the synthetic fields, not part of the encoder's CPU */
     for (int k = 0; k < nmovie && st == RENDER_OK; k++) {

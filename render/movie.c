@@ -56,16 +56,23 @@ static void movie_free(movie *m)
     free(m);
 }
 
+movie_options movie_defaults(const movie_options *o)
+{
+    movie_options d = o ? *o : (movie_options){0};
+    d.fps = d.fps > 0 ? d.fps : 30;
+    d.preset = d.preset ? d.preset : "ultrafast";
+    return d; /* crf as given: 0 is lossless */
+}
+
 render_status movie_open(movie **out, const char *path, int width, int height,
                          const movie_options *o, render_error *e)
 {
     *out = NULL;
-    movie_options opt = o ? *o : (movie_options){0};
-    int fps = opt.fps > 0 ? opt.fps : 30;
-    int crf = opt.crf > 0 ? opt.crf : 20;
-    const char *preset = opt.preset ? opt.preset : "ultrafast";
+    movie_options opt = movie_defaults(o);
+    int fps = opt.fps, crf = opt.crf;
+    const char *preset = opt.preset;
     int w = width & ~1, h = height & ~1;
-    if (w < 2 || h < 2 || crf > 51 || fps > 1000)
+    if (w < 2 || h < 2 || crf < 0 || crf > 51 || fps > 1000)
         return render_fail(e, RENDER_ARG, "movie %s: size %d x %d, fps %d, crf %d out of range", path, width,
                            height, fps, crf);
     av_log_set_level(AV_LOG_QUIET); /* the library prints nothing; errors come back in e */

@@ -1,4 +1,5 @@
-/* movie.h: H.264 MP4 writing through libavcodec/libavformat/libswscale, in process. */
+/* movie.h: H.264 MP4 writing through libavcodec/libavformat/libswscale, in process.
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_MOVIE_H
 #define RUPERT_MOVIE_H
 
@@ -6,10 +7,14 @@
 
 typedef struct movie_options {
     int fps;                 /* frames per second; 0: 30 */
-    int crf;                 /* x264 constant rate factor 0..51; 0: 20 */
+    int crf;                 /* x264 constant rate factor 0..51, 0: lossless (a value, not a
+                                default; RENDER_CRF_DEFAULT is the scenes' default) */
     const char *preset;      /* x264 preset; NULL: "ultrafast" */
     int threads;             /* encoder threads; 0: libx264's choice */
 } movie_options;
+
+/* The options with every default resolved (o may be NULL: all defaults, crf 0). */
+movie_options movie_defaults(const movie_options *o);
 
 typedef struct movie movie;
 

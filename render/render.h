@@ -16,6 +16,8 @@
  * Threads.  A renderer belongs to the thread that uses it (its GL context is made current on
  * each call).  GL entry points are process-wide: live renderers in one process must all use
  * the same backend.
+ *
+ * Implements docs/rendering.md.
  */
 #ifndef RUPERT_RENDER_H
 #define RUPERT_RENDER_H
@@ -269,6 +271,8 @@ render_status render_panels(const render_panels_options *o, const render_frame *
  * up to 6 MB each), so that the stream draws them in the run's idle gaps and at its end
  * rather than taking a core from the engine (docs/rendering.md, Streaming). */
 #define RENDER_QUEUE_MB 1024
+/* x264 quality that scenes default to (render.crf); 0 is lossless, so it cannot mean "default". */
+#define RENDER_CRF_DEFAULT 20
 
 typedef struct render_stream_options {
     render_options render;       /* size, backend, font, shaders */
@@ -283,9 +287,14 @@ typedef struct render_stream_options {
                                     most this many MB (at least two frames); 0: 256 */
     const char *mp4_path;        /* NULL: no movie */
     int fps;                     /* movie frame rate; 0: 30 */
-    int crf;                     /* x264 constant rate factor; 0: 20 */
+    int crf;                     /* x264 constant rate factor 0..51, 0: lossless (a value,
+                                    not a default: set it, e.g. to RENDER_CRF_DEFAULT) */
     const char *preset;          /* x264 preset; NULL: "ultrafast" */
 } render_stream_options;
+
+/* The options with every default resolved (the "0:" and "NULL:" of the fields above), in
+ * this one place; render_stream_start applies it. */
+render_stream_options render_stream_defaults(const render_stream_options *o);
 
 typedef struct render_stream_stats {
     int frames;                  /* frames rendered */

@@ -405,8 +405,7 @@ static void *stream_main(void *arg)
         st = render_image_alloc(&w.img[0], wd, ht, &e);
         w.nimg = st == RENDER_OK;
         w.width = wd, w.height = ht;
-        double mb = s->o.png_buffer_mb > 0 ? s->o.png_buffer_mb : 256;
-        double n = mb * 1e6 / (3.0 * wd * ht);
+        double n = s->o.png_buffer_mb * 1e6 / (3.0 * wd * ht);
         w.cap = n < 2 ? 2 : n > NIMG_MAX ? NIMG_MAX : (int)n;
     }
     if (st == RENDER_OK && s->mp4_path) {
@@ -415,7 +414,7 @@ static void *stream_main(void *arg)
     }
     w.m = m;
     w.png_pattern = s->png_pattern;
-    w.png_level = s->o.png_level > 0 ? s->o.png_level : RENDER_PNG_FRAME_LEVEL;
+    w.png_level = s->o.png_level;
     /* Named after the renderer and the encoder have started theirs, which keep the
      * caller's name: the stream's two threads apart in top -H and perf. */
     (void)pthread_setname_np(pthread_self(), "rupert-draw");
@@ -522,6 +521,18 @@ static void stream_free(render_stream *s)
     free(s);
 }
 
+render_stream_options render_stream_defaults(const render_stream_options *o)
+{
+    render_stream_options d = *o;
+    d.queue = d.queue > 0 ? d.queue : 1024;
+    d.queue_mb = d.queue_mb > 0 ? d.queue_mb : RENDER_QUEUE_MB;
+    d.png_level = d.png_level > 0 ? d.png_level : RENDER_PNG_FRAME_LEVEL;
+    d.png_buffer_mb = d.png_buffer_mb > 0 ? d.png_buffer_mb : 256;
+    d.fps = d.fps > 0 ? d.fps : 30;
+    d.preset = d.preset ? d.preset : "ultrafast";
+    return d; /* crf as given: 0 is lossless */
+}
+
 render_status render_stream_start(render_stream **out, const render_stream_options *o,
                                   render_error *e)
 {
@@ -531,9 +542,9 @@ render_status render_stream_start(render_stream **out, const render_stream_optio
     render_stream *s = calloc(1, sizeof *s);
     if (!s)
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory");
-    s->o = *o;
-    s->cap = o->queue > 0 ? o->queue : 1024;
-    s->max_bytes = (size_t)((o->queue_mb > 0 ? o->queue_mb : RENDER_QUEUE_MB) * 1e6);
+    s->o = render_stream_defaults(o);
+    s->cap = s->o.queue;
+    s->max_bytes = (size_t)(s->o.queue_mb * 1e6);
     s->q = calloc((size_t)s->cap, sizeof *s->q);
     s->png_pattern = dup_str(o->png_pattern);
     s->mp4_path = dup_str(o->mp4_path);

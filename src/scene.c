@@ -522,7 +522,7 @@ static const keydef keys[] = {
     {K("render.fps", T_DOUBLE, render.fps), .lo = 0, .hi = 1000, .flags = F_LO_OPEN,
      .unit = "frames/s", .def = "10", .meaning = "movie frame rate: the 81 frames of case 2 last 8.1 s"},
     {K("render.crf", T_INT, render.crf), .lo = 0, .hi = 51, .unit = "-", .def = "20",
-     .meaning = "x264 quality (lower is better)"},
+     .meaning = "x264 quality (lower is better; 0 is lossless)"},
     {K("render.every", T_INT, render.every), .lo = 1, .hi = 1e9, .unit = "steps", .def = "10",
      .meaning = "steps between frames"},
     {K("render.field", T_WORD, render.field), .words = w_field, .unit = "-", .def = "sigma_max",

@@ -65,7 +65,7 @@ static void test_stream(render_backend backend)
     /* 161 x 121: odd on purpose, the movie must come out 160 x 120. */
     render_stream_options o = {.render = {.width = 161, .height = 121, .backend = backend},
                                .queue = 2, .png_pattern = "render_stream_%03d.png",
-                               .mp4_path = mp4, .fps = fps};
+                               .mp4_path = mp4, .fps = fps, .crf = RENDER_CRF_DEFAULT};
     render_status st = render_stream_start(&s, &o, &e);
     if (!t_check(st == RENDER_OK, "the render stream starts", "%s", e.msg))
         return;
@@ -306,6 +306,55 @@ static void test_stream_kept(void)
             "%d of %d; %s", same, NF, e.msg);
 }
 
+/* The H.264 profile ffprobe reads from a movie ("" when it cannot). */
+static void profile_of(const char *path, char *out, size_t cap)
+{
+    char cmd[800];
+    snprintf(cmd, sizeof cmd, "ffprobe -v error -select_streams v:0 -show_entries stream=profile -of csv=p=0 '%s'",
+             path);
+    out[0] = '\0';
+    FILE *p = popen(cmd, "r");
+    if (p) {
+        if (!fgets(out, (int)cap, p))
+            out[0] = '\0';
+        out[strcspn(out, "\n")] = '\0';
+        pclose(p);
+    }
+}
+
+/* crf 0 is x264's lossless mode (a valid value, so it must not turn into the default 20):
+ * x264 then writes the High 4:4:4 Predictive profile, which a lossy crf never uses. */
+static void test_crf_lossless(void)
+{
+    const int crfs[2] = {0, RENDER_CRF_DEFAULT};
+    char prof[2][64];
+    for (int k = 0; k < 2; k++) {
+        char path[64];
+        snprintf(path, sizeof path, "render_crf%d.mp4", crfs[k]);
+        render_error e = {0};
+        movie *m = NULL;
+        movie_options mo = {.fps = 10, .crf = crfs[k]};
+        render_status st = movie_open(&m, path, 64, 48, &mo, &e);
+        uint8_t rgb[64 * 48 * 3];
+        for (int f = 0; st == RENDER_OK && f < 3; f++) {
+            for (size_t i = 0; i < sizeof rgb; i++)
+                rgb[i] = (uint8_t)(i * 7 + (size_t)f * 31);
+            st = movie_write(m, rgb, &e);
+        }
+        if (st == RENDER_OK)
+            st = movie_close(m, &e);
+        else
+            movie_close(m, &(render_error){0});
+        t_check(st == RENDER_OK, "a movie is written at the crf asked for", "crf %d: %s", crfs[k], e.msg);
+        profile_of(path, prof[k], sizeof prof[k]);
+        remove(path);
+    }
+    t_check(strstr(prof[0], "4:4:4 Predictive") != NULL, "render.crf 0 gives a lossless movie (x264's lossless profile)",
+            "crf 0: '%s'", prof[0]);
+    t_check(prof[1][0] && strstr(prof[1], "4:4:4 Predictive") == NULL, "the default crf 20 is lossy",
+            "crf %d: '%s'", RENDER_CRF_DEFAULT, prof[1]);
+}
+
 static void test_stream_tight(void)
 {
     stream_tight(true, true);
@@ -317,6 +366,7 @@ int main(int argc, char **argv)
 {
     scene_pin_mesa_driver();
     test_movie_errors();
+    test_crf_lossless();
     test_stream(RENDER_BACKEND_OSMESA);
     test_stream(RENDER_BACKEND_EGL);
     test_stream_tight();
