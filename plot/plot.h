@@ -1,4 +1,5 @@
-/* plot.h: 2D figure panels on cairo (PNG, PDF, SVG) for papers; knows nothing of the engine. */
+/* plot.h: 2D figure panels on cairo (PNG, PDF, SVG) for papers; knows nothing of the engine.
+ * Implements docs/plotting.md. */
 #ifndef RUPERT_PLOT_H
 #define RUPERT_PLOT_H
 

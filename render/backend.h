@@ -1,4 +1,5 @@
-/* backend.h: GL context creation behind one interface (OSMesa or EGL surfaceless). */
+/* backend.h: GL context creation behind one interface (OSMesa or EGL surfaceless).
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_BACKEND_H
 #define RUPERT_BACKEND_H
 

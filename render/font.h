@@ -1,4 +1,5 @@
-/* font.h: a glyph atlas rasterised from a TrueType font with FreeType (CPU side only). */
+/* font.h: a glyph atlas rasterised from a TrueType font with FreeType (CPU side only).
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_FONT_H
 #define RUPERT_FONT_H
 

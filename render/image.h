@@ -1,4 +1,5 @@
-/* image.h: PNG reading and writing of RGB8 images, and pixel comparison for golden tests. */
+/* image.h: PNG reading and writing of RGB8 images, and pixel comparison for golden tests.
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_IMAGE_H
 #define RUPERT_IMAGE_H
 

@@ -1,4 +1,5 @@
-/* shader.h: GLSL programs from shaders/, built in or read from a directory at run time. */
+/* shader.h: GLSL programs from shaders/, built in or read from a directory at run time.
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_SHADER_H
 #define RUPERT_SHADER_H
 

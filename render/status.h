@@ -1,4 +1,5 @@
-/* status.h: the renderer's internal helpers: its error record and its clocks. */
+/* status.h: the renderer's internal helpers: its error record and its clocks.
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_RENDER_STATUS_H
 #define RUPERT_RENDER_STATUS_H
 

@@ -1,4 +1,5 @@
-/* clock.h: wall-clock time for timings and progress. */
+/* clock.h: wall-clock time for timings and progress.
+ * Implements docs/architecture.md, Modules. */
 #ifndef RUPERT_CLOCK_H
 #define RUPERT_CLOCK_H
 

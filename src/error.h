@@ -1,4 +1,5 @@
-/* error.h: the error record every engine call fills, with stable ids. */
+/* error.h: the error record every engine call fills, with stable ids.
+ * Implements docs/scenes.md, Errors. */
 #ifndef RUPERT_ERROR_H
 #define RUPERT_ERROR_H
 

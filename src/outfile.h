@@ -1,4 +1,5 @@
-/* outfile.h: text files (tables, logs, summaries) written with their errors reported. */
+/* outfile.h: text files (tables, logs, summaries) written with their errors reported.
+ * Implements docs/output.md. */
 #ifndef RUPERT_OUTFILE_H
 #define RUPERT_OUTFILE_H
 

@@ -1,4 +1,5 @@
-/* run.h: a scene from start to end: static stage, dynamic stage, outputs on a schedule. */
+/* run.h: a scene from start to end: static stage, dynamic stage, outputs on a schedule.
+ * Implements docs/architecture.md, Data flow; docs/output.md. */
 #ifndef RUPERT_RUN_H
 #define RUPERT_RUN_H
 

@@ -1,4 +1,5 @@
-/* summary.h: building JSON text and merging sections into a run's summary.json. */
+/* summary.h: building JSON text and merging sections into a run's summary.json.
+ * Implements docs/output.md, summary.json. */
 #ifndef RUPERT_SUMMARY_H
 #define RUPERT_SUMMARY_H
 

@@ -1,4 +1,5 @@
-/* cli.h: the subcommands of the rupert program and the helpers they share. */
+/* cli.h: the subcommands of the rupert program and the helpers they share.
+ * Implements README.md and docs/architecture.md. */
 #ifndef RUPERT_CLI_H
 #define RUPERT_CLI_H
 

@@ -1,4 +1,5 @@
-/* frames.h: turning lattice state into the renderer's frame data (the one bridge between them). */
+/* frames.h: turning lattice state into the renderer's frame data (the one bridge between them).
+ * Implements docs/rendering.md. */
 #ifndef RUPERT_FRAMES_H
 #define RUPERT_FRAMES_H
 

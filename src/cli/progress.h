@@ -1,4 +1,5 @@
-/* progress.h: a progress bar with an ETA on stderr, plain lines when stderr is no terminal. */
+/* progress.h: a progress bar with an ETA on stderr, plain lines when stderr is no terminal.
+ * Implements README.md. */
 #ifndef RUPERT_PROGRESS_H
 #define RUPERT_PROGRESS_H
 
