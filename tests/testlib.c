@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static int checks, failures;
 
@@ -67,7 +68,7 @@ int t_done(void)
 {
     if (!getenv("RUPERT_KEEP_TMP"))
         for (int k = 0; k < ntmp && k < 64; k++)
-            if (nftw(tmpdirs[k], rm_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
+            if (access(tmpdirs[k], F_OK) == 0 && nftw(tmpdirs[k], rm_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
                 t_check(false, "a temporary folder is removed", "%s: %s", tmpdirs[k], strerror(errno));
     if (checks == 0)
         printf("FAIL  the program checked something: no check ran\n");
