@@ -18,7 +18,7 @@ with s.scratch() as tmp:
         for delay in (0.0, 1.0):
             out = "%s/%s-%g" % (tmp, sig.name, delay)
             r = s.rupert(["run", fl.COARSE, "--out", out, "--no-cache", "--no-frames",
-                          "--set", "dynamics.t_end=20"], signal_on="dynamic", sig=sig, delay=delay)
+                          "--set", "dynamics.t_end=200"], signal_on="dynamic", sig=sig, delay=delay)
             s.fault("%s %.1f s into the dynamic stage" % (sig.name, delay), r, out, exit=1, interrupted=True,
                     require=("run.h5", "static.h5", "summary.json", "scene.yaml"), expect=ends_with_snapshot)
 s.done()
