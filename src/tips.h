@@ -1,0 +1,107 @@
+/* tips.h: crack tips followed through time from the break log, and their speeds estimated by
+ * local least squares (docs/model.md §8, docs/analysis.md "Crack tips and their speeds").
+ *
+ * Tracks.  Breaks are taken step by step, in log order.  A break with no broken bond
+ * beside it (sharing a lattice triangle) starts a crack: a new track whose origin is its
+ * midpoint, primary when an end node is next to the hole.  A break beside broken bonds
+ * joins the track, among the owners of those bonds, whose tip bond is nearest, when that
+ * tip is within `join` (3 a): the track owns the bond, and when the bond lies farther from
+ * the track's origin than its tip, the tip moves there.  A break beside broken bonds but
+ * farther than `join` from all their tips starts a branch: a new track, origin at that
+ * break, parent the owner of the nearest of them, primary when its parent is.  Within a
+ * step, breaks beside bonds broken earlier are placed first (repeatedly, so a step's
+ * breaks that touch each other follow one another), then the rest start cracks.  So the
+ * tip of a track at step n is the farthest of its broken bonds from its origin, and it
+ * never changes once step n is taken: a track built during a run, frame by frame, equals
+ * the one built from the whole log afterwards.
+ *
+ * Speeds.  A track's position d(n) (m) is known at every step n from its first bond to its
+ * latest advance.  The speed at step c is the least-squares slope of d against t over the
+ * steps within half a window either side, c - h .. c + h, h = round(window / (2 dt)), the
+ * window 40 a / c_r by default; only steps with the whole window inside the track get a
+ * speed, so a speed, once it exists, never changes as the track grows.  Its uncertainty is
+ * the slope's standard error from the residuals of that fit.  Over a window the tip
+ * crosses the bond staircase (a/2 per bond on a straight crack) N times; the slope's error
+ * from the staircase falls as 1/N^2, and 40 a / c_r gives N = 8 at 0.1 c_r
+ * (tests/test_tips.c measures 0.1 to 0.9 c_r).
+ */
+#ifndef RUPERT_TIPS_H
+#define RUPERT_TIPS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "error.h"
+#include "lattice.h"
+#include "snap.h"
+
+/* Options; zero fields take the defaults. */
+typedef struct tips_opts {
+    double join;       /* m: a break this near a tip joins its track (3 a) */
+    double min_length; /* m: tracks reported by tips_select reach at least this far (10 a) */
+    double window;     /* s: the least-squares window (40 a / c_r) */
+    double travel;     /* m: the window is widened, up to 4 times, to this advance (12 a) */
+} tips_opts;
+
+/* One tip followed through time. */
+typedef struct tip_track {
+    long parent;         /* track it branched from; -1 for a track that started a crack */
+    bool primary;        /* its crack started at the hole edge */
+    double x0, y0;       /* origin, plate frame, m */
+    double x, y;         /* the tip bond's midpoint, plate frame, m */
+    double d;            /* the tip's distance from the origin, m */
+    int64_t step0;       /* step of the first bond */
+    int64_t step1;       /* step of the latest advance */
+    size_t bonds;        /* broken bonds the track owns */
+    size_t nadv, capadv; /* advances: the tip's distance from step astep[k] on */
+    int64_t *astep;
+    double *ad;
+} tip_track;
+
+/* The tracker.  Owns every array; free with tips_free. */
+typedef struct tips_t {
+    double a, dt, cr, tn_per_s;  /* spacing m, step s, c_r m/s, 2 c_r / L (1/s) */
+    double join, min_length;     /* m */
+    int half;                    /* h: steps either side of a speed's centre */
+    double travel;               /* m: the advance a window spans at least */
+    int maxhalf;                 /* the widest h, 4 half */
+    size_t nbonds;               /* 3 n of the lattice */
+    int32_t *owner;              /* track owning each broken bond, -1 */
+    size_t ntracks, cap;
+    tip_track *tr;
+    int64_t last_step;           /* the latest step taken, -1 */
+    size_t nbatch, capbatch;     /* scratch for one step's breaks */
+    size_t *batch;
+} tips_t;
+
+/* A tracker for a lattice (NODE_REMOVED marking the hole), time step dt (s), Rayleigh speed
+ * cr (m/s) and plate size L (m). */
+err_code tips_create(tips_t *t, const lattice_t *lat, double dt, double cr, double L,
+                     const tips_opts *o, err_t *e);
+void tips_free(tips_t *t);
+
+/* Takes the breaks br[0..n-1], in log order (steps ascending), holding whole steps: a step
+ * is never split between two calls.  A bond already broken is ignored. */
+err_code tips_add(tips_t *t, const lattice_t *lat, const break_rec *br, size_t n, err_t *e);
+
+/* One speed: at normalised time tn (2 t c_r / L), v / c_r, its standard error u / c_r, and
+ * the window it was fitted over, in units of 2 t c_r / L. */
+typedef struct tip_speed {
+    double tn;
+    double v, u;
+    double window;
+} tip_speed;
+
+/* The speeds of track k, one per step whose whole window lies within the track, into *out
+ * (malloc'ed, caller frees; NULL when none). */
+err_code tips_speeds(const tips_t *t, size_t k, tip_speed **out, size_t *n, err_t *e);
+
+/* Up to kmax tracks that reach at least min_length, primary ones only when primary_only,
+ * farthest (largest d) first, ties by index; returns how many, indices in idx. */
+size_t tips_select(const tips_t *t, bool primary_only, size_t kmax, long *idx);
+
+/* The window in seconds, 2 h dt. */
+double tips_window(const tips_t *t);
+
+#endif
