@@ -81,6 +81,9 @@ void analysis_free(analysis_t *a)
     free(a->nc);
     free(a->nc_all);
     crack_free(&a->net);
+    tips_free(&a->tips);
+    for (size_t k = 0; k < ANALYSIS_MAX_TIPS; k++)
+        free(a->tip_sp[k]);
     for (size_t k = 0; k < SCENE_MAX_CHAINS; k++) {
         free(a->sp_single[k]);
         free(a->sp_window[k]);
@@ -141,6 +144,68 @@ static err_code speed_stats(analysis_t *a, double cr, err_t *e)
     a->frac_negative = nall ? (double)nneg / (double)nall : NAN;
     free(v);
     return ERR_OK;
+}
+
+/* The crack tips of the breaks up to the analysed time, the speeds of the farthest primary
+ * tracks, and statistics over every primary track at least micro_max long. */
+static err_code tip_stats(analysis_t *a, const analysis_input *in, size_t nb, double micro_max, err_t *e)
+{
+    tips_opts to = {.min_length = micro_max};
+    err_code rc = tips_create(&a->tips, &in->lat, in->dt, in->cr, in->lat.size, &to, e);
+    if (!rc)
+        rc = tips_add(&a->tips, &in->lat, in->breaks, nb, e);
+    if (rc)
+        return rc;
+    a->ntip = tips_select(&a->tips, true, ANALYSIS_MAX_TIPS, a->tip);
+    for (size_t k = 0; k < a->ntip; k++)
+        if ((rc = tips_speeds(&a->tips, (size_t)a->tip[k], &a->tip_sp[k], &a->n_tip_sp[k], e)))
+            return rc;
+    size_t cap = 0, nv = 0, nabove = 0, nneg = 0;
+    double *v = NULL, *u = NULL;
+    for (size_t k = 0; k < a->tips.ntracks; k++) {
+        const tip_track *tr = &a->tips.tr[k];
+        if (!tr->primary || tr->d < a->tips.min_length * (1.0 - 1e-9))
+            continue;
+        a->tip_tracks++;
+        tip_speed *sp;
+        size_t np;
+        if ((rc = tips_speeds(&a->tips, k, &sp, &np, e)))
+            break;
+        if (nv + np > cap) {
+            cap = 2 * (nv + np);
+            double *p1 = realloc(v, cap * sizeof *v), *p2 = p1 ? realloc(u, cap * sizeof *u) : NULL;
+            if (p1)
+                v = p1;
+            if (p2)
+                u = p2;
+            if (!p1 || !p2) {
+                free(sp);
+                rc = err_set(e, ERR_NOMEM, "cannot allocate %zu tip speeds", cap);
+                break;
+            }
+        }
+        for (size_t q = 0; q < np; q++) {
+            v[nv] = sp[q].v;
+            u[nv++] = sp[q].u;
+            nabove += sp[q].v > 1.0;
+            nneg += sp[q].v < 0.0;
+        }
+        free(sp);
+    }
+    if (!rc) {
+        qsort(v, nv, sizeof *v, cmp_double);
+        qsort(u, nv, sizeof *u, cmp_double);
+        a->tip_points = nv;
+        a->tip_median = quantile(v, nv, 0.5);
+        a->tip_p95 = quantile(v, nv, 0.95);
+        a->tip_max = nv ? v[nv - 1] : NAN;
+        a->tip_frac_above_cr = nv ? (double)nabove / (double)nv : NAN;
+        a->tip_frac_negative = nv ? (double)nneg / (double)nv : NAN;
+        a->tip_u_median = quantile(u, nv, 0.5);
+    }
+    free(v);
+    free(u);
+    return rc;
 }
 
 /* Default sequence window: a box of 10 a around the first negative single-bond speed of the
@@ -271,6 +336,8 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
             goto fail;
     if ((rc = speed_stats(a, in->cr, e)))
         goto fail;
+    if ((rc = tip_stats(a, in, nb, d.micro_max, e)))
+        goto fail;
     if (d.have_window) {
         memcpy(a->window, d.window, sizeof a->window);
         a->seq_chain = a->nsel ? a->sel[0] : -1;
@@ -311,10 +378,20 @@ void analysis_summary_json(const analysis_t *a, const analysis_input *in, json_b
     json_int(j, "micro_branches", (long long)a->net.nmicro);
     json_int(j, "chains", (long long)a->net.nchains);
     json_int(j, "broken_bonds", (long long)a->net.n);
-    json_num(j, "v_over_cr_median", a->v_median);
-    json_num(j, "v_over_cr_p95", a->v_p95);
-    json_num(j, "frac_v_above_cr", a->frac_above_cr);
-    json_num(j, "frac_v_negative", a->frac_negative);
+    json_num(j, "v_over_cr_median", a->tip_median);
+    json_num(j, "v_over_cr_p95", a->tip_p95);
+    json_num(j, "v_over_cr_max", a->tip_max);
+    json_num(j, "frac_v_above_cr", a->tip_frac_above_cr);
+    json_num(j, "frac_v_negative", a->tip_frac_negative);
+    json_num(j, "v_over_cr_u_median", a->tip_u_median);
+    json_int(j, "tip_tracks", (long long)a->tip_tracks);
+    json_int(j, "tip_speed_points", (long long)a->tip_points);
+    json_num(j, "tip_window_tn", tips_window(&a->tips) * a->tips.tn_per_s);
+    json_num(j, "tip_window_a_over_cr", tips_window(&a->tips) * in->cr / in->lat.a);
+    json_num(j, "bond_v_over_cr_median", a->v_median);
+    json_num(j, "bond_v_over_cr_p95", a->v_p95);
+    json_num(j, "bond_frac_v_above_cr", a->frac_above_cr);
+    json_num(j, "bond_frac_v_negative", a->frac_negative);
     json_num(j, "frac_v_simultaneous", a->n_speeds ? (double)a->n_simultaneous / (double)a->n_speeds : NAN);
     json_int(j, "speed_pairs", (long long)a->n_speeds);
     json_num(j, "t_last_break", a->t_last_break);
@@ -418,6 +495,24 @@ typedef struct ctx_t {
     long chain;
     size_t k;
 } ctx_t;
+
+/* crack_speed_traces: the reported tracks' speeds, track after track (idx: row -> track
+ * slot k and point q packed as k * 2^32 + q) */
+static void row_trace(const void *c, size_t r, double *v)
+{
+    const ctx_t *x = c;
+    const analysis_t *a = x->a;
+    size_t k = x->idx[r] >> 32, q = x->idx[r] & 0xffffffffu;
+    const tip_track *tr = &a->tips.tr[a->tip[k]];
+    const tip_speed *s = &a->tip_sp[k][q];
+    v[0] = (double)a->tip[k];
+    v[1] = (double)tr->parent;
+    v[2] = s->tn;
+    v[3] = s->v;
+    v[4] = s->u;
+    v[5] = s->window;
+    v[6] = tr->d * 1e3;
+}
 
 static void row_fragment(const void *c, size_t r, double *v)
 {
@@ -690,6 +785,26 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
             if ((rc = emit(out_dir, h5, name, tr[q].n, 3, cols, row_speed, &cx, e)))
                 goto done;
         }
+    }
+    {
+        size_t nt = 0;
+        for (size_t k = 0; k < a->ntip; k++)
+            nt += a->n_tip_sp[k];
+        size_t *ti = malloc((nt ? nt : 1) * sizeof *ti);
+        if (!ti) {
+            rc = err_set(e, ERR_NOMEM, "cannot allocate the speed traces");
+            goto done;
+        }
+        for (size_t k = 0, r = 0; k < a->ntip; k++)
+            for (size_t q = 0; q < a->n_tip_sp[k]; q++)
+                ti[r++] = ((size_t)k << 32) | q;
+        cx.idx = ti;
+        static const char *cols[] = {"track", "parent", "tn", "v_over_cr", "u_over_cr", "window_tn",
+                                     "length_mm"};
+        rc = emit(out_dir, h5, "crack_speed_traces", nt, 7, cols, row_trace, &cx, e);
+        free(ti);
+        if (rc)
+            goto done;
     }
     {
         /* the traced chain's bonds, then its micro-branches */

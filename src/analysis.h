@@ -18,6 +18,10 @@
 #include "scene.h"
 #include "snap.h"
 #include "summary.h"
+#include "tips.h"
+
+/* Tracks drawn in crack_speed_traces. */
+#define ANALYSIS_MAX_TIPS 8
 
 /* Options; the zero value of each field means its default. */
 typedef struct analysis_opts {
@@ -88,6 +92,18 @@ typedef struct analysis_t {
     double v_median, v_p95;   /* over the finite speeds */
     double frac_above_cr;     /* v > 1, the simultaneous pairs included */
     double frac_negative;     /* v < 0 */
+
+    /* crack tips (src/tips.h) and their least-squares speeds */
+    tips_t tips;
+    size_t ntip;              /* the tracks reported: primary, at least 10 a long, farthest first */
+    long tip[ANALYSIS_MAX_TIPS];
+    tip_speed *tip_sp[ANALYSIS_MAX_TIPS];
+    size_t n_tip_sp[ANALYSIS_MAX_TIPS];
+    size_t tip_tracks;        /* primary tracks at least 10 a long (all, not only those reported) */
+    size_t tip_points;        /* their speeds */
+    double tip_median, tip_p95, tip_max;  /* over those speeds, v / c_r */
+    double tip_frac_above_cr, tip_frac_negative;
+    double tip_u_median;      /* median standard error, v / c_r */
 
     double window[4];         /* the sequence window, plate frame, m */
     long seq_chain;           /* chain the sequence follows, -1 */

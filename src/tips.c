@@ -31,7 +31,60 @@ err_code tips_create(tips_t *t, const lattice_t *lat, double dt, double cr, doub
         return err_set(e, ERR_NOMEM, "cannot allocate the tip tracker of %zu bonds", t->nbonds);
     for (size_t b = 0; b < t->nbonds; b++)
         t->owner[b] = -1;
+    /* the grid covers the plate's nodes with a cell to spare on every side */
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    for (size_t i = 0; i < lat->n; i++) {
+        double px, py;
+        lattice_to_plate(lat, lat->x[i], lat->y[i], &px, &py);
+        x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
+    }
+    if (!lat->n)
+        x0 = y0 = x1 = y1 = 0;
+    t->gx0 = x0 - t->join;
+    t->gy0 = y0 - t->join;
+    double gw = ceil((x1 - x0) / t->join) + 3, gh = ceil((y1 - y0) / t->join) + 3;
+    if (gw * gh > 1e8)
+        return err_set(e, ERR_INTERNAL, "tips: a grid of %.0f x %.0f cells", gw, gh);
+    t->gw = (int)gw;
+    t->gh = (int)gh;
+    t->head = malloc((size_t)t->gw * (size_t)t->gh * sizeof *t->head);
+    if (!t->head) {
+        tips_free(t);
+        return err_set(e, ERR_NOMEM, "cannot allocate the tip grid");
+    }
+    for (size_t c = 0; c < (size_t)t->gw * (size_t)t->gh; c++)
+        t->head[c] = -1;
     return ERR_OK;
+}
+
+static int32_t cell_of(const tips_t *t, double x, double y)
+{
+    int cx = (int)floor((x - t->gx0) / t->join), cy = (int)floor((y - t->gy0) / t->join);
+    cx = cx < 0 ? 0 : cx >= t->gw ? t->gw - 1 : cx;
+    cy = cy < 0 ? 0 : cy >= t->gh ? t->gh - 1 : cy;
+    return (int32_t)(cy * t->gw + cx);
+}
+
+static void grid_remove(tips_t *t, int32_t k)
+{
+    int32_t c = t->cell[k], p = t->prev[k], n = t->next[k];
+    if (p >= 0)
+        t->next[p] = n;
+    else
+        t->head[c] = n;
+    if (n >= 0)
+        t->prev[n] = p;
+}
+
+static void grid_insert(tips_t *t, int32_t k)
+{
+    int32_t c = cell_of(t, t->tr[k].x, t->tr[k].y);
+    t->cell[k] = c;
+    t->prev[k] = -1;
+    t->next[k] = t->head[c];
+    if (t->head[c] >= 0)
+        t->prev[t->head[c]] = k;
+    t->head[c] = k;
 }
 
 void tips_free(tips_t *t)
@@ -43,6 +96,10 @@ void tips_free(tips_t *t)
     free(t->tr);
     free(t->owner);
     free(t->batch);
+    free(t->head);
+    free(t->next);
+    free(t->prev);
+    free(t->cell);
     memset(t, 0, sizeof *t);
 }
 
@@ -106,6 +163,13 @@ static err_code new_track(tips_t *t, const break_rec *r, long parent, bool prima
         if (!p)
             return err_set(e, ERR_NOMEM, "cannot grow the tip tracks");
         t->tr = p;
+        int32_t **q[3] = {&t->next, &t->prev, &t->cell};
+        for (int w = 0; w < 3; w++) {
+            int32_t *g = realloc(*q[w], nc * sizeof *g);
+            if (!g)
+                return err_set(e, ERR_NOMEM, "cannot grow the tip tracks");
+            *q[w] = g;
+        }
         t->cap = nc;
     }
     if (t->ntracks >= INT32_MAX)
@@ -119,34 +183,61 @@ static err_code new_track(tips_t *t, const break_rec *r, long parent, bool prima
     tr->step0 = r->step;
     tr->bonds = 1;
     t->owner[r->bond] = (int32_t)t->ntracks;
+    grid_insert(t, (int32_t)t->ntracks);
     t->ntracks++;
     return advance(tr, r->step, 0.0, e);
 }
 
-/* Places break r when a broken bond lies beside it: joins the nearest tip within `join`, or
- * starts a branch.  Returns 0 (placed), 1 (nothing beside it yet), or an error code + 1. */
-static int place(tips_t *t, const lattice_t *lat, const break_rec *r, err_t *e)
+/* The track whose tip is nearest to break r among the owners of the broken bonds beside
+ * it (*first: the first of them, -1) and the tips in the cells around it (when near); its
+ * distance in *dist; -1 when none. */
+static long nearest_tip(const tips_t *t, const lattice_t *lat, const break_rec *r, bool near,
+                        long *first, double *dist)
 {
     long nb[4];
     triangle_bonds(lat, r->bond, nb);
-    long best = -1, first = -1;
+    long best = -1;
     double bd = INFINITY;
+    *first = -1;
     for (int q = 0; q < 4; q++) {
         if (nb[q] < 0 || t->owner[nb[q]] < 0)
             continue;
         long k = t->owner[nb[q]];
-        if (first < 0)
-            first = k;
+        if (*first < 0)
+            *first = k;
         const tip_track *tr = &t->tr[k];
         double dd = hypot(r->x - tr->x, r->y - tr->y);
-        if (dd < bd || (dd == bd && k < best)) {
-            bd = dd;
-            best = k;
-        }
+        if (dd < bd || (dd == bd && k < best))
+            bd = dd, best = k;
     }
-    if (best < 0)
-        return 1;
-    if (bd <= t->join) {
+    if (near) {
+        int32_t c = cell_of(t, r->x, r->y);
+        int cx = c % t->gw, cy = c / t->gw;
+        for (int y = cy - 1; y <= cy + 1; y++)
+            for (int x = cx - 1; x <= cx + 1; x++) {
+                if (x < 0 || y < 0 || x >= t->gw || y >= t->gh)
+                    continue;
+                for (int32_t k = t->head[y * t->gw + x]; k >= 0; k = t->next[k]) {
+                    const tip_track *tr = &t->tr[k];
+                    double dd = hypot(r->x - tr->x, r->y - tr->y);
+                    if (dd < bd || (dd == bd && k < best))
+                        bd = dd, best = k;
+                }
+            }
+    }
+    *dist = bd;
+    return best;
+}
+
+/* Places break r when a broken bond lies beside it (or, when near, a tip lies within join):
+ * joins the nearest tip within `join`, or starts a branch.  Returns 0 (placed), 1 (nothing
+ * to join yet), or an error code + 1. */
+static int place(tips_t *t, const lattice_t *lat, const break_rec *r, bool near, err_t *e)
+{
+    long first;
+    double bd;
+    long best = nearest_tip(t, lat, r, near, &first, &bd);
+    if (best >= 0 && bd <= t->join) {
         tip_track *tr = &t->tr[best];
         t->owner[r->bond] = (int32_t)best;
         tr->bonds++;
@@ -155,12 +246,16 @@ static int place(tips_t *t, const lattice_t *lat, const break_rec *r, err_t *e)
             tr->d = d;
             tr->x = r->x;
             tr->y = r->y;
+            grid_remove(t, (int32_t)best);
+            grid_insert(t, (int32_t)best);
             err_code rc = advance(tr, r->step, d, e);
             if (rc)
                 return (int)rc + 1;
         }
         return 0;
     }
+    if (first < 0)
+        return 1;
     err_code rc = new_track(t, r, first, t->tr[first].primary, e);
     return rc ? (int)rc + 1 : 0;
 }
@@ -183,7 +278,8 @@ static err_code take_step(tips_t *t, const lattice_t *lat, const break_rec *br, 
             return err_set(e, ERR_INTERNAL, "break record names bond %lld, outside the lattice",
                            (long long)br[q].bond);
     while (left) {
-        /* those beside placed bonds, until none is; then the first left starts a crack */
+        /* those beside placed bonds or near a tip, until none is; then the first left
+         * starts a crack */
         bool moved = true;
         while (moved && left) {
             moved = false;
@@ -192,7 +288,7 @@ static err_code take_step(tips_t *t, const lattice_t *lat, const break_rec *br, 
                 const break_rec *r = &br[t->batch[q]];
                 if (t->owner[r->bond] >= 0) /* listed twice in the step */
                     continue;
-                int s = place(t, lat, r, e);
+                int s = place(t, lat, r, true, e);
                 if (s > 1)
                     return (err_code)(s - 1);
                 if (s == 0)

@@ -1,14 +1,16 @@
 /* tips.h: crack tips followed through time from the break log, and their speeds estimated by
  * local least squares (docs/model.md §8, docs/analysis.md "Crack tips and their speeds").
  *
- * Tracks.  Breaks are taken step by step, in log order.  A break with no broken bond
- * beside it (sharing a lattice triangle) starts a crack: a new track whose origin is its
- * midpoint, primary when an end node is next to the hole.  A break beside broken bonds
- * joins the track, among the owners of those bonds, whose tip bond is nearest, when that
- * tip is within `join` (3 a): the track owns the bond, and when the bond lies farther from
- * the track's origin than its tip, the tip moves there.  A break beside broken bonds but
- * farther than `join` from all their tips starts a branch: a new track, origin at that
- * break, parent the owner of the nearest of them, primary when its parent is.  Within a
+ * Tracks.  Breaks are taken step by step, in log order.  A break joins the track whose tip
+ * bond is nearest, among the tracks with a tip within `join` (3 a) and the owners of the
+ * broken bonds beside it (sharing a lattice triangle), when that tip is within `join`: the
+ * track owns the bond, and when the bond lies farther from the track's origin than its
+ * tip, the tip moves there.  (A running tip breaks bonds a little ahead of itself, not
+ * always beside a broken one, so nearness alone is enough to join.)  A break beside broken
+ * bonds but farther than `join` from every tip starts a branch: a new track, origin at that
+ * break, parent the owner of the nearest of them, primary when its parent is.  Any other
+ * break starts a crack: a new track whose origin is its midpoint, primary when an end node
+ * is next to the hole.  Within a
  * step, breaks beside bonds broken earlier are placed first (repeatedly, so a step's
  * breaks that touch each other follow one another), then the rest start cracks.  So the
  * tip of a track at step n is the farthest of its broken bonds from its origin, and it
@@ -73,6 +75,12 @@ typedef struct tips_t {
     int64_t last_step;           /* the latest step taken, -1 */
     size_t nbatch, capbatch;     /* scratch for one step's breaks */
     size_t *batch;
+    /* the tips on a grid of join-sized cells, for the tips near a break */
+    double gx0, gy0;             /* plate-frame corner of cell (0, 0), m */
+    int gw, gh;                  /* cells across and up */
+    int32_t *head;               /* first track whose tip is in each cell, -1 */
+    int32_t *next, *prev;        /* per track: the list of its cell; capacity cap */
+    int32_t *cell;               /* per track: its cell */
 } tips_t;
 
 /* A tracker for a lattice (NODE_REMOVED marking the hole), time step dt (s), Rayleigh speed

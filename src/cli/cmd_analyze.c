@@ -71,10 +71,11 @@ static err_code analyze_one(const char *dir, const cli_analyze_opts *o, analysis
     }
     if (!o->quiet)
         cli_log("%s: %zu fragments (%zu below A_min), A_mean %.4g mm^2, b %.4g /mm^2, "
-                "%zu primary cracks, %zu branches, %zu micro-branches, v/c_r median %.3g p95 %.3g; "
-                "%.2f s\n",
+                "%zu primary cracks, %zu branches, %zu micro-branches, tip v/c_r median %.3g p95 %.3g "
+                "(%zu tracks); %.2f s\n",
                 dir, a->retained, a->excluded, a->fit.A_mean * 1e6, a->fit.b / 1e6, a->net.primary,
-                a->net.branches, a->net.nmicro, a->v_median, a->v_p95, clock_seconds() - t0);
+                a->net.branches, a->net.nmicro, a->tip_median, a->tip_p95, a->tip_tracks,
+                clock_seconds() - t0);
     return ERR_OK;
 }
 

@@ -328,6 +328,65 @@ static err_code fig_speed(const analysis_t *a, const analysis_input *in, const c
     return rc;
 }
 
+/* The least-squares tip speeds of the farthest primary tracks (src/tips.h), each with its
+ * standard-error band, and the c_r, c_s and 0.7 c_r levels. */
+static err_code fig_traces(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
+{
+    material_props mp;
+    err_t me;
+    double cs_over_cr = material_derive(&in->scene.material, &mp, &me) == ERR_OK ? mp.cs / mp.cr : NAN;
+    char title[320];
+    snprintf(title, sizeof title, "%s: crack-tip speeds, least squares over %.3g a / c_{r}", in->name,
+             tips_window(&a->tips) * in->cr / in->lat.a);
+    double vmax = 1.3;
+    for (size_t k = 0; k < a->ntip && k < 6; k++)
+        for (size_t q = 0; q < a->n_tip_sp[k]; q++)
+            vmax = fmax(vmax, a->tip_sp[k][q].v + a->tip_sp[k][q].u);
+    plot_desc d = {.title = title, .xlabel = "2 t c_{r} / L", .ylabel = "v / c_{r}", .grid = true,
+                   .ymin = 0, .ymax = ceil(10 * fmin(vmax, 3.0)) / 10, .legend = PLOT_LEGEND_OUTSIDE,
+                   .width = 560};
+    plot_fig *f = plot_create(&d);
+    static const unsigned col[6] = {PLOT_BLUE, PLOT_ORANGE, PLOT_GREEN, PLOT_VERMILLION, PLOT_SKY, PLOT_PURPLE};
+    size_t nshow = a->ntip < 6 ? a->ntip : 6;
+    for (size_t k = 0; k < nshow && f; k++) {
+        size_t n = a->n_tip_sp[k];
+        double *x = malloc((n + 1) * sizeof *x), *y = malloc((n + 1) * sizeof *y);
+        double *lo = malloc((n + 1) * sizeof *lo), *hi = malloc((n + 1) * sizeof *hi);
+        if (!x || !y || !lo || !hi) {
+            free(x), free(y), free(lo), free(hi);
+            plot_destroy(f);
+            return err_set(e, ERR_NOMEM, "cannot allocate the speed traces");
+        }
+        for (size_t q = 0; q < n; q++) {
+            const tip_speed *s = &a->tip_sp[k][q];
+            x[q] = s->tn, y[q] = s->v, lo[q] = s->v - s->u, hi[q] = s->v + s->u;
+        }
+        const tip_track *tr = &a->tips.tr[a->tip[k]];
+        char lab[96];
+        if (tr->parent >= 0)
+            snprintf(lab, sizeof lab, "tip %ld (branch of %ld), %.1f mm", a->tip[k], tr->parent, tr->d * 1e3);
+        else
+            snprintf(lab, sizeof lab, "tip %ld, %.1f mm", a->tip[k], tr->d * 1e3);
+        plot_line(f, x, lo, n, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
+        plot_line(f, x, hi, n, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
+        plot_line(f, x, y, n, &(plot_style){.label = lab, .color = col[k], .line_width = 1.5});
+        free(x), free(y), free(lo), free(hi);
+    }
+    if (f) {
+        plot_hline(f, 1.0, "c_{r}", &(plot_style){.color = PLOT_BLACK, .line_width = 0.75});
+        if (isfinite(cs_over_cr))
+            plot_hline(f, cs_over_cr, "c_{s}", &(plot_style){.color = PLOT_BLACK, .line_width = 0.75,
+                                                          .dash = PLOT_DASHED});
+        plot_hline(f, 0.7, "0.7 c_{r}", &(plot_style){.color = PLOT_GRAY, .line_width = 0.75,
+                                                      .dash = PLOT_DASHED});
+        if (!nshow)
+            plot_note(f, 0.3, 0.5, "no primary crack tip reached 10 a");
+        else
+            plot_note(f, 0.02, 0.10, "dotted: \xc2\xb1 one standard error");
+    }
+    return save(f, dir, "crack_speed_traces", e);
+}
+
 static err_code fig_history(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
 {
     size_t n = a->nhist;
@@ -353,7 +412,8 @@ err_code figures_run(const analysis_t *a, const analysis_input *in, const char *
     err_code rc;
     if ((rc = fig_pattern(a, in, dir, e)) || (rc = fig_distribution(a, in, dir, false, e)) ||
         (rc = fig_nc(a, in, dir, e)) || (rc = fig_energy(in, dir, e)) || (rc = fig_path(a, in, dir, e)) ||
-        (rc = fig_speed(a, in, dir, e)) || (rc = fig_history(a, in, dir, e)))
+        (rc = fig_speed(a, in, dir, e)) || (rc = fig_traces(a, in, dir, e)) ||
+        (rc = fig_history(a, in, dir, e)))
         return rc;
     if (a->fit_ok)
         rc = fig_distribution(a, in, dir, true, e);
