@@ -1,6 +1,8 @@
 /* main.c: the rupert command line; the one place that wires engine, renderer and plots. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "plot.h"
@@ -30,8 +32,25 @@ static const char help[] =
     "Scenes are YAML (docs/scenes.md); outputs are HDF5, CSV, PNG/PDF and MP4 (docs/output.md).\n"
     "Exit status: 0 success, 2 bad input (scene or command line), 1 failure at run time.\n";
 
+/* OpenMP threads that wait at a barrier spin for a short while and then sleep, instead of
+ * spinning for about 300,000 rounds: on a shared machine a spinning thread holds a core that
+ * another job (or the other thread) needs, and the default 2 threads took 28 s where 1 took
+ * 16 s (docs/performance.md, Threads on a shared machine).  libgomp reads GOMP_SPINCOUNT
+ * when it is loaded, before main, so rupert sets it and runs itself again, once; a value the
+ * user set (GOMP_SPINCOUNT or OMP_WAIT_POLICY) is kept. */
+static void short_spin(char **argv)
+{
+    if (getenv("GOMP_SPINCOUNT") || getenv("OMP_WAIT_POLICY"))
+        return;
+    if (setenv("GOMP_SPINCOUNT", RUPERT_SPINCOUNT, 1) != 0)
+        return;
+    execv("/proc/self/exe", argv);
+    /* no exec (no /proc): run on with libgomp's default spinning */
+}
+
 int main(int argc, char **argv)
 {
+    short_spin(argv);
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(help, argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

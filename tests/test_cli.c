@@ -118,6 +118,18 @@ int main(int argc, char **argv)
     st = sh(out, sizeof out, "%s run %s --threads zero", rupert, coarse);
     t_check(st == 2 && strstr(out, "--threads"), "a malformed option value exits 2 naming the option", "status %d", st);
 
+    /* Threads on a shared machine: rupert sets a short spin before OpenMP starts, keeps a
+     * value the user set, and bench prints it with the load average. */
+    st = sh(out, sizeof out, "env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY %s bench step --steps 2 --repeat 1 --scene %s "
+            "--set lattice.a=1e-3", rupert, coarse);
+    t_check(st == 0 && strstr(out, "load average") && strstr(out, "GOMP_SPINCOUNT=10000"),
+            "rupert bench step prints the load average and the short spin rupert set (GOMP_SPINCOUNT=10000)",
+            "status %d: %.300s", st, out);
+    st = sh(out, sizeof out, "env GOMP_SPINCOUNT=777 %s bench step --steps 2 --repeat 1 --scene %s "
+            "--set lattice.a=1e-3", rupert, coarse);
+    t_check(st == 0 && strstr(out, "GOMP_SPINCOUNT=777"), "a GOMP_SPINCOUNT the user set is kept", "status %d: %.300s",
+            st, out);
+
     /* A bad scene: exit 2, before any work, with file, line and key in the message. */
     st = sh(out, sizeof out, "cd %s && %s run %s --out %s/bad", tmp, rupert, t_src("tests/scenes_bad/nu-unstable.yaml"), tmp);
     t_check(st == 2, "a scene with an unstable nu exits 2", "status %d: %s", st, out);

@@ -3,6 +3,10 @@
 #ifndef RUPERT_CLI_H
 #define RUPERT_CLI_H
 
+/* Rounds an OpenMP thread spins at a barrier before it sleeps (GOMP_SPINCOUNT), set by main
+ * unless the environment says otherwise; libgomp's default is 300,000. */
+#define RUPERT_SPINCOUNT "10000"
+
 #include <stdbool.h>
 #include <stdio.h>
 

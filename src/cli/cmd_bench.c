@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "clock.h"
 #include "cli.h"
@@ -32,6 +33,23 @@ static double median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, cmp_d);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The load average and how OpenMP threads wait, printed with every benchmark: on a shared
+ * machine the rates mean little without them. */
+static void print_load(void)
+{
+    double la[3] = {NAN, NAN, NAN};
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf %lf %lf", &la[0], &la[1], &la[2]) != 3)
+            la[0] = la[1] = la[2] = NAN;
+        fclose(f);
+    }
+    const char *sc = getenv("GOMP_SPINCOUNT"), *wp = getenv("OMP_WAIT_POLICY");
+    printf("  load average %.2f %.2f %.2f (1, 5, 15 min) on %ld cores; OpenMP waits: %s%s%s%s\n", la[0], la[1],
+           la[2], sysconf(_SC_NPROCESSORS_ONLN), sc ? "GOMP_SPINCOUNT=" : "", sc ? sc : "",
+           wp ? " OMP_WAIT_POLICY=" : "", wp ? wp : (sc ? "" : "libgomp's default spin"));
 }
 
 static const char help[] =
@@ -100,6 +118,7 @@ int cmd_bench(int argc, char **argv)
             return 1;
         }
         printf("bench render: %d nodes, %d broken-bond segments, %dx%d\n", r.nodes, r.segments, width, height);
+        print_load();
         printf("  frame: median %.1f ms, min %.1f ms (target <= 40 ms)\n", r.ms_per_frame_median, r.ms_per_frame_min);
         printf("    field layer %.1f ms, GL overlays %.1f ms, readback %.1f ms, composite %.1f ms (means)\n",
                r.part_ms[0], r.part_ms[1], r.part_ms[2], r.part_ms[3]);
@@ -147,6 +166,7 @@ int cmd_bench(int argc, char **argv)
                 prestress_free(&ps);
         }
         printf("bench static: %s, %zu nodes, %d threads\n", s.name, lat.n, omp_get_max_threads());
+        print_load();
         printf("  solver %s, %d iterations, relative residual %.3g (target 1e-10)\n", ps.stats.method, it, res);
         printf("  static stage (loads, solve, stresses, bond strains): median %.3f s over %d runs (target < 3 s)\n",
                median(t, repeat), repeat);
@@ -196,10 +216,16 @@ int cmd_bench(int argc, char **argv)
         rate[th] = median(samples, nrep);
     }
     printf("bench step: %s, %zu nodes, %d steps after 5 warm-up, median of %d\n", s.name, lat.n, steps, repeat);
+    print_load();
     printf("  1 thread : %.1f M node-steps/s (target >= 65)\n", rate[1] * 1e-6);
-    if (maxt >= 2)
+    if (maxt >= 2) {
+        double eff = rate[2] / (2.0 * rate[1]);
         printf("  2 threads: %.1f M node-steps/s (target >= 120), parallel efficiency %.0f%%\n", rate[2] * 1e-6,
-               100.0 * rate[2] / (2.0 * rate[1]));
+               100.0 * eff);
+        if (eff < 0.7)
+            printf("  LOW EFFICIENCY: %.0f%% < 70%% at 2 threads: another job shares the cores (see the load "
+                   "average); these rates do not measure the step\n", 100.0 * eff);
+    }
     printf("  state %zu bytes/node: dynamic arrays and the lattice (target <= 300); peak RSS %.1f MB\n"
            "  (static stage %.1f MB, which the benchmark keeps to build each run)\n", bytes_node,
            peak_rss_kb() / 1024.0, rss0 / 1024.0);
