@@ -6,6 +6,7 @@
 
 #include "backend.h"
 #include "font.h"
+#include "strip.h"
 #include "image.h"
 #include "shader.h"
 
@@ -1612,11 +1613,14 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
                     img->height, r->w, r->h);
     double t0 = render_now_ms(), fill0 = r->prof[RENDER_PROF_FILL];
     render_status st = begin(r, e);
+    int sw = f->strip.on ? strip_width(r->w, r->h) : 0; /* render/strip.c */
     if (st == RENDER_OK)
-        st = draw_frame_rect(r, f, 0, 0, r->w, r->h, NULL, !f->no_colorbar, NULL, e);
+        st = draw_frame_rect(r, f, 0, 0, r->w - sw, r->h, NULL, !f->no_colorbar, NULL, e);
     r->prof[RENDER_PROF_GL] += render_now_ms() - t0 - (r->prof[RENDER_PROF_FILL] - fill0);
     if (st == RENDER_OK)
         st = finish(r, img, e);
+    if (st == RENDER_OK && sw)
+        strip_draw(&r->font, r->fs, &f->strip, img, r->w - sw, sw);
     return st;
 }
 

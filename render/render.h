@@ -124,6 +124,21 @@ typedef struct render_label {
     int number;
 } render_label;
 
+/* A strip chart beside the field (render/strip.c): crack-tip speeds v / c_r against
+ * 2 t c_r / L, each trace a polyline in its own colour, with the c_r, c_s and 0.7 c_r levels.
+ * When on, the field is drawn in the frame less the strip's width, whether or not any
+ * trace has points yet, so that the layout does not move from frame to frame. */
+typedef struct render_strip {
+    bool on;
+    int ntraces;
+    const uint32_t *start;   /* ntraces + 1 offsets into tn and v */
+    const float *tn, *v;     /* the points, trace after trace */
+    const uint8_t *rgb;      /* 3 bytes per trace */
+    double tmax;             /* end of the time axis (2 t c_r / L); <= 0: 1.2 */
+    double cs_over_cr;       /* the c_s level; <= 0: not drawn */
+    double t_now;            /* the frame's time: a marker on the time axis */
+} render_strip;
+
 /* Everything one frame shows.  Zero means "off" or "default" for every member. */
 typedef struct render_frame {
     render_grid grid;
@@ -166,6 +181,7 @@ typedef struct render_frame {
                                         all zero: the plate-frame bounding box of the grid */
     double window[4];                /* view window x0, y0, x1, y1, plate frame, m;
                                         all zero: the whole plate */
+    render_strip strip;              /* the speed strip chart at the right (render_draw) */
 } render_frame;
 
 #define RENDER_NO_FRAGMENT UINT32_MAX

@@ -169,26 +169,30 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
 {
     size_t n = f->grid.cols > 0 && f->grid.rows > 0
                    ? (size_t)f->grid.cols * (size_t)f->grid.rows : 0;
-    size_t sz[8] = {
+    size_t ntr = f->strip.on && f->strip.ntraces > 0 && f->strip.start ? (size_t)f->strip.ntraces : 0;
+    size_t npt = ntr ? f->strip.start[ntr] : 0;
+    size_t sz[12] = {
         f->field.values ? n * sizeof(float) : 0, f->fragment_id ? n * sizeof(uint32_t) : 0,
         f->ux ? n * sizeof(float) : 0, f->uy ? n * sizeof(float) : 0,
         (f->n_broken - f->broken_kept) * sizeof(render_segment), f->n_breaking * sizeof(render_segment),
-        f->n_bonds * sizeof(render_bond), f->n_labels * sizeof(render_label)};
+        f->n_bonds * sizeof(render_bond), f->n_labels * sizeof(render_label),
+        ntr ? (ntr + 1) * sizeof(uint32_t) : 0, npt * sizeof(float), npt * sizeof(float), 3 * ntr};
     size_t lab = f->field.label ? strlen(f->field.label) + 1 : 0;
     size_t tit = f->title ? strlen(f->title) + 1 : 0;
     size_t total = lab + tit;
-    for (int k = 0; k < 8; k++)
+    for (int k = 0; k < 12; k++)
         total += (sz[k] + 15) & ~(size_t)15;
     size_t size = 0;
     char *mem = take_block(s, total, &size);
     if (!mem)
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
                     total);
-    const void *src[8] = {f->field.values, f->fragment_id, f->ux, f->uy,
-                          f->broken + f->broken_kept, f->breaking, f->bonds, f->labels};
-    void *dst[8];
+    const void *src[12] = {f->field.values, f->fragment_id, f->ux, f->uy,
+                           f->broken + f->broken_kept, f->breaking, f->bonds, f->labels,
+                           f->strip.start, f->strip.tn, f->strip.v, f->strip.rgb};
+    void *dst[12];
     char *p = mem;
-    for (int k = 0; k < 8; k++) {
+    for (int k = 0; k < 12; k++) {
         dst[k] = sz[k] ? p : NULL;
         if (sz[k])
             memcpy(p, src[k], sz[k]);
@@ -203,6 +207,11 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
     j->f.breaking = dst[5];
     j->f.bonds = dst[6];
     j->f.labels = dst[7];
+    j->f.strip.start = dst[8];
+    j->f.strip.tn = dst[9];
+    j->f.strip.v = dst[10];
+    j->f.strip.rgb = dst[11];
+    j->f.strip.ntraces = (int)ntr;
     if (lab) {
         memcpy(p, f->field.label, lab);
         j->f.field.label = p;

@@ -23,6 +23,7 @@
 #include "render.h"
 #include "run.h"
 #include "scene.h"
+#include "speed_strip.h"
 #include "summary.h"
 
 #define MAX_SETS 128
@@ -203,6 +204,8 @@ typedef struct held_frame {
     render_segment *breaking;   /* this frame's breaking bonds */
     size_t n_breaking, n_broken;
     double t, tn;
+    render_strip strip;         /* the strip chart as it was at the frame's time */
+    void *strip_mem;
 } held_frame;
 
 typedef struct stream_ctx {
@@ -215,16 +218,19 @@ typedef struct stream_ctx {
     render_range_sample smp;
     held_frame *held;
     size_t n_held, cap_held;
+    speed_strip strip;  /* the crack-tip speeds of the strip chart */
+    double cr;
     bool failed;
     char msg[512];
 } stream_ctx;
 
 /* Submits a frame of the buffers, with the field, breaking bonds and broken-bond count given. */
 static void submit(stream_ctx *c, const float *values, const render_segment *breaking,
-                   size_t n_breaking, size_t n_broken, double t, double tn)
+                   size_t n_breaking, size_t n_broken, double t, double tn, const render_strip *strip)
 {
     render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, t, tn);
     f.field.values = values;
+    f.strip = *strip;
     if (f.broken) {
         f.breaking = breaking, f.n_breaking = n_breaking;
         f.n_broken = n_broken; /* a prefix of the list, which only grows */
@@ -249,17 +255,19 @@ static void release_held(stream_ctx *c)
     render_range_free(&c->smp);
     for (size_t k = 0; k < c->n_held; k++) {
         held_frame *h = &c->held[k];
-        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn);
+        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn, &h->strip);
         free(h->values);
         free(h->breaking);
+        free(h->strip_mem);
     }
     free(c->held);
     c->held = NULL;
     c->n_held = c->cap_held = 0;
 }
 
-/* Keeps a copy of the buffers' frame and adds its field to the range's sample. */
-static err_code hold(stream_ctx *c, const run_frame *fr, err_t *e)
+/* Keeps a copy of the buffers' frame and its strip chart, and adds its field to the range's
+ * sample. */
+static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *strip, err_t *e)
 {
     render_error re = {0};
     if (render_range_add(&c->smp, c->fb.values, c->fb.cells, c->rho_cr2, &re) != RENDER_OK)
@@ -281,6 +289,23 @@ static err_code hold(stream_ctx *c, const run_frame *fr, err_t *e)
     memcpy(h.values, c->fb.values, c->fb.cells * sizeof(float));
     if (c->fb.n_breaking) /* fb.breaking is NULL before the first break */
         memcpy(h.breaking, c->fb.breaking, c->fb.n_breaking * sizeof(render_segment));
+    size_t nt = (size_t)strip->ntraces, np = nt ? strip->start[nt] : 0;
+    h.strip = *strip;
+    h.strip_mem = malloc((nt + 1) * sizeof(uint32_t) + 2 * np * sizeof(float) + 3 * nt + 1);
+    if (!h.strip_mem) {
+        free(h.values), free(h.breaking);
+        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+    }
+    uint32_t *st = h.strip_mem;
+    float *tn = (float *)(st + nt + 1), *v = tn + np;
+    uint8_t *rgb = (uint8_t *)(v + np);
+    if (nt) {
+        memcpy(st, strip->start, (nt + 1) * sizeof *st);
+        memcpy(tn, strip->tn, np * sizeof *tn);
+        memcpy(v, strip->v, np * sizeof *v);
+        memcpy(rgb, strip->rgb, 3 * nt);
+    }
+    h.strip.start = st, h.strip.tn = tn, h.strip.v = v, h.strip.rgb = rgb;
     c->held[c->n_held++] = h;
     return ERR_OK;
 }
@@ -298,14 +323,18 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     if (rc)
         return rc;
     frames_set_field(&c->fb, fr->lat, fr->smax);
+    render_strip strip; /* the tips follow the break log frame by frame, held or not */
+    if ((rc = speed_strip_update(&c->strip, fr->lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
+                                 fr->lat->size, c->s->dynamics.t_end, c->cs / c->cr, fr->tn, &strip, e)))
+        return rc;
     if (c->pooling) { /* the static state and the early frames set the movie's range */
-        if ((rc = hold(c, fr, e)))
+        if ((rc = hold(c, fr, &strip, e)))
             return rc;
         if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
             release_held(c);
         return ERR_OK;
     }
-    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn);
+    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn, &strip);
     return ERR_OK;
 }
 
@@ -392,7 +421,7 @@ int cmd_run(int argc, char **argv)
     derive_scene(&s, &der, &e);
     if (frames) {
         sc.rho_cr2 = der.rho_cr2;
-        sc.cl = der.mp.cl, sc.cs = der.mp.cs;
+        sc.cl = der.mp.cl, sc.cs = der.mp.cs, sc.cr = der.mp.cr;
         char pat[1100], mp4[1100];
         snprintf(pat, sizeof pat, "%s/frames", out);
         cli_mkdirs(pat, &e);
@@ -488,6 +517,7 @@ int cmd_run(int argc, char **argv)
                     (long long)r.steps);
         }
         frames_free(&sc.fb);
+        speed_strip_free(&sc.strip);
     }
     run_result_free(&r);
     free(yaml);

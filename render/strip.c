@@ -1,0 +1,147 @@
+/* strip.c: the crack-speed strip chart beside the field: v / c_r against 2 t c_r / L for the
+ * tracks the caller passes, drawn up to the frame's time, with the c_r, c_s and 0.7 c_r
+ * levels.  Drawn on the CPU into the finished image: a few hundred line segments and a few
+ * labels, well under a millisecond. */
+#include "strip.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+int strip_width(int w, int h)
+{
+    int sw = (int)lround(0.3 * w);
+    return sw < 160 ? (w > 320 ? 160 : w / 2) : sw > h ? h : sw;
+}
+
+typedef struct canvas {
+    render_image *img;
+    int x0, x1, y0, y1; /* clip rectangle, pixels, exclusive ends */
+} canvas;
+
+static void blend(const canvas *c, int x, int y, const uint8_t rgb[3], double a)
+{
+    if (x < c->x0 || x >= c->x1 || y < c->y0 || y >= c->y1 || a <= 0)
+        return;
+    uint8_t *p = c->img->rgb + 3 * ((size_t)y * (size_t)c->img->width + (size_t)x);
+    a = a > 1 ? 1 : a;
+    for (int k = 0; k < 3; k++)
+        p[k] = (uint8_t)lround(p[k] + a * (rgb[k] - p[k]));
+}
+
+static void fill(const canvas *c, int x0, int y0, int x1, int y1, const uint8_t rgb[3])
+{
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++)
+            blend(c, x, y, rgb, 1);
+}
+
+/* A segment of width lw pixels, sampled at half-pixel steps, each sample a square stamp;
+ * dash > 0: on for dash pixels, off for dash pixels. */
+static void line(const canvas *c, double xa, double ya, double xb, double yb, double lw,
+                 const uint8_t rgb[3], double dash)
+{
+    double len = hypot(xb - xa, yb - ya);
+    int n = (int)ceil(2 * len) + 1;
+    int r0 = (int)floor(-(lw - 1) / 2), r1 = r0 + (int)ceil(lw) - 1;
+    for (int k = 0; k <= n; k++) {
+        double u = n ? (double)k / n : 0;
+        if (dash > 0 && fmod(u * len, 2 * dash) >= dash)
+            continue;
+        int x = (int)lround(xa + u * (xb - xa)), y = (int)lround(ya + u * (yb - ya));
+        for (int dy = r0; dy <= r1; dy++)
+            for (int dx = r0; dx <= r1; dx++)
+                blend(c, x + dx, y + dy, rgb, 1);
+    }
+}
+
+/* Text with its baseline's left end at (x, y). */
+static void text(const canvas *c, const font *fn, double x, double y, const char *s, const uint8_t rgb[3])
+{
+    int pen = (int)lround(x), base = (int)lround(y);
+    for (uint32_t cp; (cp = font_next_cp(&s));) {
+        const font_glyph *g = font_glyph_of(fn, cp);
+        for (int j = 0; j < g->h; j++)
+            for (int i = 0; i < g->w; i++) {
+                uint8_t cov = fn->atlas[(size_t)(g->y + j) * (size_t)fn->atlas_w + (size_t)(g->x + i)];
+                blend(c, pen + g->bx + i, base - g->by + j, rgb, cov / 255.0);
+            }
+        pen += g->advance;
+    }
+}
+
+void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img, int x0, int w)
+{
+    static const uint8_t bg[3] = {31, 31, 31}, axis[3] = {200, 200, 200}, grid[3] = {60, 60, 60},
+                         white[3] = {255, 255, 255}, lvl[3] = {170, 170, 170};
+    int h = img->height;
+    canvas c = {img, x0, x0 + w, 0, h};
+    fill(&c, x0, 0, x0 + w, h, bg);
+    double tmax = s->tmax > 0 ? s->tmax : 1.2, vmax = 1.3;
+    /* the plot box: room for tick labels at the left and below, a title above */
+    double bl = x0 + 3.2 * fs, br = x0 + w - 1.2 * fs;
+    double bt = 0.5 * h - 0.22 * h - fs, bb = 0.5 * h + 0.22 * h;
+    if (bt < 2.5 * fs)
+        bt = 2.5 * fs;
+    if (bb > h - 3 * fs)
+        bb = h - 3 * fs;
+    if (!(br > bl + fs) || !(bb > bt + fs))
+        return;
+#define PX(t) (bl + (t) / tmax * (br - bl))
+#define PY(v) (bb - (v) / vmax * (bb - bt))
+    char buf[48];
+    for (int k = 0; k <= 6; k++) { /* v: 0, 0.2, .., 1.2 */
+        double v = 0.2 * k, y = PY(v);
+        line(&c, bl, y, br, y, 1, grid, 0);
+        snprintf(buf, sizeof buf, "%.1f", v);
+        text(&c, fn, bl - 0.4 * fs - font_text_width(fn, buf), y + 0.35 * fs, buf, axis);
+    }
+    double tstep = tmax > 0.8 ? 0.2 : tmax > 0.4 ? 0.1 : 0.05;
+    for (int k = 0; k * tstep <= tmax + 1e-9; k++) {
+        double t = k * tstep, x = PX(t);
+        line(&c, x, bt, x, bb, 1, grid, 0);
+        snprintf(buf, sizeof buf, "%.1f", t);
+        if (tstep < 0.1)
+            snprintf(buf, sizeof buf, "%.2f", t);
+        text(&c, fn, x - 0.5 * font_text_width(fn, buf), bb + 1.3 * fs, buf, axis);
+    }
+    const char *xl = "2 t c\xe1\xb5\xa3 / L";
+    text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, xl), bb + 2.6 * fs, xl, axis);
+    const char *ttl = "crack-tip speed v / c\xe1\xb5\xa3";
+    text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, ttl), bt - 0.8 * fs, ttl, white);
+    /* levels */
+    struct {
+        double v;
+        const char *lab;
+        double dash;
+    } lv[3] = {{1.0, "c\xe1\xb5\xa3", 0}, {s->cs_over_cr, "c\xe2\x82\x9b", 6}, {0.7, "0.7 c\xe1\xb5\xa3", 3}};
+    for (int k = 0; k < 3; k++) {
+        if (!(lv[k].v > 0) || lv[k].v > vmax)
+            continue;
+        double y = PY(lv[k].v);
+        line(&c, bl, y, br, y, 1, lvl, lv[k].dash);
+        /* c_r below its line, the others above, at the right end */
+        double ty = k == 0 ? y + 1.05 * fs : y - 0.3 * fs;
+        text(&c, fn, br - font_text_width(fn, lv[k].lab) - 0.2 * fs, ty, lv[k].lab, lvl);
+    }
+    /* the traces, clipped to the box */
+    canvas in = {img, (int)floor(bl), (int)ceil(br) + 1, (int)floor(bt), (int)ceil(bb) + 1};
+    double lw = fmax(2, h / 360.0);
+    for (int k = 0; k < s->ntraces && s->start; k++) {
+        const uint8_t *rgb = s->rgb ? s->rgb + 3 * k : white;
+        for (uint32_t q = s->start[k] + 1; q < s->start[k + 1]; q++) {
+            double va = fmin(fmax(s->v[q - 1], -0.05), vmax + 0.05), vb = fmin(fmax(s->v[q], -0.05), vmax + 0.05);
+            line(&in, PX(s->tn[q - 1]), PY(va), PX(s->tn[q]), PY(vb), lw, rgb, 0);
+        }
+    }
+    /* the frame's time on the axis */
+    if (s->t_now > 0 && s->t_now <= tmax)
+        line(&c, PX(s->t_now), bb - 0.5 * fs, PX(s->t_now), bb + 0.3 * fs, 2, white, 0);
+    /* the box */
+    line(&c, bl, bt, br, bt, 1, axis, 0);
+    line(&c, bl, bb, br, bb, 1, axis, 0);
+    line(&c, bl, bt, bl, bb, 1, axis, 0);
+    line(&c, br, bt, br, bb, 1, axis, 0);
+#undef PX
+#undef PY
+}
