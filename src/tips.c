@@ -18,7 +18,7 @@ err_code tips_create(tips_t *t, const lattice_t *lat, double dt, double cr, doub
     t->tn_per_s = 2.0 * cr / L;
     t->join = d.join > 0 ? d.join : 3.0 * lat->a;
     t->min_length = d.min_length > 0 ? d.min_length : 10.0 * lat->a;
-    double w = d.window > 0 ? d.window : 40.0 * lat->a / cr;
+    double w = d.window > 0 ? d.window : fmin(40.0 * lat->a, 0.1 * L) / cr;
     t->half = (int)lround(0.5 * w / dt);
     if (t->half < 1)
         t->half = 1;

@@ -20,7 +20,8 @@
  * Speeds.  A track's position d(n) (m) is known at every step n from its first bond to its
  * latest advance.  The speed at step c is the least-squares slope of d against t over the
  * steps within half a window either side, c - h .. c + h, h = round(window / (2 dt)), the
- * window 40 a / c_r by default; only steps with the whole window inside the track get a
+ * window 40 a / c_r by default (at most 0.1 L / c_r, 2 t c_r / L = 0.2, so that a coarse
+ * lattice's short cracks still get speeds); only steps with the whole window inside the track get a
  * speed, so a speed, once it exists, never changes as the track grows.  Its uncertainty is
  * the slope's standard error from the residuals of that fit.  Over a window the tip
  * crosses the bond staircase (a/2 per bond on a straight crack) N times; the slope's error
@@ -42,7 +43,7 @@
 typedef struct tips_opts {
     double join;       /* m: a break this near a tip joins its track (3 a) */
     double min_length; /* m: tracks reported by tips_select reach at least this far (10 a) */
-    double window;     /* s: the least-squares window (40 a / c_r) */
+    double window;     /* s: the least-squares window (40 a / c_r, at most 0.1 L / c_r) */
     double travel;     /* m: the window is widened, up to 4 times, to this advance (12 a) */
 } tips_opts;
 

@@ -251,15 +251,19 @@ int main(int argc, char **argv)
         free_table(&t);
     }
 
-    /* the summary: six rows, every value finite (the fit's b where there are fragments to fit) */
+    /* the summary: six rows, every value finite (the fit's b where there are fragments to fit,
+     * the crack-tip speeds where a primary crack was traced) */
     table s = read_csv(dir, "summary", "");
     int bad = 0;
     char where[128] = "";
-    int cf = col(&s, "fragments");
+    int cf = col(&s, "fragments"), cp = col(&s, "primary_cracks");
     for (int r = 0; r < s.nrow; r++)
         for (int c = 0; c < s.ncol; c++) {
             bool fit = !strcmp(s.col[c], "b_per_mm2") || !strcmp(s.col[c], "inv_b_mm2");
-            if (!isfinite(s.num[r][c]) && !(fit && cf >= 0 && s.num[r][cf] < 2) && bad++ == 0)
+            bool speed = !strcmp(s.col[c], "v_over_cr_median") || !strcmp(s.col[c], "v_over_cr_p95") ||
+                         !strcmp(s.col[c], "frac_v_above_cr");
+            if (!isfinite(s.num[r][c]) && !(fit && cf >= 0 && s.num[r][cf] < 2) &&
+                !(speed && cp >= 0 && s.num[r][cp] == 0) && bad++ == 0)
                 snprintf(where, sizeof where, "case %d %s", r + 1, s.col[c]);
         }
     t_check(s.nrow == 6 && bad == 0, "summary.csv has six rows of finite values", "%d rows, %d bad (%s)",

@@ -12,7 +12,7 @@
 
 static const double A = 0.1e-3;  /* lattice spacing, m */
 static const double CR = 3000.0; /* Rayleigh speed of the test, m/s */
-static const double L = 30e-3;   /* plate size, m */
+static const double L = 40e-3;   /* plate size, m: 400 a, so that the window is 40 a / c_r */
 #define DT (0.45 * A / CR)       /* the study's step */
 
 static void make_plate(lattice_t *lat, double hole_r)

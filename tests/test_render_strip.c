@@ -1,0 +1,118 @@
+/* test_render_strip.c: the crack-speed strip chart beside the field (render/strip.c): traces
+ * land in the reserved column at the heights their speeds say, on a linear axis; an empty
+ * chart keeps the layout; the render stream's copy of the traces draws the same pixels. */
+#include "image.h"
+#include "render.h"
+#include "testlib.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define W 640
+#define H 360
+
+typedef struct band {
+    long n;
+    int xmin, xmax, ymin, ymax;
+} band;
+
+/* The pixels of exactly colour rgb. */
+static band find(const render_image *img, const uint8_t rgb[3])
+{
+    band b = {0, W, -1, H, -1};
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const uint8_t *p = img->rgb + 3 * ((size_t)y * W + (size_t)x);
+            if (p[0] == rgb[0] && p[1] == rgb[1] && p[2] == rgb[2]) {
+                b.n++;
+                b.xmin = x < b.xmin ? x : b.xmin, b.xmax = x > b.xmax ? x : b.xmax;
+                b.ymin = y < b.ymin ? y : b.ymin, b.ymax = y > b.ymax ? y : b.ymax;
+            }
+        }
+    return b;
+}
+
+int main(void)
+{
+    render_options o = {.width = W, .height = H};
+    render_ctx *r = NULL;
+    render_error re = {0};
+    if (!t_check(render_create(&r, &o, &re) == RENDER_OK, "a 640 x 360 renderer", "%s", re.msg))
+        return t_done();
+    /* three flat traces: v = 0.2, 0.5 and 0.8 from 2 t c_r / L = 0.1 to 0.9 */
+    static const uint8_t rgb[9] = {0, 255, 0, 255, 0, 255, 0, 0, 255};
+    float tn[3 * 9], v[3 * 9];
+    uint32_t start[4] = {0, 9, 18, 27};
+    for (int k = 0; k < 3; k++)
+        for (int q = 0; q < 9; q++)
+            tn[9 * k + q] = 0.1f * (float)(q + 1), v[9 * k + q] = 0.2f + 0.3f * (float)k;
+    render_frame f;
+    memset(&f, 0, sizeof f);
+    f.plate[0] = -1e-3, f.plate[1] = -1e-3, f.plate[2] = 1e-3, f.plate[3] = 1e-3;
+    f.scale_bar_mm = -1;
+    f.strip = (render_strip){.on = true, .ntraces = 3, .start = start, .tn = tn, .v = v, .rgb = rgb,
+                             .tmax = 1.2, .cs_over_cr = 1.0977, .t_now = 0.95};
+    render_image img = {0}, empty = {0}, streamed = {0};
+    render_image_alloc(&img, W, H, &re);
+    render_image_alloc(&empty, W, H, &re);
+    t_check(render_draw(r, &f, &img, &re) == RENDER_OK, "a frame with the strip chart draws", "%s", re.msg);
+    band b[3];
+    for (int k = 0; k < 3; k++)
+        b[k] = find(&img, rgb + 3 * k);
+    int col = W - (int)lround(0.3 * W); /* strip_width: 30% of the width */
+    bool inside = true, flat = true;
+    for (int k = 0; k < 3; k++) {
+        inside &= b[k].n > 100 && b[k].xmin >= col;
+        flat &= b[k].ymax - b[k].ymin <= 3;
+    }
+    t_check(inside && flat, "each trace is drawn, flat, in the column at the right (x >= 448)",
+            "pixels %ld %ld %ld, x from %d %d %d, heights %d %d %d", b[0].n, b[1].n, b[2].n, b[0].xmin,
+            b[1].xmin, b[2].xmin, b[0].ymax - b[0].ymin, b[1].ymax - b[1].ymin, b[2].ymax - b[2].ymin);
+    double y0 = 0.5 * (b[0].ymin + b[0].ymax), y1 = 0.5 * (b[1].ymin + b[1].ymax), y2 = 0.5 * (b[2].ymin + b[2].ymax);
+    t_check(y0 > y1 && y1 > y2 && fabs((y0 - y1) - (y1 - y2)) <= 1.0,
+            "faster traces sit higher, on a linear axis (equal steps of 0.3 c_r)", "rows %.1f %.1f %.1f", y0, y1, y2);
+    double w0 = b[0].xmax - b[0].xmin;
+    t_check(w0 > 0.5 * (W - col) && w0 < (W - col), "a trace spans its time range (0.1 to 0.9 of 1.2)",
+            "%.0f px of a %d px column", w0, W - col);
+
+    /* no traces yet: the field's side of the frame is the same */
+    render_frame g = f;
+    g.strip.ntraces = 0;
+    render_draw(r, &g, &empty, &re);
+    bool same = true;
+    for (int y = 0; y < H && same; y++)
+        same = !memcmp(img.rgb + 3 * (size_t)y * W, empty.rgb + 3 * (size_t)y * W, 3 * (size_t)col);
+    band none = find(&empty, rgb);
+    t_check(same && none.n == 0, "an empty chart keeps the layout: the field's side is unchanged", "%s", "");
+    render_destroy(r);
+
+    /* through the stream, which copies the traces */
+    char dir[] = "/tmp/rupert-strip-XXXXXX", pat[64], png[80];
+    if (mkdtemp(dir)) {
+        snprintf(pat, sizeof pat, "%s/f_%%05d.png", dir);
+        render_stream_options so = {.render = o, .png_pattern = pat};
+        render_stream *s = NULL;
+        render_status st = render_stream_start(&s, &so, &re);
+        if (st == RENDER_OK)
+            st = render_stream_submit(s, &f, &re);
+        memset(v, 0, sizeof v); /* the stream holds its own copy */
+        if (s)
+            st = render_stream_finish(s, NULL, st == RENDER_OK ? &re : &(render_error){0});
+        snprintf(png, sizeof png, "%s/f_00000.png", dir);
+        image_diff_stats ds = {0};
+        if (st == RENDER_OK && image_read_png(png, &streamed, &re) == RENDER_OK)
+            image_compare(&img, &streamed, 0, &ds, NULL);
+        t_check(st == RENDER_OK && ds.same_size && ds.differing == 0,
+                "the stream draws the same pixels from its copy of the traces", "%s, %ld pixels differ", re.msg,
+                ds.differing);
+        unlink(png);
+        rmdir(dir);
+    }
+    render_image_free(&img);
+    render_image_free(&empty);
+    render_image_free(&streamed);
+    return t_done();
+}
