@@ -193,8 +193,10 @@ static err_code tip_stats(analysis_t *a, const analysis_input *in, size_t nb, do
         free(sp);
     }
     if (!rc) {
-        qsort(v, nv, sizeof *v, cmp_double);
-        qsort(u, nv, sizeof *u, cmp_double);
+        if (nv) { /* v and u are NULL when no track has a speed */
+            qsort(v, nv, sizeof *v, cmp_double);
+            qsort(u, nv, sizeof *u, cmp_double);
+        }
         a->tip_points = nv;
         a->tip_median = quantile(v, nv, 0.5);
         a->tip_p95 = quantile(v, nv, 0.95);
