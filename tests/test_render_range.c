@@ -3,6 +3,7 @@
  * Usage: test_render_range RUPERT [part] */
 #include "image.h"
 #include "render.h"
+#include "strip.h"
 #include "summary.h"
 #include "testlib.h"
 
@@ -43,27 +44,38 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static void coolwarm_lut(uint8_t lut[256][3])
+{
+    for (int k = 0; k < 256; k++)
+        render_cmap_rgb(RENDER_CMAP_COOLWARM, k / 255.0, lut[k]);
+}
+
+/* The entry of the coolwarm map within 3 of pixel p (sum of channel differences), or -1. */
+static int lut_index(const uint8_t lut[256][3], const uint8_t *p)
+{
+    int best = -1, bd = 1 << 30;
+    for (int k = 0; k < 256; k++) {
+        int d = abs(p[0] - lut[k][0]) + abs(p[1] - lut[k][1]) + abs(p[2] - lut[k][2]);
+        if (d < bd)
+            bd = d, best = k;
+    }
+    return bd <= 3 ? best : -1;
+}
+
 /* The colour-bar positions (0..1) of the field's pixels in columns [x0, x1) of img: pixels
  * within 3 of an entry of the coolwarm map (the crack lines, fronts, text and background
  * are not); returns the 1st-99th percentile span and the count in *n. */
 static double drawn_span(const render_image *img, int x0, int x1, size_t *n)
 {
     uint8_t lut[256][3];
-    for (int k = 0; k < 256; k++)
-        render_cmap_rgb(RENDER_CMAP_COOLWARM, k / 255.0, lut[k]);
+    coolwarm_lut(lut);
     double *pos = malloc((size_t)img->width * (size_t)img->height * sizeof *pos);
     size_t m = 0;
     for (int y = 0; y < img->height; y++)
         for (int x = x0; x < x1; x++) {
-            const uint8_t *p = img->rgb + 3 * ((size_t)y * (size_t)img->width + (size_t)x);
-            int best = -1, bd = 1 << 30;
-            for (int k = 0; k < 256; k++) {
-                int d = abs(p[0] - lut[k][0]) + abs(p[1] - lut[k][1]) + abs(p[2] - lut[k][2]);
-                if (d < bd)
-                    bd = d, best = k;
-            }
-            if (bd <= 3)
-                pos[m++] = best / 255.0;
+            int k = lut_index(lut, img->rgb + 3 * ((size_t)y * (size_t)img->width + (size_t)x));
+            if (k >= 0)
+                pos[m++] = k / 255.0;
         }
     *n = m;
     double span = 0;
@@ -73,6 +85,34 @@ static double drawn_span(const render_image *img, int x0, int x1, size_t *n)
     }
     free(pos);
     return span;
+}
+
+/* The layout of a movie frame, found in its pixels: the colour bar is the leftmost column
+ * that runs down the whole map, from its top entry (255 - 5 or more) to its bottom (5 or
+ * less) without going back up, over at least a third of the height; the field lies left of
+ * it and the speed strip chart (render/strip.c) right of the bar's column, from
+ * width - strip_width.  Returns the bar's column, or -1 when none is found. */
+static int bar_column(const render_image *img)
+{
+    uint8_t lut[256][3];
+    coolwarm_lut(lut);
+    int x1 = img->width - strip_width(img->width, img->height);
+    for (int x = 0; x < x1; x++) {
+        int run = 0, top = -1, last = -1;
+        for (int y = 0; y < img->height; y++) {
+            int k = lut_index(lut, img->rgb + 3 * ((size_t)y * (size_t)img->width + (size_t)x));
+            if (k >= 0 && run > 0 && k <= last) {
+                run++, last = k;
+            } else if (k >= 0) {
+                run = 1, top = last = k;
+            } else {
+                run = 0;
+            }
+            if (run >= img->height / 3 && top >= 250 && last <= 5)
+                return x;
+        }
+    }
+    return -1;
 }
 
 static bool fopen_ok(const char *p)
@@ -91,14 +131,27 @@ static bool read_png(const char *name, render_image *img)
     return t_check(image_read_png(p, img, &e) == RENDER_OK, "a drawn image reads back", "%s %s", p, e.msg);
 }
 
-/* The colour-bar column of a frame (right of the view) as bytes, for comparing frames. */
+/* The colour-bar columns of a frame, [x0, width - strip_width), as bytes, for comparing
+ * frames: the strip chart right of them grows from frame to frame, the bar must not. */
 static bool same_bar(const render_image *a, const render_image *b, int x0)
 {
+    int x1 = a->width - strip_width(a->width, a->height);
+    if (x0 < 0 || a->width != b->width || a->height != b->height)
+        return false;
     for (int y = 0; y < a->height; y++)
         if (memcmp(a->rgb + 3 * ((size_t)y * (size_t)a->width + (size_t)x0),
-                   b->rgb + 3 * ((size_t)y * (size_t)b->width + (size_t)x0), 3 * (size_t)(a->width - x0)))
+                   b->rgb + 3 * ((size_t)y * (size_t)b->width + (size_t)x0), 3 * (size_t)(x1 - x0)))
             return false;
     return true;
+}
+
+/* The colour bar's column of a frame, checked to lie right of most of the frame's width. */
+static int find_bar(const render_image *img, const char *name)
+{
+    int x = bar_column(img);
+    t_check(x > img->width / 3, "the frame's colour bar is found right of its field", "%s: column %d of %d", name,
+            x, img->width);
+    return x;
 }
 
 /* The default, render.range auto: every frame and panel of the run fills at least half of
@@ -121,7 +174,7 @@ static void auto_range(void)
             "vmin %g vmax %g abs_quantile %g", vmin, vmax, q);
     t_check(have && mx > 3 * q, "the range is robust, well inside the extremes", "range %g, largest |sigma| %g",
             q, mx);
-    /* the frames: 1280 x 720, the view left of x = 930 */
+    /* the frames: the field left of the colour bar, the strip chart right of it */
     render_image first = {0};
     int nfr = 0; /* the frames written, 0 .. nfr - 1 */
     for (char p[400]; snprintf(p, sizeof p, "%s/frames/frame_%05d.png", dir, nfr), fopen_ok(p);)
@@ -137,7 +190,8 @@ static void auto_range(void)
         if (!read_png(name, &img))
             continue;
         size_t n = 0;
-        double span = drawn_span(&img, 0, 930, &n);
+        int bx = find_bar(&img, name);
+        double span = drawn_span(&img, 0, bx > 0 ? bx : 0, &n);
         if (k == 0)
             printf("note  the static state (frame 0) spans %.3f of the bar over %zu field pixels\n", span, n);
         else
@@ -146,8 +200,8 @@ static void auto_range(void)
         if (k == 0)
             first = img;
         else {
-            t_check(same_bar(&first, &img, 930), "every frame has the same colour bar (one range for the movie)",
-                    "frame %d against frame 0", frames[k]);
+            t_check(same_bar(&first, &img, bx), "every frame has the same colour bar (one range for the movie)",
+                    "frame %d against frame 0, columns %d..", frames[k], bx);
             render_image_free(&img);
         }
     }
@@ -173,8 +227,10 @@ static void other_modes(void)
         render_image a = {0}, b = {0};
         if (read_png("per/frames/frame_00001.png", &a) && read_png("per/frames/frame_00003.png", &b)) {
             size_t n = 0;
-            double span = drawn_span(&b, 0, 930, &n);
-            t_check(!same_bar(&a, &b, 930), "per_frame: the colour bars of two frames differ", "frames 1 and 3");
+            int bx = find_bar(&b, "per frame 3");
+            double span = drawn_span(&b, 0, bx > 0 ? bx : 0, &n);
+            t_check(bx > 0 && !same_bar(&a, &b, bx), "per_frame: the colour bars of two frames differ",
+                    "frames 1 and 3");
             printf("note  per_frame: frame 3 spans %.3f of its bar over %zu field pixels\n", span, n);
         }
         render_image_free(&a);
@@ -207,7 +263,8 @@ static void other_modes(void)
         render_image a = {0};
         if (read_png("symlog/frames/frame_00003.png", &a)) {
             size_t n = 0;
-            double span = drawn_span(&a, 0, 930, &n);
+            int bx = find_bar(&a, "symlog frame 3");
+            double span = drawn_span(&a, 0, bx > 0 ? bx : 0, &n);
             t_check(span >= 0.5, "symlog: a late frame's field covers half the colour bar", "span %.3f", span);
         }
         render_image_free(&a);
