@@ -137,6 +137,8 @@ typedef struct render_strip {
     double tmax;             /* end of the time axis (2 t c_r / L); <= 0: 1.2 */
     double cs_over_cr;       /* the c_s level; <= 0: not drawn */
     double t_now;            /* the frame's time: a marker on the time axis */
+    char note[2][80];        /* caption lines under the time axis (what the traces are,
+                                how their speeds were fitted); "": none */
 } render_strip;
 
 /* Everything one frame shows.  Zero means "off" or "default" for every member. */

@@ -1,6 +1,6 @@
 /* strip.c: the crack-speed strip chart beside the field: v / c_r against 2 t c_r / L for the
  * tracks the caller passes, drawn up to the frame's time, with the c_r, c_s and 0.7 c_r
- * levels.  Drawn on the CPU into the finished image: a few hundred line segments and a few
+ * levels and the caller's caption lines under the time axis.  Drawn on the CPU into the finished image: a few hundred line segments and a few
  * labels, well under a millisecond. */
 #include "strip.h"
 
@@ -83,8 +83,9 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     double bt = 0.5 * h - 0.22 * h - fs, bb = 0.5 * h + 0.22 * h;
     if (bt < 2.5 * fs)
         bt = 2.5 * fs;
-    if (bb > h - 3 * fs)
-        bb = h - 3 * fs;
+    int nnote = (s->note[0][0] != '\0') + (s->note[1][0] != '\0');
+    if (bb > h - (3 + 1.3 * nnote) * fs)
+        bb = h - (3 + 1.3 * nnote) * fs;
     if (!(br > bl + fs) || !(bb > bt + fs))
         return;
 #define PX(t) (bl + (t) / tmax * (br - bl))
@@ -107,6 +108,9 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     }
     const char *xl = "2 t c\xe1\xb5\xa3 / L";
     text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, xl), bb + 2.6 * fs, xl, axis);
+    for (int k = 0, row = 0; k < 2; k++)
+        if (s->note[k][0])
+            text(&c, fn, bl, bb + (4.1 + 1.3 * row++) * fs, s->note[k], lvl);
     const char *ttl = "crack-tip speed v / c\xe1\xb5\xa3";
     text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, ttl), bt - 0.8 * fs, ttl, white);
     /* levels */

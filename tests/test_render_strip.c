@@ -1,6 +1,6 @@
 /* test_render_strip.c: the crack-speed strip chart beside the field (render/strip.c): traces
  * land in the reserved column at the heights their speeds say, on a linear axis; an empty
- * chart keeps the layout; the render stream's copy of the traces draws the same pixels. */
+ * chart keeps the layout; the caption goes under the time axis; the render stream's copy of the traces draws the same pixels. */
 #include "image.h"
 #include "render.h"
 #include "testlib.h"
@@ -87,6 +87,23 @@ int main(void)
         same = !memcmp(img.rgb + 3 * (size_t)y * W, empty.rgb + 3 * (size_t)y * W, 3 * (size_t)col);
     band none = find(&empty, rgb);
     t_check(same && none.n == 0, "an empty chart keeps the layout: the field's side is unchanged", "%s", "");
+
+    /* the caption lines: drawn in the column, under the time axis, nothing else moves */
+    g = f;
+    snprintf(g.strip.note[0], sizeof g.strip.note[0], "the 3 primary tips that got farthest");
+    snprintf(g.strip.note[1], sizeof g.strip.note[1], "least squares over 0.20");
+    render_draw(r, &g, &empty, &re);
+    long ndiff = 0;
+    int dx0 = W, dy0 = H;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            if (memcmp(img.rgb + 3 * ((size_t)y * W + (size_t)x), empty.rgb + 3 * ((size_t)y * W + (size_t)x), 3)) {
+                ndiff++;
+                dx0 = x < dx0 ? x : dx0, dy0 = y < dy0 ? y : dy0;
+            }
+    t_check(ndiff > 200 && dx0 >= col && dy0 > b[0].ymax + 10,
+            "the caption is drawn in the column, below the chart's lowest trace", "%ld pixels from x %d, y %d (trace at %d)",
+            ndiff, dx0, dy0, b[0].ymax);
     render_destroy(r);
 
     /* through the stream, which copies the traces */

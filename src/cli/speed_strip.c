@@ -1,6 +1,7 @@
 /* speed_strip.c: the strip chart's crack-tip speeds during a run. */
 #include "speed_strip.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -65,6 +66,10 @@ err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_re
     }
     *out = (render_strip){.on = true, .ntraces = (int)k, .start = s->start, .tn = s->tn, .v = s->v,
                           .rgb = s->rgb, .tmax = s->t_end, .cs_over_cr = s->cs_over_cr, .t_now = tn};
+    double w = tips_window(&s->tips);
+    snprintf(out->note[0], sizeof out->note[0], "the %d farthest primary crack tips", SPEED_STRIP_TRACES);
+    snprintf(out->note[1], sizeof out->note[1], "fit window \xe2\x89\xa5 %.2f (%.0f a / c\xe1\xb5\xa3)",
+             w * s->tips.tn_per_s, w * cr / lat->a);
     return ERR_OK;
 }
 
