@@ -415,6 +415,9 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
         (rc = snap_write_lattice(d.f, lat, e)) || (rc = snap_append_breaks(d.f, NULL, 0, e)))
         goto done;
+    /* /series exists from the start too, empty until its first row, like /breaks above. */
+    if ((rc = snap_append_series(d.f, NULL, 0, e)))
+        goto done;
     if (o->restart_h5 && (rc = copy_history(&d, e)))
         goto done;
     if ((rc = schedule_snapshots(&d, e)))
@@ -500,7 +503,9 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
     double t0 = clock_seconds();
-    rc = prestress_solve(s, &lat, &r->der.mp, o->cache_dir, &r->ps, e);
+    rc = prestress_solve(s, &lat, &r->der.mp, o->cache_dir, o->stop, &r->ps, e);
+    if (rc == ERR_INTERRUPTED)
+        r->interrupted = true;
     r->seconds_static = clock_seconds() - t0;
     if (rc)
         goto done;
