@@ -35,7 +35,7 @@ int main(int argc, char **argv)
     lattice_t lat;
     prestress_t ps;
     if (scene_load(&s, path, NULL, 0, &e) || material_derive(&s.material, &mp, &e) ||
-        lattice_create(&lat, &s, &e) || prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+        lattice_create(&lat, &s, &e) || prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e)) {
         fprintf(stderr, "bench_step: %s\n", e.msg);
         return 1;
     }

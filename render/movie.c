@@ -10,6 +10,8 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
 struct movie {
     AVFormatContext *fmt;
@@ -21,6 +23,7 @@ struct movie {
     int width, height;       /* input size */
     long n;                  /* frames sent */
     bool header_written;
+    char path[1024];
 };
 
 static render_status movie_fail(render_error *e, int averr, const char *fmt, ...)
@@ -84,6 +87,7 @@ render_status movie_open(movie **out, const char *path, int width, int height,
         return movie_fail(e, 0, "movie %s: out of memory", path);
     m->width = width;
     m->height = height;
+    snprintf(m->path, sizeof m->path, "%s", path);
     int err = avformat_alloc_output_context2(&m->fmt, NULL, "mp4", path);
     if (err < 0 || !m->fmt) {
         movie_free(m);
@@ -205,8 +209,17 @@ render_status movie_close(movie *m, render_error *e)
     if (m->header_written) {
         int err = av_write_trailer(m->fmt);
         if (err < 0 && st == RENDER_OK)
-            st = movie_fail(e, err, "movie: cannot write the mp4 trailer");
+            st = movie_fail(e, err, "movie %s: cannot write the mp4 trailer", m->path);
     }
+    if (m->fmt && m->fmt->pb && m->fmt->pb->error < 0 && st == RENDER_OK)
+        st = movie_fail(e, m->fmt->pb->error, "movie %s: a write failed", m->path);
+    bool keep = st == RENDER_OK && m->n > 0;
+    char path[sizeof m->path];
+    memcpy(path, m->path, sizeof path);
     movie_free(m);
+    /* A movie without frames, or without its index (the moov atom the trailer writes),
+     * plays nowhere: it is removed rather than left behind. */
+    if (!keep)
+        unlink(path);
     return st;
 }

@@ -27,7 +27,8 @@ render_status movie_open(movie **out, const char *path, int width, int height,
  * the caller keeps it.  Frame k is shown at k / fps seconds for 1 / fps seconds. */
 render_status movie_write(movie *m, const uint8_t *rgb, render_error *e);
 /* Drains the encoder, writes the trailer, closes the file and frees m (also on error).
- * NULL is fine. */
+ * A movie that holds no frame, or whose trailer or any write failed, is removed.  NULL is
+ * fine. */
 render_status movie_close(movie *m, render_error *e);
 /* Frames written so far. */
 long movie_frames(const movie *m);

@@ -22,6 +22,7 @@
 #ifndef RUPERT_RENDER_H
 #define RUPERT_RENDER_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -308,6 +309,9 @@ typedef struct render_stream_options {
     int crf;                     /* x264 constant rate factor 0..51, 0: lossless (a value,
                                     not a default: set it, e.g. to RENDER_CRF_DEFAULT) */
     const char *preset;          /* x264 preset; NULL: "ultrafast" */
+    const volatile sig_atomic_t *stop; /* non-zero: the frames not yet drawn are dropped, and those
+                                    drawn are written and the movie finished with them (a
+                                    signal handler's flag); NULL: never */
 } render_stream_options;
 
 /* The options with every default resolved (the "0:" and "NULL:" of the fields above), in
@@ -316,6 +320,7 @@ render_stream_options render_stream_defaults(const render_stream_options *o);
 
 typedef struct render_stream_stats {
     int frames;                  /* frames rendered */
+    int dropped;                 /* frames submitted but dropped by *stop */
     double render_ms;            /* total time in render_draw, ms */
     double png_ms;               /* total time writing PNG frames, ms */
     double encode_ms;            /* total time encoding the movie, ms */

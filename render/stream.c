@@ -462,10 +462,11 @@ static void *stream_main(void *arg)
         s->head = (s->head + 1) % s->cap;
         s->count--;
         s->bytes -= j.size;
-        bool failed = s->failed;
+        bool failed = s->failed, stopped = s->o.stop && *s->o.stop;
         pthread_cond_signal(&s->not_full);
         pthread_mutex_unlock(&s->lock);
-        if (!failed) { /* after a failure the queue is drained without work */
+        s->stats.dropped += stopped && !failed;
+        if (!failed && !stopped) { /* after a failure or a stop the queue is drained without work */
             int k = writing ? writer_take(&w) : 0;
             double t0 = render_now_ms(), c0 = render_clock_ms(CLOCK_THREAD_CPUTIME_ID);
             st = k < 0 ? render_fail(&e, RENDER_NOMEM, "render stream: out of memory for a frame's image")

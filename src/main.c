@@ -1,4 +1,5 @@
 /* main.c: the rupert command line; the one place that wires engine, renderer and plots. */
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,6 +52,9 @@ static void short_spin(char **argv)
 int main(int argc, char **argv)
 {
     short_spin(argv);
+    /* A closed stdout or stderr (`rupert run ... 2>&1 | head`) fails the writes to it,
+     * which nothing depends on; it never ends the run. */
+    signal(SIGPIPE, SIG_IGN);
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(help, argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

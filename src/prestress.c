@@ -81,7 +81,8 @@ static void cache_store(const prestress_t *ps, const char *dir, const char *path
 }
 
 err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
-                         const char *cache_dir, prestress_t *ps, err_t *e)
+                         const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
+                         err_t *e)
 {
     memset(ps, 0, sizeof *ps);
     size_t n = lat->n;
@@ -120,7 +121,8 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
             }
             /* Equilibrium sum_j [K_ij u_ij - (T_i + T_j)/(3 a rho) r_ij] = 0 is A u = fc. */
             eigen_bond_loads(lat, s->material.rho, ps->T, bx, by);
-            solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter};
+            solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter,
+                            .stop = stop};
             err_code rc = solve_static(lat, kn, kt, bx, by, ps->ux, ps->uy, &o, &ps->stats, e);
             free(bx), free(by);
             if (rc) {

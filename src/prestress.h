@@ -2,6 +2,7 @@
 #ifndef RUPERT_PRESTRESS_H
 #define RUPERT_PRESTRESS_H
 
+#include <signal.h>
 #include <stdbool.h>
 
 #include "derive.h"
@@ -32,9 +33,11 @@ typedef struct prestress_t {
 void prestress_cache_key(const scene_t *s, char key[17]);
 
 /* Solves the static stage of the scene on the (intact) lattice.  cache_dir: where solutions
- * are kept and looked up (NULL: no cache).  Everything is owned by ps; prestress_free. */
+ * are kept and looked up (NULL: no cache).  stop (may be NULL): when *stop becomes non-zero
+ * the solve ends with ERR_INTERRUPTED.  Everything is owned by ps; prestress_free. */
 err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
-                         const char *cache_dir, prestress_t *ps, err_t *e);
+                         const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
+                         err_t *e);
 void prestress_free(prestress_t *ps);
 
 /* Writes static.h5 (positions, displacement, residual stress tensor and principal values,

@@ -994,6 +994,8 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         memcpy(p[0], z[0], L->n * sizeof(double));
         memcpy(p[1], z[1], L->n * sizeof(double));
         while (it < op.max_iter) {
+            if (op.stop && *op.stop)
+                break;
             level_apply(&c, L, p, NULL, q);
             double pq = level_dot(&c, L, p, q);
             if (!(pq > 0) || !(rz > 0))
@@ -1033,7 +1035,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         rr = level_dot(&c, L, r, r);
         rel = sqrt(rr) / bn;
         converged = rel <= op.tol;
-        if (!converged && !(isfinite(rel)))
+        if (!converged && (!(isfinite(rel)) || (op.stop && *op.stop)))
             break;
         if (!converged && it < op.max_iter && sqrt(rr) > 0.0) {
             /* stalled (breakdown) or drifted: restart, unless nothing moves any more */
@@ -1045,7 +1047,12 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     memcpy(uy, u[1], L->n * sizeof(double));
     s.iterations = it;
     s.relative_residual = rel;
-    if (!converged)
+    if (!converged && op.stop && *op.stop)
+        rc = err_set(e, ERR_INTERRUPTED,
+                     "interrupted in the static stage: solver %s at relative residual %.3g after %d "
+                     "iterations (target %.3g); nothing of the static stage is kept",
+                     s.method, rel, it, op.tol);
+    else if (!converged)
         rc = err_set(e, ERR_SOLVE,
                      "static solver %s did not reach relative residual %.3g: %.3g after %d "
                      "iterations",

@@ -27,6 +27,7 @@
 #ifndef RUPERT_SOLVE_H
 #define RUPERT_SOLVE_H
 
+#include <signal.h>
 #include <stddef.h>
 
 #include "error.h"
@@ -39,6 +40,7 @@ typedef struct solve_opts {
     double tol;       /* target relative residual |b - A u| / |b| (0: 1e-10) */
     int max_iter;     /* iteration limit (0: 20000) */
     int threads_hint; /* OpenMP threads (0: the OpenMP default); never changes the answer */
+    const volatile sig_atomic_t *stop; /* non-zero: stop at the next iteration (NULL: never) */
 } solve_opts;
 
 /* What a solve did. */
@@ -58,7 +60,7 @@ typedef struct solve_stats {
  * the initial guess (zeros are fine), on exit the solution (m), n each; caller-owned.  o may
  * be NULL (defaults); st may be NULL.  Returns ERR_SOLVE (with iterations and residual in
  * the message, and st filled) when the tolerance is not reached in max_iter iterations;
- * ux, uy then hold the last iterate.  ERR_NOMEM when the work space cannot be allocated.
+ * ux, uy then hold the last iterate; ERR_INTERRUPTED when *o->stop became non-zero.  ERR_NOMEM when the work space cannot be allocated.
  * The plate is assumed connected (a piece cut loose adds rigid modes that are not
  * projected out). */
 err_code solve_static(const lattice_t *lat, double kn, double kt, const double *bx,

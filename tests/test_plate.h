@@ -20,7 +20,7 @@ static inline bool plate_setup(const scene_t *s, material_props *mp, lattice_t *
         t_check(false, "material and lattice", "%s", e.msg);
         return false;
     }
-    if (prestress_solve(s, lat, mp, NULL, ps, &e)) {
+    if (prestress_solve(s, lat, mp, NULL, NULL, ps, &e)) {
         t_check(false, "prestress", "%s", e.msg);
         lattice_destroy(lat);
         return false;

@@ -47,7 +47,7 @@ static inline bool pc_solve(plate_case *pc, const char *yaml, const char *const 
     if (!pc_build(pc, yaml, sets, nsets))
         return false;
     err_t e = {0};
-    if (prestress_solve(&pc->s, &pc->lat, &pc->mp, cache_dir, &pc->ps, &e)) {
+    if (prestress_solve(&pc->s, &pc->lat, &pc->mp, cache_dir, NULL, &pc->ps, &e)) {
         t_check(false, "static stage solves", "%s", e.msg);
         lattice_destroy(&pc->lat);
         return false;

@@ -155,7 +155,7 @@ int cmd_bench(int argc, char **argv)
         double res = 0;
         for (int k = 0; k < repeat; k++) {
             double t0 = clock_seconds();
-            if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+            if (prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
@@ -181,7 +181,7 @@ int cmd_bench(int argc, char **argv)
     }
     /* step: the static state first (not timed), then steps with 1 and 2 threads. */
     prestress_t ps;
-    if (prestress_solve(&s, &lat, &mp, NULL, &ps, &e)) {
+    if (prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e)) {
         cli_print_error(&e);
         return 1;
     }

@@ -31,6 +31,20 @@
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig) { stop_flag = 1; (void)sig; }
 
+/* SIGINT and SIGTERM set stop_flag for the whole run, from before the scene is read to the
+ * exit: each stage then stops at its next check (the static solver's iteration, the time
+ * step, the frame queue) and closes its files, and the stages not yet begun are skipped. */
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
 typedef struct run_args {
     const char *scene;
     const char *sets[MAX_SETS];
@@ -359,6 +373,7 @@ static void on_progress(void *ctx, const char *stage, int64_t done, int64_t tota
 
 int cmd_run(int argc, char **argv)
 {
+    catch_stop_signals();
     run_args a;
     int rc0 = parse_args(argc, argv, &a, true);
     if (rc0)
@@ -431,7 +446,8 @@ int cmd_run(int argc, char **argv)
                                     .png_pattern = s.render.png ? pat : NULL,
                                     .mp4_path = s.render.mp4 ? mp4 : NULL,
                                     .fps = (int)lround(s.render.fps), .crf = s.render.crf,
-                                    .preset = s.render.preset, .queue_mb = s.render.queue_mb};
+                                    .preset = s.render.preset, .queue_mb = s.render.queue_mb,
+                                    .stop = &stop_flag};
         render_error re = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
         if (render_backend_parse(gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK) {
@@ -450,18 +466,19 @@ int cmd_run(int argc, char **argv)
     }
     if (o.hooks.progress && !o.hooks.ctx)
         o.hooks.ctx = &sc;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
     progress_clear();
     if (frames)
         release_held(&sc); /* a run that ended before FRAMES_RANGE_TN */
     err_t e2 = {0};
-    if (rc == ERR_OK || r.nodes > 0)
-        run_write_summary(&s, &r, out, &e2);
+    if (rc == ERR_OK || r.nodes > 0) {
+        err_t es = {0};
+        if (run_write_summary(&s, &r, out, &es) && rc == ERR_OK) {
+            rc = es.code;
+            e = es;
+        }
+    }
     if (frames && (rc == ERR_OK || r.nodes > 0)) {
         char *rj = frames_range_json(&sc.fb, &s, "sigma_max", "rho c_r^2");
         json_buf j;
@@ -469,8 +486,8 @@ int cmd_run(int argc, char **argv)
         json_obj_begin(&j, NULL);
         json_raw(&j, "range", rj ? rj : "null");
         json_obj_end(&j);
-        if (!j.failed)
-            summary_put(out, "render", j.s, &e2);
+        if (!j.failed && summary_put(out, "render", j.s, &e2) && rc == ERR_OK)
+            rc = e2.code, e = e2;
         json_free(&j);
         free(rj);
     }
@@ -485,13 +502,19 @@ int cmd_run(int argc, char **argv)
                     (long long)r.steps, (long long)r.broken, r.seconds_dynamic,
                     r.node_steps_per_second * 1e-6, r.budget_residual);
     }
-    if (rc == ERR_OK && s.render.on && !a.no_frames) {
+    /* After the dynamic stage a signal skips the stages not yet begun; one that has begun
+     * (the panels, the analysis) finishes its files. */
+    if (rc == ERR_OK && s.render.on && !a.no_frames && !stop_flag) {
         err_t ep = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
+        progress_update("panels", 0, 1, "drawing the figure panels");
         if (cli_render_panels(out, gl, &ep))
             fprintf(stderr, "rupert: warning: figure panels not drawn: %s\n", ep.msg);
+        progress_clear();
     }
-    if (rc == ERR_OK && s.analysis.on && r.dynamic) {
+    if (rc == ERR_OK && s.analysis.on && r.dynamic && !stop_flag) {
+        progress_update("analysis", 0, 1, "fragments, cracks, speeds");
+        progress_clear();
         cli_analyze_opts ao = {.at = -1.0, .plots = s.analysis.plots, .quiet = cli_quiet};
         err_t ea = {0};
         if (cli_analyze_dir(out, &ao, &ea)) {
@@ -505,6 +528,8 @@ int cmd_run(int argc, char **argv)
          * analysis, on the core they leave idle. */
         render_stream_stats ss = {0};
         render_error re = {0};
+        progress_update("frames", 0, 1, "drawing and writing the queued frames");
+        progress_clear();
         if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
             fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
         else {
@@ -516,8 +541,20 @@ int cmd_run(int argc, char **argv)
                     ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms, (long long)r.counts.frame_lent,
                     (long long)r.steps);
         }
+        if (ss.dropped)
+            cli_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
+                    ss.dropped, ss.frames);
         frames_free(&sc.fb);
         speed_strip_free(&sc.strip);
+    }
+    if (stop_flag && !r.interrupted && (rc == ERR_OK || r.nodes > 0)) {
+        /* A signal after the dynamic stage: the summary says so, and so does the status. */
+        err_t es = {0};
+        if (summary_put(out, "interrupted", "true", &es) && rc == ERR_OK)
+            rc = es.code, e = es;
+        if (rc == ERR_OK)
+            rc = err_set(&e, ERR_INTERRUPTED, "interrupted after the dynamic stage; run.h5 is complete, "
+                                              "and the stages not yet begun were skipped");
     }
     run_result_free(&r);
     free(yaml);
