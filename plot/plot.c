@@ -5,6 +5,7 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 #include <fontconfig/fontconfig.h>
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -1711,42 +1712,77 @@ static void draw_page(const page *pg, cairo_t *cr)
         }
 }
 
+/* The file a page is written to: PATH.tmp, renamed to PATH once every byte is written and
+ * the file closed, so that a failed write (a full disk) leaves no file cut short. */
+typedef struct sink {
+    FILE *f;
+    bool failed;
+} sink;
+
+static cairo_status_t sink_write(void *closure, const unsigned char *data, unsigned int length)
+{
+    sink *k = closure;
+    if (k->failed || fwrite(data, 1, length, k->f) != length) {
+        k->failed = true;
+        return CAIRO_STATUS_WRITE_ERROR;
+    }
+    return CAIRO_STATUS_SUCCESS;
+}
+
 static plot_code save_one(const page *pg, const char *path, unsigned fmt, plot_err *err)
 {
     double W = pg->cols * pg->pw, H = pg->rows * pg->ph;
+    size_t len = strlen(path);
+    char *tmp = malloc(len + 5);
+    if (!tmp) return err_fill(err, PLOT_ERR_NOMEM, "out of memory");
+    memcpy(tmp, path, len);
+    memcpy(tmp + len, ".tmp", 5);
+    sink k = {fopen(tmp, "wb"), false};
+    if (!k.f) {
+        plot_code rc = err_fill(err, PLOT_ERR_IO, "%s: %s", tmp, strerror(errno));
+        free(tmp);
+        return rc;
+    }
     cairo_surface_t *surf;
     if (fmt == PLOT_PNG) {
-        double k = pg->dpi / 72.0;
-        surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)ceil(W * k - 1e-9),
-                                          (int)ceil(H * k - 1e-9));
+        double sc = pg->dpi / 72.0;
+        surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)ceil(W * sc - 1e-9),
+                                          (int)ceil(H * sc - 1e-9));
     } else if (fmt == PLOT_PDF) {
-        surf = cairo_pdf_surface_create(path, W, H);
+        surf = cairo_pdf_surface_create_for_stream(sink_write, &k, W, H);
     } else {
-        surf = cairo_svg_surface_create(path, W, H);
+        surf = cairo_svg_surface_create_for_stream(sink_write, &k, W, H);
     }
     cairo_status_t st = cairo_surface_status(surf);
-    if (st != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(surf);
-        return err_fill(err, cairo_code(st), "%s: %s", path, cairo_status_to_string(st));
-    }
-    cairo_t *cr = cairo_create(surf);
-    if (fmt == PLOT_PNG) cairo_scale(cr, pg->dpi / 72.0, pg->dpi / 72.0);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    draw_page(pg, cr);
-    st = cairo_status(cr);
-    cairo_destroy(cr);
     if (st == CAIRO_STATUS_SUCCESS) {
-        if (fmt == PLOT_PNG) st = cairo_surface_write_to_png(surf, path);
+        cairo_t *cr = cairo_create(surf);
+        if (fmt == PLOT_PNG) cairo_scale(cr, pg->dpi / 72.0, pg->dpi / 72.0);
+        cairo_set_source_rgb(cr, 1, 1, 1);
+        cairo_paint(cr);
+        draw_page(pg, cr);
+        st = cairo_status(cr);
+        cairo_destroy(cr);
+    }
+    if (st == CAIRO_STATUS_SUCCESS) {
+        if (fmt == PLOT_PNG) st = cairo_surface_write_to_png_stream(surf, sink_write, &k);
         else {
             cairo_surface_finish(surf);
             st = cairo_surface_status(surf);
         }
     }
     cairo_surface_destroy(surf);
+    bool closed = fclose(k.f) == 0;
+    plot_code rc = PLOT_ERR_OK;
     if (st != CAIRO_STATUS_SUCCESS)
-        return err_fill(err, cairo_code(st), "%s: %s", path, cairo_status_to_string(st));
-    return PLOT_ERR_OK;
+        rc = err_fill(err, cairo_code(st), "%s: %s", path, cairo_status_to_string(st));
+    else if (k.failed || !closed)
+        rc = err_fill(err, PLOT_ERR_IO, "%s: a write failed (%s)", path, strerror(errno));
+    else if (rename(tmp, path) != 0)
+        rc = err_fill(err, PLOT_ERR_IO, "%s: %s", path, strerror(errno));
+    if (rc != PLOT_ERR_OK)
+        remove(tmp);
+    free(tmp);
+    return rc;
 }
 
 /* First error remembered by f or its insets. */

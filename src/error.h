@@ -30,6 +30,7 @@
     X(RESTART, 2, "bad restart point")                                             \
     X(NOMEM, 1, "out of memory")                                                   \
     X(IO, 1, "file input/output failed")                                           \
+    X(DISK_FULL, 1, "no space left on the disk of an output")                      \
     X(HDF5, 1, "HDF5 call failed")                                                 \
     X(SOLVE, 1, "static solver did not converge")                                  \
     X(NONFINITE, 1, "a field became NaN or infinite")                              \

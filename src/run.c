@@ -115,8 +115,13 @@ static err_code write_snapshot(dyn *d, err_t *e)
     if (!rc) rc = snap_group_attr_f64(d->f, g, "tn", step_tn(st, st->step), e);
     if (!rc) rc = snap_group_attr_f64(d->f, g, "V0", d->V0, e);
     if (!rc) rc = step_save(st, d->f, g, e);
-    if (!rc)
-        rc = flush_tables(d, e);
+    if (rc) {
+        /* Half a snapshot is no restart point: it goes, and the file keeps the others. */
+        err_t e2 = {0};
+        snap_remove(d->f, g, &e2);
+        return rc;
+    }
+    rc = flush_tables(d, e);
     return rc;
 }
 

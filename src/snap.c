@@ -1,13 +1,18 @@
 /* snap.c: static.h5 and run.h5 through the HDF5 C library (schema: docs/output.md). */
+#define _GNU_SOURCE /* fallocate */
 #include "snap.h"
 #include "outfile.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <hdf5.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define TABLE_CHUNK 4096   /* rows per chunk of /breaks and /series: appends touch one chunk */
 #define FIELD_CHUNK 16384  /* elements per chunk of a compressed field (128 KB of float64) */
@@ -15,8 +20,14 @@
 struct snap_file {
     hid_t fid;
     hid_t breaks, series; /* open tables, or H5I_INVALID_HID until first used */
+    int fd;               /* the file's descriptor (HDF5's own), -1 when unknown */
+    long long reserved;   /* bytes of disk held for the file from offset 0 */
     char path[1024];
 };
+
+/* Metadata a write may add besides its data (object headers, B-tree nodes, heaps, the
+ * free-space aggregators' blocks), reserved with every write. */
+#define RESERVE_SLACK (512LL << 10)
 
 /* --- errors ------------------------------------------------------------------------------ */
 
@@ -172,8 +183,71 @@ static err_code file_new(snap_file **f, const char *path, hid_t fid, err_t *e)
     s->fid = fid;
     s->breaks = s->series = H5I_INVALID_HID;
     snprintf(s->path, sizeof s->path, "%s", path);
+    s->fd = -1;
+    int *fdp = NULL;
+    struct stat sb;
+    if (H5Fget_vfd_handle(fid, H5P_DEFAULT, (void **)&fdp) >= 0 && fdp && fstat(*fdp, &sb) == 0) {
+        s->fd = *fdp;
+        s->reserved = (long long)sb.st_size;
+    }
+    H5Eclear2(H5E_DEFAULT);
     *f = s;
     return ERR_OK;
+}
+
+/* Holds disk space for a write of about bytes, and the metadata the next flush adds, past
+ * the end of the file's address space: on a disk that cannot hold it the write is refused
+ * whole, before HDF5 writes any of it, and the file stays as its last flush left it (a
+ * write that ran out of disk half way would leave metadata pointing past the file's end).
+ * The space is held with fallocate(FALLOC_FL_KEEP_SIZE), which leaves the file's size;
+ * snap_close gives back what was not used.  Where fallocate is not supported, the free
+ * space is checked instead. */
+static err_code reserve(snap_file *f, long long bytes, const char *what, err_t *e)
+{
+    haddr_t eoa = 0;
+    if (f->fd < 0 || H5Fget_eoa(f->fid, &eoa) < 0) {
+        H5Eclear2(H5E_DEFAULT);
+        return ERR_OK; /* cannot tell: the write itself reports */
+    }
+    long long want = (long long)eoa + bytes + bytes / 8 + RESERVE_SLACK;
+    if (want <= f->reserved)
+        return ERR_OK;
+    long long grow = want - f->reserved;
+    if (fallocate(f->fd, FALLOC_FL_KEEP_SIZE, (off_t)f->reserved, (off_t)grow) == 0) {
+        f->reserved = want;
+        return ERR_OK;
+    }
+    int err = errno;
+    if (err == EOPNOTSUPP || err == ENOSYS) {
+        long long avail = outfile_disk_free(f->path);
+        if (avail < 0 || avail >= grow)
+            return ERR_OK;
+        err = ENOSPC;
+    }
+    if (err != ENOSPC && err != EDQUOT)
+        return err_set(e, ERR_IO, "%s: cannot hold %.2f MB of disk for %s: %s", f->path, grow / 1e6, what,
+                       strerror(err));
+    char msg[1400];
+    struct stat sb;
+    long long size = fstat(f->fd, &sb) == 0 ? (long long)sb.st_size : -1;
+    snprintf(msg, sizeof msg,
+             "%s needs %.2f MB more for %s; %.2f MB of it are written, everything up to its "
+             "last flush, and it opens as it is",
+             f->path, grow / 1e6, what, size / 1e6);
+    return outfile_disk_full(f->path, e, msg);
+}
+
+/* Gives back the disk held past the end of a closed file. */
+static void release(const char *path, long long reserved)
+{
+    int fd = open(path, O_WRONLY);
+    struct stat sb;
+    if (fd < 0)
+        return;
+    if (fstat(fd, &sb) == 0 && reserved > (long long)sb.st_size)
+        (void)fallocate(fd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, sb.st_size,
+                        (off_t)(reserved - (long long)sb.st_size));
+    close(fd);
 }
 
 /* The default (oldest compatible) file format is kept on purpose: its superblock carries no
@@ -186,7 +260,14 @@ err_code snap_create(snap_file **f, const char *path, err_t *e)
     hid_t fid = H5Fcreate(path, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
     if (fid < 0)
         return h5_fail(e, ERR_IO, "cannot create %s (it must not exist yet)", path);
-    return file_new(f, path, fid, e);
+    err_code rc = file_new(f, path, fid, e);
+    if (rc == ERR_OK && (rc = reserve(*f, 0, "its header", e))) {
+        H5Fclose(fid);
+        free(*f);
+        *f = NULL;
+        unlink(path);
+    }
+    return rc;
 }
 
 err_code snap_open_rw(snap_file **f, const char *path, err_t *e)
@@ -202,6 +283,9 @@ err_code snap_open_rw(snap_file **f, const char *path, err_t *e)
 err_code snap_flush(snap_file *f, err_t *e)
 {
     h5_quiet();
+    err_code rc = reserve(f, 0, "a flush", e);
+    if (rc)
+        return rc;
     if (H5Fflush(f->fid, H5F_SCOPE_GLOBAL) < 0)
         return h5_fail(e, ERR_HDF5, "cannot flush %s", f->path);
     return ERR_OK;
@@ -221,8 +305,18 @@ err_code snap_close(snap_file *f, err_t *e)
         H5Dclose(f->series);
     if (H5Fclose(f->fid) < 0 && rc == ERR_OK)
         rc = h5_fail(e, ERR_HDF5, "cannot close %s", f->path);
+    release(f->path, f->reserved);
     free(f);
     return rc;
+}
+
+err_code snap_remove(snap_file *f, const char *path, err_t *e)
+{
+    h5_quiet();
+    const char *p = path[0] == '/' ? path + 1 : path;
+    if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot remove /%s", f->path, p);
+    return ERR_OK;
 }
 
 /* --- attributes -------------------------------------------------------------------------- */
@@ -231,6 +325,9 @@ err_code snap_close(snap_file *f, err_t *e)
 static err_code attr_write(snap_file *f, hid_t loc, const char *where, const char *name,
                            hid_t ftype, hid_t mtype, const void *v, err_t *e)
 {
+    err_code rc0 = reserve(f, (long long)H5Tget_size(ftype), "an attribute", e);
+    if (rc0)
+        return rc0;
     if (H5Aexists(loc, name) > 0 && H5Adelete(loc, name) < 0)
         return h5_fail(e, ERR_HDF5, "%s: cannot replace attribute %s of %s", f->path, name, where);
     hid_t sp = H5Screate(H5S_SCALAR);
@@ -442,6 +539,9 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
 {
     h5_quiet();
     const char *p = path[0] == '/' ? path + 1 : path;
+    err_code rc0 = reserve(f, (long long)n * (long long)H5Tget_size(file_type(t)), path, e);
+    if (rc0)
+        return rc0;
     /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
     if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
         return h5_fail(e, ERR_HDF5, "%s: cannot replace dataset /%s", f->path, p);
@@ -590,7 +690,12 @@ static err_code table_open(snap_file *f, const char *name, hid_t type, hid_t *d,
 static err_code table_append(snap_file *f, const char *name, hid_t *d, hid_t type,
                              const void *rows, size_t n, err_t *e)
 {
-    err_code rc = table_open(f, name, type, d, e);
+    char what[64];
+    snprintf(what, sizeof what, "%zu rows of /%s", n, name);
+    /* A new chunk is allocated whole. */
+    err_code rc = reserve(f, ((long long)n + TABLE_CHUNK) * (long long)H5Tget_size(type), what, e);
+    if (!rc)
+        rc = table_open(f, name, type, d, e);
     if (rc || n == 0)
         return rc;
     hid_t sp = H5Dget_space(*d);

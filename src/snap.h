@@ -75,8 +75,12 @@ err_code snap_create(snap_file **f, const char *path, err_t *e);
 err_code snap_open_rw(snap_file **f, const char *path, err_t *e);
 /* Closes (flushes first); NULL is a no-op.  Safe to call on a file after an error. */
 err_code snap_close(snap_file *f, err_t *e);
-/* Flushes everything written so far to disk: an interrupted run keeps it. */
+/* Flushes everything written so far to disk: an interrupted run keeps it.  Every write
+ * first holds the disk space it needs: on a full disk it fails whole with ERR_DISK_FULL,
+ * naming the disk and what the file holds, and the file opens as its last flush left it. */
 err_code snap_flush(snap_file *f, err_t *e);
+/* Removes the group or dataset at path, if there (an unfinished snapshot). */
+err_code snap_remove(snap_file *f, const char *path, err_t *e);
 
 /* Attributes of the root group. */
 err_code snap_attr_f64(snap_file *f, const char *name, double v, err_t *e);

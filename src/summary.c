@@ -1,11 +1,14 @@
 /* summary.c: a small JSON writer and the section merge of summary.json. */
 #include "summary.h"
+#include "outfile.h"
 
 #include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static void put(json_buf *j, const char *t, unsigned long n)
 {
@@ -274,10 +277,18 @@ err_code summary_put(const char *dir, const char *key, const char *value, err_t 
         return err_set(e, ERR_IO, "cannot write %s", tmp);
     }
     bool ok = fwrite(j.s, 1, j.len, f) == j.len;
-    ok = fclose(f) == 0 && ok;
+    int err = ok ? 0 : errno;
+    if (fclose(f) != 0 && ok)
+        ok = false, err = errno;
     json_free(&j);
-    if (!ok || rename(tmp, path) != 0)
-        return err_set(e, ERR_IO, "cannot write %s", path);
+    if (ok && rename(tmp, path) != 0)
+        ok = false, err = errno;
+    if (!ok) {
+        unlink(tmp); /* never a cut-short summary.json.tmp beside the old summary.json */
+        if (err == ENOSPC || err == EDQUOT)
+            return outfile_disk_full(dir, e, "summary.json could not be written; the one before it stays");
+        return err_set(e, ERR_IO, "cannot write %s: %s", path, err ? strerror(err) : "a write failed");
+    }
     return ERR_OK;
 }
 

@@ -518,8 +518,7 @@ int cmd_run(int argc, char **argv)
         cli_analyze_opts ao = {.at = -1.0, .plots = s.analysis.plots, .quiet = cli_quiet};
         err_t ea = {0};
         if (cli_analyze_dir(out, &ao, &ea)) {
-            cli_print_error(&ea);
-            rc = ea.code;
+            rc = ea.code; /* printed at the end */
             e = ea;
         }
     }
@@ -530,9 +529,15 @@ int cmd_run(int argc, char **argv)
         render_error re = {0};
         progress_update("frames", 0, 1, "drawing and writing the queued frames");
         progress_clear();
-        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed)
-            fprintf(stderr, "rupert: warning: frames incomplete: %s\n", sc.failed ? sc.msg : re.msg);
-        else {
+        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed) {
+            /* A renderer failure costs the frames, never the run; a full disk fails it. */
+            err_t ef = {0};
+            err_set(&ef, ERR_IO, "frames incomplete: %s", sc.failed ? sc.msg : re.msg);
+            if (outfile_disk_check(out, &ef) == ERR_DISK_FULL && rc == ERR_OK)
+                rc = ef.code, e = ef;
+            else
+                fprintf(stderr, "rupert: warning: %s\n", ef.msg);
+        } else {
             double n = ss.frames ? ss.frames : 1;
             cli_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
                     "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames and "
@@ -559,6 +564,7 @@ int cmd_run(int argc, char **argv)
     run_result_free(&r);
     free(yaml);
     if (rc) {
+        rc = outfile_disk_check(out, &e);
         cli_print_error(&e);
         return err_exit_status(rc);
     }

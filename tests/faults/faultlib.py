@@ -371,7 +371,10 @@ class Suite:
             elif sm.get("interrupted") is not interrupted:
                 problems.append("summary.json says interrupted: %s, expected %s" % (sm.get("interrupted"), interrupted))
         if expect:
-            problems += expect(r, out)
+            try:
+                problems += expect(r, out)
+            except Exception as ex:  # noqa: BLE001 - a check that cannot read the files fails
+                problems.append("the case's own check failed: %s: %s" % (type(ex).__name__, ex))
         ok = not problems
         self.valid += ok
         print("%s: %s (%r, %d files)" % ("ok  " if ok else "FAIL", what, r, nfiles))
