@@ -17,7 +17,7 @@ typedef struct derived_t {
     double kn, kt;        /* bond stiffnesses per unit mass, 1/s^2 */
     double omega_max;     /* highest angular frequency of the network, rad/s */
     double dt;            /* time step dynamics.dt_factor a / c_r, s */
-    double dt_max;        /* Verlet limit 2 / omega_max, s */
+    double dt_max;        /* damped Verlet limit 4 / (zeta + sqrt(zeta^2 + 4 omega_max^2)), s */
     double dt_factor_max; /* the same as a dt_factor: dt_max c_r / a */
     double tn_per_step;   /* normalised time per step, 2 dt c_r / L */
     int64_t steps;        /* steps to dynamics.t_end: ceil(t_end / tn_per_step) */
@@ -37,8 +37,10 @@ err_code derive_scene(const scene_t *s, derived_t *d, err_t *e);
 /* The same from material constants already derived from s->material (no failure). */
 void derive_from(const scene_t *s, const material_props *mp, derived_t *d);
 
-/* ERR_DT_UNSTABLE, naming dynamics.dt_factor and the limit, when dt >= dt_max (Verlet is
- * stable for dt < 2 / omega_max, docs/model.md §6). */
+/* ERR_DT_UNSTABLE, naming dynamics.dt_factor (or dynamics.zeta, when the damping alone
+ * breaks the limit) and the limit, when dt >= dt_max (damped Verlet is stable for
+ * dt < 4 / (zeta + sqrt(zeta^2 + 4 omega_max^2)), docs/model.md §6).  The scene file's line is
+ * not known here: scene validation gives it. */
 err_code derive_check_dt(const scene_t *s, const derived_t *d, err_t *e);
 
 #endif

@@ -135,3 +135,12 @@ double material_omega_max(double kn, double kt)
     }
     return sqrt(best);
 }
+
+double material_dt_max(double omega_max, double zeta)
+{
+    /* The mode's recurrence lambda^2 - (2 - w^2 - z) lambda + (1 - z) = 0, w = omega dt,
+     * z = zeta dt, has both roots inside the unit circle (Jury's conditions) exactly when
+     * 0 < z < 2 and w^2 + 2 z < 4; the second implies the first, and gives the root of
+     * omega^2 dt^2 + 2 zeta dt - 4 = 0 as the limit, written without cancellation. */
+    return 4.0 / (zeta + sqrt(zeta * zeta + 4.0 * omega_max * omega_max));
+}

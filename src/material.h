@@ -42,4 +42,10 @@ void material_bond_stiffness(const material_props *p, double a, double *kn, doub
  * dt_max = 2 / omega_max.  See docs/model.md §6 for the dispersion relation. */
 double material_omega_max(double kn, double kt);
 
+/* The stability limit of the damped Verlet update (docs/model.md §6)
+ * u_(n+1) = 2 u_n - u_(n-1) + dt^2 (-omega^2 u_n - zeta (u_n - u_(n-1)) / dt)
+ * for every mode up to omega_max (rad/s) with damping zeta (1/s):
+ * dt_max = 4 / (zeta + sqrt(zeta^2 + 4 omega_max^2)), 2 / omega_max when zeta = 0. */
+double material_dt_max(double omega_max, double zeta);
+
 #endif

@@ -253,6 +253,23 @@ static err_code ev_snapshot(dyn *d, err_t *e) { return write_snapshot(d, e); }
 
 static err_code ev_frame(dyn *d, err_t *e) { return emit_frame(d, e); }
 
+err_code run_check_energy(const series_rec *rec, double scale, double *rel, err_t *e)
+{
+    *rel = fabs(rec->residual) / scale;
+    if (!isfinite(rec->K) || !isfinite(rec->V) || !isfinite(rec->residual) || !isfinite(*rel)) {
+        *rel = 0;
+        return err_set(e, ERR_NONFINITE, "the state became non-finite at step %lld (2 t c_r / L = %.4f): "
+                       "K = %g, V = %g J/m", (long long)rec->step, rec->tn, rec->K, rec->V);
+    }
+    if (*rel > RUN_BUDGET_MAX)
+        return err_set(e, ERR_NONFINITE,
+                       "the energy budget residual reached %.3g of the energy scale at step %lld "
+                       "(2 t c_r / L = %.4f), beyond the bound %g: the integration has lost the energy "
+                       "balance (round-off keeps it near 1e-13); the outputs hold the states up to it",
+                       *rel, (long long)rec->step, rec->tn, RUN_BUDGET_MAX);
+    return ERR_OK;
+}
+
 /* The energy record of the step just taken (the step computed it because this event was
  * due): the budget residual, the non-finite check, a row of /series. */
 static err_code ev_series(dyn *d, err_t *e)
@@ -264,12 +281,12 @@ static err_code ev_series(dyn *d, err_t *e)
         d->have_V0 = true;
     }
     double scale = r->U0 > 0 ? r->U0 : (fabs(d->V0) + fabs(rec->W_drive) > 0 ? fabs(d->V0) + fabs(rec->W_drive) : 1.0);
-    double rel = fabs(rec->residual) / scale;
-    if (!isfinite(rec->K) || !isfinite(rec->V))
-        return err_set(e, ERR_NONFINITE, "the state became non-finite at step %lld (2 t c_r / L = %.4f)",
-                       (long long)(d->st.step - 1), rec->tn);
+    double rel = 0;
+    err_code bad = run_check_energy(rec, scale, &rel, e);
     if (rel > r->budget_residual)
         r->budget_residual = rel;
+    if (bad)
+        return bad;
     d->sbuf[d->nsbuf++] = *rec;
     if (d->nsbuf == 64) {
         err_code rc = snap_append_series(d->f, d->sbuf, d->nsbuf, e);

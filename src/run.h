@@ -65,6 +65,16 @@ enum {
  * summary.json does not count. */
 const char *run_event_name(int k);
 
+/* The largest energy budget residual (|residual| over the energy scale: U0 with prestress)
+ * a run may reach.  Round-off keeps it near 1e-13 (docs/energy.md); past the bound the
+ * fields are no longer a solution of the model, and the run fails as NONFINITE. */
+#define RUN_BUDGET_MAX 1e-6
+
+/* The checks of one energy record: ERR_NONFINITE when an energy is not finite or the budget
+ * residual over scale passes RUN_BUDGET_MAX; *rel gets |residual| / scale (0 when not
+ * finite). */
+err_code run_check_energy(const series_rec *rec, double scale, double *rel, err_t *e);
+
 /* Stage counts of the whole run, stage name to number of times it ran. */
 typedef struct run_counts {
     step_counts step;
