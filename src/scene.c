@@ -13,6 +13,7 @@
 #include <unistd.h>
 #include <yaml.h>
 
+#include "derive.h"
 #include "lattice.h" /* LATTICE_BYTES_PER_NODE */
 
 /* Bounds that keep a hostile or mistaken file from costing more than it is worth. */
@@ -244,11 +245,33 @@ static err_code parse_node(pctx *c, yaml_event_t *ev, int depth, const char *pat
                           "nesting deeper than %d levels; expected a scene's flat sections",
                           MAX_DEPTH);
     }
+    /* Tags: the core schema's own are honoured (!!str makes a string of 0.02), any other
+     * would be silently ignored, so it is refused. */
+    const char *tag = ev->type == YAML_SCALAR_EVENT           ? (const char *)ev->data.scalar.tag
+                      : ev->type == YAML_SEQUENCE_START_EVENT ? (const char *)ev->data.sequence_start.tag
+                      : ev->type == YAML_MAPPING_START_EVENT  ? (const char *)ev->data.mapping_start.tag
+                                                              : NULL;
+    static const char *const core_tags[] = {"tag:yaml.org,2002:str", "tag:yaml.org,2002:int",
+                                            "tag:yaml.org,2002:float", "tag:yaml.org,2002:bool",
+                                            "tag:yaml.org,2002:null", "tag:yaml.org,2002:seq",
+                                            "tag:yaml.org,2002:map", NULL};
+    bool tag_ok = !tag || !strcmp(tag, "!");
+    for (int k = 0; !tag_ok && core_tags[k]; k++)
+        tag_ok = !strcmp(tag, core_tags[k]);
+    if (!tag_ok) {
+        char t[64];
+        snprintf(t, sizeof t, "%s", tag);
+        yaml_event_delete(ev);
+        return err_set_at(L->e, ERR_SCENE_TYPE, c->file, line, path,
+                          "unknown tag '%s'; expected no tag, or one of YAML's core tags (!!str, !!int, "
+                          "!!float, !!bool, !!null)", t);
+    }
+    bool str_tag = tag && !strcmp(tag, "tag:yaml.org,2002:str");
     switch (ev->type) {
     case YAML_SCALAR_EVENT: {
         const char *t = (const char *)ev->data.scalar.value;
         size_t len = ev->data.scalar.length;
-        bool plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
+        bool plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE && !str_tag;
         n = new_node(L, plain && is_null_word(t, len) ? N_NULL : N_SCALAR, c->file, line);
         if (n && n->kind == N_SCALAR) {
             n->text = astrndup(&L->A, t, len);
@@ -461,8 +484,10 @@ static const keydef keys[] = {
     {K("prestress.width", T_DOUBLE, prestress.width), .lo = 0, .hi = INF, .flags = F_HI_OPEN,
      .unit = "m", .def = "0", .shown = "`plate.size / 20`", .note = " (0: the default)",
      .meaning = "width of the `erfc` profile"},
-    {K("static.tol", T_DOUBLE, statics.tol), .lo = 0, .hi = 1, .flags = F_LO_OPEN | F_HI_OPEN,
-     .unit = "-", .def = "1e-10", .meaning = "relative residual at which the solve stops"},
+    {K("static.tol", T_DOUBLE, statics.tol), .lo = 1e-14, .hi = 1, .flags = F_HI_OPEN,
+     .unit = "-", .def = "1e-10",
+     .note = "; double precision reaches about 1e-13 (the rounding of the residual itself)",
+     .meaning = "relative residual at which the solve stops"},
     {K("static.max_iter", T_INT, statics.max_iter), .lo = 1, .hi = 1e9, .unit = "-", .def = "20000",
      .meaning = "iteration cap"},
     {K("static.solver", T_ENUM, statics.solver), .words = w_solver, .unit = "-", .def = "pcg-mg",
@@ -499,7 +524,7 @@ static const keydef keys[] = {
     {K("fracture.seed", T_U64, fracture.seed), .unit = "-", .def = "1",
      .meaning = "seed of that scatter"},
     {K("dynamics.dt_factor", T_DOUBLE, dynamics.dt_factor), .lo = 0, .hi = 1, .flags = F_LO_OPEN,
-     .unit = "-", .def = "0.45", .note = "; the stage also refuses a `dt` beyond the Verlet limit",
+     .unit = "-", .def = "0.45", .note = "; a `dt` at or beyond the damped Verlet limit is refused (`DT_UNSTABLE`)",
      .meaning = "`dt = dt_factor a / c_r`"},
     {K("dynamics.zeta", T_DOUBLE, dynamics.zeta), .lo = 0, .hi = 1000, .unit = "`2 c_r / L`",
      .def = "0.1", .meaning = "damping coefficient"},
@@ -515,9 +540,9 @@ static const keydef keys[] = {
      .meaning = "listed snapshot times (times after `t_end` are never reached)"},
     {K("output.static_h5", T_BOOL, output.fields_static), .unit = "-", .def = "true",
      .meaning = "write `static.h5`"},
-    {K("render.width", T_INT, render.width), .lo = 16, .hi = 16384, .flags = F_EVEN,
+    {K("render.width", T_INT, render.width), .lo = 16, .hi = 8192, .flags = F_EVEN, /* render_create's limit */
      .unit = "pixels", .def = "1280", .meaning = "frame width"},
-    {K("render.height", T_INT, render.height), .lo = 16, .hi = 16384, .flags = F_EVEN,
+    {K("render.height", T_INT, render.height), .lo = 16, .hi = 8192, .flags = F_EVEN,
      .unit = "pixels", .def = "720", .meaning = "frame height"},
     {K("render.fps", T_DOUBLE, render.fps), .lo = 0, .hi = 1000, .flags = F_LO_OPEN,
      .unit = "frames/s", .def = "10", .meaning = "movie frame rate: the 81 frames of case 2 last 8.1 s"},
@@ -1102,11 +1127,12 @@ static err_code walk_section(walk *w, int si, const node *v, const char *path)
         return v->kind == N_MAP ? walk_map(w, v, path) : ERR_OK;
     }
     if (on && v->kind == N_SCALAR && !v->quoted) {
-        if (lower_eq(v->text, "false") || lower_eq(v->text, "off")) {
+        /* The same words as a boolean key takes. */
+        if (lower_eq(v->text, "false") || lower_eq(v->text, "off") || lower_eq(v->text, "no")) {
             *on = false;
             return ERR_OK;
         }
-        if (lower_eq(v->text, "true") || lower_eq(v->text, "on")) {
+        if (lower_eq(v->text, "true") || lower_eq(v->text, "on") || lower_eq(v->text, "yes")) {
             *on = true;
             return ERR_OK;
         }
@@ -1193,6 +1219,29 @@ static bool in_range(const keydef *k, double v)
     return true;
 }
 
+/* Whether t is well-formed UTF-8 (no overlong forms, surrogates or code points past
+ * U+10FFFF), as YAML requires of scene.yaml. */
+static bool utf8_valid(const char *t)
+{
+    const unsigned char *p = (const unsigned char *)t;
+    while (*p) {
+        unsigned c = *p++;
+        int more = c < 0x80 ? 0 : (c & 0xE0) == 0xC0 ? 1 : (c & 0xF0) == 0xE0 ? 2 : (c & 0xF8) == 0xF0 ? 3 : -1;
+        if (more < 0)
+            return false;
+        unsigned cp = more == 0 ? c : more == 1 ? (c & 0x1F) : more == 2 ? (c & 0x0F) : (c & 0x07);
+        for (int k = 0; k < more; k++) {
+            if ((*p & 0xC0) != 0x80)
+                return false;
+            cp = cp << 6 | (*p++ & 0x3F);
+        }
+        static const unsigned least[4] = {0, 0x80, 0x800, 0x10000};
+        if (cp < least[more] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+            return false;
+    }
+    return true;
+}
+
 static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
 {
     for (int i = 0; i < NKEYS; i++) {
@@ -1249,6 +1298,10 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
                 n++;
             if (v < 0 || v >= n)
                 return fail(w, s, e, ERR_SCENE_CHOICE, k->path, "value %d is not a known choice", v);
+        } else if (k->type == T_STRING && !utf8_valid(f)) {
+            return fail(w, s, e, ERR_SCENE_TYPE, k->path,
+                        "the text is not valid UTF-8, which scene.yaml could not be read back from; "
+                        "expected UTF-8 text");
         } else if (k->type == T_WORD) {
             bool ok = false;
             for (int j = 0; k->words[j]; j++)
@@ -1295,7 +1348,44 @@ static err_code validate(const walk *w, const scene_t *s, err_t *e)
                     "a = %g m on a %g m plate makes about %.3g nodes, %.3g GB at %d bytes per "
                     "node, but the machine has %.3g GB; expected a >= %.3g m",
                     a, L, nodes, need / 1e9, LATTICE_BYTES_PER_NODE, have / 1e9,
-                    a * sqrt(need / have));
+                    sqrt(area * LATTICE_BYTES_PER_NODE / (LATTICE_SIN60 * have)));
+
+    {
+        /* Every derived constant finite and non-zero: an E of 1e308 overflows c_l^2 (and
+         * writes inf), one of 1e-300 makes the wave speeds vanish. */
+        derived_t d;
+        derive_from(s, &mp, &d);
+        double v[] = {mp.lambda, mp.mu, mp.kappa, mp.cl, mp.cs, mp.cr, d.kn, d.rho_cr2, d.omega_max,
+                      mp.cl * mp.cl * s->material.rho};
+        double ratio = s->material.E / s->material.rho;
+        bool ok = ratio >= 1e-100 && ratio <= 1e100;
+        for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
+            ok = ok && isfinite(v[k]);
+        ok = ok && isnormal(mp.cr) && isnormal(d.kn) && isnormal(d.omega_max) && isnormal(1.0 / d.omega_max);
+        if (!ok)
+            return fail(w, s, e, ERR_SCENE_RANGE, "material.E",
+                        "E = %g Pa with rho = %g kg/m^3 and a = %g m gives derived constants beyond "
+                        "double precision (c_l = %g m/s, k_n = %g 1/s^2, rho c_r^2 = %g Pa); expected E / rho "
+                        "between 1e-100 and 1e100 m^2/s^2 (glass: 2.8e7)",
+                        s->material.E, s->material.rho, a, mp.cl, d.kn, d.rho_cr2);
+        if (s->dynamics.on && s->output.dt_snap > 0 && s->output.dt_snap < d.tn_per_step)
+            return fail(w, s, e, ERR_SCENE_RANGE, "output.snapshot_every",
+                        "a snapshot every %g (2 t c_r / L) is more than one per time step of %.6g; "
+                        "expected snapshot_every >= %.6g, or 0 for none",
+                        s->output.dt_snap, d.tn_per_step, d.tn_per_step);
+    }
+
+    if (s->dynamics.on) {
+        /* The time step against the damped Verlet limit (docs/model.md §6), here so that the
+         * refusal names the scene's line and comes before any work. */
+        derived_t d;
+        derive_from(s, &mp, &d);
+        err_t de = {0};
+        if ((rc = derive_check_dt(s, &d, &de))) {
+            loc l = where(w, s, de.key);
+            return err_set_at(e, rc, l.file, l.line, de.key, "%s", de.msg);
+        }
+    }
 
     if (s->impact.on) {
         double D = s->impact.hole_diameter;
@@ -1328,8 +1418,11 @@ err_code scene_validate(const scene_t *s, err_t *e) { return validate(NULL, s, e
 
 static err_code read_text(loader *L, const char *path, char **text, size_t *len, int *err_no)
 {
-    FILE *f = fopen(path, "rb");
     struct stat st;
+    /* Before opening: opening a FIFO waits for a writer, forever. */
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+        return *err_no = EINVAL, ERR_SCENE_IO;
+    FILE *f = fopen(path, "rb");
     if (!f)
         return *err_no = errno, ERR_SCENE_IO;
     if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > MAX_FILE_BYTES) {
@@ -1492,7 +1585,7 @@ static err_code load_base(loader *L, node *root, node *b, const char *file, chai
     if (rc)
         return err_set_at(e, ERR_SCENE_IO, b->file, b->line, "base",
                           "cannot read base scene '%s' (%s); expected a YAML file under %d bytes",
-                          path, strerror(en), MAX_FILE_BYTES);
+                          path, en == EINVAL ? "not a regular file" : strerror(en), MAX_FILE_BYTES);
     ch->real[ch->n++] = real;
     node *base;
     rc = load_tree(L, text, len, path, ch, &base);
@@ -1609,8 +1702,8 @@ static err_code apply_set(loader *L, node *root, const char *arg, int index)
         *dot = '\0';
         node *c = child(cur, part);
         bool is_switch = c && c->kind == N_SCALAR && !c->quoted &&
-                         (lower_eq(c->text, "false") || lower_eq(c->text, "off") ||
-                          lower_eq(c->text, "true") || lower_eq(c->text, "on"));
+                         (lower_eq(c->text, "false") || lower_eq(c->text, "off") || lower_eq(c->text, "no") ||
+                          lower_eq(c->text, "true") || lower_eq(c->text, "on") || lower_eq(c->text, "yes"));
         if (!c || c->kind == N_NULL || is_switch) {
             node *m = new_node(L, N_MAP, "--set", index);
             if (!m)
@@ -1808,7 +1901,7 @@ err_code scene_load(scene_t *s, const char *path, const char *const *sets, int n
     else if (rc)
         rc = err_set_at(e, ERR_SCENE_IO, path, 0, "",
                         "cannot read the scene (%s); expected a YAML file under %d bytes",
-                        strerror(en), MAX_FILE_BYTES);
+                        en == EINVAL ? "not a regular file" : strerror(en), MAX_FILE_BYTES);
     else
         rc = load_core(s, &L, text, len, path, sets, nsets, e);
     afree(&L.A);

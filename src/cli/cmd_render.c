@@ -352,7 +352,8 @@ int cmd_render(int argc, char **argv)
                 return 2;
             }
         } else if (!strcmp(s, "--window") && more) {
-            if (!cli_parse_list(argv[++i], window, 4) || window[2] <= window[0] || window[3] <= window[1]) {
+            if (!cli_parse_list(argv[++i], window, 4) || !isfinite(window[0]) || !isfinite(window[1]) ||
+                !isfinite(window[2]) || !isfinite(window[3]) || !(window[2] > window[0]) || !(window[3] > window[1])) {
                 fprintf(stderr, "rupert: error: --window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')\n", argv[i]);
                 return 2;
             }
@@ -400,6 +401,24 @@ int cmd_render(int argc, char **argv)
         if (access(h5, R_OK) != 0) {
             fprintf(stderr, "rupert: error: %s holds neither run.h5 nor static.h5: not a run folder\n", dir);
             return 2;
+        }
+    }
+    if (have_window) {
+        /* A window that misses the plate draws blank frames: refused before any. */
+        scene_t ws;
+        err_t we = {0};
+        if (snap_read_scene(h5, &ws, &we) == ERR_OK) {
+            double R = ws.plate.size / 2, nx = fmin(fmax(0.0, window[0]), window[2]),
+                   ny = fmin(fmax(0.0, window[1]), window[3]);
+            bool hits = ws.plate.shape == PLATE_DISK ? nx * nx + ny * ny < R * R
+                                                     : window[0] < R && window[2] > -R && window[1] < R && window[3] > -R;
+            if (!hits) {
+                fprintf(stderr, "rupert: error: --window %g,%g,%g,%g lies outside the plate (%s of %g m about the "
+                        "centre); expected a window that overlaps it, in m from the plate centre\n",
+                        window[0], window[1], window[2], window[3],
+                        ws.plate.shape == PLATE_DISK ? "a disk" : "a square", ws.plate.size);
+                return 2;
+            }
         }
     }
     snprintf(odir, sizeof odir, "%s", out ? out : dir);

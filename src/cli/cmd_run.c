@@ -108,8 +108,11 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             }
             a->sets[a->nsets++] = argv[++i];
         } else if (!strncmp(s, "--set=", 6)) {
-            if (a->nsets < MAX_SETS)
-                a->sets[a->nsets++] = s + 6;
+            if (a->nsets == MAX_SETS) {
+                fprintf(stderr, "rupert: error: at most %d --set options\n", MAX_SETS);
+                return 2;
+            }
+            a->sets[a->nsets++] = s + 6;
         } else if (is_run && !strcmp(s, "--out") && more) {
             a->out = argv[++i];
         } else if (is_run && !strcmp(s, "--threads") && more) {
@@ -613,7 +616,8 @@ int cmd_check(int argc, char **argv)
         printf("  E_prime_Pa: %.6g\n  toughness_C: %.6g\n", t.E_prime, t.C);
     }
     if (s.dynamics.on) {
-        printf("  dt_s: %.6g\n  dt_max_s: %.6g   # Verlet limit 2/omega_max\n  dt_factor_max: %.6f\n", d.dt,
+        printf("  dt_s: %.6g\n  dt_max_s: %.6g   # damped Verlet limit 4/(zeta + sqrt(zeta^2 + 4 omega_max^2))\n"
+               "  dt_factor_max: %.9g\n", d.dt,
                d.dt_max, d.dt_factor_max);
         printf("  steps: %lld\n  zeta_per_s: %.6g\n", (long long)d.steps, d.zeta_per_s);
         if (derive_check_dt(&s, &d, &e)) {
