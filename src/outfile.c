@@ -30,7 +30,9 @@ err_code outfile_close(FILE *f, const char *path, err_t *e)
     bool closed = fclose(f) == 0; /* flushes the rest, which fails again on a full disk */
     if (failed || !closed) {
         int err = errno;
-        unlink(path);
+        struct stat sb;
+        if (stat(path, &sb) == 0 && S_ISREG(sb.st_mode))
+            unlink(path); /* a file cut short, never a device such as /dev/full */
         if (err == ENOSPC || err == EDQUOT) {
             char what[1200];
             snprintf(what, sizeof what, "%s could not be written, and is not left cut short", path);

@@ -41,8 +41,9 @@ int main(void)
             continue;
         fill(f, sizes[k]);
         err_code rc = outfile_close(f, "/dev/full", &e);
-        t_check(rc == ERR_IO && e.code == ERR_IO && strstr(e.msg, "/dev/full") && strstr(e.msg, "space"),
-                "a write that fails on a full disk is an ERR_IO naming the file and the reason",
+        t_check(rc == ERR_DISK_FULL && e.code == ERR_DISK_FULL && strstr(e.msg, "/dev/full") &&
+                    strstr(e.msg, "is full"),
+                "a write that fails on a full disk is an ERR_DISK_FULL naming the file and the disk",
                 "%zu bytes: %s", sizes[k], e.msg);
     }
     t_check(outfile_close(NULL, "none", &e) == ERR_OK, "closing no file is no error", " ");
