@@ -27,6 +27,8 @@
     X(EPS_B_TOO_LOW, 2, "breaking strain at or below the static bond strain")      \
     X(DT_UNSTABLE, 2, "time step beyond the Verlet stability limit")               \
     X(OUTPUT_EXISTS, 2, "output folder exists and is not empty")                   \
+    X(OUTPUT_FOREIGN, 2, "output folder holds files no rupert run wrote")          \
+    X(OUTPUT_BUSY, 2, "another run holds the output folder")                      \
     X(RESTART, 2, "bad restart point")                                             \
     X(NOMEM, 1, "out of memory")                                                   \
     X(IO, 1, "file input/output failed")                                           \

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "cli/outdir.h"
 #include "plot.h"
 
 static const char help[] =
@@ -74,10 +75,11 @@ int main(int argc, char **argv)
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(argv[1], cmds[k].name)) {
             int status = cmds[k].fn(argc - 1, argv + 1);
+            outdir_track_end(); /* what analyze or render added to run folders, in their manifests */
             plot_shutdown(); /* cairo's and fontconfig's caches: nothing left for leak checkers */
             return status;
         }
-    fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, render, bench; see rupert --help)\n",
+    fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, render, bench, sweep, paper; see rupert --help)\n",
             argv[1]);
     return 2;
 }

@@ -560,6 +560,8 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
             goto done;
         }
     }
+    if (o->hooks.outputs && (rc = o->hooks.outputs(o->hooks.ctx, s, e)))
+        goto done;
     if (s->output.fields_static) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);

@@ -33,6 +33,10 @@ typedef struct run_hooks {
      * steps on one thread fewer (at least one), leaving a core to the frames; results do
      * not depend on the thread count. */
     bool (*frame_behind)(void *ctx);
+    /* Called once, after the static stage and its checks and before the first file is
+     * written into out_dir (may be NULL): a run refused before it leaves the folder as it
+     * was. */
+    err_code (*outputs)(void *ctx, const scene_t *s, err_t *e);
     /* Progress: called about every half second and at the end (may be NULL). */
     void (*progress)(void *ctx, const char *stage, int64_t done, int64_t total, double tn,
                      int64_t broken);

@@ -114,7 +114,11 @@ int main(int argc, char **argv)
             "fracture: false under an inherited analysis runs to the end: one fragment, exit 0",
             "status %d: %.300s", st, out);
     st = sh(out, sizeof out, "%s frobnicate", rupert);
-    t_check(st == 2 && strstr(out, "unknown command"), "an unknown command exits 2 and says so", "status %d", st);
+    t_check(st == 2 && strstr(out, "unknown command") && strstr(out, "sweep") && strstr(out, "paper"),
+            "an unknown command exits 2 and says so, listing every command", "status %d: %s", st, out);
+    st = sh(out, sizeof out, "%s analyze %s/no-such-run", rupert, tmp);
+    int st3 = sh(out, sizeof out, "%s render %s/no-such-run", rupert, tmp);
+    t_check(st == 2 && st3 == 2, "analyze and render of a missing folder both exit 2", "analyze %d, render %d", st, st3);
     st = sh(out, sizeof out, "%s run %s --threads zero", rupert, coarse);
     t_check(st == 2 && strstr(out, "--threads"), "a malformed option value exits 2 naming the option", "status %d", st);
 

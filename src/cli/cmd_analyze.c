@@ -9,6 +9,7 @@
 #include "analysis.h"
 #include "cli.h"
 #include "figures.h"
+#include "outdir.h"
 
 static const char help[] =
     "usage: rupert analyze RUN_DIR [RUN_DIR...] [options]\n"
@@ -151,7 +152,7 @@ int cmd_analyze(int argc, char **argv)
     int done = 0;
     err_code rc = ins && as ? ERR_OK : err_set(&e, ERR_NOMEM, "cannot allocate %d runs", nd);
     for (; done < nd && !rc; done++)
-        if ((rc = analyze_one(dirs[done], &o, &ins[done], &as[done], &e)))
+        if ((rc = outdir_track(dirs[done], &e)) || (rc = analyze_one(dirs[done], &o, &ins[done], &as[done], &e)))
             break;
     if (!rc && nd > 1) {
         const analysis_t **ra = malloc((size_t)nd * sizeof *ra);

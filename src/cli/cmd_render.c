@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "derive.h"
 #include "fragment.h"
+#include "outdir.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
@@ -436,7 +437,9 @@ int cmd_render(int argc, char **argv)
         cli_print_error(&e);
         return 2;
     }
-    err_code rc = cli_render_panels(dir, gl, &e);
+    err_code rc = outdir_track(dir, &e); /* the panels, and the frames when they go under it */
+    if (!rc)
+        rc = cli_render_panels(dir, gl, &e);
     if (rc) {
         cli_print_error(&e);
         return err_exit_status(rc);

@@ -1,8 +1,6 @@
 /* cmd_run.c: `rupert run` and `rupert check`. */
 #define _XOPEN_SOURCE 700
-#include <dirent.h>
 #include <errno.h>
-#include <ftw.h>
 #include <libgen.h>
 #include <math.h>
 #include <omp.h>
@@ -18,6 +16,7 @@
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
+#include "outdir.h"
 #include "outfile.h"
 #include "progress.h"
 #include "render.h"
@@ -66,7 +65,10 @@ static const char run_help[] =
     "options:\n"
     "  --set KEY=VALUE    override a scene value (repeatable), e.g. --set lattice.a=2e-4\n"
     "  --out DIR          output folder (default outputs/<scene name>/)\n"
-    "  --force            replace an existing output folder of an earlier run\n"
+    "  --force            replace an earlier run in the output folder: removes what its\n"
+    "                     manifest (.rupert-manifest) lists, and nothing else; refuses a\n"
+    "                     folder holding other files, the working folder, and a folder\n"
+    "                     that holds the scene\n"
     "  --threads N        OpenMP threads (results are identical for any N)\n"
     "  --stage static     stop after the static stage\n"
     "  --no-cache         do not use or fill the static-solution cache (outputs/.cache)\n"
@@ -76,8 +78,11 @@ static const char run_help[] =
     "  --quiet            no progress bar or log\n"
     "\n"
     "writes: summary.json, scene.yaml (resolved), static.h5, run.h5, frames/, movie.mp4,\n"
-    "analysis/ (when the scene has an analysis section).  Exit status: 0 done, 2 bad input,\n"
-    "1 failure at run time (outputs keep everything computed up to it).\n"
+    "analysis/ (when the scene has an analysis section), and .rupert-manifest, the list of\n"
+    "all it wrote.  The folder must be absent or empty (or hold an earlier run, with --force);\n"
+    "while the run writes, it holds the folder's lock (.rupert-lock), and a second run into\n"
+    "it is refused at once.  Exit status: 0 done, 2 bad input (nothing written), 1 failure\n"
+    "at run time (outputs keep everything computed up to it).\n"
     "\n"
     "Frames are drawn and written on threads of their own, from copies of the state that\n"
     "wait in memory (up to render.queue_mb, 1024 MB by default); past half of it the run\n"
@@ -161,48 +166,6 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
     return 0;
 }
 
-static int rm_entry(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
-{
-    (void)sb, (void)flag, (void)ftw;
-    return remove(p);
-}
-
-/* An output folder is ours to replace only when it holds a previous run. */
-static err_code prepare_out(const char *dir, bool force, err_t *e)
-{
-    struct stat sb;
-    if (stat(dir, &sb) == 0) {
-        if (!S_ISDIR(sb.st_mode))
-            return err_set(e, ERR_OUTPUT_EXISTS, "%s exists and is not a folder", dir);
-        char probe[1100];
-        bool empty = true, ours = false;
-        static const char *marks[] = {"summary.json", "static.h5", "run.h5", "scene.yaml"};
-        for (int k = 0; k < 4; k++) {
-            snprintf(probe, sizeof probe, "%s/%s", dir, marks[k]);
-            if (access(probe, F_OK) == 0)
-                ours = true, empty = false;
-        }
-        if (empty) {
-            DIR *dp = opendir(dir);
-            struct dirent *de;
-            while (dp && (de = readdir(dp)))
-                if (strcmp(de->d_name, ".") && strcmp(de->d_name, ".."))
-                    empty = false;
-            if (dp)
-                closedir(dp);
-        }
-        if (!empty && !force)
-            return err_set(e, ERR_OUTPUT_EXISTS, "output folder %s holds an earlier run; it is not overwritten", dir);
-        if (!empty && force) {
-            if (!ours)
-                return err_set(e, ERR_OUTPUT_EXISTS, "%s does not look like a rupert run folder; not removed", dir);
-            if (nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
-                return err_set(e, ERR_IO, "cannot clear %s: %s", dir, strerror(errno));
-        }
-    }
-    return cli_mkdirs(dir, e);
-}
-
 static int load_scene(const run_args *a, scene_t *s)
 {
     err_t e = {0};
@@ -240,6 +203,17 @@ typedef struct stream_ctx {
     bool failed;
     char msg[512];
 } stream_ctx;
+
+/* Everything a run's hooks need: the frames, the output folder and what goes into it. */
+typedef struct run_ctx {
+    stream_ctx sc;
+    bool frames;        /* frames were started */
+    bool want_frames;   /* the scene and the options ask for them */
+    render_backend backend;
+    outdir od;
+    const char *out;
+    const char *yaml;
+} run_ctx;
 
 /* Submits a frame of the buffers, with the field, breaking bonds and broken-bond count given. */
 static void submit(stream_ctx *c, const float *values, const render_segment *breaking,
@@ -329,7 +303,7 @@ static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *str
 
 static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
 {
-    stream_ctx *c = ctx;
+    stream_ctx *c = &((run_ctx *)ctx)->sc;
     if (c->failed)
         return ERR_OK;
     /* The frame grid comes from the run's own lattice, at its first frame. */
@@ -359,12 +333,17 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
  * engine's idle gaps and at the end of the run. */
 static bool on_frame_behind(void *ctx)
 {
-    const stream_ctx *c = ctx;
+    const stream_ctx *c = &((const run_ctx *)ctx)->sc;
     return !c->failed && render_stream_behind(c->rs);
 }
 
 static void on_progress(void *ctx, const char *stage, int64_t done, int64_t total, double tn, int64_t broken)
 {
+    run_ctx *c = ctx;
+    err_t ignore = {0};
+    outdir_note(&c->od, false, &ignore); /* a killed run leaves a manifest of nearly all it wrote */
+    if (cli_quiet)
+        return;
     char extra[128];
     if (!strcmp(stage, "static"))
         snprintf(extra, sizeof extra, "solving equilibrium");
@@ -372,6 +351,73 @@ static void on_progress(void *ctx, const char *stage, int64_t done, int64_t tota
         snprintf(extra, sizeof extra, "step %lld/%lld  2tc_r/L %.3f  broken %lld", (long long)done,
                  (long long)total, tn, (long long)broken);
     progress_update(stage, done, total, extra);
+}
+
+/* Starts the frame stream into OUT/frames and OUT/movie.mp4; false (with a warning) when the
+ * renderer does not start, which costs the frames and never the run. */
+static bool start_frames(run_ctx *c, const scene_t *s, err_t *e)
+{
+    stream_ctx *sc = &c->sc;
+    sc->s = s;
+    sc->pooling = frames_range_pooled(s);
+    derived_t der;
+    if (derive_scene(s, &der, e))
+        return false;
+    sc->rho_cr2 = der.rho_cr2;
+    sc->cl = der.mp.cl, sc->cs = der.mp.cs, sc->cr = der.mp.cr;
+    size_t len = strlen(c->out) + 32;
+    char *pat = malloc(len), *mp4 = malloc(len);
+    bool ok = pat && mp4;
+    if (ok) {
+        snprintf(pat, len, "%s/frames", c->out);
+        ok = cli_mkdirs(pat, e) == ERR_OK;
+    }
+    if (ok) {
+        snprintf(pat, len, "%s/frames/frame_%%05d.png", c->out);
+        snprintf(mp4, len, "%s/movie.mp4", c->out);
+        render_stream_options so = {.render = {.width = s->render.width, .height = s->render.height,
+                                               .backend = c->backend},
+                                    .png_pattern = s->render.png ? pat : NULL,
+                                    .mp4_path = s->render.mp4 ? mp4 : NULL,
+                                    .fps = (int)lround(s->render.fps), .crf = s->render.crf,
+                                    .preset = s->render.preset, .queue_mb = s->render.queue_mb,
+                                    .stop = &stop_flag};
+        render_error re = {0};
+        if (render_stream_start(&sc->rs, &so, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: warning: no frames: the renderer did not start: %s\n", re.msg);
+            ok = false;
+        }
+    }
+    free(pat), free(mp4);
+    return ok; /* the frame grid comes at the first frame, from the run's lattice */
+}
+
+/* The run writes its first file: the folder is made ready (an earlier run's files removed
+ * under --force), then scene.yaml, then the frame stream starts. */
+static err_code on_outputs(void *ctx, const scene_t *s, err_t *e)
+{
+    run_ctx *c = ctx;
+    err_code rc = outdir_begin(&c->od, e);
+    if (rc)
+        return rc;
+    size_t len = strlen(c->out) + 16;
+    char *path = malloc(len);
+    if (!path)
+        return err_set(e, ERR_NOMEM, "cannot name scene.yaml");
+    snprintf(path, len, "%s/scene.yaml", c->out);
+    FILE *sf = outfile_open(path, e);
+    if (sf)
+        fputs(c->yaml ? c->yaml : "", sf);
+    rc = sf ? outfile_close(sf, path, e) : ERR_IO;
+    free(path);
+    if (rc)
+        return rc;
+    if (c->want_frames) {
+        err_t ef = {0};
+        c->frames = start_frames(c, s, &ef);
+        c->sc.failed = !c->frames; /* no stream: the frame hook does nothing */
+    }
+    return outdir_note(&c->od, true, e);
 }
 
 int cmd_run(int argc, char **argv)
@@ -386,12 +432,17 @@ int cmd_run(int argc, char **argv)
         return rc0;
     if (a.threads)
         omp_set_num_threads(a.threads);
-    char out[1024], cache[1100];
+    char out[OUTDIR_PATH_MAX + 64], cache[OUTDIR_PATH_MAX + 64];
+    if (a.out && strlen(a.out) > OUTDIR_PATH_MAX) {
+        fprintf(stderr, "rupert: error: --out is %zu bytes long; expected at most %d bytes\n", strlen(a.out),
+                OUTDIR_PATH_MAX);
+        return 2;
+    }
     if (a.out)
         snprintf(out, sizeof out, "%s", a.out);
     else
         snprintf(out, sizeof out, "outputs/%s", s.name);
-    char tmp[1024];
+    char tmp[OUTDIR_PATH_MAX + 64];
     snprintf(tmp, sizeof tmp, "%s", out);
     snprintf(cache, sizeof cache, "%s/.cache", dirname(tmp));
     err_t e = {0};
@@ -402,7 +453,7 @@ int cmd_run(int argc, char **argv)
         char *end = NULL;
         if (colon)
             rstep = strtoll(colon + 1, &end, 10);
-        if (!colon || !end || *end || rstep < 0) {
+        if (!colon || !end || *end || rstep < 0 || colon - a.restart >= (long)sizeof rpath) {
             fprintf(stderr, "rupert: error: --restart wants FILE:STEP, e.g. outputs/case2/run.h5:400 (got '%s')\n", a.restart);
             return 2;
         }
@@ -412,69 +463,54 @@ int cmd_run(int argc, char **argv)
             return 2;
         }
     }
-    if (prepare_out(out, a.force, &e)) {
+    run_ctx c = {.out = out, .want_frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames};
+    if (c.want_frames) {
+        render_error re = {0};
+        const char *gl = a.gl ? a.gl : s.render.gl;
+        if (render_backend_parse(gl[0] ? gl : "osmesa", &c.backend, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: error: %s\n", re.msg);
+            return 2;
+        }
+    }
+    outdir_opts oo = {.mode = a.force ? OUTDIR_FORCE : OUTDIR_NEW, .scene = a.scene};
+    if (outdir_open(&c.od, out, &oo, &e)) {
         cli_print_error(&e);
         return err_exit_status(e.code);
     }
     char *yaml = scene_yaml_text(&s);
-    char path[1100];
-    snprintf(path, sizeof path, "%s/scene.yaml", out);
-    FILE *sf = outfile_open(path, &e);
-    if (sf)
-        fputs(yaml ? yaml : "", sf);
-    if (!sf || outfile_close(sf, path, &e)) {
-        free(yaml);
-        cli_print_error(&e);
-        return err_exit_status(e.code);
-    }
+    c.yaml = yaml;
     cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
 
-    stream_ctx sc = {.s = &s, .pooling = frames_range_pooled(&s)};
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
                   .static_only = a.static_only, .restart_h5 = a.restart ? rpath : NULL,
                   .restart_step = rstep, .stop = &stop_flag};
-    o.hooks.progress = cli_quiet ? NULL : on_progress;
-    bool frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames;
-    derived_t der;
-    derive_scene(&s, &der, &e);
-    if (frames) {
-        sc.rho_cr2 = der.rho_cr2;
-        sc.cl = der.mp.cl, sc.cs = der.mp.cs, sc.cr = der.mp.cr;
-        char pat[1100], mp4[1100];
-        snprintf(pat, sizeof pat, "%s/frames", out);
-        cli_mkdirs(pat, &e);
-        snprintf(pat, sizeof pat, "%s/frames/frame_%%05d.png", out);
-        snprintf(mp4, sizeof mp4, "%s/movie.mp4", out);
-        render_stream_options so = {.render = {.width = s.render.width, .height = s.render.height},
-                                    .png_pattern = s.render.png ? pat : NULL,
-                                    .mp4_path = s.render.mp4 ? mp4 : NULL,
-                                    .fps = (int)lround(s.render.fps), .crf = s.render.crf,
-                                    .preset = s.render.preset, .queue_mb = s.render.queue_mb,
-                                    .stop = &stop_flag};
-        render_error re = {0};
-        const char *gl = a.gl ? a.gl : s.render.gl;
-        if (render_backend_parse(gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK) {
-            fprintf(stderr, "rupert: error: %s\n", re.msg);
-            return 2;
-        }
-        if (render_stream_start(&sc.rs, &so, &re) != RENDER_OK) {
-            fprintf(stderr, "rupert: warning: no frames: the renderer did not start: %s\n", re.msg);
-            frames = false;
-        } else {
-            o.hooks.ctx = &sc;
-            o.hooks.frame = on_frame;
-            o.hooks.frame_behind = on_frame_behind;
-            o.hooks.frame_every = s.render.every;
-        }
+    o.hooks.ctx = &c;
+    o.hooks.progress = on_progress;
+    o.hooks.outputs = on_outputs;
+    if (c.want_frames) {
+        o.hooks.frame = on_frame;
+        o.hooks.frame_behind = on_frame_behind;
+        o.hooks.frame_every = s.render.every;
     }
-    if (o.hooks.progress && !o.hooks.ctx)
-        o.hooks.ctx = &sc;
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);
     progress_clear();
-    if (frames)
-        release_held(&sc); /* a run that ended before FRAMES_RANGE_TN */
+    if (c.frames)
+        release_held(&c.sc); /* a run that ended before FRAMES_RANGE_TN */
+    if (!c.od.began && (err_exit_status(rc) == 2 || r.nodes == 0)) {
+        /* Refused before its first file (DT_UNSTABLE, EPS_B_TOO_LOW, a bad restart point):
+         * the folder is left as it was; only the static cache may have grown. */
+        outdir_close(&c.od, false, NULL);
+        run_result_free(&r);
+        free(yaml);
+        cli_print_error(&e);
+        return err_exit_status(rc);
+    }
     err_t e2 = {0};
+    if (!c.od.began && on_outputs(&c, &s, &e2)) {
+        cli_print_error(&e2);
+        e2 = (err_t){0};
+    }
     if (rc == ERR_OK || r.nodes > 0) {
         err_t es = {0};
         if (run_write_summary(&s, &r, out, &es) && rc == ERR_OK) {
@@ -482,8 +518,8 @@ int cmd_run(int argc, char **argv)
             e = es;
         }
     }
-    if (frames && (rc == ERR_OK || r.nodes > 0)) {
-        char *rj = frames_range_json(&sc.fb, &s, "sigma_max", "rho c_r^2");
+    if (c.frames && (rc == ERR_OK || r.nodes > 0)) {
+        char *rj = frames_range_json(&c.sc.fb, &s, "sigma_max", "rho c_r^2");
         json_buf j;
         json_init(&j);
         json_obj_begin(&j, NULL);
@@ -494,6 +530,7 @@ int cmd_run(int argc, char **argv)
         json_free(&j);
         free(rj);
     }
+    outdir_note(&c.od, true, &e2);
     if (rc == ERR_OK) {
         cli_log("static: sigma_e max %.2f MPa, min %.2f MPa, bond strain max %.5f, %s %d iterations, "
                 "residual %.2e, %.2f s%s",
@@ -514,6 +551,7 @@ int cmd_run(int argc, char **argv)
         if (cli_render_panels(out, gl, &ep))
             fprintf(stderr, "rupert: warning: figure panels not drawn: %s\n", ep.msg);
         progress_clear();
+        outdir_note(&c.od, true, &ep);
     }
     if (rc == ERR_OK && s.analysis.on && r.dynamic && !stop_flag) {
         progress_update("analysis", 0, 1, "fragments, cracks, speeds");
@@ -524,18 +562,20 @@ int cmd_run(int argc, char **argv)
             rc = ea.code; /* printed at the end */
             e = ea;
         }
+        outdir_note(&c.od, true, &ea);
     }
-    if (frames) {
+    if (c.frames) {
         /* Last: the stream's writer finishes the PNG frames during the panels and the
          * analysis, on the core they leave idle. */
+        stream_ctx *sc = &c.sc;
         render_stream_stats ss = {0};
         render_error re = {0};
         progress_update("frames", 0, 1, "drawing and writing the queued frames");
         progress_clear();
-        if (render_stream_finish(sc.rs, &ss, &re) != RENDER_OK || sc.failed) {
+        if (render_stream_finish(sc->rs, &ss, &re) != RENDER_OK || sc->failed) {
             /* A renderer failure costs the frames, never the run; a full disk fails it. */
             err_t ef = {0};
-            err_set(&ef, ERR_IO, "frames incomplete: %s", sc.failed ? sc.msg : re.msg);
+            err_set(&ef, ERR_IO, "frames incomplete: %s", sc->failed ? sc->msg : re.msg);
             if (outfile_disk_check(out, &ef) == ERR_DISK_FULL && rc == ERR_OK)
                 rc = ef.code, e = ef;
             else
@@ -552,8 +592,8 @@ int cmd_run(int argc, char **argv)
         if (ss.dropped)
             cli_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
                     ss.dropped, ss.frames);
-        frames_free(&sc.fb);
-        speed_strip_free(&sc.strip);
+        frames_free(&sc->fb);
+        speed_strip_free(&sc->strip);
     }
     if (stop_flag && !r.interrupted && (rc == ERR_OK || r.nodes > 0)) {
         /* A signal after the dynamic stage: the summary says so, and so does the status. */
@@ -564,6 +604,9 @@ int cmd_run(int argc, char **argv)
             rc = err_set(&e, ERR_INTERRUPTED, "interrupted after the dynamic stage; run.h5 is complete, "
                                               "and the stages not yet begun were skipped");
     }
+    err_t em = {0};
+    if (outdir_close(&c.od, true, &em))
+        fprintf(stderr, "rupert: warning: %s\n", em.msg);
     run_result_free(&r);
     free(yaml);
     if (rc) {

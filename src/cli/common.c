@@ -30,6 +30,8 @@ static const char *hint(err_code c)
 {
     switch (c) {
     case ERR_OUTPUT_EXISTS: return "give --force to replace it, or --out DIR for another folder";
+    case ERR_OUTPUT_FOREIGN: return "give --out DIR for another folder";
+    case ERR_OUTPUT_BUSY: return "wait for that run to end, or give --out DIR for another folder";
     case ERR_EPS_B_TOO_LOW: return "raise fracture.eps_b, or lower prestress.eps0";
     case ERR_DT_UNSTABLE: return "lower dynamics.dt_factor";
     case ERR_SCENE_UNSTABLE_NETWORK: return "the triangular network needs nu <= 1/4 (plane strain) or 1/3 (plane stress)";

@@ -185,6 +185,28 @@ def _check_yaml(path):
     return []
 
 
+def _check_manifest(path):
+    """The manifest lists exactly what rupert wrote: every path it names exists, and every
+    file and folder beside it (but the lock and the static cache) is named."""
+    folder = os.path.dirname(path)
+    with open(path, encoding="utf-8") as fh:
+        listed = [l.rstrip("\n") for l in fh if l.strip() and not l.startswith("#")]
+    problems = ["%s lists %s, which is not there" % (path, l) for l in listed
+                if not os.path.lexists(os.path.join(folder, l.rstrip("/")))]
+    have = set()
+    for root, dirs, files in os.walk(folder):
+        dirs[:] = [d for d in dirs if not (root == folder and d == ".cache")]
+        rel = os.path.relpath(root, folder)
+        pre = "" if rel == "." else rel + "/"
+        have.update(pre + d + "/" for d in dirs)
+        have.update(pre + f for f in files if not (pre == "" and f in (".rupert-manifest", ".rupert-lock")))
+    problems += ["%s does not list %s" % (path, h) for h in sorted(have - set(listed))]
+    return problems
+
+
+# Files known by name rather than by kind.
+NAMED = {".rupert-manifest": _check_manifest}
+
 # Case files may add kinds: faultlib.VALIDATORS[".ext"] = function(path) -> [problems].
 VALIDATORS = {
     ".h5": _check_h5, ".json": _check_json, ".mp4": _check_mp4, ".png": _check_png,
@@ -210,7 +232,7 @@ def validate(out):
             if os.path.getsize(path) == 0:
                 problems.append("%s is empty" % path)
                 continue
-            check = VALIDATORS.get(ext)
+            check = NAMED.get(name) or VALIDATORS.get(ext)
             if check is None:
                 problems.append("%s: no validator for files of kind '%s'" % (path, ext))
                 continue
