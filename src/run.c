@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "clock.h"
 #include "eigen.h"
@@ -50,8 +51,7 @@ typedef struct dyn {
     size_t nfbuf, cap_fbuf;
     series_rec *sbuf;
     size_t nsbuf;
-    double V0;
-    bool have_V0;
+    double V0;                  /* the budget's reference H0 of the run (and of the run restarted) */
     double last_flush, last_progress;
 } dyn;
 
@@ -232,7 +232,7 @@ static err_code copy_history(dyn *d, err_t *e)
     size_t kb = 0, ks = 0;
     while (!rc && kb < nb && b[kb].step < d->o->restart_step)
         kb++;
-    while (!rc && ks < ns && sr[ks].step < d->o->restart_step)
+    while (!rc && ks < ns && sr[ks].step <= d->o->restart_step) /* the state at the point is history */
         ks++;
     if (!rc && kb)
         rc = snap_append_breaks(d->f, b, kb, e);
@@ -243,13 +243,50 @@ static err_code copy_history(dyn *d, err_t *e)
     return rc;
 }
 
+/* The largest budget residual of the history up to the restart point, where the restarted
+ * run's own samples take over: a run restarted from its last step reports its run's. */
+static err_code history_budget(dyn *d, err_t *e)
+{
+    series_rec *sr = NULL;
+    size_t ns = 0;
+    err_code rc = snap_read_series(d->o->restart_h5, &sr, &ns, e);
+    for (size_t k = 0; !rc && k < ns && sr[k].step <= d->o->restart_step; k++) {
+        double scale = d->r->U0 > 0 ? d->r->U0
+                                    : (fabs(d->V0) + fabs(sr[k].W_drive) > 0 ? fabs(d->V0) + fabs(sr[k].W_drive) : 1.0);
+        double rel = fabs(sr[k].residual) / scale;
+        if (rel > d->r->budget_residual)
+            d->r->budget_residual = rel;
+    }
+    free(sr);
+    return rc;
+}
+
+/* A run continued in its own run.h5: what was written after the restart point goes (later
+ * snapshots, break rows from its step on, series rows after it). */
+static err_code trim_history(dyn *d, err_t *e)
+{
+    int64_t S = d->o->restart_step;
+    err_code rc = snap_drop_snapshots_after(d->f, S, e);
+    if (!rc)
+        rc = snap_truncate_breaks(d->f, S - 1, e);
+    if (!rc)
+        rc = snap_truncate_series(d->f, S, e);
+    return rc;
+}
+
 /* --- the schedule: what the time loop does besides stepping ------------------------------
  *
  * One row per event: its stage_counts name, whether it runs before the step (on u_n) or
  * after it, and how its trigger follows from the scene.  The loop walks the rows; adding an
  * output is adding a row (and its action). */
 
-static err_code ev_snapshot(dyn *d, err_t *e) { return write_snapshot(d, e); }
+static err_code ev_snapshot(dyn *d, err_t *e)
+{
+    /* Continued in place, the restart point is in the file already. */
+    if (d->o->restart_in_place && d->st.step == d->o->restart_step)
+        return ERR_OK;
+    return write_snapshot(d, e);
+}
 
 static err_code ev_frame(dyn *d, err_t *e) { return emit_frame(d, e); }
 
@@ -276,10 +313,6 @@ static err_code ev_series(dyn *d, err_t *e)
 {
     run_result *r = d->r;
     const series_rec *rec = &d->rec;
-    if (!d->have_V0) {
-        d->V0 = d->st.H0;
-        d->have_V0 = true;
-    }
     double scale = r->U0 > 0 ? r->U0 : (fabs(d->V0) + fabs(rec->W_drive) > 0 ? fabs(d->V0) + fabs(rec->W_drive) : 1.0);
     double rel = 0;
     err_code bad = run_check_energy(rec, scale, &rel, e);
@@ -422,30 +455,34 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         rc = err_set(e, ERR_NOMEM, "cannot allocate output buffers");
         goto done;
     }
-    if (o->restart_h5) {
-        if ((rc = step_load(st, o->restart_h5, o->restart_step, e)))
-            goto done;
-        char g[64];
-        snprintf(g, sizeof g, "snapshots/%06lld", (long long)o->restart_step);
-        /* V0 of the original run, so the energy budget continues where it was. */
-        if ((rc = step_read_attr(o->restart_h5, g, "V0", &d.V0, e)))
-            goto done;
-        d.have_V0 = true;
-    }
-    char path[1100];
-    snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
-    if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
-        (rc = snap_write_lattice(d.f, lat, e)) || (rc = snap_append_breaks(d.f, NULL, 0, e)))
-        goto done;
-    /* /series exists from the start too, empty until its first row, like /breaks above. */
-    if ((rc = snap_append_series(d.f, NULL, 0, e)))
-        goto done;
-    if (o->restart_h5 && (rc = copy_history(&d, e)))
-        goto done;
-    if ((rc = schedule_snapshots(&d, e)))
-        goto done;
     r->U0 = r->ps.U;
     r->Us0 = r->ps.U_spring;
+    d.V0 = st->H0;
+    char path[1100];
+    snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
+    if (o->restart_in_place) {
+        /* The restart point is read (the file closed again) before the file opens to be
+         * continued.  H0 comes with it: the energy budget continues where it was. */
+        if ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
+            (rc = history_budget(&d, e)) || (rc = snap_open_rw(&d.f, path, e)) ||
+            (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) || (rc = trim_history(&d, e)))
+            goto done;
+    } else {
+        /* The lattice as struck (bond_state0, the hole cut) before a restart point replaces
+         * its bond states. */
+        if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
+            (rc = snap_write_lattice(d.f, lat, e)))
+            goto done;
+        /* /breaks and /series exist from the start, empty until the first rows: a run with no
+         * break, or one interrupted before it, still has its (empty) break log. */
+        if ((rc = snap_append_breaks(d.f, NULL, 0, e)) || (rc = snap_append_series(d.f, NULL, 0, e)))
+            goto done;
+        if (o->restart_h5 && ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
+                              (rc = history_budget(&d, e)) || (rc = copy_history(&d, e))))
+            goto done;
+    }
+    if ((rc = schedule_snapshots(&d, e)))
+        goto done;
     double t0 = clock_seconds();
     d.last_flush = d.last_progress = d.now = t0;
     for (int k = 0; k < RUN_NEVENTS; k++)
@@ -562,7 +599,9 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     }
     if (o->hooks.outputs && (rc = o->hooks.outputs(o->hooks.ctx, s, e)))
         goto done;
-    if (s->output.fields_static) {
+    char spath[1100];
+    snprintf(spath, sizeof spath, "%s/static.h5", o->out_dir);
+    if (s->output.fields_static && !(o->restart_in_place && access(spath, F_OK) == 0)) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
         if ((rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, path, e)) ||

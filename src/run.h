@@ -49,6 +49,8 @@ typedef struct run_opts {
     bool static_only;       /* --stage static */
     const char *restart_h5; /* continue from this file's snapshot ... */
     int64_t restart_step;   /* ... at this step */
+    bool restart_in_place;  /* restart_h5 is out_dir/run.h5: continue it there, appending
+                             * (later snapshots and rows are dropped first) */
     volatile sig_atomic_t *stop; /* set to non-zero to stop after the current step */
     run_hooks hooks;
 } run_opts;

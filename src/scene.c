@@ -2099,3 +2099,24 @@ int scene_each(const scene_t *s, int (*fn)(void *ctx, const scene_value *v), voi
     }
     return 0;
 }
+
+void scene_key_text(const scene_t *s, int i, char *buf, size_t cap)
+{
+    if (cap == 0)
+        return;
+    buf[0] = '\0';
+    if (i < 0 || i >= NKEYS)
+        return;
+    char up[PATH_LEN];
+    parent_of(keys[i].path, up, sizeof up);
+    if (!section_on(s, find_section(up))) {
+        snprintf(buf, cap, "absent (section %s off)", up);
+        return;
+    }
+    FILE *f = fmemopen(buf, cap, "w");
+    if (!f)
+        return;
+    write_value(f, s, &keys[i]);
+    fclose(f);
+    buf[cap - 1] = '\0';
+}

@@ -164,6 +164,10 @@ const char *scene_plane_name(plane_t k);
 /* The i-th key path of the schema ("material.E", ...), NULL past the last: for help
  * texts, sweeps that check a --vary key, and the test that keeps docs/scenes.md complete. */
 const char *scene_key(int i);
+/* The value of key i as the resolved scene writes it ("0.003", "[0.1, 0.2]"), or "absent
+ * (section ... off)" when its section is off: what two scenes compare to tell their keys
+ * apart.  buf holds cap bytes. */
+void scene_key_text(const scene_t *s, int i, char *buf, size_t cap);
 
 /* Writes the i-th key's row of docs/scenes.md ("| `material.E` | number | Pa | 70e9 | ... |",
  * without newline) into buf; returns snprintf's count, or -1 past the last key. */

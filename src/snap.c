@@ -931,6 +931,26 @@ static err_code list_names(hid_t g, const char *path, const char *group, name_li
     return ERR_OK;
 }
 
+err_code snap_drop_snapshots_after(snap_file *f, int64_t step, err_t *e)
+{
+    h5_quiet();
+    if (!path_exists(f->fid, "snapshots"))
+        return ERR_OK;
+    hid_t g = H5Gopen2(f->fid, "snapshots", H5P_DEFAULT);
+    if (g < 0)
+        return h5_fail(e, ERR_HDF5, "%s: cannot open /snapshots", f->path);
+    name_list l;
+    err_code rc = list_names(g, f->path, "snapshots", &l, e);
+    if (!rc) {
+        for (size_t k = 0; !rc && k < l.n; k++)
+            if (strtoll(l.v[k], NULL, 10) > step && H5Ldelete(g, l.v[k], H5P_DEFAULT) < 0)
+                rc = h5_fail(e, ERR_HDF5, "%s: cannot remove /snapshots/%s", f->path, l.v[k]);
+        names_free(&l);
+    }
+    H5Gclose(g);
+    return rc;
+}
+
 static bool attr_read(hid_t loc, const char *name, hid_t mtype, void *v)
 {
     if (H5Aexists(loc, name) <= 0)

@@ -117,6 +117,8 @@ err_code snap_append_series(snap_file *f, const series_rec *r, size_t n, err_t *
 /* Drops break rows with step > step (used when a restart continues from a snapshot). */
 err_code snap_truncate_breaks(snap_file *f, int64_t step, err_t *e);
 err_code snap_truncate_series(snap_file *f, int64_t step, err_t *e);
+/* Removes the snapshot groups of steps above step (a run continued in place from it). */
+err_code snap_drop_snapshots_after(snap_file *f, int64_t step, err_t *e);
 
 /* --- reading ---------------------------------------------------------------------------- */
 

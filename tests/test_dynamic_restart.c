@@ -185,8 +185,155 @@ static void restart(const char *faces, double angle)
     run_result_free(&rcr);
 }
 
+static double snap_attr(const char *h5, int64_t step, const char *name)
+{
+    char g[64];
+    snprintf(g, sizeof g, "snapshots/%06lld", (long long)step);
+    double v = NAN;
+    err_t e = {0};
+    step_read_attr(h5, g, name, &v, &e);
+    return v;
+}
+
+static bool same_u8(const char *pa, const char *pb, const char *dset, size_t cnt)
+{
+    uint8_t *a = malloc(cnt), *b = malloc(cnt);
+    err_t e = {0};
+    bool ok = a && b && !snap_read(pa, dset, SNAP_U8, a, cnt, &e) && !snap_read(pb, dset, SNAP_U8, b, cnt, &e) &&
+              !memcmp(a, b, cnt);
+    free(a), free(b);
+    return ok;
+}
+
+static bool same_tables(const char *pa, const char *pb, size_t *nb, size_t *ns)
+{
+    break_rec *ba = NULL, *bb = NULL;
+    series_rec *sa = NULL, *sb = NULL;
+    size_t nba = 0, nbb = 0, nsa = 0, nsb = 0;
+    err_t e = {0};
+    snap_read_breaks(pa, &ba, &nba, &e), snap_read_breaks(pb, &bb, &nbb, &e);
+    snap_read_series(pa, &sa, &nsa, &e), snap_read_series(pb, &sb, &nsb, &e);
+    bool ok = nba == nbb && nsa == nsb && nsa > 0 && !memcmp(ba, bb, nba * sizeof *ba) &&
+              !memcmp(sa, sb, nsa * sizeof *sa);
+    *nb = nbb, *ns = nsb;
+    free(ba), free(bb), free(sa), free(sb);
+    return ok;
+}
+
+/* Restart points at the ends and in place: from step 0, from the final step, and a run
+ * continued in its own run.h5, each against the run that never stopped. */
+static void restart_points(void)
+{
+    const char *text = "plate: {shape: square, size: 0.06}\nlattice: {a: 6.0e-4}\n"
+                       "prestress: {eps0: 0.002, m: 5}\nimpact: {udot_r: 15}\n"
+                       "fracture: {eps_b: 0.003, eps_b_scatter: 0.05}\n"
+                       "dynamics: {dt_factor: 0.45, zeta: 0.1, t_end: 1, series_every: 7}\n";
+    scene_t s;
+    err_t e = {0};
+    if (scene_load_text(&s, text, strlen(text), "test", NULL, 0, &e)) {
+        t_check(false, "scene loads", "%s", e.msg);
+        return;
+    }
+    /* K - 1 is a multiple of series_every: the uninterrupted run has a series row at K. */
+    const int N = 120, K = 78;
+    double per = 2.0 * s.dynamics.dt_factor * s.lattice.a / s.plate.size;
+    s.dynamics.t_end = N * per;
+    s.output.n_times = 2;
+    s.output.times[0] = 0;
+    s.output.times[1] = K * per;
+    const char *da = tmpdir();
+    char pa[512], pb[512];
+    snprintf(pa, sizeof pa, "%s/run.h5", da);
+    run_opts oa = {.out_dir = da};
+    run_result ra, rb;
+    if (!t_check(run_scene(&s, &oa, &ra, &e) == ERR_OK, "the whole run runs", "%s", e.msg))
+        return;
+    size_t n = ra.nodes, nb = 0, ns = 0;
+    char which[512];
+
+    /* From the final step: nothing left to run, the run's history and budget kept. */
+    const char *db = tmpdir();
+    snprintf(pb, sizeof pb, "%s/run.h5", db);
+    run_opts ob = {.out_dir = db, .restart_h5 = pa, .restart_step = N};
+    err_code rc = run_scene(&s, &ob, &rb, &e);
+    bool tables = rc == ERR_OK && same_tables(pa, pb, &nb, &ns);
+    t_check(tables,
+            "a restart from the final step keeps every break and series row, the last one included",
+            "%s, %zu breaks, %zu rows", rc ? e.msg : "ok", nb, ns);
+    t_check(rc == ERR_OK && rb.budget_residual == ra.budget_residual && ra.budget_residual > 0,
+            "a restart from the final step reports its run's budget residual", "%.6g and %.6g", ra.budget_residual,
+            rb.budget_residual);
+    run_result_free(&rb);
+
+    /* From step 0: V0, the budget's reference, is the run's in every later snapshot. */
+    db = tmpdir();
+    snprintf(pb, sizeof pb, "%s/run.h5", db);
+    ob = (run_opts){.out_dir = db, .restart_h5 = pa, .restart_step = 0};
+    rc = run_scene(&s, &ob, &rb, &e);
+    double va = snap_attr(pa, N, "V0"), vb = snap_attr(pb, N, "V0"), v0 = snap_attr(pa, 0, "V0");
+    t_check(rc == ERR_OK && va == vb && va != 0 && v0 == va,
+            "a restart from step 0 writes the run's V0 into later snapshots (and step 0 holds it too)",
+            "V0 %.17g, restarted %.17g, at step 0 %.17g", va, vb, v0);
+    t_check(rc == ERR_OK && compare_snapshot(pa, pb, N, n, false, false, which, sizeof which) == 0,
+            "a restart from step 0 ends bit-identical", "differ:%s", which);
+    run_result_free(&rb);
+
+    /* From step K into a new file: lattice/bond_state0 is the plate as struck, not the
+     * restart point's bond states. */
+    db = tmpdir();
+    snprintf(pb, sizeof pb, "%s/run.h5", db);
+    ob = (run_opts){.out_dir = db, .restart_h5 = pa, .restart_step = K};
+    rc = run_scene(&s, &ob, &rb, &e);
+    t_check(rc == ERR_OK && same_u8(pa, pb, "lattice/bond_state0", 3 * n),
+            "a restarted file's lattice/bond_state0 is the run's (the state after the hole is cut)", "%s",
+            rc ? e.msg : "ok");
+    uint8_t *b0 = malloc(3 * n), *bk = malloc(3 * n);
+    char dset[64];
+    snprintf(dset, sizeof dset, "snapshots/%06d/bond_state", K);
+    size_t differ = 0;
+    if (b0 && bk && !snap_read(pa, "lattice/bond_state0", SNAP_U8, b0, 3 * n, &e) &&
+        !snap_read(pa, dset, SNAP_U8, bk, 3 * n, &e))
+        for (size_t q = 0; q < 3 * n; q++)
+            differ += b0[q] != bk[q];
+    t_check(differ > 0, "bonds broke before step K (the bond_state0 comparison is not vacuous)", "%zu bond slots differ",
+            differ);
+    free(b0), free(bk);
+    run_result_free(&rb);
+
+    /* In place: a run that stopped at K continues in its own run.h5 to N. */
+    const char *dc = tmpdir();
+    char pc[512];
+    snprintf(pc, sizeof pc, "%s/run.h5", dc);
+    scene_t half = s;
+    half.dynamics.t_end = K * per;
+    run_opts oh = {.out_dir = dc};
+    rc = run_scene(&half, &oh, &rb, &e);
+    run_result_free(&rb);
+    run_opts oc = {.out_dir = dc, .restart_h5 = pc, .restart_step = K, .restart_in_place = true};
+    if (!rc)
+        rc = run_scene(&s, &oc, &rb, &e);
+    tables = rc == ERR_OK && same_tables(pa, pc, &nb, &ns);
+    t_check(tables, "a run continued in place has the uninterrupted run's break log and series, bit for bit",
+            "%s, %zu breaks, %zu rows", rc ? e.msg : "ok", nb, ns);
+    t_check(rc == ERR_OK && compare_snapshot(pa, pc, N, n, false, false, which, sizeof which) == 0 &&
+                compare_snapshot(pa, pc, K, n, false, false, which, sizeof which) == 0 &&
+                same_u8(pa, pc, "lattice/bond_state0", 3 * n) && snap_attr(pc, N, "V0") == va,
+            "a run continued in place ends bit-identical, its restart point and bond_state0 kept", "%s differ:%s",
+            rc ? e.msg : "ok", which);
+    snap_info *si = NULL, *sj = NULL;
+    size_t nsi = 0, nsj = 0;
+    snap_list(pa, &si, &nsi, &e), snap_list(pc, &sj, &nsj, &e);
+    t_check(nsi == nsj && nsi == 3, "the continued file holds the snapshots of the uninterrupted run, once each",
+            "%zu and %zu", nsi, nsj);
+    free(si), free(sj);
+    if (rc == ERR_OK)
+        run_result_free(&rb);
+    run_result_free(&ra);
+}
+
 int main(void)
 {
+    restart_points();
     restart("free", 0);
     restart("study", 0);
     restart("study", 30);

@@ -20,6 +20,7 @@
 #include "outfile.h"
 #include "progress.h"
 #include "render.h"
+#include "restart.h"
 #include "run.h"
 #include "scene.h"
 #include "speed_strip.h"
@@ -52,6 +53,7 @@ typedef struct run_args {
     int threads;
     bool force, no_cache, static_only, no_frames;
     const char *restart;
+    const char *cont; /* --continue DIR */
     const char *gl;
 } run_args;
 
@@ -74,7 +76,13 @@ static const char run_help[] =
     "  --no-cache         do not use or fill the static-solution cache (outputs/.cache)\n"
     "  --no-frames        skip rendering even if the scene has a render section\n"
     "  --gl osmesa|egl    OpenGL backend for frames (default: the scene's render.gl)\n"
-    "  --restart FILE:STEP  continue from the snapshot at STEP of FILE (a run.h5)\n"
+    "  --restart FILE:STEP  start from the restart point at STEP of FILE (a run.h5 of\n"
+    "                     another folder) and write a new run with its history\n"
+    "  --continue DIR     continue the run in DIR from its last restart point, appending to\n"
+    "                     its run.h5 (no --force; SCENE defaults to DIR/scene.yaml).  The\n"
+    "                     physics must be the run's (a changed key is refused, named);\n"
+    "                     dynamics.t_end may grow.  Frames are not continued: rupert render\n"
+    "                     DIR draws them from the snapshots\n"
     "  --quiet            no progress bar or log\n"
     "\n"
     "writes: summary.json, scene.yaml (resolved), static.h5, run.h5, frames/, movie.mp4,\n"
@@ -143,6 +151,8 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             a->no_frames = true;
         } else if (is_run && !strcmp(s, "--restart") && more) {
             a->restart = argv[++i];
+        } else if (is_run && !strcmp(s, "--continue") && more) {
+            a->cont = argv[++i];
         } else if (is_run && !strcmp(s, "--gl") && more) {
             a->gl = argv[++i];
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
@@ -158,6 +168,16 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             fprintf(stderr, "rupert: error: one scene at a time (got '%s' and '%s')\n", a->scene, s);
             return 2;
         }
+    }
+    if (a->cont && (a->restart || a->force || (a->out && strcmp(a->out, a->cont)))) {
+        fprintf(stderr, "rupert: error: --continue DIR continues the run in DIR: it takes no --restart, "
+                        "--force or other --out\n");
+        return 2;
+    }
+    if (!a->scene && a->cont) {
+        static char def[OUTDIR_PATH_MAX + 32];
+        snprintf(def, sizeof def, "%.*s/scene.yaml", OUTDIR_PATH_MAX, a->cont);
+        a->scene = def;
     }
     if (!a->scene) {
         fprintf(stderr, "rupert: error: no scene given (usage: rupert %s SCENE)\n", is_run ? "run" : "check");
@@ -438,6 +458,8 @@ int cmd_run(int argc, char **argv)
                 OUTDIR_PATH_MAX);
         return 2;
     }
+    if (a.cont)
+        a.out = a.cont;
     if (a.out)
         snprintf(out, sizeof out, "%s", a.out);
     else
@@ -462,8 +484,35 @@ int cmd_run(int argc, char **argv)
             fprintf(stderr, "rupert: error: cannot read restart file %s\n", rpath);
             return 2;
         }
+        char *rr = realpath(rpath, NULL), *ro = realpath(out, NULL);
+        size_t lo = ro ? strlen(ro) : 0;
+        bool inside = rr && ro && !strncmp(rr, ro, lo) && rr[lo] == '/';
+        free(rr), free(ro);
+        if (inside) {
+            fprintf(stderr, "rupert: error: --restart reads %s, inside the output folder %s; to continue the "
+                            "run in its folder, give --continue %s\n", rpath, out, out);
+            return 2;
+        }
+    } else if (a.cont) {
+        snprintf(rpath, sizeof rpath, "%s/run.h5", out);
+        if (access(rpath, R_OK) != 0) {
+            fprintf(stderr, "rupert: error: --continue %s: cannot read %s: %s\n", out, rpath, strerror(errno));
+            return 2;
+        }
+        if (restart_last(rpath, &rstep, &e)) {
+            cli_print_error(&e);
+            return 2;
+        }
     }
-    run_ctx c = {.out = out, .want_frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames};
+    /* The restart point is read and checked against the scene before the folder is touched. */
+    if ((a.restart || a.cont) && restart_check(rpath, rstep, &s, &e)) {
+        cli_print_error(&e);
+        return 2;
+    }
+    if (a.cont && s.render.on && !a.no_frames)
+        cli_log("frames are not continued (rupert render %s draws them from the snapshots)", out);
+    run_ctx c = {.out = out,
+                 .want_frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames && !a.cont};
     if (c.want_frames) {
         render_error re = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
@@ -472,18 +521,21 @@ int cmd_run(int argc, char **argv)
             return 2;
         }
     }
-    outdir_opts oo = {.mode = a.force ? OUTDIR_FORCE : OUTDIR_NEW, .scene = a.scene};
+    outdir_opts oo = {.mode = a.cont ? OUTDIR_CONTINUE : a.force ? OUTDIR_FORCE : OUTDIR_NEW, .scene = a.scene};
     if (outdir_open(&c.od, out, &oo, &e)) {
         cli_print_error(&e);
         return err_exit_status(e.code);
     }
     char *yaml = scene_yaml_text(&s);
     c.yaml = yaml;
-    cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
+    if (a.cont)
+        cli_log("%s: continuing from step %lld (%d threads)", out, (long long)rstep, omp_get_max_threads());
+    else
+        cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
 
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
-                  .static_only = a.static_only, .restart_h5 = a.restart ? rpath : NULL,
-                  .restart_step = rstep, .stop = &stop_flag};
+                  .static_only = a.static_only, .restart_h5 = a.restart || a.cont ? rpath : NULL,
+                  .restart_step = rstep, .restart_in_place = a.cont != NULL, .stop = &stop_flag};
     o.hooks.ctx = &c;
     o.hooks.progress = on_progress;
     o.hooks.outputs = on_outputs;

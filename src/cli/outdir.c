@@ -477,12 +477,20 @@ err_code outdir_open(outdir *d, const char *path, const outdir_opts *o, err_t *e
     list_sort(&pre);
     /* What is there and listed is ours (kept under CONTINUE, removed under FORCE); what is
      * there and not listed is someone else's, and stays out of the manifest for good. */
+    static const char *const continued[] = {"run.h5", "static.h5", "summary.json", "scene.yaml", "run.xmf",
+                                            "static.xmf"};
     size_t k = 0;
-    for (size_t q = 0; q < pre.n; q++)
-        if (has(own.v, own.n, pre.v[q]))
+    for (size_t q = 0; q < pre.n; q++) {
+        /* The files a continued run rewrites are its own, listed or not (a run killed
+         * before its manifest named them). */
+        bool claim = false;
+        for (size_t c = 0; o->mode == OUTDIR_CONTINUE && c < sizeof continued / sizeof continued[0]; c++)
+            claim |= !strcmp(pre.v[q], continued[c]);
+        if (claim || has(own.v, own.n, pre.v[q]))
             free(pre.v[q]);
         else
             pre.v[k++] = pre.v[q];
+    }
     pre.n = k;
     d->pre = pre.v, d->npre = pre.n;
     d->own = own.v, d->nown = own.n;
