@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static void put(json_buf *j, const char *t, unsigned long n)
@@ -194,25 +195,36 @@ static const char *skip_value(const char *p)
 
 char *summary_read(const char *dir, err_t *e)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        err_set(e, ERR_IO, "cannot open %s", path);
+    /* The path is as long as it needs: a cut one would read another folder's file. */
+    size_t plen = strlen(dir) + sizeof "/summary.json";
+    char *path = malloc(plen);
+    if (!path) {
+        err_set(e, ERR_NOMEM, "cannot name %s/summary.json", dir);
         return NULL;
     }
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *s = malloc((size_t)(n > 0 ? n : 0) + 1);
+    snprintf(path, plen, "%s/summary.json", dir);
+    FILE *f = fopen(path, "rb");
+    struct stat sb;
+    if (!f || fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
+        /* A folder opens for reading too, and its "size" would be a huge allocation. */
+        err_set(e, ERR_IO, "cannot open %s%s", path, f ? ": not a regular file" : "");
+        if (f)
+            fclose(f);
+        free(path);
+        return NULL;
+    }
+    size_t n = (size_t)sb.st_size;
+    char *s = malloc(n + 1);
     if (!s) {
         fclose(f);
         err_set(e, ERR_NOMEM, "cannot read %s", path);
+        free(path);
         return NULL;
     }
-    size_t got = fread(s, 1, (size_t)(n > 0 ? n : 0), f);
+    size_t got = fread(s, 1, n, f);
     s[got] = '\0';
     fclose(f);
+    free(path);
     return s;
 }
 

@@ -65,6 +65,28 @@ int main(void)
     if (t_have_tool("python3", "/usr/bin/python3 -c 'import json'", "the python json parse check"))
         t_check(system(cmd) == 0, "python's json module parses the merged file", "%s", path);
     unlink(path);
+    /* A summary.json that is a folder: refused as no file, not read as a huge one. */
+    mkdir(path, 0777);
+    err_t ef = {0};
+    char *none = summary_read(dir, &ef);
+    t_check(!none && ef.code == ERR_IO && strstr(ef.msg, "not a regular file"),
+            "summary_read refuses a summary.json that is a folder", "%s", ef.msg);
+    free(none);
+    rmdir(path);
+    /* A folder name longer than any fixed buffer: named whole in the error, never cut. */
+    char *longdir = malloc(3000);
+    if (longdir) {
+        snprintf(longdir, 3000, "%s/", dir);
+        size_t l = strlen(longdir);
+        memset(longdir + l, 'x', 2000);
+        longdir[l + 2000] = '\0';
+        err_t el = {0};
+        none = summary_read(longdir, &el);
+        t_check(!none && el.code == ERR_IO, "summary_read of a 2000-byte folder name fails cleanly", "%.80s...",
+                el.msg);
+        free(none);
+        free(longdir);
+    }
     rmdir(dir);
     free(a), free(b), free(c), free(first), free(second), free(third);
     return t_done();
