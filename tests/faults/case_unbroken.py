@@ -18,7 +18,7 @@ s.check(m is not None, "docs/output.md has its h5py example")
 example = m.group(1) if m else ""
 
 
-def no_breaks(r, out):
+def no_breaks(r, out, example_ok=True):
     import h5py
     p = []
     with h5py.File(out + "/run.h5", "r") as f:
@@ -28,7 +28,7 @@ def no_breaks(r, out):
             p.append("/breaks has %s rows, expected none" % (f["breaks"].shape,))
     code = example.replace("outputs/case2/run.h5", out + "/run.h5")
     ex = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    if ex.returncode != 0:
+    if ex.returncode != 0 and example_ok:
         p.append("the docs/output.md h5py example fails: " + ex.stderr.strip()[-300:])
     a = subprocess.run([fl.RUPERT, "analyze", out], capture_output=True, text=True)
     if a.returncode != 0:
@@ -40,15 +40,20 @@ def no_breaks(r, out):
 
 with s.scratch() as tmp:
     base = ["--no-cache", "--set", "render=false", "--set", "dynamics.t_end=0.3"]
-    for label, sets in (("fracture: false", ["fracture=false"]), ("eps_b never reached", ["fracture.eps_b=0.5"])):
+    # The example reads f.attrs["fracture.seed"], which a run with fracture: false has not.
+    for label, sets, ex_ok in (("fracture: false", ["fracture=false"], False),
+                               ("eps_b never reached", ["fracture.eps_b=0.5"], True)):
         out = "%s/%s" % (tmp, sets[0].split("=")[0])
         args = ["run", fl.COARSE, "--out", out] + base + sum((["--set", x] for x in sets), [])
         r = s.rupert(args)
-        s.check(r.rc == 0 and not no_breaks(r, out), "a run with no break (%s) and its analysis" % label,
-                "%r %s" % (r, no_breaks(r, out) if os.path.exists(out + "/run.h5") else r.stderr[-300:]))
+        probs = no_breaks(r, out, ex_ok) if os.path.exists(out + "/run.h5") else [r.stderr[-300:]]
+        s.check(r.rc == 0 and not probs, "a run with no break (%s) and its analysis" % label, "%r %s" % (r, probs))
     out = tmp + "/interrupted"
+    # Long enough to be signalled in the dynamic stage, short enough that the drive never
+    # strains a bond to 0.9.
     r = s.rupert(["run", fl.COARSE, "--out", out, "--no-cache", "--set", "render=false", "--set", "analysis=false",
-                  "--set", "fracture.eps_b=0.5", "--set", "dynamics.t_end=20"], signal_on="dynamic")
+                  "--set", "lattice.a=3e-4", "--set", "fracture.eps_b=0.9", "--set", "dynamics.t_end=6"],
+                 signal_on="dynamic")
     s.fault("SIGINT in the dynamic stage before the first break", r, out, exit=1, interrupted=True,
             require=("run.h5",), expect=no_breaks)
 s.done()
