@@ -7,6 +7,8 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include "snap.h"
 #include "toughness.h"
@@ -342,6 +344,38 @@ static void rotation(void)
     free(t.text);
 }
 
+/* Ctrl-C during a run: the run stops cleanly, its row is written, and the sweep stops. */
+static void interrupted(void)
+{
+    const char *dir = "sweep_intr";
+    sh("rm -rf %s", dir);
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        execl(BIN, BIN, "sweep", t_src("scenes/verify/coarse-case2.yaml"), "--vary", "fracture.seed=1,2,3", "--set",
+              "lattice.a=3e-4", "--set", "dynamics.t_end=50", "--metric", "broken_bonds", "--out", dir, "--quiet",
+              (char *)NULL);
+        _exit(127);
+    }
+    /* wait until the first run's dynamic stage has written something */
+    for (int k = 0; k < 1200 && !exists("sweep_intr/seed=1/run.h5"); k++)
+        usleep(50000);
+    sleep(1);
+    kill(pid, SIGINT);
+    int ws = 0;
+    waitpid(pid, &ws, 0);
+    t_check(WIFEXITED(ws) && WEXITSTATUS(ws) == 1, "an interrupted sweep exits 1", "status %d",
+            WIFEXITED(ws) ? WEXITSTATUS(ws) : -1);
+    table t;
+    bool ok = read_table("sweep_intr/sweep.csv", &t);
+    int last = t.nrow - 1;
+    t_check(ok && t.nrow >= 1 && t.nrow < 3 && num(&t, last, "exit") == 1 &&
+                strstr(str(&t, last, "error"), "INTERRUPTED") && !exists("sweep_intr/seed=3/scene.yaml"),
+            "the interrupted run is the last row, with its error; no run starts after it", "%d rows, last: exit %g, %s",
+            t.nrow, ok && t.nrow ? num(&t, last, "exit") : NAN, ok && t.nrow ? str(&t, last, "error") : "");
+    free(t.text);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -354,5 +388,6 @@ int main(int argc, char **argv)
     failing_runs();
     disk_order();
     rotation();
+    interrupted();
     return t_done();
 }

@@ -1,15 +1,12 @@
 /* cmd_paper.c: `rupert paper`: the study's six cases, every figure panel of docs/model.md §11, two movies and a summary table. */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
-#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -23,10 +20,11 @@
 #include "material.h"
 #include "outfile.h"
 #include "paper.h"
+#include "launch.h"
 #include "plot.h"
+#include "result.h"
 #include "scene.h"
 #include "snap.h"
-#include "summary.h"
 
 #define NCASE 6
 #define MAX_SETS 128
@@ -208,12 +206,12 @@ static int case_state(const paper *p, int k)
     if (!same)
         return CASE_OTHER;
     err_t e = {0};
-    char *js = summary_read(d, &e);
-    double steps = -1, frags;
-    bool done = js && summary_get_num(js, "dynamic.steps", &steps) &&
-                (int64_t)steps == case_steps(&p->sc[k]) &&
-                summary_get_num(js, "analysis.fragments", &frags) && exists(d, "run.h5");
-    free(js);
+    run_result res;
+    result_open(&res, d, &e);
+    double steps = result_num(&res, "dynamic.steps");
+    bool done = isfinite(steps) && (int64_t)steps == case_steps(&p->sc[k]) &&
+                isfinite(result_num(&res, "analysis.fragments")) && exists(d, "run.h5");
+    result_close(&res);
     const scene_t *s = &p->sc[k];
     if (s->render.on)
         done = done && exists(d, "fig5_evolution.png") && (!s->render.mp4 || exists(d, "movie.mp4"));
@@ -224,15 +222,12 @@ static int case_state(const paper *p, int k)
     return done ? CASE_FINISHED : CASE_UNFINISHED;
 }
 
-/* `rupert run` of case k as a child process of this very program: each case gets exactly
- * the run command's semantics (output folder, cache, render stream, panels, analysis), its
- * memory back when it ends, and one case's failure cannot take the others' results down. */
+/* `rupert run` of case k as a child process (study/launch.h).  Returns its exit status. */
 static int run_child(paper *p, int k, bool replace)
 {
     const char *argv[2 * MAX_SETS + 16];
     int n = 0;
     char threads[16];
-    argv[n++] = "rupert";
     argv[n++] = "run";
     argv[n++] = p->path[k];
     argv[n++] = "--out";
@@ -248,39 +243,13 @@ static int run_child(paper *p, int k, bool replace)
     argv[n] = NULL;
     char log[1200];
     snprintf(log, sizeof log, "%s/logs/case%d.log", p->dir, k + 1);
-    int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666);
-    if (fd < 0) {
-        fprintf(stderr, "rupert: error: cannot write %s: %s\n", log, strerror(errno));
+    launch_result lr;
+    err_t e = {0};
+    if (launch_run(argv, log, &lr, &e)) {
+        cli_print_error(&e);
         return 1;
     }
-    fflush(NULL);
-    pid_t pid = fork();
-    if (pid < 0) {
-        close(fd);
-        fprintf(stderr, "rupert: error: cannot start a run: %s\n", strerror(errno));
-        return 1;
-    }
-    if (pid == 0) {
-        signal(SIGINT, SIG_DFL);
-        signal(SIGTERM, SIG_DFL);
-        dup2(fd, 1);
-        dup2(fd, 2);
-        close(fd);
-        execv("/proc/self/exe", (char *const *)argv);
-        fprintf(stderr, "rupert: cannot run /proc/self/exe: %s\n", strerror(errno));
-        _exit(127);
-    }
-    close(fd);
-    /* Ctrl-C reaches the child too, which stops cleanly and reports; wait for it. */
-    void (*oi)(int) = signal(SIGINT, SIG_IGN), (*ot)(int) = signal(SIGTERM, SIG_IGN);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
-        ;
-    signal(SIGINT, oi);
-    signal(SIGTERM, ot);
-    if (WIFEXITED(status))
-        return WEXITSTATUS(status);
-    return 1;
+    return lr.killed ? 1 : lr.exit_status;
 }
 
 static void print_log_tail(const paper *p, int k)
@@ -294,12 +263,6 @@ static void print_log_tail(const paper *p, int k)
     const char *s = t + (len > 1500 ? len - 1500 : 0);
     fprintf(stderr, "rupert: the end of %s:\n%s", log, s);
     free(t);
-}
-
-static double jnum(const char *js, const char *key)
-{
-    double v;
-    return js && summary_get_num(js, key, &v) ? v : NAN;
 }
 
 /* Runs (or reuses) the cases in mask.  Returns 0 or the exit status. */
@@ -338,9 +301,10 @@ static int run_cases(paper *p, unsigned mask)
             action = "run";
         }
         err_t e = {0};
-        char *js = summary_read(p->cdir[k], &e);
-        double ss = jnum(js, "static.seconds"), sd = jnum(js, "dynamic.seconds");
-        free(js);
+        run_result res;
+        result_open(&res, p->cdir[k], &e);
+        double ss = result_num(&res, "static.seconds"), sd = result_num(&res, "dynamic.seconds");
+        result_close(&res);
         p->pending -= case_estimate(p, k);
         /* re-estimate what remains with the rate now measured */
         double left = 0;
@@ -728,30 +692,32 @@ enum { NSUM = sizeof sum_cols / sizeof sum_cols[0] };
 static void summary_row(const paper *p, int k, double v[NSUM])
 {
     err_t e = {0};
-    char *js = summary_read(p->cdir[k], &e);
+    run_result res;
+    result_open(&res, p->cdir[k], &e);
+    const run_result *js = &res;
     const scene_t *s = &p->sc[k];
     v[0] = k + 1;
     v[1] = s->impact.udot_r;
     v[2] = s->prestress.m;
     v[3] = s->prestress.eps0;
     v[4] = s->fracture.eps_b / s->prestress.eps0;
-    v[5] = jnum(js, "static.sigma_e_max_MPa");
-    v[6] = jnum(js, "static.bond_strain_max");
-    v[7] = jnum(js, "analysis.fragments");
-    v[8] = jnum(js, "analysis.fragments_excluded");
-    v[9] = jnum(js, "analysis.A_mean_mm2");
-    v[10] = jnum(js, "analysis.b_per_mm2");
+    v[5] = result_num(js, "static.sigma_e_max_MPa");
+    v[6] = result_num(js, "static.bond_strain_max");
+    v[7] = result_num(js, "analysis.fragments");
+    v[8] = result_num(js, "analysis.fragments_excluded");
+    v[9] = result_num(js, "analysis.A_mean_mm2");
+    v[10] = result_num(js, "analysis.b_per_mm2");
     v[11] = 1.0 / v[10];
-    v[12] = jnum(js, "analysis.primary_cracks");
-    v[13] = jnum(js, "analysis.branches");
-    v[14] = jnum(js, "analysis.micro_branches");
-    v[15] = jnum(js, "analysis.v_over_cr_median");
-    v[16] = jnum(js, "analysis.v_over_cr_p95");
-    v[17] = jnum(js, "analysis.frac_v_above_cr");
-    v[18] = jnum(js, "analysis.t_last_break");
-    v[19] = jnum(js, "dynamic.stored_energy_final_J_per_m") / jnum(js, "dynamic.stored_energy_initial_J_per_m");
-    v[20] = jnum(js, "dynamic.spring_energy_final_J_per_m") / jnum(js, "dynamic.spring_energy_initial_J_per_m");
-    free(js);
+    v[12] = result_num(js, "analysis.primary_cracks");
+    v[13] = result_num(js, "analysis.branches");
+    v[14] = result_num(js, "analysis.micro_branches");
+    v[15] = result_num(js, "analysis.v_over_cr_median");
+    v[16] = result_num(js, "analysis.v_over_cr_p95");
+    v[17] = result_num(js, "analysis.frac_v_above_cr");
+    v[18] = result_num(js, "analysis.t_last_break");
+    v[19] = result_num(js, "dynamic.stored_energy_final_J_per_m") / result_num(js, "dynamic.stored_energy_initial_J_per_m");
+    v[20] = result_num(js, "dynamic.spring_energy_final_J_per_m") / result_num(js, "dynamic.spring_energy_initial_J_per_m");
+    result_close(&res);
 }
 
 static err_code panel_summary(paper *p, err_t *e)

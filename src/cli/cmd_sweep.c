@@ -2,17 +2,11 @@
  * of each run measured (docs/accuracy.md). */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/time.h>
-#include <sys/types.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -20,9 +14,10 @@
 #include "cli.h"
 #include "metrics.h"
 #include "outfile.h"
+#include "launch.h"
 #include "plot.h"
+#include "result.h"
 #include "scene.h"
-#include "summary.h"
 
 #define MAX_VARY 4
 #define MAX_VALUES 64
@@ -36,7 +31,8 @@ static const char sweep_help[] =
     "outer loop), each run a `rupert run` child process in its own folder DIR/<values>/, and\n"
     "measures each run's wall time, peak memory and the metrics asked for.  Runs share the\n"
     "static-solution cache DIR/.cache.  A run that fails is a row with its exit status and\n"
-    "error; the sweep goes on.  Writes DIR/sweep.csv (one row per run) and DIR/plots/: each\n"
+    "error; the sweep goes on.  Ctrl-C stops the sweep after the run it interrupts (exit status\n"
+    "1).  Writes DIR/sweep.csv (one row per run) and DIR/plots/: each\n"
     "metric against wall time (log-log, points labelled by their values) and against each\n"
     "varied key.\n"
     "\n"
@@ -313,32 +309,8 @@ static void copy_str(char *d, size_t n, const char *s)
     d[l] = '\0';
 }
 
-/* The first error line a child wrote ("rupert: error [ID]: ..."), else its last line. */
-static void child_error(const char *log, char *out, size_t n)
-{
-    out[0] = '\0';
-    FILE *f = fopen(log, "r");
-    if (!f)
-        return;
-    char line[2048], last[2048] = "";
-    bool found = false;
-    while (fgets(line, sizeof line, f)) {
-        line[strcspn(line, "\r\n")] = '\0';
-        if (!line[0])
-            continue;
-        if (!found && strstr(line, "error")) {
-            copy_str(out, n, strncmp(line, "rupert: ", 8) ? line : line + 8);
-            found = true;
-        }
-        snprintf(last, sizeof last, "%s", line);
-    }
-    fclose(f);
-    if (!found)
-        copy_str(out, n, strncmp(last, "rupert: ", 8) ? last : last + 8);
-}
-
 /* Runs one child `rupert run`; fills status, exit, wall time and peak memory. */
-static void run_child(const sweep *w, run_row *r, const char *exe)
+static void run_child(const sweep *w, run_row *r, bool *interrupted)
 {
     char dir[1400], log[1400];
     snprintf(dir, sizeof dir, "%s/%s", w->out, r->name);
@@ -347,7 +319,6 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
     static char setbuf[MAX_VARY + 6][1200];
     char threads[16];
     int n = 0;
-    argv[n++] = "rupert";
     argv[n++] = "run";
     argv[n++] = w->scene;
     for (int k = 0; k < w->nsets; k++)
@@ -385,63 +356,20 @@ static void run_child(const sweep *w, run_row *r, const char *exe)
     }
     argv[n] = NULL;
 
-    fflush(stdout);
-    fflush(stderr);
-    double t0 = clock_seconds();
-    pid_t pid = fork();
-    if (pid == 0) {
-        int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-            close(fd);
-        }
-        execv(exe, (char *const *)argv);
-        fprintf(stderr, "rupert: error [IO]: cannot start %s: %s\n", exe, strerror(errno));
-        _exit(127);
-    }
-    if (pid < 0) {
+    launch_result lr;
+    err_t e = {0};
+    if (launch_run(argv, log, &lr, &e)) {
         snprintf(r->status, sizeof r->status, "failed");
         r->exit_status = -1;
-        snprintf(r->error, sizeof r->error, "fork: %s", strerror(errno));
+        copy_str(r->error, sizeof r->error, e.msg);
         return;
     }
-    int st = 0;
-    struct rusage ru;
-    memset(&ru, 0, sizeof ru);
-    while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR)
-        ;
-    r->wall_s = clock_seconds() - t0;
-    r->peak_MB = (double)ru.ru_maxrss / 1024.0; /* kilobytes on Linux */
-    if (WIFEXITED(st)) {
-        r->exit_status = WEXITSTATUS(st);
-        snprintf(r->status, sizeof r->status, "%s", r->exit_status == 0 ? "ok" : "failed");
-    } else {
-        r->exit_status = 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-        snprintf(r->status, sizeof r->status, "killed");
-    }
-    if (r->exit_status != 0)
-        child_error(log, r->error, sizeof r->error);
-}
-
-/* N_c at 2r/L nearest to want, from the run's analysis/fig4_Nc.csv. */
-static double nc_at(const char *dir, double want)
-{
-    char path[1500];
-    snprintf(path, sizeof path, "%s/analysis/fig4_Nc.csv", dir);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return NAN;
-    char line[512];
-    double best = NAN, bd = INFINITY;
-    if (fgets(line, sizeof line, f))
-        while (fgets(line, sizeof line, f)) {
-            double q, rmm, nc;
-            if (sscanf(line, "%lf,%lf,%lf", &q, &rmm, &nc) == 3 && fabs(q - want) < bd)
-                bd = fabs(q - want), best = nc;
-        }
-    fclose(f);
-    return best;
+    *interrupted = lr.interrupted;
+    r->wall_s = lr.wall_s;
+    r->peak_MB = lr.peak_MB;
+    r->exit_status = lr.exit_status;
+    snprintf(r->status, sizeof r->status, "%s", lr.killed ? "killed" : lr.exit_status ? "failed" : "ok");
+    copy_str(r->error, sizeof r->error, lr.error);
 }
 
 /* The plate's area less the hole (mm^2) and the spacing (mm), from the run's own scene.yaml;
@@ -478,19 +406,15 @@ static void measure(const sweep *w, run_row *r, FILE *angles)
     r->static_s = r->dynamic_s = r->nodes = NAN;
     r->cached = -1;
     err_t e = {0};
-    char *js = summary_read(dir, &e);
-    if (js) {
-        double v;
-        if (summary_get_num(js, "static.seconds", &v))
-            r->static_s = v;
-        if (summary_get_num(js, "dynamic.seconds", &v))
-            r->dynamic_s = v;
-        if (summary_get_num(js, "nodes", &v))
-            r->nodes = v;
-        r->cached = strstr(js, "\"from_cache\": true") ? 1 : strstr(js, "\"from_cache\": false") ? 0 : -1;
-    }
+    run_result res;
+    result_open(&res, dir, &e);
+    const run_result *js = &res;
+    r->static_s = result_num(js, "static.seconds");
+    r->dynamic_s = result_num(js, "dynamic.seconds");
+    r->nodes = result_num(js, "nodes");
+    r->cached = result_bool(js, "static.from_cache");
     if (strcmp(r->status, "ok")) {
-        free(js);
+        result_close(&res);
         return;
     }
     metrics_disk d;
@@ -503,8 +427,7 @@ static void measure(const sweep *w, run_row *r, FILE *angles)
             continue;
         switch (m->src) {
         case SRC_SUMMARY:
-            if (js && !summary_get_num(js, m->path, &r->m[i]))
-                r->m[i] = NAN;
+            r->m[i] = result_num(js, m->path);
             break;
         case SRC_DISK:
             if (!tried_d) {
@@ -547,17 +470,17 @@ static void measure(const sweep *w, run_row *r, FILE *angles)
                 r->m[i] = !strcmp(m->path, "c6") ? cr.c6 : !strcmp(m->path, "r6") ? cr.r6 : cr.c4;
             break;
         case SRC_NC:
-            r->m[i] = nc_at(dir, atof(m->path));
+            r->m[i] = result_nc_at(dir, atof(m->path));
             break;
         case SRC_AREA: {
-            double nb, area, a_mm;
-            if (js && summary_get_num(js, "dynamic.bonds_broken", &nb) && run_area(dir, &area, &a_mm))
+            double nb = result_num(js, "dynamic.bonds_broken"), area, a_mm;
+            if (isfinite(nb) && run_area(dir, &area, &a_mm))
                 r->m[i] = nb / area * (!strcmp(m->path, "length") ? a_mm / 2.0 : 1.0);
             break;
         }
         }
     }
-    free(js);
+    result_close(&res);
 }
 
 /* rel_ columns: each run against the finest run with the same values of the other keys. */
@@ -995,14 +918,6 @@ int cmd_sweep(int argc, char **argv)
         cli_print_error(&e);
         return err_exit_status(e.code);
     }
-    char exe[4096];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len <= 0) {
-        fprintf(stderr, "rupert: error [IO]: cannot find the rupert binary (/proc/self/exe): %s\n", strerror(errno));
-        return 1;
-    }
-    exe[len] = '\0';
-
     int nrows = 1;
     for (int k = 0; k < w.nvary; k++)
         nrows *= w.v[k].nv;
@@ -1040,7 +955,8 @@ int cmd_sweep(int argc, char **argv)
     err_code rc = ERR_OK;
     for (int i = 0; i < nrows; i++) {
         run_row *r = &w.rows[i];
-        run_child(&w, r, exe);
+        bool interrupted = false;
+        run_child(&w, r, &interrupted);
         measure(&w, r, angles);
         if (angles)
             fflush(angles);
@@ -1059,6 +975,12 @@ int cmd_sweep(int argc, char **argv)
         relative(&w);
         err_t ew = {0};
         if ((rc = write_csv(&w, i + 1, &ew))) {
+            cli_print_error(&ew);
+            break;
+        }
+        if (interrupted) {
+            rc = err_set(&ew, ERR_INTERRUPTED, "sweep stopped after run %d of %d; %s/sweep.csv has the runs so far",
+                         i + 1, nrows, w.out);
             cli_print_error(&ew);
             break;
         }
