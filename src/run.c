@@ -573,7 +573,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
         double smax = el ? r->ps.bond_strain_max_elastic : r->ps.bond_strain_max;
         double eb = r->der.eps_b_min;
         if (eb <= smax && s->fracture.input == TOUGH_EPS_B) {
-            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, "fracture.eps_b",
+            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->threshold_at.file, s->threshold_at.line, "fracture.eps_b",
                             "the breaking strain %.6g%s is at or below the largest %s bond strain "
                             "of the pre-stressed plate, %.6g: the plate would break before it is "
                             "struck; expected fracture.eps_b above %.6g",
@@ -588,7 +588,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
             double v = s->fracture.input == TOUGH_G_C ? s->fracture.G_c : s->fracture.K_Ic;
             double amax = toughness_max_spacing(&t, smax / (1.0 - fabs(s->fracture.eps_b_scatter)));
             const char *key = s->fracture.input == TOUGH_G_C ? "fracture.G_c" : "fracture.K_Ic";
-            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->path, 0, key,
+            rc = err_set_at(e, ERR_EPS_B_TOO_LOW, s->threshold_at.file, s->threshold_at.line, key,
                             "%s = %g gives the breaking strain %.6g%s at lattice.a = %g m, at or "
                             "below the largest %s bond strain of the pre-stressed plate, %.6g: the "
                             "plate would break before it is struck; needs lattice.a <= %.3g m",

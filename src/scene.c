@@ -6,6 +6,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -751,7 +752,7 @@ int scene_key_doc(int i, char *buf, size_t size)
                              k->hi, SCENE_MAX_TIMES);
         break;
     case T_RANGE: n = (size_t)snprintf(range, sizeof range, "`vmin < vmax`"); break;
-    case T_WINDOW: n = (size_t)snprintf(range, sizeof range, "`x0 < x1`, `y0 < y1`"); break;
+    case T_WINDOW: n = (size_t)snprintf(range, sizeof range, "`x0 < x1`, `y0 < y1`, overlapping the plate"); break;
     }
     if (k->note && n < sizeof range)
         snprintf(range + n, sizeof range - n, "%s", k->note);
@@ -1292,6 +1293,12 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
                 return fail(w, s, e, ERR_SCENE_RANGE, k->path,
                             "[%g, %g, %g, %g] is empty; expected x0 < x1 and y0 < y1", v[0], v[1],
                             v[2], v[3]);
+            if (s->render.window_on && !scene_window_hits_plate(s, v))
+                return fail(w, s, e, ERR_SCENE_RANGE, k->path,
+                            "[%g, %g, %g, %g] lies outside the plate (%s of %g m about the centre); "
+                            "expected a window that overlaps it, in m from the plate centre",
+                            v[0], v[1], v[2], v[3], s->plate.shape == PLATE_DISK ? "a disk" : "a square",
+                            s->plate.size);
         } else if (k->type == T_ENUM) {
             int v = *(const int *)f, n = 0;
             while (k->words[n])
@@ -1863,11 +1870,33 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
         rc = validate(&w, tmp, e);
         if (!rc && tmp->fracture.on && tmp->fracture.input != TOUGH_EPS_B)
             rc = derive_threshold(&w, tmp, e);
+        if (!rc && tmp->fracture.on) {
+            /* EPS_B_TOO_LOW is found after the static stage: it names the line then. */
+            static const char *const input_key[] = {"fracture.eps_b", "fracture.G_c", "fracture.K_Ic"};
+            loc l = where(&w, tmp, input_key[tmp->fracture.input]);
+            set_str(tmp->threshold_at.file, sizeof tmp->threshold_at.file, l.file ? l.file : tmp->path);
+            tmp->threshold_at.line = l.line;
+        }
     }
     if (!rc)
         memcpy(s, tmp, sizeof *s); /* padding too: equal scenes compare equal with memcmp */
     free(tmp);
     return rc;
+}
+
+bool scene_window_hits_plate(const scene_t *s, const double w[4])
+{
+    double R = s->plate.size / 2;
+    if (s->plate.shape == PLATE_DISK) { /* the window's point nearest the centre */
+        double nx = fmin(fmax(0.0, w[0]), w[2]), ny = fmin(fmax(0.0, w[1]), w[3]);
+        return nx * nx + ny * ny < R * R;
+    }
+    return w[0] < R && w[2] > -R && w[1] < R && w[3] > -R;
+}
+
+bool scene_equal(const scene_t *a, const scene_t *b)
+{
+    return memcmp(a, b, offsetof(scene_t, threshold_at)) == 0;
 }
 
 err_code scene_load_text(scene_t *s, const char *text, size_t len, const char *name,

@@ -122,6 +122,14 @@ typedef struct scene_t {
         int nc_points;             /* analysis.nc_points: radii on the N_c(r) grid (30) */
         bool plots;                /* analysis.plots (true) */
     } analysis;
+
+    /* Where the breaking threshold (fracture.eps_b, G_c or K_Ic) was given, for the errors
+     * found after the static stage.  Provenance, not part of the scene's value: it is last,
+     * and scene_equal compares what comes before it. */
+    struct {
+        char file[512];
+        int line;
+    } threshold_at;
 } scene_t;
 
 /* Fills every default (glass, study profile, ...); required values (plate.size, lattice.a,
@@ -133,6 +141,14 @@ void scene_defaults(scene_t *s);
  * error e names the file (or "--set"), line, key, what was wrong and what was expected,
  * and nothing is left allocated.  The scene owns no heap memory. */
 err_code scene_load(scene_t *s, const char *path, const char *const *sets, int nsets, err_t *e);
+
+/* Whether two scenes have the same value: every key, the file names included, but not where
+ * in their files the keys stood (threshold_at). */
+bool scene_equal(const scene_t *a, const scene_t *b);
+
+/* Whether a window [x0, y0, x1, y1] (m from the plate centre) overlaps the scene's plate: one
+ * that misses it would draw blank frames. */
+bool scene_window_hits_plate(const scene_t *s, const double w[4]);
 
 /* The same from text in memory; name stands in for the file name in errors. */
 err_code scene_load_text(scene_t *s, const char *text, size_t len, const char *name,

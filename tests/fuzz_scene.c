@@ -55,7 +55,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fclose(f);
     scene_t r;
     if (scene_load_text(&r, buf, len, "fuzz.yaml", NULL, 0, &e) != ERR_OK ||
-        memcmp(&s, &r, sizeof s) != 0) {
+        !scene_equal(&s, &r)) {
         fprintf(stderr, "round trip failed: %s\n%s", e.msg, buf);
         abort();
     }

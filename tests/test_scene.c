@@ -284,7 +284,7 @@ static void test_base(void)
             "case2.yaml: two levels of base plus snapshots and render", "%s", "");
 }
 
-static bool same_scene(const scene_t *a, const scene_t *b) { return memcmp(a, b, sizeof *a) == 0; }
+static bool same_scene(const scene_t *a, const scene_t *b) { return scene_equal(a, b); }
 
 static bool round_trip(const scene_t *s, const char *what)
 {

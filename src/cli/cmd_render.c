@@ -409,11 +409,7 @@ int cmd_render(int argc, char **argv)
         scene_t ws;
         err_t we = {0};
         if (snap_read_scene(h5, &ws, &we) == ERR_OK) {
-            double R = ws.plate.size / 2, nx = fmin(fmax(0.0, window[0]), window[2]),
-                   ny = fmin(fmax(0.0, window[1]), window[3]);
-            bool hits = ws.plate.shape == PLATE_DISK ? nx * nx + ny * ny < R * R
-                                                     : window[0] < R && window[2] > -R && window[1] < R && window[3] > -R;
-            if (!hits) {
+            if (!scene_window_hits_plate(&ws, window)) {
                 fprintf(stderr, "rupert: error: --window %g,%g,%g,%g lies outside the plate (%s of %g m about the "
                         "centre); expected a window that overlaps it, in m from the plate centre\n",
                         window[0], window[1], window[2], window[3],

@@ -32,7 +32,9 @@ static const char *hint(err_code c)
     case ERR_OUTPUT_EXISTS: return "give --force to replace it, or --out DIR for another folder";
     case ERR_OUTPUT_FOREIGN: return "give --out DIR for another folder";
     case ERR_OUTPUT_BUSY: return "wait for that run to end, or give --out DIR for another folder";
-    case ERR_EPS_B_TOO_LOW: return "raise fracture.eps_b, or lower prestress.eps0";
+    case ERR_EPS_B_TOO_LOW:
+        return "raise the threshold (fracture.eps_b, G_c or K_Ic), lower prestress.eps0, or, for G_c and K_Ic, "
+               "use a finer lattice.a";
     case ERR_DT_UNSTABLE: return "lower dynamics.dt_factor";
     case ERR_SCENE_UNSTABLE_NETWORK: return "the triangular network needs nu <= 1/4 (plane strain) or 1/3 (plane stress)";
     case ERR_SCENE_TOO_LARGE: return "use a coarser lattice.a";

@@ -98,4 +98,26 @@ with s.scratch() as tmp:
                 "--window", out=rout)
     rc, err, _ = run(["render", r, "--window", "-0.01,-0.01,0.01,0.01", "--size", "64x48", "-q", "--out", tmp + "/rok"])
     s.check(rc == 0, "a window inside the plate renders", err[-200:])
+    # render.window in a scene: the same check, at validation, with the scene's line.
+    for wdw in ("[0.5, 0.5, 0.6, 0.6]", "[-1, -1, -0.5, -0.5]"):
+        with open(tmp + "/win.yaml", "w") as f:
+            f.write("base: %s\nrender:\n  window: %s\n" % (C, wdw))
+        refused("render.window %s outside the plate is refused at its line" % wdw,
+                ["run", tmp + "/win.yaml", "--out", o], "SCENE_RANGE", "win.yaml:3: render.window",
+                "outside the plate", out=o)
+    rc, err, _ = run(["check", C, "--set", "render.window=[-0.01, -0.01, 0.01, 0.01]"])
+    s.check(rc == 0, "a render.window inside the plate is accepted", err[-200:])
+    # EPS_B_TOO_LOW is found after the static stage, and still names the file and line.
+    with open(tmp + "/weak.yaml", "w") as f:
+        f.write("base: %s\nfracture:\n  eps_b: 0.0001\n" % C)
+    refused("EPS_B_TOO_LOW names the file and line of fracture.eps_b",
+            ["run", tmp + "/weak.yaml", "--out", o, "--no-cache"], "EPS_B_TOO_LOW", "weak.yaml:3: fracture.eps_b",
+            out=o)
+    with open(tmp + "/weakgc.yaml", "w") as f:
+        f.write("base: %s\nfracture:\n  G_c: 1\n" % C)
+    refused("EPS_B_TOO_LOW of a G_c scene names its line and the spacing it needs",
+            ["run", tmp + "/weakgc.yaml", "--out", o, "--no-cache"], "weakgc.yaml:3: fracture.G_c",
+            "needs lattice.a <=", "finer lattice.a", out=o)
+    refused("EPS_B_TOO_LOW from --set names the --set",
+            ["run", C, "--out", o, "--no-cache", "--set", "fracture.eps_b=0.0001"], "--set:1: fracture.eps_b", out=o)
 s.done()
