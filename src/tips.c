@@ -406,6 +406,14 @@ err_code tips_speeds(const tips_t *t, size_t k, tip_speed **out, size_t *n, err_
                 continue; /* the widened window is not all inside the track (yet) */
             fit(P, A, c, h, t->dt, &v, &se, &adv);
         }
+        /* the tip moves at both ends of the window: each end quarter holds at least an
+         * eighth of its advances (a steady tip: a quarter).  A window reaching past an
+         * arrest (or back before a restart) would blend a stationary tip into the slope, a
+         * ramp as wide as the window. */
+        size_t qh = h / 2 ? h / 2 : 1, lo = c - h, hi = c + h + 1;
+        double first = A[lo + qh + 1] - A[lo + 1], last = A[hi] - A[hi - qh], all = A[hi] - A[lo + 1];
+        if (!(first > 0 && last > 0 && 8 * first >= all && 8 * last >= all))
+            continue;
         double tc = (double)(s0 + (int64_t)c) * t->dt;
         o[np++] = (tip_speed){tc * t->tn_per_s, v / t->cr, se / t->cr, 2.0 * (double)h * t->dt * t->tn_per_s};
     }

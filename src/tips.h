@@ -22,7 +22,12 @@
  * steps within half a window either side, c - h .. c + h, h = round(window / (2 dt)), the
  * window 40 a / c_r by default (at most 0.1 L / c_r, 2 t c_r / L = 0.2, so that a coarse
  * lattice's short cracks still get speeds); only steps with the whole window inside the track get a
- * speed, so a speed, once it exists, never changes as the track grows.  Its uncertainty is
+ * speed, so a speed, once it exists, never changes as the track grows.  A window gives a
+ * speed only when its first quarter and its last each hold at least an eighth of the tip's
+ * advances in it (a steady tip: a quarter): one that reached past an arrest would fit the
+ * stationary tip too, and trail off to zero over a window's width after the tip stopped (or
+ * rise from zero before a lone late advance).  With the rule a trace ends 0.36 to 0.5
+ * window before an arrest, at 0.94 v or more (at most 0.14 of the window stationary).  Its uncertainty is
  * the slope's standard error from the residuals of that fit.  Over a window the tip
  * crosses the bond staircase (a/2 per bond on a straight crack) N times; the slope's error
  * from the staircase falls as 1/N^2, and 40 a / c_r gives N = 8 at 0.1 c_r

@@ -261,8 +261,58 @@ static void test_tracks(void)
     lattice_destroy(&lat);
 }
 
+/* A crack at 0.6 c_r that stops after 6 mm, and one more bond ahead of its tip three windows
+ * later: the speeds end before the arrest (the last half window before it gives none
+ * unless little of the window is stationary), none trails off after it, none is made of
+ * the lone late advance; a window that holds the arrest fits at least 0.94 of the speed
+ * (0.14 of the window stationary), less the staircase's 3%. */
+static void test_arrest(void)
+{
+    lattice_t lat;
+    make_plate(&lat, 0);
+    static hit h[CAP];
+    static break_rec br[CAP];
+    double y0 = lat.h / 3;
+    size_t n = find_cut(&lat, 0.25 * A, y0, 8e-3, y0, h, CAP), nb = 0;
+    while (nb < n && h[nb].u < 6e-3)
+        nb++;
+    crack_breaks(&lat, h, nb, 0.6 * CR, 1, br);
+    int64_t arrest = br[nb - 1].step;
+    tips_t t;
+    err_t e = {0};
+    err_code rc = tips_create(&t, &lat, DT, CR, L, NULL, &e);
+    int64_t late = arrest + 3 * (int64_t)(2 * t.half);
+    br[nb] = rec_of(&lat, h[nb].bond, late);
+    nb++;
+    if (!rc)
+        rc = tips_add(&t, &lat, br, nb, &e);
+    long idx[2];
+    size_t nsel = rc ? 0 : tips_select(&t, false, 2, idx);
+    tip_speed *sp = NULL;
+    size_t np = 0;
+    if (nsel)
+        rc = tips_speeds(&t, (size_t)idx[0], &sp, &np, &e);
+    double tn_arrest = (double)arrest * DT * 2 * CR / L, tn_win = tips_window(&t) * 2 * CR / L;
+    double vmin = INFINITY, tlast = -INFINITY;
+    for (size_t p = 0; p < np; p++) {
+        vmin = fmin(vmin, sp[p].v);
+        tlast = fmax(tlast, sp[p].tn);
+    }
+    t_check(rc == ERR_OK && nsel == 1 && t.tr[idx[0]].step1 == late,
+            "the late bond joins the stopped crack's track", "%zu tracks, last advance at step %lld of %lld",
+            nsel, nsel ? (long long)t.tr[idx[0]].step1 : -1LL, (long long)late);
+    t_check(np > 50 && tlast <= tn_arrest - 0.3 * tn_win && tlast >= tn_arrest - 0.5 * tn_win - 1e-9,
+            "the speeds end 0.3 to 0.5 window before the arrest (a window holds at most 0.2 of stationary tip)",
+            "%zu points, last at 2 t c_r / L = %.4f, arrest %.4f, window %.4f", np, tlast, tn_arrest, tn_win);
+    t_check(np > 0 && vmin >= 0.94 * 0.97 * 0.6, "no speed trails off after the arrest (all >= 0.91 of 0.6 c_r)",
+            "smallest v / c_r %.4f", vmin);
+    free(sp);
+    tips_free(&t);
+    lattice_destroy(&lat);
+}
+
 int main(int argc, char **argv)
 {
-    static const t_case cases[] = {{"known_speeds", test_known_speeds}, {"tracks", test_tracks}};
-    return t_main(argc, argv, cases, 2);
+    static const t_case cases[] = {{"known_speeds", test_known_speeds}, {"tracks", test_tracks}, {"arrest", test_arrest}};
+    return t_main(argc, argv, cases, 3);
 }
