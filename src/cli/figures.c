@@ -336,8 +336,8 @@ static err_code fig_traces(const analysis_t *a, const analysis_input *in, const 
     err_t me;
     double cs_over_cr = material_derive(&in->scene.material, &mp, &me) == ERR_OK ? mp.cs / mp.cr : NAN;
     char title[320];
-    snprintf(title, sizeof title, "%s: crack-tip speeds, least squares over %.3g a / c_{r}", in->name,
-             tips_window(&a->tips) * in->cr / in->lat.a);
+    snprintf(title, sizeof title, "%s: crack-tip speeds, least squares over %.3g a / c_{r} (%.2f of 2 t c_{r} / L)",
+             in->name, tips_window(&a->tips) * in->cr / in->lat.a, tips_window(&a->tips) * a->tips.tn_per_s);
     double vmax = 1.3;
     for (size_t k = 0; k < a->ntip && k < 6; k++)
         for (size_t q = 0; q < a->n_tip_sp[k]; q++)
@@ -367,9 +367,17 @@ static err_code fig_traces(const analysis_t *a, const analysis_input *in, const 
             snprintf(lab, sizeof lab, "tip %ld (branch of %ld), %.1f mm", a->tip[k], tr->parent, tr->d * 1e3);
         else
             snprintf(lab, sizeof lab, "tip %ld, %.1f mm", a->tip[k], tr->d * 1e3);
-        plot_line(f, x, lo, n, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
-        plot_line(f, x, hi, n, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
-        plot_line(f, x, y, n, &(plot_style){.label = lab, .color = col[k], .line_width = 1.5});
+        /* one line per run of consecutive steps: a gap is where no window gave a speed */
+        double gap = 1.5 * a->tips.dt * a->tips.tn_per_s;
+        for (size_t q0 = 0, q1; q0 < n; q0 = q1) {
+            for (q1 = q0 + 1; q1 < n && x[q1] - x[q1 - 1] <= gap; q1++)
+                ;
+            size_t m = q1 - q0;
+            plot_line(f, x + q0, lo + q0, m, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
+            plot_line(f, x + q0, hi + q0, m, &(plot_style){.color = col[k], .line_width = 0.5, .dash = PLOT_DOTTED});
+            plot_line(f, x + q0, y + q0, m,
+                      &(plot_style){.label = q0 ? NULL : lab, .color = col[k], .line_width = 1.5});
+        }
         free(x), free(y), free(lo), free(hi);
     }
     if (f) {
@@ -382,7 +390,7 @@ static err_code fig_traces(const analysis_t *a, const analysis_input *in, const 
         if (!nshow)
             plot_note(f, 0.3, 0.5, "no primary crack tip reached 10 a");
         else
-            plot_note(f, 0.02, 0.10, "dotted: \xc2\xb1 one standard error");
+            plot_note(f, 0.02, 0.10, "dotted: \xc2\xb1 one standard error; window up to 4\xc3\x97 wider for a slow tip");
     }
     return save(f, dir, "crack_speed_traces", e);
 }

@@ -19,6 +19,36 @@ static int colour_of(speed_strip *s, long track)
     return (s->nshown - 1) % 6;
 }
 
+/* Room for np points and nt lines. */
+static err_code reserve(speed_strip *s, size_t np, size_t nt, err_t *e)
+{
+    if (np > s->cap) {
+        size_t nc = 2 * np + 256;
+        float *a = realloc(s->tn, nc * sizeof *a);
+        if (a)
+            s->tn = a;
+        float *b = a ? realloc(s->v, nc * sizeof *b) : NULL;
+        if (b)
+            s->v = b;
+        if (!a || !b)
+            return err_set(e, ERR_NOMEM, "cannot allocate the strip chart's %zu points", nc);
+        s->cap = nc;
+    }
+    if (nt + 1 > s->cap_lines) {
+        size_t nc = 2 * nt + 16;
+        uint32_t *a = realloc(s->start, nc * sizeof *a);
+        if (a)
+            s->start = a;
+        uint8_t *b = a ? realloc(s->rgb, 3 * nc) : NULL;
+        if (b)
+            s->rgb = b;
+        if (!a || !b)
+            return err_set(e, ERR_NOMEM, "cannot allocate the strip chart's %zu lines", nc);
+        s->cap_lines = nc;
+    }
+    return ERR_OK;
+}
+
 err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_rec *br, size_t n, double dt,
                             double cr, double L, double t_end, double cs_over_cr, double tn,
                             render_strip *out, err_t *e)
@@ -35,36 +65,32 @@ err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_re
         return rc;
     long idx[SPEED_STRIP_TRACES];
     size_t k = tips_select(&s->tips, true, SPEED_STRIP_TRACES, idx);
-    size_t np = 0;
-    s->start[0] = 0;
+    size_t np = 0, nt = 0;
+    double gap = 1.5 * dt * s->tips.tn_per_s; /* where no window gave a speed: a new line */
+    if ((rc = reserve(s, 0, 0, e)))
+        return rc;
     for (size_t q = 0; q < k; q++) {
         tip_speed *sp;
         size_t m;
         if ((rc = tips_speeds(&s->tips, (size_t)idx[q], &sp, &m, e)))
             return rc;
-        if (np + m > s->cap) {
-            size_t nc = 2 * (np + m) + 256;
-            float *a = realloc(s->tn, nc * sizeof *a);
-            if (a)
-                s->tn = a;
-            float *b = a ? realloc(s->v, nc * sizeof *b) : NULL;
-            if (b)
-                s->v = b;
-            if (!a || !b) {
-                free(sp);
-                return err_set(e, ERR_NOMEM, "cannot allocate the strip chart's %zu points", nc);
-            }
-            s->cap = nc;
+        if ((rc = reserve(s, np + m, nt + m, e))) {
+            free(sp);
+            return rc;
         }
+        const uint8_t *col = palette[colour_of(s, idx[q])];
         for (size_t p = 0; p < m; p++) {
+            if (p == 0 || sp[p].tn - sp[p - 1].tn > gap) { /* a line starts */
+                s->start[nt] = (uint32_t)np;
+                memcpy(s->rgb + 3 * nt++, col, 3);
+            }
             s->tn[np] = (float)sp[p].tn;
             s->v[np++] = (float)sp[p].v;
         }
         free(sp);
-        s->start[q + 1] = (uint32_t)np;
-        memcpy(s->rgb + 3 * q, palette[colour_of(s, idx[q])], 3);
     }
-    *out = (render_strip){.on = true, .ntraces = (int)k, .start = s->start, .tn = s->tn, .v = s->v,
+    s->start[nt] = (uint32_t)np;
+    *out = (render_strip){.on = true, .ntraces = (int)nt, .start = s->start, .tn = s->tn, .v = s->v,
                           .rgb = s->rgb, .tmax = s->t_end, .cs_over_cr = s->cs_over_cr, .t_now = tn};
     double w = tips_window(&s->tips);
     snprintf(out->note[0], sizeof out->note[0], "the %d farthest primary crack tips", SPEED_STRIP_TRACES);
@@ -79,5 +105,7 @@ void speed_strip_free(speed_strip *s)
         tips_free(&s->tips);
     free(s->tn);
     free(s->v);
+    free(s->start);
+    free(s->rgb);
     memset(s, 0, sizeof *s);
 }

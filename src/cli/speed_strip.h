@@ -14,15 +14,18 @@ typedef struct speed_strip {
     double t_end, cs_over_cr;
     long shown[64];            /* tracks given a colour, in order of first appearance */
     int nshown;
-    uint32_t start[SPEED_STRIP_TRACES + 1];
-    uint8_t rgb[3 * SPEED_STRIP_TRACES];
+    uint32_t *start;           /* lines + 1 offsets: a tip's trace is one line per run of
+                                  steps with speeds, so that a gap is not bridged */
+    uint8_t *rgb;              /* 3 bytes per line, its tip's colour */
+    size_t cap_lines;
     float *tn, *v;
     size_t cap;
 } speed_strip;
 
 /* Takes the breaks since the last frame (whole steps) and fills *out with the speeds known at
  * time tn of the SPEED_STRIP_TRACES primary tips that got farthest, each in a colour kept
- * from frame to frame.  The first call creates the tracker for lat (hole marked), time step
+ * from frame to frame, one line per run of steps with speeds (src/tips.h gives none where
+ * a window holds an arrest).  The first call creates the tracker for lat (hole marked), time step
  * dt, c_r and plate size L; t_end and c_s / c_r set the chart's axis and level. */
 err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_rec *br, size_t n, double dt,
                             double cr, double L, double t_end, double cs_over_cr, double tn,
