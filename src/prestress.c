@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "boundary.h"
 #include "eigen.h"
 #include "snap.h"
 
@@ -21,7 +22,7 @@ static uint64_t fnv1a(const char *s)
 
 void prestress_cache_key(const scene_t *s, char key[17])
 {
-    char t[1024];
+    char t[8192];
     snprintf(t, sizeof t,
              "rupert-static-v1|E=%.17g|nu=%.17g|rho=%.17g|plane=%d|shape=%d|size=%.17g|a=%.17g|"
              "angle=%.17g|on=%d|profile=%d|eps0=%.17g|m=%.17g|R=%.17g|w=%.17g|tol=%.17g|solver=%d",
@@ -29,6 +30,13 @@ void prestress_cache_key(const scene_t *s, char key[17])
              (int)s->plate.shape, s->plate.size, s->lattice.a, s->lattice.angle_deg,
              (int)s->prestress.on, (int)s->prestress.profile, s->prestress.eps0, s->prestress.m,
              s->prestress.R_over_L, s->prestress.width, s->statics.tol, (int)s->statics.solver);
+    /* Flaws change the network; a scene without them keeps the key it always had. */
+    for (int q = 0; q < s->n_flaws; q++) {
+        size_t len = strlen(t);
+        const scene_flaw *f = &s->flaws[q];
+        snprintf(t + len, sizeof t - len, "|flaw=%.17g,%.17g,%.17g,%.17g", f->x, f->y, f->length,
+                 f->angle_deg);
+    }
     snprintf(key, 17, "%016llx", (unsigned long long)fnv1a(t));
 }
 
@@ -80,6 +88,52 @@ static void cache_store(const prestress_t *ps, const char *dir, const char *path
         unlink(tmp);
 }
 
+/* The static stage of a scene with a boundary section (applied now, not ramped): the
+ * eigenstrain load, if any, with the grips and tractions (boundary.h).  Not cached: such
+ * solutions are verification set-ups, seldom shared. */
+static err_code static_with_boundary(const scene_t *s, const lattice_t *lat, const material_props *mp,
+                                     double kn, double kt, const volatile sig_atomic_t *stop,
+                                     prestress_t *ps, err_t *e)
+{
+    size_t n = lat->n;
+    boundary_t bnd;
+    err_code rc = boundary_create(&bnd, lat, s, e);
+    if (rc)
+        return rc;
+    double *bx = calloc(n, sizeof(double)), *by = calloc(n, sizeof(double));
+    if (!bx || !by) {
+        free(bx), free(by);
+        boundary_free(&bnd);
+        return err_set(e, ERR_NOMEM, "cannot allocate the static load");
+    }
+    if (s->prestress.on) {
+        eigen_profile prof = eigen_profile_of(s);
+        eigen_nodal(lat, mp, &prof, ps->T, ps->e);
+        eigen_bond_loads(lat, s->material.rho, ps->T, bx, by);
+    }
+    solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter,
+                    .stop = stop};
+    if (bnd.grips) {
+        rc = boundary_solve(&bnd, lat, kn, kt, bx, by, 1.0, ps->ux, ps->uy, &o, &ps->stats, e);
+    } else {
+        /* Tractions alone balance (scene_validate): the multigrid solver with them added. */
+        double *fx = malloc(n * sizeof(double)), *fy = malloc(n * sizeof(double));
+        if (!fx || !fy)
+            rc = err_set(e, ERR_NOMEM, "cannot allocate the static load");
+        for (size_t i = 0; !rc && i < n; i++)
+            fx[i] = bx[i] + bnd.tfx[i], fy[i] = by[i] + bnd.tfy[i];
+        if (!rc)
+            rc = solve_static(lat, kn, kt, fx, fy, ps->ux, ps->uy, &o, &ps->stats, e);
+        free(fx), free(fy);
+    }
+    if (!rc)
+        boundary_reactions(&bnd, lat, kn, kt, s->material.rho, bx, by, ps->ux, ps->uy, ps->reaction);
+    ps->loaded = true;
+    free(bx), free(by);
+    boundary_free(&bnd);
+    return rc;
+}
+
 err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
                          const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
                          err_t *e)
@@ -100,7 +154,13 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
     }
     double kn, kt;
     material_bond_stiffness(mp, lat->a, &kn, &kt);
-    if (s->prestress.on) {
+    if (s->boundary.on && s->boundary.ramp == 0) {
+        err_code rc = static_with_boundary(s, lat, mp, kn, kt, stop, ps, e);
+        if (rc) {
+            prestress_free(ps);
+            return rc;
+        }
+    } else if (s->prestress.on) {
         eigen_profile prof = eigen_profile_of(s);
         eigen_nodal(lat, mp, &prof, ps->T, ps->e);
         if (cache_dir) {
@@ -135,8 +195,8 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
     } else {
         ps->stats.method = "none";
     }
-    if (!s->prestress.on)
-        return ERR_OK; /* no eigenstrain: the plate is unstressed, every field stays zero */
+    if (!s->prestress.on && !ps->loaded)
+        return ERR_OK; /* no eigenstrain, no edge load: the plate is unstressed, every field stays zero */
     field_out fo = {.sxx = ps->sxx, .syy = ps->syy, .sxy = ps->sxy,
                     .smax = ps->smax, .smin = ps->smin, .angle = ps->angle};
     field_compute(lat, mp, ps->ux, ps->uy, ps->e, &fo);

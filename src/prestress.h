@@ -26,6 +26,9 @@ typedef struct prestress_t {
     bool from_cache;
     char cache_path[1024];
     double U, U_spring;        /* stored and spring energy of the static state, J/m */
+    bool loaded;               /* a boundary section loaded the static stage */
+    double reaction[4][2];     /* the force of each edge's grip or traction on the plate,
+                                * N/m, plate frame (top, bottom, left, right; boundary.h) */
 } prestress_t;
 
 /* Key of everything the static solution depends on (material, plate, lattice, profile,

@@ -11,6 +11,7 @@
 #include "clock.h"
 #include "eigen.h"
 #include "field.h"
+#include "flaw.h"
 #include "snap.h"
 #include "summary.h"
 #include "xdmf.h"
@@ -557,6 +558,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     lattice_t lat;
     if ((rc = lattice_create(&lat, s, e)))
         return rc;
+    flaw_cut(&lat, s); /* before the static stage, which then carries the flaws */
     r->nodes = lat.n;
     r->bonds = lat.nbonds;
     if (o->hooks.progress)

@@ -399,7 +399,7 @@ done:
 /* ---------------------------------------------------------------------------------------
  * The schema. */
 
-typedef enum { T_DOUBLE, T_INT, T_U64, T_BOOL, T_ENUM, T_WORD, T_STRING, T_TIMES, T_RANGE, T_WINDOW } ktype;
+typedef enum { T_DOUBLE, T_INT, T_U64, T_BOOL, T_ENUM, T_WORD, T_STRING, T_TIMES, T_RANGE, T_WINDOW, T_FLAWS } ktype;
 /* F_ALT: one of the threshold's three alternative keys (checked only when it is the one
  * given; the others are derived, toughness.h). */
 enum { F_REQ = 1, F_LO_OPEN = 2, F_HI_OPEN = 4, F_EVEN = 8, F_NORANGE = 16, F_ALT = 32 };
@@ -493,6 +493,62 @@ static const keydef keys[] = {
      .meaning = "iteration cap"},
     {K("static.solver", T_ENUM, statics.solver), .words = w_solver, .unit = "-", .def = "pcg-mg",
      .meaning = "conjugate gradient with multigrid, Jacobi or no preconditioner"},
+    {K("flaws", T_FLAWS, flaws), .unit = "m, degrees", .shown = "none",
+     .note = "; each at least `a` long, inside the plate, clear of the hole; at most 64",
+     .meaning = "initial flaws, straight cuts `{x, y, length, angle}` (centre from the plate "
+                "centre, angle from the plate's x axis; `length` required): every bond crossing "
+                "one is removed before the static stage"},
+    {K("boundary.top.ux", T_DOUBLE, boundary.edge[0].ux), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along x of the top edge (plate frame)"},
+    {K("boundary.top.uy", T_DOUBLE, boundary.edge[0].uy), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along y of the top edge (plate frame)"},
+    {K("boundary.top.tx", T_DOUBLE, boundary.edge[0].tx), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along x of the top edge (plate frame)"},
+    {K("boundary.top.ty", T_DOUBLE, boundary.edge[0].ty), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along y of the top edge (plate frame)"},
+    {K("boundary.bottom.ux", T_DOUBLE, boundary.edge[1].ux), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along x of the bottom edge (plate frame)"},
+    {K("boundary.bottom.uy", T_DOUBLE, boundary.edge[1].uy), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along y of the bottom edge (plate frame)"},
+    {K("boundary.bottom.tx", T_DOUBLE, boundary.edge[1].tx), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along x of the bottom edge (plate frame)"},
+    {K("boundary.bottom.ty", T_DOUBLE, boundary.edge[1].ty), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along y of the bottom edge (plate frame)"},
+    {K("boundary.left.ux", T_DOUBLE, boundary.edge[2].ux), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along x of the left edge (plate frame)"},
+    {K("boundary.left.uy", T_DOUBLE, boundary.edge[2].uy), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along y of the left edge (plate frame)"},
+    {K("boundary.left.tx", T_DOUBLE, boundary.edge[2].tx), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along x of the left edge (plate frame)"},
+    {K("boundary.left.ty", T_DOUBLE, boundary.edge[2].ty), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along y of the left edge (plate frame)"},
+    {K("boundary.right.ux", T_DOUBLE, boundary.edge[3].ux), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along x of the right edge (plate frame)"},
+    {K("boundary.right.uy", T_DOUBLE, boundary.edge[3].uy), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "m", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "grip displacement along y of the right edge (plate frame)"},
+    {K("boundary.right.tx", T_DOUBLE, boundary.edge[3].tx), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along x of the right edge (plate frame)"},
+    {K("boundary.right.ty", T_DOUBLE, boundary.edge[3].ty), .lo = -INF, .hi = INF, .flags = F_NORANGE,
+     .unit = "Pa", .shown = "free", .note = "finite; a grip gives `ux` and/or `uy`, a traction `tx` and/or `ty`, not both kinds",
+     .meaning = "traction along y of the right edge (plate frame)"},
+    {K("boundary.ramp", T_DOUBLE, boundary.ramp), .lo = 0, .hi = 10000, .unit = "`2 t c_r / L`",
+     .def = "0", .note = "; needs `dynamics` when > 0",
+     .meaning = "0: the loads act in the static stage; > 0: they ramp up linearly over this time in the dynamic stage instead"},
     {K("impact.hole_diameter", T_DOUBLE, impact.hole_diameter), .lo = 0, .hi = INF,
      .flags = F_LO_OPEN | F_HI_OPEN, .unit = "m", .def = "2.4e-3",
      .note = ", `>= a`, `< plate.size - 2 a`",
@@ -624,6 +680,11 @@ static const secdef sections[] = {
     {"render", (long)OFF(render.on)},
     {"render.layers", -1},
     {"analysis", (long)OFF(analysis.on)},
+    {"boundary", (long)OFF(boundary.on)},
+    {"boundary.top", -1},
+    {"boundary.bottom", -1},
+    {"boundary.left", -1},
+    {"boundary.right", -1},
 };
 #define NSECS ((int)(sizeof sections / sizeof sections[0]))
 
@@ -713,6 +774,7 @@ static const char *type_doc(ktype t)
     case T_TIMES: return "list of numbers";
     case T_RANGE: return "`auto`, `per_frame`, `symlog` or `[vmin, vmax]`";
     case T_WINDOW: return "`[x0, y0, x1, y1]`";
+    case T_FLAWS: return "list of mappings";
     }
     return "?";
 }
@@ -753,6 +815,7 @@ int scene_key_doc(int i, char *buf, size_t size)
         break;
     case T_RANGE: n = (size_t)snprintf(range, sizeof range, "`vmin < vmax`"); break;
     case T_WINDOW: n = (size_t)snprintf(range, sizeof range, "`x0 < x1`, `y0 < y1`, overlapping the plate"); break;
+    case T_FLAWS: n = (size_t)snprintf(range, sizeof range, "-"); break;
     }
     if (k->note && n < sizeof range)
         snprintf(range + n, sizeof range - n, "%s", k->note);
@@ -816,6 +879,7 @@ static void apply_default(scene_t *s, const keydef *k)
     case T_TIMES: s->output.n_times = 0; break; /* "[]" */
     case T_RANGE: set_str(s->render.range, sizeof s->render.range, "auto"); break;
     case T_WINDOW: break;
+    case T_FLAWS: s->n_flaws = 0; break; /* none */
     }
 }
 
@@ -842,6 +906,7 @@ typedef struct walk {
     const char *top; /* the scene's own file name */
     loc key[NKEYS];
     loc sec[NSECS];
+    loc flaw[SCENE_MAX_FLAWS]; /* where each flaw of the list is */
 } walk;
 
 static bool valid_name(const char *t)
@@ -920,6 +985,62 @@ static err_code number_list(walk *w, const keydef *k, const node *n, double *out
     }
     if (count)
         *count = i;
+    return ERR_OK;
+}
+
+/* flaws: a list of {x, y, length, angle}; length required, the others 0 by default. */
+static err_code set_flaws(walk *w, const keydef *k, const node *n)
+{
+    static const char *const fk[] = {"x", "y", "length", "angle"};
+    const char *expected = "a list of flaws, each {x: m, y: m, length: m, angle: degrees}";
+    if (n->kind == N_NULL) {
+        w->s->n_flaws = 0;
+        return ERR_OK;
+    }
+    if (n->kind != N_SEQ)
+        return bad_value(w, k, n, ERR_SCENE_TYPE, expected);
+    if (n->count > SCENE_MAX_FLAWS)
+        return err_set_at(w->e, ERR_SCENE_RANGE, n->file, n->line, k->path,
+                          "%d flaws given; expected at most %d", n->count, SCENE_MAX_FLAWS);
+    scene_flaw f[SCENE_MAX_FLAWS];
+    memset(f, 0, sizeof f);
+    int i = 0;
+    for (const node *c = n->first; c; c = c->next, i++) {
+        char path[PATH_LEN], buf[64];
+        snprintf(path, sizeof path, "flaws[%d]", i);
+        if (c->kind != N_MAP)
+            return err_set_at(w->e, ERR_SCENE_TYPE, c->file, c->line, path,
+                              "got %s; expected a flaw {x: m, y: m, length: m, angle: degrees}",
+                              describe(c, buf, sizeof buf));
+        bool have_len = false;
+        for (const node *v = c->first; v; v = v->next) {
+            snprintf(path, sizeof path, "flaws[%d].%.32s", i, v->key);
+            int q = 0;
+            while (q < 4 && strcmp(v->key, fk[q]))
+                q++;
+            if (q == 4)
+                return err_set_at(w->e, ERR_SCENE_UNKNOWN_KEY, v->file, v->key_line, path,
+                                  "unknown key of a flaw; expected x, y, length, angle");
+            double d;
+            err_code rc = to_double(v, &d);
+            if (rc)
+                return err_set_at(w->e, v->kind == N_NULL ? ERR_SCENE_MISSING : rc, v->file,
+                                  v->kind == N_NULL ? v->key_line : v->line, path,
+                                  "got %s; expected a finite number (%s)", describe(v, buf, sizeof buf),
+                                  q == 3 ? "degrees" : "m");
+            double *dst[4] = {&f[i].x, &f[i].y, &f[i].length, &f[i].angle_deg};
+            *dst[q] = d;
+            have_len = have_len || q == 2;
+        }
+        if (!have_len) {
+            snprintf(path, sizeof path, "flaws[%d].length", i);
+            return err_set_at(w->e, ERR_SCENE_MISSING, c->file, c->line, path,
+                              "required value missing; expected 'length: <m>' in the flaw");
+        }
+        w->flaw[i] = (loc){c->file, c->line};
+    }
+    memcpy(w->s->flaws, f, sizeof f);
+    w->s->n_flaws = i;
     return ERR_OK;
 }
 
@@ -1031,6 +1152,8 @@ static err_code set_value(walk *w, int ki, const node *n)
         w->s->render.vmax = v[1];
         return ERR_OK;
     }
+    case T_FLAWS:
+        return set_flaws(w, k, n);
     case T_WINDOW: {
         double v[4];
         if ((rc = number_list(w, k, n, v, 4, 4, NULL, "[x0, y0, x1, y1] in m from the plate centre")))
@@ -1326,6 +1449,105 @@ static double physical_memory(void)
     return pages > 0 && page > 0 ? (double)pages * (double)page : INFINITY;
 }
 
+static err_code flaw_fail(const walk *w, const scene_t *s, err_t *e, int q, const char *key,
+                          const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+static err_code flaw_fail(const walk *w, const scene_t *s, err_t *e, int q, const char *key,
+                          const char *fmt, ...)
+{
+    char path[64];
+    snprintf(path, sizeof path, "flaws[%d].%s", q, key);
+    loc l = w && w->flaw[q].file ? w->flaw[q] : (loc){s->path, 0};
+    va_list ap;
+    va_start(ap, fmt);
+    err_vset_at(e, ERR_SCENE_RANGE, l.file, l.line, path, fmt, ap);
+    va_end(ap);
+    return ERR_SCENE_RANGE;
+}
+
+/* Each flaw inside the plate, at least one spacing long, clear of the hole. */
+static err_code check_flaws(const walk *w, const scene_t *s, err_t *e)
+{
+    double L = s->plate.size, a = s->lattice.a, tol = 1e-9 * L;
+    for (int q = 0; q < s->n_flaws; q++) {
+        const scene_flaw *f = &s->flaws[q];
+        double th = f->angle_deg * M_PI / 180.0, h = 0.5 * f->length;
+        double ex = cos(th), ey = sin(th);
+        if (!(f->length >= a))
+            return flaw_fail(w, s, e, q, "length",
+                             "a flaw of %g m is shorter than the spacing a = %g m and may cut no "
+                             "bond; expected length >= a",
+                             f->length, a);
+        if (!(fabs(f->angle_deg) <= 360))
+            return flaw_fail(w, s, e, q, "angle", "%g degrees; expected an angle in [-360, 360]",
+                             f->angle_deg);
+        for (int k = -1; k <= 1; k += 2) {
+            double px = f->x + k * h * ex, py = f->y + k * h * ey;
+            bool out = s->plate.shape == PLATE_DISK ? hypot(px, py) > 0.5 * L + tol
+                                                    : fabs(px) > 0.5 * L + tol || fabs(py) > 0.5 * L + tol;
+            if (out)
+                return flaw_fail(w, s, e, q, fabs(px) > 0.5 * L + tol ? "x" : "y",
+                                 "the flaw's end (%g, %g) m is outside the %g m %s plate; expected "
+                                 "both ends within %g m of the plate centre%s",
+                                 px, py, L, scene_shape_name(s->plate.shape), 0.5 * L,
+                                 s->plate.shape == PLATE_DISK ? "" : " in x and in y");
+        }
+        if (s->impact.on) {
+            /* Distance from the plate centre (the hole's centre) to the segment. */
+            double t = -(f->x * ex + f->y * ey);
+            t = t < -h ? -h : t > h ? h : t;
+            double d = hypot(f->x + t * ex, f->y + t * ey), R = 0.5 * s->impact.hole_diameter;
+            if (d <= R)
+                return flaw_fail(w, s, e, q, "x",
+                                 "the flaw passes %g m from the plate centre, inside the hole of "
+                                 "radius %g m; expected a flaw clear of impact.hole_diameter / 2",
+                                 d, R);
+        }
+    }
+    return ERR_OK;
+}
+
+static err_code check_boundary(const walk *w, const scene_t *s, err_t *e)
+{
+    if (!s->boundary.on)
+        return ERR_OK;
+    if (s->plate.shape != PLATE_SQUARE)
+        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
+                    "a boundary section needs a square plate (its edges top, bottom, left, "
+                    "right); expected plate.shape: square");
+    if (s->boundary.ramp > 0 && !s->dynamics.on)
+        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary.ramp",
+                    "boundary.ramp = %g ramps the loads in the dynamic stage, which this scene "
+                    "does not have; expected a dynamics section, or ramp 0",
+                    s->boundary.ramp);
+    if (s->dynamics.on)
+        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
+                    "grips and tractions in the dynamic stage are not implemented yet; expected "
+                    "a boundary section in a static-only scene (no dynamics section)");
+    bool grip = false;
+    for (int q = 0; q < 4; q++)
+        grip = grip || s->boundary.edge[q].kind == EDGE_GRIP;
+    if (!grip) {
+        /* Tractions alone: they must balance, or there is no equilibrium (force and torque
+         * of the uniform edge loads, plate frame, edges of length L at distance L/2). */
+        const scene_edge *g = s->boundary.edge;
+        double L = s->plate.size, sc = 0;
+        double fx = 0, fy = 0, tq = 0;
+        for (int q = 0; q < 4; q++) {
+            double tx = g[q].kind == EDGE_TRACTION ? g[q].tx : 0, ty = g[q].kind == EDGE_TRACTION ? g[q].ty : 0;
+            double cx = q == 2 ? -0.5 * L : q == 3 ? 0.5 * L : 0, cy = q == 0 ? 0.5 * L : q == 1 ? -0.5 * L : 0;
+            fx += tx * L, fy += ty * L, tq += cx * ty * L - cy * tx * L;
+            sc += fabs(tx * L) + fabs(ty * L);
+        }
+        if (fabs(fx) > 1e-12 * sc || fabs(fy) > 1e-12 * sc || fabs(tq) > 1e-12 * sc * L)
+            return fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
+                        "the tractions on a plate no grip holds do not balance (net force (%g, %g) "
+                        "N/m, torque %g N): it has no equilibrium; expected opposite edges with "
+                        "opposite tractions, e.g. top ty = s, bottom ty = -s",
+                        fx, fy, tq);
+    }
+    return ERR_OK;
+}
+
 static err_code validate(const walk *w, const scene_t *s, err_t *e)
 {
     err_code rc;
@@ -1394,6 +1616,8 @@ static err_code validate(const walk *w, const scene_t *s, err_t *e)
         }
     }
 
+    if ((rc = check_flaws(w, s, e)) || (rc = check_boundary(w, s, e)))
+        return rc;
     if (s->impact.on) {
         double D = s->impact.hole_diameter;
         if (!s->dynamics.on)
@@ -1752,6 +1976,30 @@ static err_code apply_set(loader *L, node *root, const char *arg, int index)
     return ERR_OK;
 }
 
+/* Each boundary edge is a grip (ux, uy given) or a traction (tx, ty given), not both. */
+static err_code edge_kinds(const walk *w, scene_t *s, err_t *e)
+{
+    static const char *const side[] = {"top", "bottom", "left", "right"};
+    for (int q = 0; q < 4; q++) {
+        scene_edge *g = &s->boundary.edge[q];
+        char k[4][48];
+        bool has[4];
+        static const char *const comp[] = {"ux", "uy", "tx", "ty"};
+        for (int c = 0; c < 4; c++) {
+            snprintf(k[c], sizeof k[c], "boundary.%s.%s", side[q], comp[c]);
+            has[c] = w->key[find_key(k[c])].file != NULL;
+        }
+        g->has_ux = has[0], g->has_uy = has[1];
+        g->kind = has[0] || has[1] ? EDGE_GRIP : has[2] || has[3] ? EDGE_TRACTION : EDGE_FREE;
+        if ((has[0] || has[1]) && (has[2] || has[3]))
+            return fail(w, s, e, ERR_SCENE_INCONSISTENT, has[2] ? k[2] : k[3],
+                        "boundary.%s gives both a displacement (%s) and a traction (%s); expected "
+                        "either a grip {ux, uy} or a traction {tx, ty}",
+                        side[q], has[0] ? "ux" : "uy", has[2] ? "tx" : "ty");
+    }
+    return ERR_OK;
+}
+
 toughness_t scene_toughness(const scene_t *s, const material_props *mp)
 {
     double v = s->fracture.input == TOUGH_G_C   ? s->fracture.G_c
@@ -1867,7 +2115,9 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
                     : !strcmp(f, "fragment")                           ? "viridis"
                                                                        : "inferno");
         }
-        rc = validate(&w, tmp, e);
+        rc = edge_kinds(&w, tmp, e);
+        if (!rc)
+            rc = validate(&w, tmp, e);
         if (!rc && tmp->fracture.on && tmp->fracture.input != TOUGH_EPS_B)
             rc = derive_threshold(&w, tmp, e);
         if (!rc && tmp->fracture.on) {
@@ -2001,6 +2251,22 @@ static void write_value(FILE *f, const scene_t *s, const keydef *k)
             fprintf(f, "%s]", b);
         }
         break;
+    case T_FLAWS:
+        fputc('[', f);
+        for (int i = 0; i < s->n_flaws; i++) {
+            const scene_flaw *q = &s->flaws[i];
+            fprintf(f, "%s{x: ", i ? ", " : "");
+            fmt_double(b, sizeof b, q->x);
+            fprintf(f, "%s, y: ", b);
+            fmt_double(b, sizeof b, q->y);
+            fprintf(f, "%s, length: ", b);
+            fmt_double(b, sizeof b, q->length);
+            fprintf(f, "%s, angle: ", b);
+            fmt_double(b, sizeof b, q->angle_deg);
+            fprintf(f, "%s}", b);
+        }
+        fputc(']', f);
+        break;
     case T_WINDOW:
         fputc('[', f);
         for (int i = 0; i < 4; i++) {
@@ -2027,11 +2293,13 @@ static void write_section(FILE *f, const scene_t *s, const char *prefix, int ind
                         alt_keys[s->fracture.input]);
             continue;
         }
+        if (keys[i].type == T_FLAWS && s->n_flaws == 0)
+            continue; /* no flaws: nothing to say, and older scenes read the same */
         if (keys[i].type == T_WINDOW && !s->render.window_on) {
             fprintf(f, "%*s# %s: not set (the whole plate)\n", indent, "", keys[i].path + plen + 1);
             continue;
         }
-        fprintf(f, "%*s%s: ", indent, "", keys[i].path + plen + 1);
+        fprintf(f, "%*s%s: ", indent, "", keys[i].path + (plen ? plen + 1 : 0));
         write_value(f, s, &keys[i]);
         fputc('\n', f);
     }
@@ -2120,6 +2388,11 @@ int scene_each(const scene_t *s, int (*fn)(void *ctx, const scene_value *v), voi
             if (!s->render.window_on)
                 continue;
             v.kind = SCENE_REALS, v.reals = s->render.window, v.nreals = 4;
+            break;
+        case T_FLAWS: /* x, y, length, angle of each flaw in turn */
+            if (!s->n_flaws)
+                continue;
+            v.kind = SCENE_REALS, v.reals = &s->flaws[0].x, v.nreals = 4 * s->n_flaws;
             break;
         }
         int r = fn(ctx, &v);

@@ -13,6 +13,23 @@
 
 #define SCENE_MAX_TIMES 64
 #define SCENE_MAX_CHAINS 16
+#define SCENE_MAX_FLAWS 64
+
+/* One edge of a square plate's boundary section (boundary.h): free, a grip holding the
+ * given displacement components (plate frame, m), or a uniform traction (Pa). */
+typedef enum { EDGE_FREE = 0, EDGE_GRIP = 1, EDGE_TRACTION = 2 } edge_kind;
+typedef struct scene_edge {
+    edge_kind kind;
+    bool has_ux, has_uy; /* the components a grip holds */
+    double ux, uy;       /* boundary.<edge>.ux, .uy: grip displacement, m */
+    double tx, ty;       /* boundary.<edge>.tx, .ty: traction on the plate, Pa */
+} scene_edge;
+
+/* An initial flaw: a straight cut, centre (x, y) in m from the plate centre (plate frame),
+ * length in m, angle in degrees from the plate's x axis (flaw.h). */
+typedef struct scene_flaw {
+    double x, y, length, angle_deg;
+} scene_flaw;
 
 typedef enum { PLATE_SQUARE = 0, PLATE_DISK = 1 } plate_shape;
 /* Eigenstrain profiles e(r) (docs/model.md §3):
@@ -57,6 +74,16 @@ typedef struct scene_t {
         int max_iter;       /* static.max_iter (20000) */
         solver_kind solver; /* static.solver: pcg-mg | pcg-jacobi | cg (pcg-mg) */
     } statics;
+
+    struct {
+        bool on;              /* the section is present (square plates only) */
+        scene_edge edge[4];   /* boundary.top, .bottom, .left, .right (BOUNDARY_* order) */
+        double ramp;          /* boundary.ramp: normalised time over which the loads ramp up
+                               * in the dynamic stage (0: applied in the static stage) */
+    } boundary;
+
+    int n_flaws;                           /* flaws: the list's length (0: none) */
+    scene_flaw flaws[SCENE_MAX_FLAWS];     /* flaws: cut before the static stage */
 
     struct {
         bool on;              /* the section is present */

@@ -17,9 +17,10 @@
 /* The constant C of G_c = C E' eps_b^2 a for this network and its strain criterion (the
  * mean of two nodes' least-squares strain tensors, maximum principal value), for a crack
  * along the rows.  docs/model.md §5a derives it (bond-energy count, and what the strain
- * averaging changes) and gives the value measured by the Griffith test (rupert bench
- * griffith); at present it is the bond-energy count along the rows for glass. */
-#define TOUGHNESS_C 0.5485
+ * averaging changes) and gives the value measured by the Griffith test (src/griffith.c,
+ * tests/test_griffith.c): the Griffith value along the rows for glass (plane strain), measured at c/a = 20,
+ * W = 200 a; the bond-energy count is 0.5485, 5.48 times smaller. */
+#define TOUGHNESS_C 3.008
 
 /* How a scene gave its threshold. */
 typedef enum { TOUGH_EPS_B = 0, TOUGH_G_C = 1, TOUGH_K_IC = 2 } tough_input;

@@ -437,7 +437,8 @@ static bool key_row(const char *r)
             return false;
         dot = dot || *q == '.';
     }
-    return dot && q > k && *q == '`';
+    /* every key is dotted but the one top-level list, flaws */
+    return (dot || (q - k == 5 && !strncmp(k, "flaws", 5))) && q > k && *q == '`';
 }
 
 static void test_validate_and_docs(void)

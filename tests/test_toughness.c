@@ -169,7 +169,7 @@ static void refusal(void)
     char dir[] = "/tmp/rupert-test-tough-XXXXXX";
     if (!t_check(mkdtemp(dir) != NULL, "a temporary folder", "%s", strerror(errno)))
         return;
-    const char *y = PLATE "fracture: {G_c: 20}\noutput: {static_h5: false}\n";
+    const char *y = PLATE "fracture: {G_c: 100}\noutput: {static_h5: false}\n";
     scene_t s;
     err_t e = {0};
     if (!t_check(load(&s, y, NULL, 0, &e), "a weak G_c scene loads", "%s", e.msg))
@@ -184,7 +184,7 @@ static void refusal(void)
     double amax = p ? atof(p + strlen("needs lattice.a <= ")) : 0;
     t_check(rc == ERR_EPS_B_TOO_LOW && !strcmp(e.key, "fracture.G_c") && p && amax > 0 &&
                 amax < s.lattice.a,
-            "G_c 20 J/m^2 at a = 0.2 mm is refused naming fracture.G_c and the spacing it needs",
+            "G_c 100 J/m^2 at a = 0.2 mm is refused naming fracture.G_c and the spacing it needs",
             "%s", e.msg);
     run_result_free(&r);
     if (amax > 0) {

@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "derive.h"
 #include "fragment.h"
+#include "flaw.h"
 #include "outdir.h"
 #include "frames.h"
 #include "lattice.h"
@@ -73,7 +74,11 @@ static err_code load_run(rctx *c, const char *h5, err_t *e)
     c->state = malloc(3 * n);
     if (!c->field || !c->tmpa || !c->tmpb || !c->state)
         return err_set(e, ERR_NOMEM, "cannot allocate fields of %zu nodes", n);
-    return frames_init(&c->fb, &c->lat, e);
+    /* The flaws' bonds, removed before the static stage, are drawn as cracks. */
+    flaw_cut(&c->lat, &c->s);
+    if ((rc = frames_init(&c->fb, &c->lat, e)))
+        return rc;
+    return frames_add_flaws(&c->fb, &c->lat, &c->s, e);
 }
 
 static void free_run(rctx *c)

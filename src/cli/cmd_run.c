@@ -327,7 +327,9 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     if (c->failed)
         return ERR_OK;
     /* The frame grid comes from the run's own lattice, at its first frame. */
-    err_code rc = c->fb.values ? ERR_OK : frames_init(&c->fb, fr->lat, e);
+    err_code rc = ERR_OK;
+    if (!c->fb.values && !(rc = frames_init(&c->fb, fr->lat, e)))
+        rc = frames_add_flaws(&c->fb, fr->lat, c->s, e);
     if (rc)
         return rc;
     rc = frames_add_breaks(&c->fb, fr->lat, fr->new_breaks, fr->n_new_breaks, true, e);

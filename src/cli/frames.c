@@ -1,6 +1,8 @@
 /* frames.c: lattice state to renderer frame data. */
 #include "frames.h"
 
+#include "flaw.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -115,9 +117,24 @@ err_code frames_add_breaks(frame_buf *fb, const lattice_t *lat, const break_rec 
     return ERR_OK;
 }
 
+err_code frames_add_flaws(frame_buf *fb, const lattice_t *lat, const scene_t *s, err_t *e)
+{
+    for (size_t b = 0; s->n_flaws && b < 3 * lat->n; b++)
+        if (lat->bond[b] == BOND_REMOVED && flaw_bond(lat, s, b)) {
+            size_t i, j;
+            lattice_bond_nodes(lat, b, &i, &j);
+            err_code rc = push(&fb->broken, &fb->n_broken, &fb->cap_broken, frames_segment(lat, i, j), e);
+            if (rc)
+                return rc;
+        }
+    fb->n_flaw = fb->n_broken;
+    return ERR_OK;
+}
+
 err_code frames_set_broken(frame_buf *fb, const lattice_t *lat, err_t *e)
 {
-    fb->n_broken = fb->n_breaking = 0;
+    fb->n_broken = fb->n_flaw; /* the flaws stay */
+    fb->n_breaking = 0;
     for (size_t b = 0; b < 3 * lat->n; b++)
         if (lat->bond[b] == BOND_BROKEN) {
             size_t i, j;

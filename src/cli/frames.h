@@ -15,7 +15,8 @@ typedef struct frame_buf {
     int cmin;
     float *values;                 /* grid layout */
     uint32_t *frag;                /* grid layout, when fragments are shown */
-    render_segment *broken;        /* every broken bond so far */
+    render_segment *broken;        /* every broken bond so far, after the flaws' bonds */
+    size_t n_flaw;                 /* the first n_flaw of broken: the initial flaws' bonds */
     size_t n_broken, cap_broken;
     render_segment *breaking;      /* breaking in the current frame */
     size_t n_breaking, cap_breaking;
@@ -62,6 +63,9 @@ render_segment frames_segment(const lattice_t *lat, size_t i, size_t j);
 /* Appends breaks: to the broken set, and, when current, to this frame's breaking set. */
 err_code frames_add_breaks(frame_buf *fb, const lattice_t *lat, const break_rec *b, size_t n,
                            bool current, err_t *e);
+/* The bonds the scene's initial flaws removed, drawn as cracks from t = 0: they head the
+ * broken set, and frames_set_broken keeps them. */
+err_code frames_add_flaws(frame_buf *fb, const lattice_t *lat, const scene_t *s, err_t *e);
 /* All broken bonds of a bond-state array into the broken set (offline rendering). */
 err_code frames_set_broken(frame_buf *fb, const lattice_t *lat, err_t *e);
 

@@ -1,0 +1,147 @@
+/* griffith.c: the critical stress of a centre-flawed plate in grip tension (griffith.h). */
+#include "griffith.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "boundary.h"
+#include "clock.h"
+#include "field.h"
+#include "flaw.h"
+#include "lattice.h"
+#include "scene.h"
+#include "toughness.h"
+
+double griffith_F(double c_over_W) { return sqrt(1.0 / cos(M_PI * c_over_W)); }
+
+/* Largest strain of the listed bonds with the displacement scaled by f (the patch arrays
+ * hold f u1 at the nodes those bonds' strains read). */
+static double tip_strain(const lattice_t *lat, const double *u1x, const double *u1y, double f,
+                         double *px, double *py, const size_t *patch, size_t np,
+                         const size_t *bonds, size_t nb)
+{
+    for (size_t q = 0; q < np; q++)
+        px[patch[q]] = f * u1x[patch[q]], py[patch[q]] = f * u1y[patch[q]];
+    double m = 0;
+    for (size_t q = 0; q < nb; q++) {
+        double v = field_bond_strain(lat, px, py, NULL, bonds[q]);
+        m = v > m ? v : m;
+    }
+    return m;
+}
+
+err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e)
+{
+    double t0 = clock_seconds();
+    memset(r, 0, sizeof *r);
+    scene_t s;
+    scene_defaults(&s);
+    if (g->material.E > 0)
+        s.material = g->material;
+    s.plate.shape = PLATE_SQUARE;
+    s.plate.size = g->W;
+    s.lattice.a = g->a;
+    s.lattice.angle_deg = g->angle_deg;
+    double c = g->c_over_a * g->a, d0 = 1e-6 * g->W;
+    r->c = c;
+    s.n_flaws = 1;
+    s.flaws[0] = (scene_flaw){.x = 0, .y = 0, .length = 2 * c, .angle_deg = 0};
+    s.boundary.on = true;
+    s.boundary.edge[BOUNDARY_TOP] = (scene_edge){.kind = EDGE_GRIP, .has_uy = true, .uy = d0};
+    s.boundary.edge[BOUNDARY_BOTTOM] = (scene_edge){.kind = EDGE_GRIP, .has_uy = true, .uy = -d0};
+    material_props mp;
+    err_code rc = material_derive(&s.material, &mp, e);
+    if (rc)
+        return rc;
+    toughness_t t = toughness_resolve(TOUGH_K_IC, g->K_Ic, &mp, g->a);
+    r->eps_b = t.eps_b;
+    lattice_t lat;
+    if ((rc = lattice_create(&lat, &s, e)))
+        return rc;
+    r->nodes = lat.n;
+    r->flaw_bonds = flaw_cut(&lat, &s);
+    size_t n = lat.n;
+    boundary_t bnd;
+    double *ux = calloc(n, sizeof(double)), *uy = calloc(n, sizeof(double));
+    double *px = calloc(n, sizeof(double)), *py = calloc(n, sizeof(double));
+    size_t *bonds = NULL, *patch = NULL;
+    if (!ux || !uy || !px || !py) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the Griffith plate");
+        goto done;
+    }
+    if ((rc = boundary_create(&bnd, &lat, &s, e)))
+        goto done;
+    double kn, kt;
+    material_bond_stiffness(&mp, g->a, &kn, &kt);
+    solve_opts o = {.tol = g->tol > 0 ? g->tol : 1e-9, .max_iter = 200000};
+    solve_stats st;
+    rc = boundary_solve(&bnd, &lat, kn, kt, NULL, NULL, 1.0, ux, uy, &o, &st, e);
+    r->iterations = st.iterations;
+    double F[BOUNDARY_SIDES][2];
+    if (!rc)
+        boundary_reactions(&bnd, &lat, kn, kt, s.material.rho, NULL, NULL, ux, uy, F);
+    boundary_free(&bnd);
+    if (rc)
+        goto done;
+    double sigma1 = F[BOUNDARY_TOP][1] / g->W;
+
+    /* The tip bonds, and the nodes their strains read (the bonds' ends and the ends'
+     * neighbours). */
+    double tips[2][2];
+    for (int k = 0; k < 2; k++) {
+        double tx = k ? c : -c, ty = 0, an = lat.angle;
+        tips[k][0] = cos(an) * tx + sin(an) * ty; /* plate to computational frame */
+        tips[k][1] = -sin(an) * tx + cos(an) * ty;
+    }
+    size_t nb = 0, np = 0, capb = 256, capp = 4096;
+    bonds = malloc(capb * sizeof *bonds), patch = malloc(capp * sizeof *patch);
+    if (!bonds || !patch) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the tip bonds");
+        goto done;
+    }
+    double R = 3 * g->a, Rp = R + 2.5 * g->a;
+    for (size_t i = 0; i < n; i++) {
+        for (int k = 0; k < 2; k++) {
+            double dx = lat.x[i] - tips[k][0], dy = lat.y[i] - tips[k][1];
+            double d = hypot(dx, dy);
+            if (d <= Rp && np < capp)
+                patch[np++] = i;
+            if (d > R)
+                continue;
+            for (int q = 0; q < 3; q++) {
+                size_t b = 3 * i + (size_t)q, a1, j;
+                if (lat.bond[b] != BOND_INTACT)
+                    continue;
+                lattice_bond_nodes(&lat, b, &a1, &j);
+                if (hypot(lat.x[j] - tips[k][0], lat.y[j] - tips[k][1]) <= R && nb < capb)
+                    bonds[nb++] = b;
+            }
+        }
+    }
+    /* Bisection on d: bracket [0, d_hi] with the tip strain at d_hi above eps_b. */
+    double lo = 0, hi = d0;
+    while (tip_strain(&lat, ux, uy, hi / d0, px, py, patch, np, bonds, nb) < t.eps_b && hi < 1e6 * d0)
+        hi *= 2;
+    for (int it = 0; it < 100 && hi - lo > 1e-13 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (tip_strain(&lat, ux, uy, mid / d0, px, py, patch, np, bonds, nb) < t.eps_b)
+            lo = mid;
+        else
+            hi = mid;
+        r->bisections = it + 1;
+    }
+    r->d_c = 0.5 * (lo + hi);
+    r->sigma_c = sigma1 * r->d_c / d0;
+    r->F = griffith_F(c / g->W);
+    r->K = r->sigma_c * sqrt(M_PI * c) * r->F;
+    r->K_ratio = r->K / g->K_Ic;
+    double gmax = field_bond_strain_max(&lat, ux, uy, NULL, NULL);
+    double tmax = tip_strain(&lat, ux, uy, 1.0, px, py, patch, np, bonds, nb);
+    r->tip_share = gmax > 0 ? tmax / gmax : 0;
+done:
+    free(ux), free(uy), free(px), free(py), free(bonds), free(patch);
+    lattice_destroy(&lat);
+    r->seconds = clock_seconds() - t0;
+    return rc;
+}

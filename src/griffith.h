@@ -1,0 +1,52 @@
+/* griffith.h: the Griffith verification of the toughness threshold (docs/model.md §5a).
+ *
+ * A square plate of width W with a central flaw of half-length c normal to the load, in
+ * uniaxial tension from grips on its top and bottom edges ({uy: +d} and {uy: -d}, ux free),
+ * the lattice rotated by `angle` against the plate (so the flaw runs at that angle to the
+ * rows).  The threshold is the one a toughness K_Ic gives at the spacing.  The static stage
+ * is linear, so the state at grip displacement d is d / d0 times the one solved at d0; a
+ * bisection on d finds the critical d_c at which the largest strain of the flaw's tip bonds
+ * (both ends within 3 a of a tip) reaches eps_b, and sigma_c is the top grip's reaction
+ * over W at d_c.  Then K = sigma_c sqrt(pi c) F(c/W) with the finite-width correction
+ * F = sqrt(sec(pi c / W)) (Feddersen 1966, in Tada, Paris and Irwin, The Stress Analysis of
+ * Cracks Handbook, 3rd ed., 2000, for a centre crack in a strip in uniform tension). */
+#ifndef RUPERT_GRIFFITH_H
+#define RUPERT_GRIFFITH_H
+
+#include <stddef.h>
+
+#include "error.h"
+#include "material.h"
+
+typedef struct griffith_case {
+    material_t material; /* zero E: glass */
+    double W;            /* plate width, m */
+    double a;            /* spacing, m */
+    double c_over_a;     /* flaw half-length over a */
+    double angle_deg;    /* flaw to the lattice rows, degrees */
+    double K_Ic;         /* input toughness, Pa sqrt(m) */
+    double tol;          /* static solver tolerance (0: 1e-9) */
+} griffith_case;
+
+typedef struct griffith_result {
+    double c;            /* flaw half-length, m */
+    double eps_b;        /* the threshold at a */
+    double sigma_c;      /* critical remote stress, top reaction / W, Pa */
+    double F;            /* finite-width correction sqrt(sec(pi c / W)) */
+    double K;            /* sigma_c sqrt(pi c) F, Pa sqrt(m) */
+    double K_ratio;      /* K / K_Ic */
+    double d_c;          /* critical grip displacement, m */
+    double tip_share;    /* largest tip-bond strain over the plate's largest bond strain (1: the tip is the maximum) */
+    size_t nodes, flaw_bonds;
+    int iterations;      /* of the static solve */
+    int bisections;
+    double seconds;
+} griffith_result;
+
+/* F(c/W) = sqrt(sec(pi c / W)). */
+double griffith_F(double c_over_W);
+
+/* Runs one case; the result holds the critical stress and K. */
+err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e);
+
+#endif

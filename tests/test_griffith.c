@@ -1,0 +1,184 @@
+/* test_griffith.c: initial flaws, grips and tractions, and the Griffith verification of the
+ * toughness threshold (docs/model.md §4a, §5a), at coarse sizes. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "boundary.h"
+#include "flaw.h"
+#include "griffith.h"
+#include "lattice.h"
+#include "prestress.h"
+#include "scene.h"
+#include "testlib.h"
+#include "toughness.h"
+
+#define PLATE "plate: {shape: square, size: 0.01}\nlattice: {a: 1.0e-4}\n"
+
+static bool load(scene_t *s, const char *text, err_t *e)
+{
+    return scene_load_text(s, text, strlen(text), "flaw.yaml", NULL, 0, e) == ERR_OK;
+}
+
+/* Bad flaws exit 2 naming the flaw's index and key. */
+static void flaw_errors(void)
+{
+    static const struct {
+        const char *yaml, *key;
+        err_code code;
+    } bad[] = {
+        {"flaws:\n  - {x: 0, y: 0, length: 1e-3}\n  - {x: 0.0049, y: 0, length: 1e-3}\n", "flaws[1].x", ERR_SCENE_RANGE},
+        {"flaws:\n  - {x: 0, y: 0.0048, length: 1e-3, angle: 90}\n", "flaws[0].y", ERR_SCENE_RANGE},
+        {"flaws:\n  - {x: 0, y: 0, length: 5e-5}\n", "flaws[0].length", ERR_SCENE_RANGE},
+        {"flaws:\n  - {x: 0.0015, y: 0, length: 1e-3}\nimpact: {hole_diameter: 2.4e-3, udot_r: 10}\n"
+         "dynamics: {}\n", "flaws[0].x", ERR_SCENE_RANGE},
+        {"flaws:\n  - {x: 0, y: 0, len: 1e-3}\n", "flaws[0].len", ERR_SCENE_UNKNOWN_KEY},
+        {"flaws:\n  - {x: 0, y: 0}\n", "flaws[0].length", ERR_SCENE_MISSING},
+        {"flaws: {x: 0}\n", "flaws", ERR_SCENE_TYPE},
+    };
+    for (size_t q = 0; q < sizeof bad / sizeof bad[0]; q++) {
+        char text[1024];
+        snprintf(text, sizeof text, PLATE "%s", bad[q].yaml);
+        scene_t s;
+        err_t e = {0};
+        bool ok = load(&s, text, &e);
+        char name[160];
+        snprintf(name, sizeof name, "bad flaw %zu: %s, key %s, exit 2", q, err_name(bad[q].code), bad[q].key);
+        t_check(!ok && e.code == bad[q].code && !strcmp(e.key, bad[q].key) && err_exit_status(e.code) == 2 &&
+                    e.line > 0,
+                name, "%s %s line %d: %s", err_name(e.code), e.key, e.line, e.msg);
+    }
+}
+
+/* A cut along the rows removes the two inclined bonds per spacing between two rows, one
+ * across them (at 30 degrees to the rows) 4 / sqrt(3) per spacing; the resolved scene reads
+ * back with its flaws. */
+static void flaw_cut_counts(void)
+{
+    static const double ang[] = {0, 90};
+    for (int q = 0; q < 2; q++) {
+        char text[512];
+        snprintf(text, sizeof text, PLATE "flaws:\n  - {x: 1e-5, y: 2e-5, length: 4e-3, angle: %g}\n", ang[q]);
+        scene_t s;
+        err_t e = {0};
+        if (!t_check(load(&s, text, &e), "a flawed scene loads", "%s", e.msg))
+            continue;
+        lattice_t lat;
+        if (lattice_create(&lat, &s, &e))
+            continue;
+        size_t before = lattice_count_bonds(&lat, BOND_INTACT);
+        size_t cut = flaw_cut(&lat, &s);
+        double want = q == 0 ? 2 * 4e-3 / 1e-4 : 4 / sqrt(3.0) * 4e-3 / 1e-4;
+        char name[160];
+        snprintf(name, sizeof name, "a 4 mm flaw %s the rows cuts %s bonds (within 2)",
+                 q ? "across" : "along", q ? "4 / sqrt(3) per a" : "2 per a");
+        t_check(fabs((double)cut - want) <= 2 && lattice_count_bonds(&lat, BOND_INTACT) == before - cut, name,
+                "%zu cut, want %.1f", cut, want);
+        lattice_destroy(&lat);
+        char *y = scene_yaml_text(&s);
+        scene_t s2;
+        bool ok = y && scene_load_text(&s2, y, strlen(y), "again", NULL, 0, &e) == ERR_OK;
+        t_check(ok && s2.n_flaws == 1 && s2.flaws[0].length == 4e-3 && s2.flaws[0].angle_deg == ang[q] &&
+                    s2.flaws[0].x == 1e-5,
+                "the resolved scene reads back with the same flaw", "%s", ok ? "" : e.msg);
+        free(y);
+    }
+}
+
+/* Grips and tractions on an unflawed plate: the grips' reactions balance, the mean stress
+ * over the strain is the lattice's uniaxial modulus, and a traction edge gives the force
+ * t W it was given. */
+static void grips_and_tractions(void)
+{
+    const char *y = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"
+                    "boundary:\n  top: {uy: 3e-6}\n  bottom: {uy: -3e-6}\nstatic: {tol: 1e-11}\n";
+    scene_t s;
+    err_t e = {0};
+    if (!t_check(load(&s, y, &e), "a gripped scene loads", "%s", e.msg))
+        return;
+    lattice_t lat;
+    material_props mp;
+    material_derive(&s.material, &mp, &e);
+    if (lattice_create(&lat, &s, &e))
+        return;
+    prestress_t ps;
+    if (!t_check(prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK, "the gripped static stage solves", "%s", e.msg)) {
+        lattice_destroy(&lat);
+        return;
+    }
+    double Ft = ps.reaction[BOUNDARY_TOP][1], Fb = ps.reaction[BOUNDARY_BOTTOM][1];
+    t_rel(Fb, -Ft, 1e-8, "the bottom grip's reaction balances the top's");
+    t_close(ps.reaction[BOUNDARY_TOP][0] / Ft, 0, 1e-8, "grips that leave ux free carry no shear");
+    /* Strain between the grips' rows; the modulus of a uniform uniaxial state in the network,
+     * whose energy is the classical one plus kappa det(grad u) (docs/model.md §3b):
+     * E_lat = (lambda + 2 mu) - (lambda + kappa)^2 / (lambda + 2 mu). */
+    double ymin = 1e9, ymax = -1e9;
+    for (size_t i = 0; i < lat.n; i++)
+        ymin = fmin(ymin, lat.y[i]), ymax = fmax(ymax, lat.y[i]);
+    double eyy = 6e-6 / (ymax - ymin);
+    double l2m = mp.lambda + 2 * mp.mu, lk = mp.lambda + mp.kappa;
+    double Elat = l2m - lk * lk / l2m;
+    t_rel(Ft / s.plate.size / eyy, Elat, 0.02, "grip stress over strain is the network's uniaxial modulus (2%)");
+    prestress_free(&ps);
+    lattice_destroy(&lat);
+
+    const char *yt = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"
+                     "boundary:\n  top: {ty: 5e6}\n  bottom: {ty: -5e6}\n";
+    if (load(&s, yt, &e) && !lattice_create(&lat, &s, &e)) {
+        if (prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK) {
+            t_rel(ps.reaction[BOUNDARY_TOP][1], 5e6 * 0.006, 1e-9, "a traction edge carries t W");
+            t_check(ps.bond_strain_max > 0, "tractions strain the plate", "%g", ps.bond_strain_max);
+            prestress_free(&ps);
+        } else {
+            t_check(false, "the traction static stage solves", "%s", e.msg);
+        }
+        lattice_destroy(&lat);
+    }
+    const char *yu = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"
+                     "boundary:\n  top: {ty: 5e6}\n";
+    bool ok = load(&s, yu, &e);
+    t_check(!ok && e.code == ERR_SCENE_INCONSISTENT && !strcmp(e.key, "boundary"),
+            "unbalanced tractions on an ungripped plate are refused", "%s", e.msg);
+    const char *ym = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"
+                     "boundary:\n  top: {uy: 1e-6, ty: 5e6}\n";
+    ok = load(&s, ym, &e);
+    t_check(!ok && e.code == ERR_SCENE_INCONSISTENT && !strcmp(e.key, "boundary.top.ty"),
+            "a grip and a traction on one edge are refused naming the edge", "%s", e.msg);
+}
+
+/* The Griffith set-up at a coarse size (W = 100 a): K within 5% of K_Ic at c/a = 20, and
+ * the same K at half the spacing for the same plate in spacings (eps_b ~ a^-1/2). */
+static void griffith_coarse(void)
+{
+    griffith_case g = {.W = 100 * 2e-4, .a = 2e-4, .c_over_a = 20, .angle_deg = 0, .K_Ic = 0.75e6, .tol = 1e-9};
+    griffith_result r, r10, rh;
+    err_t e = {0};
+    if (!t_check(griffith_run(&g, &r, &e) == ERR_OK, "the Griffith plate solves", "%s", e.msg))
+        return;
+    printf("W/a 100, c/a 20: sigma_c %.4f MPa, F %.4f, K/K_Ic %.4f, %d iterations, %.2f s\n",
+           r.sigma_c * 1e-6, r.F, r.K_ratio, r.iterations, r.seconds);
+    t_close(r.tip_share, 1.0, 1e-12, "the plate's largest bond strain is at the flaw's tips");
+    t_rel(r.K_ratio, 1.0, 0.05, "K = sigma_c sqrt(pi c) F(c/W) within 5% of K_Ic at c/a = 20");
+    griffith_case g10 = g;
+    g10.c_over_a = 10;
+    if (griffith_run(&g10, &r10, &e) == ERR_OK) {
+        double slope = log(r.sigma_c / r10.sigma_c) / log(2.0);
+        printf("c/a 10: sigma_c %.4f MPa, K/K_Ic %.4f; slope of sigma_c against c %.4f\n", r10.sigma_c * 1e-6,
+               r10.K_ratio, slope);
+        t_close(slope, -0.5, 0.1, "sigma_c falls about as c^-1/2 from c/a = 10 to 20 (coarse: within 0.1)");
+    }
+    griffith_case gh = g;
+    gh.a = 1e-4, gh.W = 100 * 1e-4;
+    if (griffith_run(&gh, &rh, &e) == ERR_OK)
+        t_rel(rh.K, r.K, 1e-6, "the same plate in spacings at half the spacing gives the same K");
+}
+
+int main(int argc, char **argv)
+{
+    static const t_case cases[] = {{"flaw_errors", flaw_errors},
+                                   {"flaw_cut_counts", flaw_cut_counts},
+                                   {"grips_and_tractions", grips_and_tractions},
+                                   {"griffith_coarse", griffith_coarse}};
+    return t_main(argc, argv, cases, 4);
+}
