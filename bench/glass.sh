@@ -1,10 +1,11 @@
 #!/bin/sh
 # bench/glass.sh: soda-lime glass at its measured toughness (scenes/glass/, docs/validation.md):
-# centre tensions of about 30, 45 and 60 MPa, each at the coarsest usable spacing (0.2 mm) and
-# a finer one (0.1 mm), in both crack-face readings; then the largest lattice of this machine.
+# centre tensions of about 30, 45 and 60 MPa, each at the coarsest usable spacing (0.2, 0.141
+# and 0.071 mm) and a finer one (0.1, 0.1 and 0.05 mm), in both crack-face readings; then the
+# largest lattice of this machine.
 # Tables: bench/glass_tables.py OUT.
 # usage: bench/glass.sh RUPERT_BINARY OUT_DIR [PART...]
-#   ct      the three scenes x {0.2, 0.1 mm} x {study, free}
+#   ct      the three scenes x their two spacings x {study, free}
 #   limits  the largest usable spacing of each scene under both strain measures (the refusal
 #           after the static stage says "needs lattice.a <= X")
 #   big     ct60 at a = 15 um (18.5 M nodes) to 2 t c_r / L = 0.02, under /usr/bin/time -v:
@@ -15,9 +16,10 @@ S=$(cd "$(dirname "$0")/.." && pwd)/scenes/glass
 parts=${*:-ct limits big}
 for p in $parts; do
   case $p in
-  ct)     for ct in 30 45 60; do
+  ct)     for spec in 30:2e-4,1e-4 45:1.41421356e-4,1e-4 60:7.0710678e-5,5e-5; do
+            ct=${spec%%:*}
             "$R" sweep "$S/ct$ct.yaml" --out "$O/ct$ct" --force --threads 2 \
-              --vary fracture.crack_faces=study,free --vary lattice.a=2e-4,1e-4 --metric FRACTURE,ENERGY
+              --vary fracture.crack_faces=study,free --vary lattice.a=${spec#*:} --metric FRACTURE,ENERGY
           done ;;
   limits) for ct in 30 45 60; do for m in total elastic; do
             printf 'ct%s %s: ' $ct $m

@@ -71,14 +71,23 @@ for faces in ("free", "study"):
                                  f(r["vw"], "%.3f"), f(r["vp"], "%.3f") + " (%d)" % r["npm"],
                                  f(r["vp"] * r["cr"], "%.0f")]) + " |")
     print()
-    for a in sorted({r["a"] for r in sel}, reverse=True):
-        pts = [(math.log(r["U0"]), math.log(r["CT"]), math.log(r["frag"])) for r in sel if r["a"] == a and r["frag"] > 1]
+    # Each scene runs at its coarsest usable spacing and a finer one: the slopes go over the
+    # three coarse runs and over the three fine ones (and over the runs at a common spacing).
+    for r in sel:
+        r["level"] = sorted({q["a"] for q in sel if q["ct"] == r["ct"]}, reverse=True).index(r["a"])
+    groups = [("coarsest usable spacing of each scene", lambda r: r["level"] == 0),
+              ("finer spacing of each scene", lambda r: r["level"] == 1)]
+    groups += [(f"a = {a:.2g} mm", lambda r, a=a: r["a"] == a) for a in sorted({r["a"] for r in sel}, reverse=True)]
+    for what, keep in groups:
+        pts = [(math.log(r["U0"]), math.log(r["CT"]), math.log(r["frag"])) for r in sel if keep(r) and r["frag"] > 1]
+        if len([r for r in sel if keep(r)]) < 2:
+            continue
         if len(pts) < 2:
-            print(f"a = {a:.2g} mm: fewer than two runs with more than one fragment, no slope\n")
+            print(f"{what}: fewer than two runs with more than one fragment, no slope\n")
             continue
         def slope(i):
             xs, ys = [p[i] for p in pts], [p[2] for p in pts]
             mx, my = statistics.mean(xs), statistics.mean(ys)
             return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-        print(f"a = {a:.2g} mm: log-log slope of fragments against U0 {slope(0):.2f}, against CT {slope(1):.2f} "
+        print(f"{what}: log-log slope of fragments against U0 {slope(0):.2f}, against CT {slope(1):.2f} "
               f"({len(pts)} runs)\n")

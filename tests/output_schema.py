@@ -135,7 +135,12 @@ def compare(fname, path, obj, doc, n):
             fail("%s attribute %s: the file has %s, the docs say %s" % (tag, k, got, row["type"]))
 
 
-SECTIONS = ("prestress", "impact", "fracture", "dynamics", "render", "analysis")
+# The sections that can be switched off, each a boolean root attribute: the list the
+# root-attribute text gives ("Each section that can be switched off (`a`, `b`, ...)").
+m = re.search(r"Each section that can be switched off\s*\(([^)]*)\)", text)
+SECTIONS = tuple(re.findall(r"`([a-z_]+)`", m.group(1))) if m else ()
+if not SECTIONS:
+    fail("the docs list no sections that can be switched off")
 for fname in ("static.h5", "run.h5"):
     f = h5py.File("%s/%s" % (run_dir, fname), "r")
     n = f["lattice/x"].shape[0]

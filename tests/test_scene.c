@@ -412,15 +412,18 @@ static void test_shipped(void)
     /* soda-lime glass at its toughness (docs/validation.md): the threshold from K_Ic at the
      * spacing, eps_b = K_Ic / (E' sqrt(C a)), E' = E / (1 - nu^2); eps0 in the ratio 30:45:60 */
     static const char *glass[] = {"scenes/glass/ct30.yaml", "scenes/glass/ct45.yaml", "scenes/glass/ct60.yaml"};
+    /* each at its coarsest usable spacing: 0.2, 0.141 and 0.071 mm (docs/validation.md) */
+    static const double spacing[] = {2e-4, 1.41421356e-4, 7.0710678e-5};
     double eps0[3] = {0};
     for (int i = 0; i < 3; i++) {
         err_code rc = scene_load(&s, t_src(glass[i]), NULL, 0, &e);
-        double Ep = 72e9 / (1 - 0.22 * 0.22), want = 0.75e6 / (Ep * sqrt(TOUGHNESS_C * 2e-4));
+        double Ep = 72e9 / (1 - 0.22 * 0.22), want = 0.75e6 / (Ep * sqrt(TOUGHNESS_C * spacing[i]));
         eps0[i] = s.prestress.eps0;
         t_check(rc == ERR_OK && s.material.E == 72e9 && s.material.nu == 0.22 && s.fracture.input == TOUGH_K_IC &&
-                    s.fracture.measure == MEASURE_ELASTIC && fabs(s.fracture.eps_b - want) <= 1e-12 * want,
-                "a glass scene gives K_Ic 0.75 MPa sqrt(m) and gets eps_b = K_Ic / (E' sqrt(C a)) at a = 0.2 mm",
-                "%s: eps_b %.10g, want %.10g", glass[i], s.fracture.eps_b, want);
+                    s.fracture.measure == MEASURE_ELASTIC && s.lattice.a == spacing[i] &&
+                    fabs(s.fracture.eps_b - want) <= 1e-12 * want,
+                "a glass scene gives K_Ic 0.75 MPa sqrt(m) and gets eps_b = K_Ic / (E' sqrt(C a)) at its spacing",
+                "%s: a %g, eps_b %.10g, want %.10g", glass[i], s.lattice.a, s.fracture.eps_b, want);
     }
     t_check(fabs(eps0[1] / eps0[0] - 1.5) < 2e-3 && fabs(eps0[2] / eps0[0] - 2.0) < 2e-3,
             "the glass scenes' eps0 stand as their centre tensions, 30 : 45 : 60", "%g %g %g", eps0[0], eps0[1],

@@ -212,7 +212,7 @@ static void two_spacings(void)
  * in plane strain; the fracture metrics are measured at each. */
 static void fixed_fracture_energy(void)
 {
-    const double G_c = 200.0; /* J/m^2: eps_b 0.0025 at a = 0.8 mm, above the static 0.00205 */
+    const double G_c = 1100.0; /* J/m^2: eps_b 0.0025 at a = 0.8 mm, above the static 0.00205 */
     int rc = sh("%s sweep %s --vary lattice.a=8e-4,6e-4,4e-4 --set fracture.G_c=%g --set dynamics.t_end=0.3 "
                 "--metric eps_b,fragments,broken_per_mm2,crack_mm_per_mm2,primary_cracks --out sweep_gc --force --quiet",
                 BIN, t_src("scenes/verify/coarse-case2.yaml"), G_c);

@@ -12,7 +12,7 @@ material:
   rho: 2500
   plane: strain
 lattice:
-  a: 2.0e-4            # the coarsest usable spacing (docs/validation.md); 1e-4 is the finer run
+  a: 2.0e-4            # ct30's coarsest usable spacing; ct45 and ct60 set their own (docs/validation.md)
 fracture:
   K_Ic: 0.75e6         # Pa sqrt(m): G_c = K_Ic^2 / E' = 7.43 J/m^2
   measure: elastic     # the stress-carrying strain: the eigen-expansion carries no stress

@@ -6,3 +6,5 @@ scene:
   description: "Soda-lime glass, K_Ic 0.75 MPa sqrt(m), centre tension about 45 MPa"
 prestress:
   eps0: 0.001463
+lattice:
+  a: 1.41421356e-4      # 0.141 mm: the threshold must exceed the static elastic strain, which needs a <= 0.157 mm

@@ -6,3 +6,5 @@ scene:
   description: "Soda-lime glass, K_Ic 0.75 MPa sqrt(m), centre tension about 60 MPa"
 prestress:
   eps0: 0.001951
+lattice:
+  a: 7.0710678e-5      # 0.071 mm: the threshold must exceed the static elastic strain, which needs a <= 0.0884 mm
