@@ -49,6 +49,8 @@ struct render_ctx {
     size_t nq, capq;
     float *segbuf;
     size_t capseg;
+    float *tbuf;                 /* the tracks' segments, sorted by colour step */
+    size_t captbuf;
     float *slv;                  /* a field on its symmetric-log axis */
     size_t capslv;
     double prof[RENDER_PROF_PARTS]; /* ms per part, summed over frames (render_profile) */
@@ -293,6 +295,7 @@ void render_destroy(render_ctx *r)
     free(r->img);
     free(r->q);
     free(r->segbuf);
+    free(r->tbuf);
     free(r->slv);
     free(r);
 }
@@ -1134,6 +1137,60 @@ static render_status draw_segments(render_ctx *r, const view *v, const float *se
     return gl_check(e, "segments");
 }
 
+static int track_level(double v, double vmax)
+{
+    double t = (vmax > 0 ? v / vmax : v / 1.2) * RENDER_TRACK_LEVELS;
+    return t < 1 ? 0 : t >= RENDER_TRACK_LEVELS - 1 ? RENDER_TRACK_LEVELS - 1 : (int)t;
+}
+
+void render_track_rgb(double v, double vmax, uint8_t rgb[3])
+{
+    render_cmap_rgb(RENDER_CMAP_VIRIDIS, (track_level(v, vmax) + 0.5) / RENDER_TRACK_LEVELS, rgb);
+}
+
+/* The tips' tracks: one batch of segments per colour step, 2.5 line widths wide. */
+static render_status draw_tracks(render_ctx *r, const render_frame *f, const view *v, double lw,
+                                 render_error *e)
+{
+    size_t n = f->tracks ? f->n_tracks : 0;
+    if (!n)
+        return RENDER_OK;
+    if (n > r->captbuf) {
+        float *p = realloc(r->tbuf, 4 * n * sizeof *p);
+        if (!p)
+            return render_fail(e, RENDER_NOMEM, "out of memory for %zu track segments", n);
+        r->tbuf = p;
+        r->captbuf = n;
+    }
+    size_t start[RENDER_TRACK_LEVELS + 1] = {0};
+    for (size_t k = 0; k < n; k++)
+        if (isfinite(f->tracks[k].v))
+            start[track_level(f->tracks[k].v, f->tracks_vmax) + 1]++;
+    for (int l = 0; l < RENDER_TRACK_LEVELS; l++)
+        start[l + 1] += start[l];
+    size_t at[RENDER_TRACK_LEVELS];
+    memcpy(at, start, sizeof at);
+    for (size_t k = 0; k < n; k++) {
+        const render_track *t = &f->tracks[k];
+        if (!isfinite(t->v))
+            continue;
+        float *q = r->tbuf + 4 * at[track_level(t->v, f->tracks_vmax)]++;
+        q[0] = t->x0, q[1] = t->y0, q[2] = t->x1, q[3] = t->y1;
+    }
+    for (int l = 0; l < RENDER_TRACK_LEVELS; l++) {
+        if (start[l + 1] == start[l])
+            continue;
+        uint8_t rgb[3];
+        render_cmap_rgb(RENDER_CMAP_VIRIDIS, (l + 0.5) / RENDER_TRACK_LEVELS, rgb);
+        const float col[4] = {rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f, 1};
+        render_status st = draw_segments(r, v, r->tbuf + 4 * start[l], start[l + 1] - start[l], 4, 2.5 * lw,
+                                         col, e);
+        if (st != RENDER_OK)
+            return st;
+    }
+    return RENDER_OK;
+}
+
 /* Rasterises the broken bonds into the coverage mask on the CPU: a hundred thousand short
  * segments cost about a millisecond here, against tens of milliseconds as GL primitives on
  * llvmpipe.  Each segment is sampled at pixel steps from end to end (no gaps), the pixels
@@ -1500,6 +1557,8 @@ static render_status draw_frame_rect(render_ctx *r, const render_frame *f, doubl
     }
     r->prof[RENDER_PROF_FILL] += render_now_ms() - t0;
     if ((st = draw_bonds(r, f, &v, lw, e)) != RENDER_OK)
+        return st;
+    if ((st = draw_tracks(r, f, &v, lw, e)) != RENDER_OK)
         return st;
     static const float red[4] = {1, 0.15f, 0.1f, 1};
     if (f->n_breaking && (st = draw_segments(r, &v, &f->breaking[0].x0, f->n_breaking, 4, 3 * lw,

@@ -140,7 +140,21 @@ typedef struct render_strip {
     double t_now;            /* the frame's time: a marker on the time axis */
     char note[2][80];        /* caption lines under the time axis (what the traces are,
                                 how their speeds were fitted); "": none */
+    double key_vmax;         /* > 0: under them, the key of the tracks drawn on the field
+                                (render_frame.tracks), v / c_r from 0 to key_vmax */
 } render_strip;
+
+/* A piece of a crack tip's track, drawn on the field coloured by the tip's speed there
+ * (render_track_rgb): from (x0, y0) to (x1, y1), plate frame, m; v = v / c_r. */
+typedef struct render_track {
+    float x0, y0, x1, y1;
+    float v;
+} render_track;
+
+/* The colour of a track at speed v of the scale 0 .. vmax (<= 0: 1.2): viridis in
+ * RENDER_TRACK_LEVELS steps, the step's middle; v beyond the scale takes its end. */
+#define RENDER_TRACK_LEVELS 24
+void render_track_rgb(double v, double vmax, uint8_t rgb[3]);
 
 /* Everything one frame shows.  Zero means "off" or "default" for every member. */
 typedef struct render_frame {
@@ -185,6 +199,9 @@ typedef struct render_frame {
     double window[4];                /* view window x0, y0, x1, y1, plate frame, m;
                                         all zero: the whole plate */
     render_strip strip;              /* the speed strip chart at the right (render_draw) */
+    const render_track *tracks;      /* crack tips' tracks over the field, coloured by speed */
+    size_t n_tracks;
+    double tracks_vmax;              /* the colour scale's top, v / c_r (<= 0: 1.2) */
 } render_frame;
 
 #define RENDER_NO_FRAGMENT UINT32_MAX

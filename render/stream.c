@@ -171,28 +171,29 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
                    ? (size_t)f->grid.cols * (size_t)f->grid.rows : 0;
     size_t ntr = f->strip.on && f->strip.ntraces > 0 && f->strip.start ? (size_t)f->strip.ntraces : 0;
     size_t npt = ntr ? f->strip.start[ntr] : 0;
-    size_t sz[12] = {
+    size_t sz[13] = {
         f->field.values ? n * sizeof(float) : 0, f->fragment_id ? n * sizeof(uint32_t) : 0,
         f->ux ? n * sizeof(float) : 0, f->uy ? n * sizeof(float) : 0,
         (f->n_broken - f->broken_kept) * sizeof(render_segment), f->n_breaking * sizeof(render_segment),
         f->n_bonds * sizeof(render_bond), f->n_labels * sizeof(render_label),
-        ntr ? (ntr + 1) * sizeof(uint32_t) : 0, npt * sizeof(float), npt * sizeof(float), 3 * ntr};
+        ntr ? (ntr + 1) * sizeof(uint32_t) : 0, npt * sizeof(float), npt * sizeof(float), 3 * ntr,
+        f->tracks ? f->n_tracks * sizeof(render_track) : 0};
     size_t lab = f->field.label ? strlen(f->field.label) + 1 : 0;
     size_t tit = f->title ? strlen(f->title) + 1 : 0;
     size_t total = lab + tit;
-    for (int k = 0; k < 12; k++)
+    for (int k = 0; k < 13; k++)
         total += (sz[k] + 15) & ~(size_t)15;
     size_t size = 0;
     char *mem = take_block(s, total, &size);
     if (!mem)
         return render_fail(e, RENDER_NOMEM, "render stream: out of memory copying a frame (%zu bytes)",
                     total);
-    const void *src[12] = {f->field.values, f->fragment_id, f->ux, f->uy,
+    const void *src[13] = {f->field.values, f->fragment_id, f->ux, f->uy,
                            f->broken + f->broken_kept, f->breaking, f->bonds, f->labels,
-                           f->strip.start, f->strip.tn, f->strip.v, f->strip.rgb};
-    void *dst[12];
+                           f->strip.start, f->strip.tn, f->strip.v, f->strip.rgb, f->tracks};
+    void *dst[13];
     char *p = mem;
-    for (int k = 0; k < 12; k++) {
+    for (int k = 0; k < 13; k++) {
         dst[k] = sz[k] ? p : NULL;
         if (sz[k])
             memcpy(p, src[k], sz[k]);
@@ -212,6 +213,8 @@ static render_status copy_frame(render_stream *s, const render_frame *f, job *j,
     j->f.strip.v = dst[10];
     j->f.strip.rgb = dst[11];
     j->f.strip.ntraces = (int)ntr;
+    j->f.tracks = dst[12];
+    j->f.n_tracks = f->tracks ? f->n_tracks : 0;
     if (lab) {
         memcpy(p, f->field.label, lab);
         j->f.field.label = p;

@@ -1,6 +1,7 @@
 /* strip.c: the crack-speed strip chart beside the field: v / c_r against 2 t c_r / L for the
  * tracks the caller passes, drawn up to the frame's time, with the c_r, c_s and 0.7 c_r
- * levels and the caller's caption lines under the time axis.  Drawn on the CPU into the finished image: a few hundred line segments and a few
+ * levels, the caller's caption lines under the time axis and, when the field shows the tips'
+ * tracks, the key of their colours.  Drawn on the CPU into the finished image: a few hundred line segments and a few
  * labels, well under a millisecond. */
 #include "strip.h"
 
@@ -84,8 +85,9 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     if (bt < 2.5 * fs)
         bt = 2.5 * fs;
     int nnote = (s->note[0][0] != '\0') + (s->note[1][0] != '\0');
-    if (bb > h - (3 + 1.3 * nnote) * fs)
-        bb = h - (3 + 1.3 * nnote) * fs;
+    double room = (3 + 1.3 * nnote + (s->key_vmax > 0 ? 4.4 : 0)) * fs;
+    if (bb > h - room)
+        bb = h - room;
     if (!(br > bl + fs) || !(bb > bt + fs))
         return;
 #define PX(t) (bl + (t) / tmax * (br - bl))
@@ -108,9 +110,28 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     }
     const char *xl = "2 t c\xe1\xb5\xa3 / L";
     text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, xl), bb + 2.6 * fs, xl, axis);
-    for (int k = 0, row = 0; k < 2; k++)
+    int row = 0;
+    for (int k = 0; k < 2; k++)
         if (s->note[k][0])
             text(&c, fn, bl, bb + (4.1 + 1.3 * row++) * fs, s->note[k], lvl);
+    if (s->key_vmax > 0) { /* the tracks' colours: a bar from 0 to key_vmax, three ticks */
+        double ky = bb + (4.1 + 1.3 * row) * fs + 0.4 * fs, kh = 0.7 * fs;
+        text(&c, fn, bl, ky, "tracks on the field: v / c\xe1\xb5\xa3", lvl);
+        int kx0 = (int)lround(bl), kx1 = (int)lround(br), ky0 = (int)lround(ky + 0.5 * fs);
+        for (int x = kx0; x < kx1; x++) {
+            uint8_t rgb[3];
+            render_track_rgb((x + 0.5 - kx0) / (kx1 - kx0) * s->key_vmax, s->key_vmax, rgb);
+            fill(&c, x, ky0, x + 1, ky0 + (int)lround(kh), rgb);
+        }
+        for (int k = 0; k <= 2; k++) {
+            snprintf(buf, sizeof buf, "%.1f", 0.5 * k * s->key_vmax);
+            double x = kx0 + 0.5 * k * (kx1 - kx0);
+            line(&c, x, ky0 + kh, x, ky0 + kh + 0.3 * fs, 1, axis, 0);
+            double tw = font_text_width(fn, buf);
+            double tx = k == 0 ? x : k == 2 ? x - tw : x - 0.5 * tw;
+            text(&c, fn, tx, ky0 + kh + 1.3 * fs, buf, axis);
+        }
+    }
     const char *ttl = "crack-tip speed v / c\xe1\xb5\xa3";
     text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, ttl), bt - 0.8 * fs, ttl, white);
     /* levels */

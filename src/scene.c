@@ -631,6 +631,9 @@ static const keydef keys[] = {
      .meaning = "time and scene labels"},
     {K("render.layers.scalebar", T_BOOL, render.scalebar), .unit = "-", .def = "true",
      .meaning = "scale bar"},
+    {K("render.layers.tips", T_BOOL, render.tips), .unit = "-", .def = "false",
+     .meaning = "the primary crack tips' tracks on the field, coloured by the tip's speed (viridis, "
+                "0 to 1.2 c_r, keyed under the strip chart); `rupert run`'s frames only"},
     {K("render.magnify", T_DOUBLE, render.magnify), .lo = 0, .hi = 1e9, .unit = "-", .def = "0",
      .shown = "0 (undeformed)", .meaning = "displacement magnification"},
     {K("render.window", T_WINDOW, render.window), .unit = "m from the plate centre",

@@ -129,7 +129,7 @@ typedef struct scene_t {
         char colormap[32];  /* render.colormap: viridis | inferno | coolwarm (auto by field) */
         char range[16];     /* render.range: auto | per_frame | symlog | fixed ([vmin, vmax] given) */
         double vmin, vmax;  /* render.range: [vmin, vmax] in the field's normalised units */
-        bool cracks, fragments, fronts, labels, scalebar; /* render.layers.* (cracks, fronts, labels, scalebar on) */
+        bool cracks, fragments, fronts, labels, scalebar, tips; /* render.layers.* (cracks, fronts, labels, scalebar on) */
         double magnify;     /* render.magnify: displacement magnification (0: undeformed) */
         bool window_on;     /* render.window present */
         double window[4];   /* render.window: [x0, y0, x1, y1] in m from the plate centre */

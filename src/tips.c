@@ -92,6 +92,8 @@ void tips_free(tips_t *t)
     for (size_t k = 0; k < t->ntracks; k++) {
         free(t->tr[k].astep);
         free(t->tr[k].ad);
+        free(t->tr[k].ax);
+        free(t->tr[k].ay);
     }
     free(t->tr);
     free(t->owner);
@@ -134,6 +136,7 @@ static err_code advance(tip_track *tr, int64_t step, double d, err_t *e)
 {
     if (tr->nadv && tr->astep[tr->nadv - 1] == step) { /* a second advance in one step */
         tr->ad[tr->nadv - 1] = d;
+        tr->ax[tr->nadv - 1] = (float)tr->x, tr->ay[tr->nadv - 1] = (float)tr->y;
         return ERR_OK;
     }
     if (tr->nadv == tr->capadv) {
@@ -146,10 +149,19 @@ static err_code advance(tip_track *tr, int64_t step, double d, err_t *e)
         if (!p)
             return err_set(e, ERR_NOMEM, "cannot grow a tip track");
         tr->ad = p;
+        float *fx = realloc(tr->ax, nc * sizeof *fx);
+        if (!fx)
+            return err_set(e, ERR_NOMEM, "cannot grow a tip track");
+        tr->ax = fx;
+        float *fy = realloc(tr->ay, nc * sizeof *fy);
+        if (!fy)
+            return err_set(e, ERR_NOMEM, "cannot grow a tip track");
+        tr->ay = fy;
         tr->capadv = nc;
     }
     tr->astep[tr->nadv] = step;
     tr->ad[tr->nadv] = d;
+    tr->ax[tr->nadv] = (float)tr->x, tr->ay[tr->nadv] = (float)tr->y;
     tr->nadv++;
     tr->step1 = step;
     return ERR_OK;
@@ -415,7 +427,7 @@ err_code tips_speeds(const tips_t *t, size_t k, tip_speed **out, size_t *n, err_
         if (!(first > 0 && last > 0 && 8 * first >= all && 8 * last >= all))
             continue;
         double tc = (double)(s0 + (int64_t)c) * t->dt;
-        o[np++] = (tip_speed){tc * t->tn_per_s, v / t->cr, se / t->cr, 2.0 * (double)h * t->dt * t->tn_per_s};
+        o[np++] = (tip_speed){s0 + (int64_t)c, tc * t->tn_per_s, v / t->cr, se / t->cr, 2.0 * (double)h * t->dt * t->tn_per_s};
     }
     free(d);
     free(P);

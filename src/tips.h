@@ -65,6 +65,7 @@ typedef struct tip_track {
     size_t nadv, capadv; /* advances: the tip's distance from step astep[k] on */
     int64_t *astep;
     double *ad;
+    float *ax, *ay;      /* and where the tip was then, plate frame, m */
 } tip_track;
 
 /* The tracker.  Owns every array; free with tips_free. */
@@ -99,9 +100,10 @@ void tips_free(tips_t *t);
  * is never split between two calls.  A bond already broken is ignored. */
 err_code tips_add(tips_t *t, const lattice_t *lat, const break_rec *br, size_t n, err_t *e);
 
-/* One speed: at normalised time tn (2 t c_r / L), v / c_r, its standard error u / c_r, and
+/* One speed: at step `step`, normalised time tn (2 t c_r / L), v / c_r, its standard error u / c_r, and
  * the window it was fitted over, in units of 2 t c_r / L. */
 typedef struct tip_speed {
+    int64_t step;
     double tn;
     double v, u;
     double window;

@@ -271,6 +271,57 @@ static void other_modes(void)
     }
 }
 
+/* render.layers.tips: the run's frames gain the tips' tracks, in the track colours, on the
+ * field and nothing else there (against the fixed-range run of other_modes, the same run
+ * without the layer). */
+static void tips_layer(void)
+{
+    char fx[400];
+    snprintf(fx, sizeof fx, "%s/fixed/summary.json", tmp);
+    if (!fopen_ok(fx) && !run_case("fixed", "--set 'render.range=[-0.004, 0.004]' --set render.every=100"))
+        return; /* this part run alone */
+    if (!run_case("tips", "--set 'render.range=[-0.004, 0.004]' --set render.every=100 --set render.layers.tips=true"))
+        return;
+    int nfr = 0;
+    for (char p[400]; snprintf(p, sizeof p, "%s/tips/frames/frame_%05d.png", tmp, nfr), fopen_ok(p);)
+        nfr++;
+    uint8_t lv[RENDER_TRACK_LEVELS][3];
+    for (int l = 0; l < RENDER_TRACK_LEVELS; l++)
+        render_track_rgb((l + 0.5) / RENDER_TRACK_LEVELS * 1.2, 1.2, lv[l]);
+    for (int k = 0; k < 2; k++) {
+        int fr = k ? nfr - 1 : 0;
+        char a[64], b[64];
+        snprintf(a, sizeof a, "tips/frames/frame_%05d.png", fr);
+        snprintf(b, sizeof b, "fixed/frames/frame_%05d.png", fr);
+        render_image x = {0}, y = {0};
+        if (read_png(a, &x) && read_png(b, &y) && x.width == y.width && x.height == y.height) {
+            int bx = find_bar(&y, b);
+            long diff = 0, coloured = 0;
+            for (int r = 0; r < x.height; r++)
+                for (int c = 0; c < bx; c++) {
+                    const uint8_t *p = x.rgb + 3 * ((size_t)r * (size_t)x.width + (size_t)c);
+                    if (!memcmp(p, y.rgb + 3 * ((size_t)r * (size_t)x.width + (size_t)c), 3))
+                        continue;
+                    diff++;
+                    for (int l = 0; l < RENDER_TRACK_LEVELS; l++)
+                        if (abs(p[0] - lv[l][0]) + abs(p[1] - lv[l][1]) + abs(p[2] - lv[l][2]) <= 6) {
+                            coloured++;
+                            break;
+                        }
+                }
+            if (k == 0)
+                t_check(diff == 0, "the static state has no tracks: its field is as without the layer", "%ld pixels differ",
+                        diff);
+            else
+                t_check(diff > 200 && coloured >= 0.8 * (double)diff,
+                        "the last frame's field gains the tracks, in the track colours",
+                        "frame %d: %ld pixels differ, %ld of them a track colour", fr, diff, coloured);
+        }
+        render_image_free(&x);
+        render_image_free(&y);
+    }
+}
+
 /* The top-level boxes of an MP4 in file order, as four-letter names into out (e.g.
  * "ftyp moov free mdat "); false when the file cannot be read. */
 static bool mp4_boxes(const char *path, char *out, size_t cap)
@@ -382,8 +433,8 @@ int main(int argc, char **argv)
         return 1;
     }
     static const t_case cases[] = {{"quantile", quantile}, {"auto", auto_range}, {"modes", other_modes},
-                                   {"render", render_cmd}};
-    int rc = t_main(argc - 1, argv + 1, cases, 4);
+                                   {"render", render_cmd}, {"tips", tips_layer}};
+    int rc = t_main(argc - 1, argv + 1, cases, 5);
     if (rc == 0)
         sh("rm -rf %s", tmp);
     else

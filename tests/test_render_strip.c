@@ -1,6 +1,7 @@
 /* test_render_strip.c: the crack-speed strip chart beside the field (render/strip.c): traces
  * land in the reserved column at the heights their speeds say, on a linear axis; an empty
- * chart keeps the layout; the caption goes under the time axis; the render stream's copy of the traces draws the same pixels. */
+ * chart keeps the layout; the caption goes under the time axis; the tips' tracks on the field
+ * take their speed's colour, keyed in the column; the render stream's copy of the traces draws the same pixels. */
 #include "image.h"
 #include "render.h"
 #include "testlib.h"
@@ -104,6 +105,55 @@ int main(void)
     t_check(ndiff > 200 && dx0 >= col && dy0 > b[0].ymax + 10,
             "the caption is drawn in the column, below the chart's lowest trace", "%ld pixels from x %d, y %d (trace at %d)",
             ndiff, dx0, dy0, b[0].ymax);
+
+    /* the tips' tracks on the field: two across the plate at y = +0.5 mm (v = 0.2 c_r) and
+     * -0.5 mm (v = 1.0 c_r), each in its speed's colour, where the track is; nothing else
+     * on the field's side moves; the key of the colours goes in the column */
+    render_track trk[2] = {{-0.8e-3f, 0.5e-3f, 0.8e-3f, 0.5e-3f, 0.2f}, {-0.8e-3f, -0.5e-3f, 0.8e-3f, -0.5e-3f, 1.0f}};
+    g = f;
+    g.tracks = trk, g.n_tracks = 2, g.tracks_vmax = 1.2;
+    g.strip.key_vmax = 1.2;
+    render_image tk = {0};
+    render_image_alloc(&tk, W, H, &re);
+    render_draw(r, &g, &tk, &re);
+    uint8_t slow[3], fast[3];
+    render_track_rgb(0.2, 1.2, slow);
+    render_track_rgb(1.0, 1.2, fast);
+    band bs = {0, W, -1, H, -1}, bf = {0, W, -1, H, -1}, bd = {0, W, -1, H, -1};
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < col; x++) {
+            const uint8_t *p = tk.rgb + 3 * ((size_t)y * W + (size_t)x), *q = img.rgb + 3 * ((size_t)y * W + (size_t)x);
+            band *hit[3] = {!memcmp(p, slow, 3) ? &bs : NULL, !memcmp(p, fast, 3) ? &bf : NULL, memcmp(p, q, 3) ? &bd : NULL};
+            for (int k = 0; k < 3; k++)
+                if (hit[k]) {
+                    hit[k]->n++;
+                    hit[k]->xmin = x < hit[k]->xmin ? x : hit[k]->xmin, hit[k]->xmax = x > hit[k]->xmax ? x : hit[k]->xmax;
+                    hit[k]->ymin = y < hit[k]->ymin ? y : hit[k]->ymin, hit[k]->ymax = y > hit[k]->ymax ? y : hit[k]->ymax;
+                }
+        }
+    t_check(memcmp(slow, fast, 3) && bs.n > 100 && bf.n > 100 && bs.ymax - bs.ymin <= 3 && bf.ymax - bf.ymin <= 3 &&
+                bs.ymax < bf.ymin,
+            "each track is drawn in its speed's colour, flat, the slow one above (y = +0.5 mm) the fast one",
+            "slow %ld px rows %d-%d, fast %ld px rows %d-%d", bs.n, bs.ymin, bs.ymax, bf.n, bf.ymin, bf.ymax);
+    long stray = 0; /* changed pixels away from both tracks */
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < col; x++)
+            if (memcmp(tk.rgb + 3 * ((size_t)y * W + (size_t)x), img.rgb + 3 * ((size_t)y * W + (size_t)x), 3) &&
+                !((y >= bs.ymin - 2 && y <= bs.ymax + 2) || (y >= bf.ymin - 2 && y <= bf.ymax + 2)))
+                stray++;
+    t_check(bd.n > 0 && stray == 0 && bd.xmin >= bs.xmin - 2 && bd.xmax <= bs.xmax + 2 &&
+                abs((bs.xmax - bs.xmin) - (bf.xmax - bf.xmin)) <= 1,
+            "the field's side changes only where the tracks are", "%ld changed pixels away from them, columns %d-%d",
+            stray, bd.xmin, bd.xmax);
+    band ks = find(&tk, slow), kf = find(&tk, fast);
+    long in_strip = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = col; x < W; x++)
+            in_strip += !memcmp(tk.rgb + 3 * ((size_t)y * W + (size_t)x), fast, 3);
+    t_check(in_strip > 0 && ks.xmax >= col && kf.xmax > ks.xmax,
+            "the key of the track colours is in the column, the fast colour right of the slow", "%ld px of the fast colour there",
+            in_strip);
+    render_image_free(&tk);
     render_destroy(r);
 
     /* through the stream, which copies the traces */

@@ -206,6 +206,8 @@ typedef struct held_frame {
     double t, tn;
     render_strip strip;         /* the strip chart as it was at the frame's time */
     void *strip_mem;
+    render_track *tracks;       /* and the tips' tracks (render.layers.tips) */
+    size_t n_tracks;
 } held_frame;
 
 typedef struct stream_ctx {
@@ -237,11 +239,13 @@ typedef struct run_ctx {
 
 /* Submits a frame of the buffers, with the field, breaking bonds and broken-bond count given. */
 static void submit(stream_ctx *c, const float *values, const render_segment *breaking,
-                   size_t n_breaking, size_t n_broken, double t, double tn, const render_strip *strip)
+                   size_t n_breaking, size_t n_broken, double t, double tn, const render_strip *strip,
+                   const render_track *tracks, size_t n_tracks)
 {
     render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, t, tn);
     f.field.values = values;
     f.strip = *strip;
+    f.tracks = tracks, f.n_tracks = n_tracks, f.tracks_vmax = FRAMES_TRACKS_VMAX;
     if (f.broken) {
         f.breaking = breaking, f.n_breaking = n_breaking;
         f.n_broken = n_broken; /* a prefix of the list, which only grows */
@@ -266,10 +270,12 @@ static void release_held(stream_ctx *c)
     render_range_free(&c->smp);
     for (size_t k = 0; k < c->n_held; k++) {
         held_frame *h = &c->held[k];
-        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn, &h->strip);
+        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn, &h->strip, h->tracks,
+               h->n_tracks);
         free(h->values);
         free(h->breaking);
         free(h->strip_mem);
+        free(h->tracks);
     }
     free(c->held);
     c->held = NULL;
@@ -278,7 +284,8 @@ static void release_held(stream_ctx *c)
 
 /* Keeps a copy of the buffers' frame and its strip chart, and adds its field to the range's
  * sample. */
-static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *strip, err_t *e)
+static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *strip,
+                     const render_track *tracks, size_t n_tracks, err_t *e)
 {
     render_error re = {0};
     if (render_range_add(&c->smp, c->fb.values, c->fb.cells, c->rho_cr2, &re) != RENDER_OK)
@@ -317,6 +324,14 @@ static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *str
         memcpy(rgb, strip->rgb, 3 * nt);
     }
     h.strip.start = st, h.strip.tn = tn, h.strip.v = v, h.strip.rgb = rgb;
+    h.tracks = n_tracks ? malloc(n_tracks * sizeof *h.tracks) : NULL;
+    if (n_tracks && !h.tracks) {
+        free(h.values), free(h.breaking), free(h.strip_mem);
+        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+    }
+    if (n_tracks)
+        memcpy(h.tracks, tracks, n_tracks * sizeof *h.tracks);
+    h.n_tracks = n_tracks;
     c->held[c->n_held++] = h;
     return ERR_OK;
 }
@@ -340,14 +355,22 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     if ((rc = speed_strip_update(&c->strip, fr->lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
                                  fr->lat->size, c->s->dynamics.t_end, c->cs / c->cr, fr->tn, &strip, e)))
         return rc;
+    const render_track *tracks = NULL; /* render.layers.tips */
+    size_t n_tracks = 0;
+    if (c->s->render.tips) {
+        if ((rc = speed_strip_tracks(&c->strip, &tracks, &n_tracks, e)))
+            return rc;
+        strip.key_vmax = FRAMES_TRACKS_VMAX;
+    }
     if (c->pooling) { /* the static state and the early frames set the movie's range */
-        if ((rc = hold(c, fr, &strip, e)))
+        if ((rc = hold(c, fr, &strip, tracks, n_tracks, e)))
             return rc;
         if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
             release_held(c);
         return ERR_OK;
     }
-    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn, &strip);
+    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn, &strip, tracks,
+           n_tracks);
     return ERR_OK;
 }
 

@@ -34,6 +34,8 @@ typedef struct frame_buf {
  * hold the compressed fragments and the crack tips, whose values would wash out the
  * residual stress and the wave fronts. */
 #define FRAMES_RANGE_TN 0.3
+/* The top of the tips' tracks' colour scale (render.layers.tips), v / c_r: above c_s. */
+#define FRAMES_TRACKS_VMAX 1.2
 
 /* Whether the scene's render.range wants the run's range (auto, symlog). */
 bool frames_range_pooled(const scene_t *s);

@@ -99,6 +99,54 @@ err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_re
     return ERR_OK;
 }
 
+err_code speed_strip_tracks(speed_strip *s, const render_track **out, size_t *n, err_t *e)
+{
+    *out = NULL;
+    *n = 0;
+    if (!s->ready)
+        return ERR_OK;
+    if (s->tips.ntracks > s->capsel) {
+        long *p = realloc(s->sel, s->tips.ntracks * sizeof *p);
+        if (!p)
+            return err_set(e, ERR_NOMEM, "cannot allocate the tracks drawn");
+        s->sel = p;
+        s->capsel = s->tips.ntracks;
+    }
+    size_t k = s->tips.ntracks ? tips_select(&s->tips, true, s->tips.ntracks, s->sel) : 0;
+    s->ntrk = 0;
+    for (size_t q = 0; q < k; q++) {
+        const tip_track *tr = &s->tips.tr[s->sel[q]];
+        tip_speed *sp;
+        size_t m;
+        err_code rc = tips_speeds(&s->tips, (size_t)s->sel[q], &sp, &m, e);
+        if (rc)
+            return rc;
+        if (s->ntrk + tr->nadv > s->captrk) {
+            size_t nc = 2 * (s->ntrk + tr->nadv) + 256;
+            render_track *p = realloc(s->trk, nc * sizeof *p);
+            if (!p) {
+                free(sp);
+                return err_set(e, ERR_NOMEM, "cannot allocate %zu track segments", nc);
+            }
+            s->trk = p;
+            s->captrk = nc;
+        }
+        /* the advances and the speeds both go by step: one walk */
+        for (size_t a = 1, p = 0; a < tr->nadv; a++) {
+            while (p < m && sp[p].step < tr->astep[a])
+                p++;
+            if (p == m)
+                break;
+            if (sp[p].step == tr->astep[a])
+                s->trk[s->ntrk++] = (render_track){tr->ax[a - 1], tr->ay[a - 1], tr->ax[a], tr->ay[a], (float)sp[p].v};
+        }
+        free(sp);
+    }
+    *out = s->trk;
+    *n = s->ntrk;
+    return ERR_OK;
+}
+
 void speed_strip_free(speed_strip *s)
 {
     if (s->ready)
@@ -107,5 +155,7 @@ void speed_strip_free(speed_strip *s)
     free(s->v);
     free(s->start);
     free(s->rgb);
+    free(s->trk);
+    free(s->sel);
     memset(s, 0, sizeof *s);
 }

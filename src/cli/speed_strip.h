@@ -20,6 +20,10 @@ typedef struct speed_strip {
     size_t cap_lines;
     float *tn, *v;
     size_t cap;
+    render_track *trk;         /* the tracks on the field (render.layers.tips) */
+    size_t ntrk, captrk;
+    long *sel;                 /* scratch: the tracks drawn */
+    size_t capsel;
 } speed_strip;
 
 /* Takes the breaks since the last frame (whole steps) and fills *out with the speeds known at
@@ -30,6 +34,10 @@ typedef struct speed_strip {
 err_code speed_strip_update(speed_strip *s, const lattice_t *lat, const break_rec *br, size_t n, double dt,
                             double cr, double L, double t_end, double cs_over_cr, double tn,
                             render_strip *out, err_t *e);
+/* After speed_strip_update: the tracks of every primary tip that reached 10 a, as segments
+ * from one advance of the tip to the next, each with the tip's speed at its end's step, for
+ * the steps with a speed (render.layers.tips); *out stays valid until the next call. */
+err_code speed_strip_tracks(speed_strip *s, const render_track **out, size_t *n, err_t *e);
 void speed_strip_free(speed_strip *s);
 
 #endif
