@@ -314,7 +314,9 @@ static err_code ev_series(dyn *d, err_t *e)
 {
     run_result *r = d->r;
     const series_rec *rec = &d->rec;
-    double scale = r->U0 > 0 ? r->U0 : (fabs(d->V0) + fabs(rec->W_drive) > 0 ? fabs(d->V0) + fabs(rec->W_drive) : 1.0);
+    /* Over U0, and the edges' work beside it when a boundary section loads the plate. */
+    double ext = fabs(d->V0) + fabs(rec->W_drive) + fabs(rec->W_edges);
+    double scale = r->U0 > 0 ? r->U0 + fabs(rec->W_edges) : ext > 0 ? ext : 1.0;
     double rel = 0;
     err_code bad = run_check_energy(rec, scale, &rel, e);
     if (rel > r->budget_residual)
@@ -570,7 +572,10 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     r->seconds_static = clock_seconds() - t0;
     if (rc)
         goto done;
-    if (s->fracture.on) {
+    /* A plate loaded by its edges and not struck breaks where the static state reaches the
+     * threshold, at the first step: that is how a flaw starts to run (docs/model.md §6a). */
+    bool edge_loaded = s->boundary.on && !s->impact.on;
+    if (s->fracture.on && !edge_loaded) {
         bool el = s->fracture.measure == MEASURE_ELASTIC;
         double smax = el ? r->ps.bond_strain_max_elastic : r->ps.bond_strain_max;
         double eb = r->der.eps_b_min;

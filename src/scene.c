@@ -548,7 +548,8 @@ static const keydef keys[] = {
      .meaning = "traction along y of the right edge (plate frame)"},
     {K("boundary.ramp", T_DOUBLE, boundary.ramp), .lo = 0, .hi = 10000, .unit = "`2 t c_r / L`",
      .def = "0", .note = "; needs `dynamics` when > 0",
-     .meaning = "0: the loads act in the static stage; > 0: they ramp up linearly over this time in the dynamic stage instead"},
+     .meaning = "0: the loads act from the static stage on and stay on in the dynamic stage; > 0: none in "
+                "the static stage, and the dynamic stage ramps them up linearly over this time, then holds them"},
     {K("impact.hole_diameter", T_DOUBLE, impact.hole_diameter), .lo = 0, .hi = INF,
      .flags = F_LO_OPEN | F_HI_OPEN, .unit = "m", .def = "2.4e-3",
      .note = ", `>= a`, `< plate.size - 2 a`",
@@ -1522,10 +1523,6 @@ static err_code check_boundary(const walk *w, const scene_t *s, err_t *e)
                     "boundary.ramp = %g ramps the loads in the dynamic stage, which this scene "
                     "does not have; expected a dynamics section, or ramp 0",
                     s->boundary.ramp);
-    if (s->dynamics.on)
-        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
-                    "grips and tractions in the dynamic stage are not implemented yet; expected "
-                    "a boundary section in a static-only scene (no dynamics section)");
     bool grip = false;
     for (int q = 0; q < 4; q++)
         grip = grip || s->boundary.edge[q].kind == EDGE_GRIP;

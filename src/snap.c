@@ -129,6 +129,14 @@ static hid_t series_type(void)
     SERIES_FIELD(W_damp, H5T_NATIVE_DOUBLE);
     SERIES_FIELD(E_broken, H5T_NATIVE_DOUBLE);
     SERIES_FIELD(W_faces, H5T_NATIVE_DOUBLE);
+    SERIES_FIELD(W_edges, H5T_NATIVE_DOUBLE);
+    /* F_top_x, F_top_y, F_bottom_x, ..., F_right_y: the edges' forces, member by member. */
+    static const char *const side[] = {"top", "bottom", "left", "right"};
+    for (int k = 0; k < 8; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "F_%s_%c", side[k / 2], k % 2 ? 'y' : 'x');
+        H5Tinsert(t, name, HOFFSET(series_rec, F_edge) + (size_t)k * sizeof(double), H5T_NATIVE_DOUBLE);
+    }
     SERIES_FIELD(residual, H5T_NATIVE_DOUBLE);
 #undef SERIES_FIELD
     return t;
@@ -508,7 +516,8 @@ const char *snap_unit(const char *path)
 /* The units of the members of /breaks and /series, in member order. */
 static const char *const break_units[] = {"1", "1", "1", "1", "s", "1", "m", "m", "1"};
 static const char *const series_units[] = {"1", "s", "1", "1", "J/m", "J/m", "J/m",
-                                           "J/m", "J/m", "J/m", "J/m", "J/m", "J/m"};
+                                           "J/m", "J/m", "J/m", "J/m", "J/m", "J/m",
+                                           "N/m", "N/m", "N/m", "N/m", "N/m", "N/m", "N/m", "N/m", "J/m"};
 
 /* A string attribute (variable-length UTF-8) on an open object; an array when n > 1. */
 static err_code obj_attr_strs(snap_file *f, hid_t loc, const char *where, const char *name,

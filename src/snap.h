@@ -55,7 +55,10 @@ typedef struct series_rec {
     double W_damp;      /* energy removed by damping */
     double E_broken;    /* energy carried off by broken bonds (jump of V at breaks) */
     double W_faces;     /* work of the extra crack-face loads (crack_faces: study) */
-    double residual;    /* (V + K + W_damp + E_broken) - (V0 + W_drive + W_faces), J/m */
+    double W_edges;     /* work of the boundary section's grips and tractions, J/m */
+    double F_edge[4][2]; /* force of each edge (top, bottom, left, right) on the plate, x and y
+                          * in the plate frame, N/m, in the step that reached this row */
+    double residual;    /* (V + K + W_damp + E_broken) - (V0 + W_drive + W_faces + W_edges), J/m */
 } series_rec;
 
 /* A snapshot's scalar header. */

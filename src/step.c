@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "boundary.h"
 #include "clones.h"
 #include "derive.h"
 #include "eigen.h"
@@ -61,6 +62,97 @@ static double bond_threshold(const step_state *st, size_t b)
 }
 
 double step_tn(const step_state *st, int64_t n) { return 2.0 * (double)n * st->dt * st->cr / st->L; }
+
+double step_load_scale(const step_state *st, int64_t n)
+{
+    if (st->ramp <= 0)
+        return 1.0;
+    double s = step_tn(st, n) / st->ramp;
+    return s < 1.0 ? s : 1.0;
+}
+
+/* The edge nodes of the scene's boundary section, their grips and tractions (boundary.h),
+ * from the state at t = 0: a grip holds the static displacement's held part plus the load
+ * scale's growth times the prescribed displacement. */
+static err_code edges_init(step_state *st, const scene_t *s, err_t *e)
+{
+    boundary_t bnd;
+    err_code rc = boundary_create(&bnd, st->lat, s, e);
+    if (rc)
+        return rc;
+    size_t ne = 0;
+    for (size_t i = 0; i < st->n; i++)
+        ne += bnd.side[i] >= 0 && (bnd.fix[i] || bnd.tfx[i] != 0 || bnd.tfy[i] != 0);
+    st->ramp = s->boundary.ramp;
+    st->nedge = ne;
+    st->edge = malloc((ne + 1) * sizeof *st->edge);
+    st->edge_side = malloc(ne + 1), st->edge_fix = malloc(ne + 1);
+    double *buf = malloc((ne + 1) * 10 * sizeof(double));
+    if (!st->edge || !st->edge_side || !st->edge_fix || !buf) {
+        free(buf);
+        boundary_free(&bnd);
+        return err_set(e, ERR_NOMEM, "cannot allocate the %zu edge nodes", ne);
+    }
+    double *p[10];
+    for (int k = 0; k < 10; k++)
+        p[k] = buf + (size_t)k * ne;
+    st->edge_bx = p[0], st->edge_by = p[1], st->edge_gx = p[2], st->edge_gy = p[3];
+    st->edge_fdx = p[4], st->edge_fdy = p[5], st->edge_tx = p[6], st->edge_ty = p[7];
+    st->edge_px = p[8], st->edge_py = p[9];
+    double s0 = step_load_scale(st, 0);
+    size_t q = 0;
+    for (size_t i = 0; i < st->n; i++) {
+        if (bnd.side[i] < 0 || !(bnd.fix[i] || bnd.tfx[i] != 0 || bnd.tfy[i] != 0))
+            continue;
+        st->edge[q] = i, st->edge_side[q] = bnd.side[i], st->edge_fix[q] = bnd.fix[i];
+        st->edge_gx[q] = bnd.upx[i], st->edge_gy[q] = bnd.upy[i];
+        st->edge_bx[q] = st->ux[i] - s0 * bnd.upx[i], st->edge_by[q] = st->uy[i] - s0 * bnd.upy[i];
+        st->edge_fdx[q] = bnd.fdx[i], st->edge_fdy[q] = bnd.fdy[i];
+        st->edge_tx[q] = bnd.tfx[i], st->edge_ty[q] = bnd.tfy[i];
+        st->edge_px[q] = st->edge_py[q] = 0.0;
+        q++;
+    }
+    boundary_free(&bnd);
+    return ERR_OK;
+}
+
+/* The edge loads of step n -> n+1, after its breaks, on u_{n+1} (in the "previous" buffers):
+ * a traction adds dt^2 s_n t; a grip moves the held components to their value at t_{n+1}.
+ * The correction c is the Verlet step of the force g = m c / dt^2, booked as the other
+ * external forces are (docs/energy.md): its work 1/2 g . (u_{n+1} - u_{n-1}), and the damping
+ * work extended by 1/2 m zeta v_n . c. */
+static void edges_apply(step_state *st)
+{
+    const lattice_t *lat = st->lat;
+    const double m = st->rho * lat->node_area, dt = st->dt, dt2 = dt * dt;
+    const double sn = step_load_scale(st, st->step), s1 = step_load_scale(st, st->step + 1);
+    double w = 0.0, wd = 0.0, F[4][2] = {{0}};
+    for (size_t q = 0; q < st->nedge; q++) {
+        size_t i = st->edge[q];
+        double cx, cy;
+        if (st->edge_fix[q] == 0) {
+            cx = dt2 * sn * st->edge_tx[q], cy = dt2 * sn * st->edge_ty[q];
+        } else {
+            cx = st->edge_bx[q] + s1 * st->edge_gx[q] - st->uxp[i];
+            cy = st->edge_by[q] + s1 * st->edge_gy[q] - st->uyp[i];
+            if (st->edge_fix[q] == 1) {
+                double f = cx * st->edge_fdx[q] + cy * st->edge_fdy[q];
+                cx -= f * st->edge_fdx[q], cy -= f * st->edge_fdy[q];
+            }
+        }
+        st->uxp[i] += cx, st->uyp[i] += cy;
+        double gx = m * cx / dt2, gy = m * cy / dt2;
+        w += 0.5 * (gx * (st->uxp[i] - st->edge_px[q]) + gy * (st->uyp[i] - st->edge_py[q]));
+        wd += (st->ux[i] - st->edge_px[q]) * cx + (st->uy[i] - st->edge_py[q]) * cy;
+        double px, py;
+        lattice_vec_to_plate(lat, gx, gy, &px, &py);
+        F[st->edge_side[q]][0] += px, F[st->edge_side[q]][1] += py;
+    }
+    st->W_edges += w;
+    if (st->zeta != 0.0)
+        st->W_damp += 0.5 * m * st->zeta * wd / dt;
+    memcpy(st->edge_F, F, sizeof F);
+}
 
 /* Node i's constant loads from the current bond states (§3a, §3c): the free-face part
  * -sum_{j intact} (T_i + T_j)/(3 a rho) r_ij, and, under crack_faces: study, the extra
@@ -261,6 +353,13 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
             if (lat->flag[i] & NODE_REMOVED)
                 st->fcx[i] = st->fcy[i] = 0.0;
     }
+    if (s->boundary.on) {
+        err_code rc = edges_init(st, s, err);
+        if (rc) {
+            step_free(st);
+            return rc;
+        }
+    }
     /* At rest: u_{-1} = u_0. */
     memcpy(st->uxp, st->ux, n * sizeof(double));
     memcpy(st->uyp, st->uy, n * sizeof(double));
@@ -287,6 +386,7 @@ void step_free(step_state *st)
     free(st->T), free(st->e);
     free(st->drive);
     free(st->drive_x0);
+    free(st->edge), free(st->edge_side), free(st->edge_fix), free(st->edge_bx);
     memset(st, 0, sizeof *st);
 }
 
@@ -488,6 +588,7 @@ size_t step_state_bytes(const step_state *st)
     b += (size_t)st->max_threads * 6 * st->wd_len * sizeof(double); /* row scratch */
     b += st->cand_cap * (sizeof(size_t) + sizeof(double)) + st->prev_cap * 4 * sizeof(double);
     b += st->ndrive * (sizeof(size_t) + 6 * sizeof(double));       /* drive */
+    b += st->nedge * (sizeof(size_t) + 2 + 10 * sizeof(double));   /* edge loads */
     b += n * (2 * sizeof(double) + sizeof(int) + 3 + 1 + 1);       /* lattice: x, y, row, bonds, mask, flag */
     b += (size_t)lat->nrows * (2 * sizeof(int) + sizeof(size_t) + 6 * sizeof(long));
     return b;
@@ -730,6 +831,10 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
         size_t i = st->drive[q];
         st->drive_fx[q] = st->uxp[i], st->drive_fy[q] = st->uyp[i];
     }
+    for (size_t q = 0; q < st->nedge; q++) {
+        size_t i = st->edge[q];
+        st->edge_px[q] = st->uxp[i], st->edge_py[q] = st->uyp[i];
+    }
     pass_one(st);
     st->counts.bond_forces++;
     if (st->fracture)
@@ -784,6 +889,8 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
         st->last_breaks = nc;
         *nbrk = nc;
     }
+    if (st->nedge)
+        edges_apply(st);
     if (st->impact) {
         /* The drive's work in the discrete balance: its force at u_n (bonds after this
          * step's breaks) over u_{n-1} -> u_{n+1}, halved (docs/energy.md). */
@@ -979,8 +1086,10 @@ void step_energy(step_state *st, series_rec *out)
     out->E_broken = st->E_broken;
     out->W_faces = st->fex ? m * acc[E_FACES] - st->W_faces_offset : 0.0;
     out->U = acc[E_STORED] * lat->node_area;
+    out->W_edges = st->W_edges;
+    memcpy(out->F_edge, st->edge_F, sizeof out->F_edge);
     out->residual = (out->V + out->K + out->W_damp + out->E_broken) -
-                    (st->H0 + out->W_drive + out->W_faces);
+                    (st->H0 + out->W_drive + out->W_faces + out->W_edges);
 }
 
 void step_break_bond(step_state *st, size_t b)
@@ -1071,6 +1180,7 @@ err_code step_save(const step_state *st, snap_file *f, const char *group, err_t 
     if (!rc) rc = snap_group_attr_f64(f, p, "E_broken", st->E_broken, e);
     if (!rc) rc = snap_group_attr_f64(f, p, "W_faces_offset", st->W_faces_offset, e);
     if (!rc) rc = snap_group_attr_f64(f, p, "H0", st->H0, e);
+    if (!rc && st->nedge) rc = snap_group_attr_f64(f, p, "W_edges", st->W_edges, e);
     return rc;
 }
 
@@ -1126,6 +1236,7 @@ err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e)
     if (!rc) rc = step_read_attr(h5path, p, "E_broken", &st->E_broken, e);
     if (!rc) rc = step_read_attr(h5path, p, "W_faces_offset", &st->W_faces_offset, e);
     if (!rc) rc = step_read_attr(h5path, p, "H0", &st->H0, e);
+    if (!rc && st->nedge) rc = step_read_attr(h5path, p, "W_edges", &st->W_edges, e);
     return rc;
 }
 

@@ -57,6 +57,22 @@ typedef struct step_state {
     double *drive_rx, *drive_ry;  /* outward radial unit vectors */
     double *drive_fx, *drive_fy;  /* scratch: their u_{n-1} during a step, m */
 
+    /* Edge loads of a boundary section in the dynamic stage (docs/model.md §4a): gripped
+     * and traction-loaded edge nodes stay ordinary nodes; after the breaks of each step a
+     * correction of u_{n+1} holds the gripped components at the grip's displacement or adds
+     * dt^2 times the traction load, and the force m (correction) / dt^2 is the edge's. */
+    size_t nedge;          /* gripped or traction-loaded edge nodes */
+    size_t *edge;          /* their indices, in node order */
+    int8_t *edge_side;     /* their edge (BOUNDARY_*) */
+    uint8_t *edge_fix;     /* 0 traction, 1 held along one direction, 2 held */
+    double *edge_bx, *edge_by;   /* held displacement at load scale 0, m */
+    double *edge_gx, *edge_gy;   /* held displacement per unit load scale, m */
+    double *edge_fdx, *edge_fdy; /* fix 1: the free direction */
+    double *edge_tx, *edge_ty;   /* traction load per unit mass at full scale, m/s^2 */
+    double *edge_px, *edge_py;   /* scratch: their u_{n-1} during a step, m */
+    double ramp;           /* boundary.ramp (2 t c_r / L); 0: at full scale from the static stage */
+    double edge_F[4][2];   /* force of each edge on the plate in the last step, N/m, plate frame */
+
     /* parameters */
     double dt, zeta;       /* s, 1/s */
     double kn, kt, rho;    /* 1/s^2, 1/s^2, kg/m^3 */
@@ -74,6 +90,7 @@ typedef struct step_state {
 
     /* energy accounts, J/m (per metre of thickness) */
     double W_drive, W_damp, E_broken, W_faces_offset;
+    double W_edges;        /* work of the boundary section's grips and tractions */
     double H0;             /* discrete energy K + V of the plate as struck (budget reference) */
     int64_t broken;        /* bonds broken so far */
 
@@ -114,7 +131,8 @@ void step_set_threads(step_state *st, int n);
 err_code step_advance(step_state *st, bool energy, series_rec *energy_out, size_t *nbrk, err_t *e);
 /* The series sample of the current pair (u_{N-1}, u_N), N = st->step: discrete energy
  * K + V, spring energy and U at u_N, the work accounts and the budget residual
- * (K + V + W_damp + E_broken) - (H0 + W_drive + W_faces), all J/m. */
+ * (K + V + W_damp + E_broken) - (H0 + W_drive + W_faces + W_edges), all J/m, and the
+ * edges' forces of the step that reached it. */
 void step_energy(step_state *st, series_rec *out);
 
 /* Breaks bond b now, between steps, exactly as a break in a step does (loads of both ends,
@@ -123,6 +141,10 @@ void step_break_bond(step_state *st, size_t b);
 
 /* Record q (< *nbrk) of the last step's breaks, which happened at step `step`. */
 void step_break_record(const step_state *st, size_t q, int64_t step, break_rec *r);
+
+/* The scale of the boundary section's loads at step n: 1 with boundary.ramp 0 (applied in
+ * the static stage), else min(1, t_n / ramp) in normalised time. */
+double step_load_scale(const step_state *st, int64_t n);
 
 /* Normalised time 2 t c_r / L of step n. */
 double step_tn(const step_state *st, int64_t n);

@@ -13,3 +13,7 @@ foreach(part lone shatter fast nu narrow)
   rupert_test(test_dynamic_hard_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamic_hard.c ARGS ${part} TIMEOUT 600)
 endforeach()
 rupert_test(test_dynamic_restart SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamic_restart.c TIMEOUT 600)
+# Grips and tractions in the dynamic stage: held, ramped, their work and reactions.
+foreach(part held ramped traction series)
+  rupert_test(test_edges_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_edges.c ARGS ${part} TIMEOUT 300)
+endforeach()
