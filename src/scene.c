@@ -1471,7 +1471,9 @@ static err_code flaw_fail(const walk *w, const scene_t *s, err_t *e, int q, cons
 /* Each flaw inside the plate, at least one spacing long, clear of the hole. */
 static err_code check_flaws(const walk *w, const scene_t *s, err_t *e)
 {
-    double L = s->plate.size, a = s->lattice.a, tol = 1e-9 * L;
+    /* The lattice's outline reaches up to a/4 past the plate size: a flaw may end half a
+     * spacing outside, so that it can cut through the outline (an edge crack). */
+    double L = s->plate.size, a = s->lattice.a, tol = 1e-9 * L + 0.5 * a;
     for (int q = 0; q < s->n_flaws; q++) {
         const scene_flaw *f = &s->flaws[q];
         double th = f->angle_deg * M_PI / 180.0, h = 0.5 * f->length;
@@ -1491,8 +1493,8 @@ static err_code check_flaws(const walk *w, const scene_t *s, err_t *e)
             if (out)
                 return flaw_fail(w, s, e, q, fabs(px) > 0.5 * L + tol ? "x" : "y",
                                  "the flaw's end (%g, %g) m is outside the %g m %s plate; expected "
-                                 "both ends within %g m of the plate centre%s",
-                                 px, py, L, scene_shape_name(s->plate.shape), 0.5 * L,
+                                 "both ends within %g m (L/2 + a/2) of the plate centre%s",
+                                 px, py, L, scene_shape_name(s->plate.shape), 0.5 * L + 0.5 * a,
                                  s->plate.shape == PLATE_DISK ? "" : " in x and in y");
         }
         if (s->impact.on) {
@@ -2278,6 +2280,22 @@ static void write_value(FILE *f, const scene_t *s, const keydef *k)
     }
 }
 
+/* False for a boundary edge's component that the scene did not give (a free edge, a grip's
+ * free component, a grip's tx/ty or a traction's ux/uy): writing it would make it given. */
+static bool edge_key_given(const scene_t *s, size_t off)
+{
+    for (int q = 0; q < 4; q++) {
+        const scene_edge *g = &s->boundary.edge[q];
+        if (off == OFF(boundary.edge[q].ux))
+            return g->kind == EDGE_GRIP && g->has_ux;
+        if (off == OFF(boundary.edge[q].uy))
+            return g->kind == EDGE_GRIP && g->has_uy;
+        if (off == OFF(boundary.edge[q].tx) || off == OFF(boundary.edge[q].ty))
+            return g->kind == EDGE_TRACTION;
+    }
+    return true;
+}
+
 static void write_section(FILE *f, const scene_t *s, const char *prefix, int indent)
 {
     size_t plen = strlen(prefix);
@@ -2295,6 +2313,8 @@ static void write_section(FILE *f, const scene_t *s, const char *prefix, int ind
         }
         if (keys[i].type == T_FLAWS && s->n_flaws == 0)
             continue; /* no flaws: nothing to say, and older scenes read the same */
+        if (!edge_key_given(s, keys[i].off))
+            continue; /* a grip's or traction's component not given: it reads back free */
         if (keys[i].type == T_WINDOW && !s->render.window_on) {
             fprintf(f, "%*s# %s: not set (the whole plate)\n", indent, "", keys[i].path + plen + 1);
             continue;

@@ -17,3 +17,5 @@ rupert_test(test_dynamic_restart SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynami
 foreach(part held ramped traction series)
   rupert_test(test_edges_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_edges.c ARGS ${part} TIMEOUT 300)
 endforeach()
+# Dynamic fracture in a strip under fixed grips: initiation, crack speed, energy per unit crack.
+rupert_test(test_dynfrac SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynfrac.c TIMEOUT 300)

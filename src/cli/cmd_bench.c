@@ -53,7 +53,7 @@ static void print_load(void)
 }
 
 static const char help[] =
-    "usage: rupert bench static|step|render [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
+    "usage: rupert bench static|step|render|strip [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
     "                    [--steps N] [--size WxH] [--preset X264_PRESET]\n"
     "\n"
     "  static  the static stage of case 2 (417,094 nodes) to relative residual 1e-10:\n"
@@ -66,6 +66,9 @@ static const char help[] =
     "          the PNG frame file, and MP4 encoding of 120 frames (wall and CPU; --preset\n"
     "          picks libx264's preset, default ultrafast as the stream uses)\n"
     "          (the whole stream against a run without frames: bench/stream.sh)\n"
+    "  strip   dynamic fracture in a 20 mm strip at a = 0.1 mm (46,632 nodes) under fixed grips,\n"
+    "          G / G_c from 0.8 to 4: crack speed against c_r (1 - G_c / G), branching, energy\n"
+    "          per unit crack (docs/validation.md); a few minutes\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
 
@@ -101,10 +104,12 @@ int cmd_bench(int argc, char **argv)
             return 2;
         }
     }
-    if (!what || (strcmp(what, "static") && strcmp(what, "step") && strcmp(what, "render"))) {
+    if (!what || (strcmp(what, "static") && strcmp(what, "step") && strcmp(what, "render") && strcmp(what, "strip"))) {
         fputs(help, stderr);
         return 2;
     }
+    if (!strcmp(what, "strip"))
+        return bench_strip(0.02, 1e-4);
     if (repeat < 1 || steps < 1) {
         fprintf(stderr, "rupert: error: --repeat and --steps want positive numbers\n");
         return 2;
