@@ -4,6 +4,7 @@
 #define RUPERT_SUMMARY_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "error.h"
 
@@ -39,5 +40,8 @@ err_code summary_put(const char *dir, const char *key, const char *value, err_t 
 char *summary_read(const char *dir, err_t *e);
 /* Finds the number at a dotted path ("analysis.b_per_mm2") in JSON text; false if absent. */
 bool summary_get_num(const char *json, const char *path, double *v);
+/* The string at a dotted path into out (cap bytes with its NUL); false if absent, not a
+ * string, or longer. */
+bool summary_get_str(const char *json, const char *path, char *out, size_t cap);
 
 #endif

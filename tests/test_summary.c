@@ -45,6 +45,12 @@ int main(void)
     t_check(summary_get_num(second, "dynamic.nested.count", &v) && v == 3, "a nested key reads back", "%g", v);
     t_check(summary_get_num(second, "nodes", &v) && v == 417094, "a top-level key reads back", "%g", v);
     t_check(!summary_get_num(second, "analysis.value", &v), "an absent section is reported absent", "%s", "");
+    char w[16] = "";
+    t_check(summary_get_str(second, "dynamic.nested.word", w, sizeof w) && !strcmp(w, "dynamic"),
+            "a string reads back", "'%s'", w);
+    t_check(!summary_get_str(second, "dynamic.nested.word", w, 7), "a string longer than the buffer is refused",
+            "%s", "");
+    t_check(!summary_get_str(second, "dynamic.value", w, sizeof w), "a number is not a string", "%s", "");
     char *c = section("static", 4.0);
     summary_put(dir, "static", c, &e);
     char *third = summary_read(dir, &e);
