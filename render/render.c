@@ -376,8 +376,11 @@ static void bar_note(const limits *l, char *buf, size_t n)
         return;
     char v[48];
     tick_label(v, sizeof v, l->vmax, l->vmax > 0 ? pow(10, floor(log10(l->vmax)) - 1) : 1);
-    snprintf(buf, n, "%s\xc2\xb1%s%s", l->robust ? "this frame " : "range ", v,
-             l->symlog > 0 ? ", log" : "");
+    if (l->lo == 0 && !l->robust && !(l->symlog > 0)) /* a magnitude's range, [0, vmax] */
+        snprintf(buf, n, "range 0 to %s", v);
+    else
+        snprintf(buf, n, "%s\xc2\xb1%s%s", l->robust ? "this frame " : "range ", v,
+                 l->symlog > 0 ? ", log" : "");
 }
 
 /* Width of the colour-bar column: the bar, its ticks and their labels, the title and the

@@ -54,6 +54,7 @@ typedef struct dyn {
     size_t nsbuf;
     double V0;                  /* the budget's reference H0 of the run (and of the run restarted) */
     double last_flush, last_progress;
+    int64_t last_snap;          /* step of the latest snapshot (-1: none yet) */
 } dyn;
 
 static err_code flush_tables(dyn *d, err_t *e)
@@ -130,9 +131,11 @@ static err_code emit_frame(dyn *d, err_t *e)
 {
     if (!d->o->hooks.frame)
         return ERR_OK;
-    stress_now(d, false);
-    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf,
-                    .step = d->st.step, .t = (double)d->st.step * d->st.dt,
+    bool full = d->o->hooks.frame_smin;
+    stress_now(d, full);
+    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .smin = full ? d->smin : NULL,
+                    .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf, .step = d->st.step,
+                    .snapshot_step = d->last_snap, .t = (double)d->st.step * d->st.dt,
                     .tn = step_tn(&d->st, d->st.step)};
     err_code rc = d->o->hooks.frame(d->o->hooks.ctx, &fr, e);
     d->nfbuf = 0;
@@ -284,6 +287,7 @@ static err_code trim_history(dyn *d, err_t *e)
 static err_code ev_snapshot(dyn *d, err_t *e)
 {
     /* Continued in place, the restart point is in the file already. */
+    d->last_snap = d->st.step;
     if (d->o->restart_in_place && d->st.step == d->o->restart_step)
         return ERR_OK;
     return write_snapshot(d, e);
@@ -441,7 +445,7 @@ static err_code run_events(dyn *d, bool after, int64_t n0, err_t *e)
 static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *lat, run_result *r,
                               err_t *e)
 {
-    dyn d = {.s = s, .o = o, .r = r, .cap_bbuf = 4096};
+    dyn d = {.s = s, .o = o, .r = r, .cap_bbuf = 4096, .last_snap = -1};
     err_code rc = step_init(&d.st, lat, s, &r->der.mp, r->ps.T, r->ps.e, r->ps.ux, r->ps.uy, e);
     if (rc)
         return rc;

@@ -19,15 +19,19 @@ typedef struct run_frame {
     const step_state *st;
     const lattice_t *lat;
     const float *smax;                /* largest principal residual stress, Pa */
+    const float *smin;                /* smallest, Pa, when hooks.frame_smin (else NULL) */
     const break_rec *new_breaks;      /* bonds broken since the previous frame */
     size_t n_new_breaks;
     int64_t step;
+    int64_t snapshot_step;            /* the latest snapshot of run.h5, at or before step (a
+                                         snapshot precedes a frame of its step); -1: none yet */
     double t, tn;
 } run_frame;
 
 typedef struct run_hooks {
     void *ctx;
     int frame_every; /* steps between frames; 0: no frames */
+    bool frame_smin; /* frames get sigma_min too (the stress field's full call, a little dearer) */
     err_code (*frame)(void *ctx, const run_frame *fr, err_t *e);
     /* Whether the frame consumer falls behind (may be NULL).  While it does, the time loop
      * steps on one thread fewer (at least one), leaving a core to the frames; results do

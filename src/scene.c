@@ -609,14 +609,17 @@ static const keydef keys[] = {
     {K("render.every", T_INT, render.every), .lo = 1, .hi = 1e9, .unit = "steps", .def = "10",
      .meaning = "steps between frames"},
     {K("render.field", T_WORD, render.field), .words = w_field, .unit = "-", .def = "sigma_max",
-     .meaning = "field shown; a run's own frames show `sigma_max`, and `rupert render RUN_DIR --field "
-                "NAME` draws any of these from the snapshots"},
+     .meaning = "field the frames show: `sigma_max`, `sigma_min` (over `rho c_r^2`), `u_mag` = `|u|` "
+                "(over `a`), `speed` = `|v|` (over `c_r`), or `fragment`: each frame's fragments as the "
+                "analysis labels them (`render.layers.fragments`); `rupert render RUN_DIR --field NAME` "
+                "draws any of these from the snapshots (docs/rendering.md, *Frames of a run*)"},
     {K("render.colormap", T_WORD, render.colormap), .words = w_cmap, .unit = "-", .def = "auto",
      .meaning = "colour map; `auto` resolves at load: `coolwarm` for the signed stresses, `viridis` for "
                 "`fragment`, `inferno` for `u_mag` and `speed`"},
     {K("render.range", T_RANGE, render.vmin), .unit = "the field's normalised units", .def = "auto",
-     .meaning = "colour range. `auto`: one symmetric range for the whole movie and every panel of the "
-                "run, +- the 99.5th percentile of the field's magnitude over the static state and the "
+     .meaning = "colour range. `auto`: one range for the whole movie and every panel of the run, +- "
+                "(for `u_mag` and `speed`, 0 to) the 99.5th percentile of the field's magnitude over "
+                "the static state and the "
                 "frames up to `2 t c_r / L = 0.3`, rounded up to two digits, written to `summary.json` "
                 "(`render.range`) and under the colour bar; `per_frame`: each frame's own such range, "
                 "marked \"this frame\" under its colour bar; `symlog`: a diverging symmetric-log scale "
@@ -625,7 +628,9 @@ static const keydef keys[] = {
     {K("render.layers.cracks", T_BOOL, render.cracks), .unit = "-", .def = "true",
      .meaning = "draw broken bonds"},
     {K("render.layers.fragments", T_BOOL, render.fragments), .unit = "-", .def = "false",
-     .meaning = "colour fragments"},
+     .meaning = "from the first snapshot on, the fragments in place of the field, each of area >= "
+                "`analysis.min_fragment_area` in its own colour as the analysis labels it, the smaller "
+                "ones background; labelled again at the first frame from each snapshot on"},
     {K("render.layers.fronts", T_BOOL, render.fronts), .unit = "-", .def = "true",
      .meaning = "draw the `c_l t` and `c_s t` wave fronts"},
     {K("render.layers.labels", T_BOOL, render.labels), .unit = "-", .def = "true",
@@ -636,11 +641,15 @@ static const keydef keys[] = {
      .meaning = "the primary crack tips' tracks on the field, coloured by the tip's speed (viridis, "
                 "0 to 1.2 c_r, keyed under the strip chart); `rupert run`'s frames only"},
     {K("render.magnify", T_DOUBLE, render.magnify), .lo = 0, .hi = 1e9, .unit = "-", .def = "0",
-     .shown = "0 (undeformed)", .meaning = "displacement magnification"},
+     .shown = "0 (undeformed)",
+     .meaning = "displacement magnification: the field (or the fragments) drawn on the lattice "
+                "displaced by `magnify u`"},
     {K("render.window", T_WINDOW, render.window), .unit = "m from the plate centre",
      .shown = "whole plate", .meaning = "region shown"},
     {K("render.bonds", T_BOOL, render.bonds_view), .unit = "-", .def = "false",
-     .meaning = "draw every bond of the window (bond-level movies)"},
+     .meaning = "bond-level frames: every bond of `render.window` (which it needs), intact grey, "
+                "broken white, the latest breaks red, the window's breaks numbered in failure order, in "
+                "place of the broken-bond layer and the fronts"},
     {K("render.png", T_BOOL, render.png), .unit = "-", .def = "true",
      .meaning = "write numbered PNG frames"},
     {K("render.mp4", T_BOOL, render.mp4), .unit = "-", .def = "true", .meaning = "write `movie.mp4`"},
@@ -1641,6 +1650,10 @@ static err_code validate(const walk *w, const scene_t *s, err_t *e)
                         "a drive at %g m/s outruns the P wave; expected udot_r < c_l = %.1f m/s",
                         s->impact.udot_r, mp.cl);
     }
+    if (s->render.on && s->render.bonds_view && !s->render.window_on)
+        return fail(w, s, e, ERR_SCENE_INCONSISTENT, "render.bonds",
+                    "the bond-level view draws every bond of a window; expected render.window too, "
+                    "e.g. window: [0, 0, 2e-3, 2e-3]");
     return ERR_OK;
 }
 

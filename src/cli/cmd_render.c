@@ -8,7 +8,6 @@
 
 #include "cli.h"
 #include "derive.h"
-#include "fragment.h"
 #include "flaw.h"
 #include "outdir.h"
 #include "frames.h"
@@ -93,26 +92,22 @@ static err_code read_field(rctx *c, int64_t step, const char *field, double *sca
                            err_t *e)
 {
     size_t n = c->lat.n;
-    double rc2 = c->der.rho_cr2;
+    frames_field_kind k = frames_field_of(field, &c->der, c->lat.a);
     err_code rc;
-    *label = frames_field_label(field);
-    if (!strcmp(field, "sigma_max") || !strcmp(field, "sigma_min")) {
-        rc = snap_read_field(c->h5, step, field, c->field, n, e);
-        *scale = rc2;
+    *label = k.label;
+    *scale = k.scale;
+    c->fb.magnitude = k.magnitude;
+    if (k.stress)
+        return snap_read_field(c->h5, step, !strcmp(field, "sigma_min") ? "sigma_min" : "sigma_max", c->field, n, e);
+    if ((rc = snap_read_field(c->h5, step, k.velocity ? "vx" : "ux", c->tmpa, n, e)) ||
+        (rc = snap_read_field(c->h5, step, k.velocity ? "vy" : "uy", c->tmpb, n, e)))
         return rc;
-    }
-    bool speed = !strcmp(field, "speed");
-    if ((rc = snap_read_field(c->h5, step, speed ? "vx" : "ux", c->tmpa, n, e)) ||
-        (rc = snap_read_field(c->h5, step, speed ? "vy" : "uy", c->tmpb, n, e)))
-        return rc;
-    for (size_t i = 0; i < n; i++)
-        c->field[i] = (float)hypot(c->tmpa[i], c->tmpb[i]);
-    *scale = speed ? c->der.mp.cr : c->lat.a;
+    frames_magnitude(c->tmpa, c->tmpb, n, c->field);
     return ERR_OK;
 }
 
-/* The run's colour range of a field (render.range auto, symlog) into c->fb: for sigma_max,
- * the one the run wrote to summary.json; else RENDER_RANGE_QUANTILE of |field| over the
+/* The run's colour range of a field (render.range auto, symlog) into c->fb: the one the run
+ * wrote to summary.json when its frames showed that field; else RENDER_RANGE_QUANTILE of |field| over the
  * static state (for the stresses) and the snapshots up to FRAMES_RANGE_TN (the first one
  * when none is that early). */
 static err_code run_range(rctx *c, const char *run_dir, const char *field, const snap_info *si,
@@ -121,14 +116,12 @@ static err_code run_range(rctx *c, const char *run_dir, const char *field, const
     c->fb.range = c->fb.range_max = 0;
     if (!frames_range_pooled(&c->s))
         return ERR_OK;
-    if (!strcmp(field, "sigma_max")) {
-        err_t ej = {0};
-        char *json = summary_read(run_dir, &ej);
-        bool have = frames_range_from_summary(&c->fb, &c->s, json);
-        free(json);
-        if (have)
-            return ERR_OK;
-    }
+    err_t ej = {0};
+    char *json = summary_read(run_dir, &ej);
+    bool have = frames_range_from_summary(&c->fb, &c->s, field, json);
+    free(json);
+    if (have)
+        return ERR_OK;
     render_range_sample smp = {0};
     render_error re = {0};
     err_code rc = ERR_OK;
@@ -164,8 +157,7 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
     double scale;
     const char *label;
     bool frag = !strcmp(field, "fragment");
-    err_code rc = frag ? read_field(c, si->step, "sigma_max", &scale, &label, e)
-                       : read_field(c, si->step, field, &scale, &label, e);
+    err_code rc = read_field(c, si->step, field, &scale, &label, e);
     if (!rc)
         rc = snap_read_field(c->h5, si->step, "bond_state", c->state, 3 * c->lat.n, e);
     if (rc)
@@ -174,23 +166,9 @@ static err_code snapshot_frame(rctx *c, const snap_info *si, const char *field, 
     frames_set_field(&c->fb, &c->lat, c->field);
     if ((rc = frames_set_broken(&c->fb, &c->lat, e)))
         return rc;
-    if (frag) { /* the analysis' labels of this bond state, the small fragments left out */
-        fragment_set fs = {0};
-        bool *keep = NULL;
-        if (!(rc = fragment_find(&c->lat, c->state, &fs, e))) {
-            keep = malloc((fs.count + 1) * sizeof *keep);
-            if (!keep)
-                rc = err_set(e, ERR_NOMEM, "fragments");
-            for (size_t q = 0; keep && q < fs.count; q++)
-                keep[q] = fs.area[q] >= c->s.analysis.min_fragment_area;
-            if (!rc)
-                rc = frames_set_fragments(&c->fb, &c->lat, fs.label, keep, e);
-        }
-        free(keep);
-        fragment_free(&fs);
-        if (rc)
-            return rc;
-    }
+    /* the analysis' labels of this bond state, the small fragments left out */
+    if (frag && (rc = frames_label_fragments(&c->fb, &c->lat, c->state, c->s.analysis.min_fragment_area, NULL, e)))
+        return rc;
     *f = frames_frame(&c->fb, &c->s, scale, c->der.mp.cl, c->der.mp.cs, si->t, si->tn);
     f->field.label = label;
     if (frag)

@@ -198,11 +198,18 @@ static int load_scene(const run_args *a, scene_t *s)
 
 /* --- frames during a run ---------------------------------------------------------------- */
 
-/* A frame held back until the run's colour range is known. */
+/* What one frame shows besides the run's settings: in the buffers (fb) for the current
+ * frame, or in copies of them for a frame held back until the colour range is known. */
 typedef struct held_frame {
     float *values;              /* the field, grid layout */
+    float *ux, *uy;             /* render.magnify: the displacements, grid layout; else NULL */
+    uint32_t *frag;             /* fragment ids, grid layout; NULL: none shown */
     render_segment *breaking;   /* this frame's breaking bonds */
     size_t n_breaking, n_broken;
+    render_bond *bonds;         /* render.bonds: the window's bonds and their failure order */
+    size_t n_bonds;
+    render_label *labels;
+    size_t n_labels;
     double t, tn;
     render_strip strip;         /* the strip chart as it was at the frame's time */
     void *strip_mem;
@@ -214,7 +221,13 @@ typedef struct stream_ctx {
     const scene_t *s;
     frame_buf fb;
     render_stream *rs;
-    double rho_cr2, cl, cs;
+    double cl, cs;
+    frames_field_kind kind; /* render.field: its scale, unit and label */
+    bool fragment_field;    /* render.field fragment: relabelled every frame */
+    bool bond_view;         /* render.bonds (with render.window) */
+    int64_t labelled;       /* render.layers.fragments: the snapshot step of fb.frag (-1: none) */
+    float *node;            /* the field per node */
+    double *va, *vb, *vc, *vd; /* vectors per node: plate frame (va, vb), lattice frame (vc, vd) */
     size_t sent_broken; /* broken bonds of the last frame submitted */
     bool pooling;       /* render.range auto or symlog, the range not yet known */
     render_range_sample smp;
@@ -237,20 +250,36 @@ typedef struct run_ctx {
     const char *yaml;
 } run_ctx;
 
-/* Submits a frame of the buffers, with the field, breaking bonds and broken-bond count given. */
-static void submit(stream_ctx *c, const float *values, const render_segment *breaking,
-                   size_t n_breaking, size_t n_broken, double t, double tn, const render_strip *strip,
-                   const render_track *tracks, size_t n_tracks)
+static void free_held(held_frame *h)
 {
-    render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, c->cl, c->cs, t, tn);
-    f.field.values = values;
-    f.strip = *strip;
-    f.tracks = tracks, f.n_tracks = n_tracks, f.tracks_vmax = FRAMES_TRACKS_VMAX;
-    if (f.broken) {
-        f.breaking = breaking, f.n_breaking = n_breaking;
-        f.n_broken = n_broken; /* a prefix of the list, which only grows */
+    free(h->values), free(h->ux), free(h->uy), free(h->frag), free(h->breaking);
+    free(h->bonds), free(h->labels), free(h->strip_mem), free(h->tracks);
+}
+
+/* Submits a frame of the run's settings with what h holds. */
+static void submit(stream_ctx *c, const held_frame *h)
+{
+    render_frame f = frames_frame(&c->fb, c->s, c->kind.scale, c->cl, c->cs, h->t, h->tn);
+    f.field.values = h->values;
+    f.field.label = c->kind.label;
+    f.fragment_id = h->frag;
+    if (h->ux) {
+        f.ux = h->ux, f.uy = h->uy;
+        f.magnify = c->s->render.magnify;
     }
-    f.broken_kept = c->sent_broken; /* the stream copies only the new bonds */
+    f.strip = h->strip;
+    f.tracks = h->tracks, f.n_tracks = h->n_tracks, f.tracks_vmax = FRAMES_TRACKS_VMAX;
+    if (c->bond_view) { /* the bonds themselves instead of the broken-bond layer */
+        f.bonds = h->bonds, f.n_bonds = h->n_bonds;
+        f.labels = h->labels, f.n_labels = h->n_labels;
+        f.broken = f.breaking = NULL;
+        f.n_broken = f.n_breaking = 0;
+        f.fronts = false;
+    } else if (f.broken) {
+        f.breaking = h->breaking, f.n_breaking = h->n_breaking;
+        f.n_broken = h->n_broken; /* a prefix of the list, which only grows */
+    }
+    f.broken_kept = f.broken ? c->sent_broken : 0; /* the stream copies only the new bonds */
     c->sent_broken = f.n_broken;
     render_error re = {0};
     if (!c->failed && render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
@@ -269,26 +298,33 @@ static void release_held(stream_ctx *c)
     frames_set_range(&c->fb, &c->smp);
     render_range_free(&c->smp);
     for (size_t k = 0; k < c->n_held; k++) {
-        held_frame *h = &c->held[k];
-        submit(c, h->values, h->breaking, h->n_breaking, h->n_broken, h->t, h->tn, &h->strip, h->tracks,
-               h->n_tracks);
-        free(h->values);
-        free(h->breaking);
-        free(h->strip_mem);
-        free(h->tracks);
+        submit(c, &c->held[k]);
+        free_held(&c->held[k]);
     }
     free(c->held);
     c->held = NULL;
     c->n_held = c->cap_held = 0;
 }
 
-/* Keeps a copy of the buffers' frame and its strip chart, and adds its field to the range's
- * sample. */
-static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *strip,
-                     const render_track *tracks, size_t n_tracks, err_t *e)
+/* A copy of n bytes at p (NULL when p is NULL); *ok becomes false when it cannot be made. */
+static void *dup_bytes(const void *p, size_t n, bool *ok)
+{
+    if (!p)
+        return NULL;
+    void *q = malloc(n ? n : 1);
+    if (!q)
+        *ok = false;
+    else if (n)
+        memcpy(q, p, n);
+    return q;
+}
+
+/* Keeps a copy of the current frame (now, in the buffers) and its strip chart, and adds its
+ * field to the range's sample. */
+static err_code hold(stream_ctx *c, const held_frame *now, err_t *e)
 {
     render_error re = {0};
-    if (render_range_add(&c->smp, c->fb.values, c->fb.cells, c->rho_cr2, &re) != RENDER_OK)
+    if (render_range_add(&c->smp, now->values, c->fb.cells, c->kind.scale, &re) != RENDER_OK)
         return err_set(e, ERR_NOMEM, "colour range: %s", re.msg);
     if (c->n_held == c->cap_held) {
         size_t cap = c->cap_held ? 2 * c->cap_held : 32;
@@ -297,21 +333,23 @@ static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *str
             return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
         c->held = p, c->cap_held = cap;
     }
-    held_frame h = {.values = malloc(c->fb.cells * sizeof(float)),
-                    .breaking = malloc((c->fb.n_breaking + 1) * sizeof(render_segment)),
-                    .n_breaking = c->fb.n_breaking, .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
-    if (!h.values || !h.breaking) {
-        free(h.values), free(h.breaking);
-        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
-    }
-    memcpy(h.values, c->fb.values, c->fb.cells * sizeof(float));
-    if (c->fb.n_breaking) /* fb.breaking is NULL before the first break */
-        memcpy(h.breaking, c->fb.breaking, c->fb.n_breaking * sizeof(render_segment));
+    size_t cells = c->fb.cells;
+    bool ok = true;
+    held_frame h = *now;
+    h.values = dup_bytes(now->values, cells * sizeof(float), &ok);
+    h.ux = dup_bytes(now->ux, cells * sizeof(float), &ok);
+    h.uy = dup_bytes(now->uy, cells * sizeof(float), &ok);
+    h.frag = dup_bytes(now->frag, cells * sizeof(uint32_t), &ok);
+    h.breaking = dup_bytes(now->breaking, now->n_breaking * sizeof(render_segment), &ok); /* NULL before
+                                                                                            the first break */
+    h.bonds = dup_bytes(now->bonds, now->n_bonds * sizeof(render_bond), &ok);
+    h.labels = dup_bytes(now->labels, now->n_labels * sizeof(render_label), &ok);
+    h.tracks = dup_bytes(now->tracks, now->n_tracks * sizeof(render_track), &ok);
+    const render_strip *strip = &now->strip;
     size_t nt = (size_t)strip->ntraces, np = nt ? strip->start[nt] : 0;
-    h.strip = *strip;
     h.strip_mem = malloc((nt + 1) * sizeof(uint32_t) + 2 * np * sizeof(float) + 3 * nt + 1);
-    if (!h.strip_mem) {
-        free(h.values), free(h.breaking);
+    if (!ok || !h.strip_mem) {
+        free_held(&h);
         return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
     }
     uint32_t *st = h.strip_mem;
@@ -324,53 +362,112 @@ static err_code hold(stream_ctx *c, const run_frame *fr, const render_strip *str
         memcpy(rgb, strip->rgb, 3 * nt);
     }
     h.strip.start = st, h.strip.tn = tn, h.strip.v = v, h.strip.rgb = rgb;
-    h.tracks = n_tracks ? malloc(n_tracks * sizeof *h.tracks) : NULL;
-    if (n_tracks && !h.tracks) {
-        free(h.values), free(h.breaking), free(h.strip_mem);
-        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
-    }
-    if (n_tracks)
-        memcpy(h.tracks, tracks, n_tracks * sizeof *h.tracks);
-    h.n_tracks = n_tracks;
     c->held[c->n_held++] = h;
     return ERR_OK;
+}
+
+/* The node arrays of the first frame, from the run's own lattice. */
+static err_code frames_begin(stream_ctx *c, const lattice_t *lat, err_t *e)
+{
+    err_code rc = frames_init(&c->fb, lat, e);
+    if (rc)
+        return rc;
+    c->fb.magnitude = c->kind.magnitude;
+    size_t n = lat->n;
+    c->node = malloc(n * sizeof *c->node);
+    c->va = malloc(n * sizeof(double)), c->vb = malloc(n * sizeof(double));
+    c->vc = malloc(n * sizeof(double)), c->vd = malloc(n * sizeof(double));
+    if (!c->node || !c->va || !c->vb || !c->vc || !c->vd)
+        return err_set(e, ERR_NOMEM, "cannot allocate the frames' fields of %zu nodes", n);
+    return ERR_OK;
+}
+
+/* Plate-frame vectors of the nodes into c->va, c->vb: the displacement u_n, or the velocity. */
+static void plate_vectors(stream_ctx *c, const step_state *st, bool velocity)
+{
+    const lattice_t *lat = st->lat;
+    const double *x = st->ux, *y = st->uy;
+    if (velocity) {
+        step_velocity(st, c->vc, c->vd);
+        x = c->vc, y = c->vd;
+    }
+    for (size_t i = 0; i < lat->n; i++)
+        lattice_vec_to_plate(lat, x[i], y[i], &c->va[i], &c->vb[i]);
 }
 
 static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
 {
     stream_ctx *c = &((run_ctx *)ctx)->sc;
+    const scene_t *s = c->s;
+    const lattice_t *lat = fr->lat;
     if (c->failed)
         return ERR_OK;
     /* The frame grid comes from the run's own lattice, at its first frame. */
     err_code rc = ERR_OK;
-    if (!c->fb.values && !(rc = frames_init(&c->fb, fr->lat, e)))
-        rc = frames_add_flaws(&c->fb, fr->lat, c->s, e);
+    if (!c->fb.values && !(rc = frames_begin(c, lat, e)))
+        rc = frames_add_flaws(&c->fb, lat, s, e);
     if (rc)
         return rc;
-    rc = frames_add_breaks(&c->fb, fr->lat, fr->new_breaks, fr->n_new_breaks, true, e);
+    rc = frames_add_breaks(&c->fb, lat, fr->new_breaks, fr->n_new_breaks, true, e);
     if (rc)
         return rc;
-    frames_set_field(&c->fb, fr->lat, fr->smax);
-    render_strip strip; /* the tips follow the break log frame by frame, held or not */
-    if ((rc = speed_strip_update(&c->strip, fr->lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
-                                 fr->lat->size, c->s->dynamics.t_end, c->cs / c->cr, fr->tn, &strip, e)))
-        return rc;
-    const render_track *tracks = NULL; /* render.layers.tips */
-    size_t n_tracks = 0;
-    if (c->s->render.tips) {
-        if ((rc = speed_strip_tracks(&c->strip, &tracks, &n_tracks, e)))
+    /* render.field */
+    const float *v = fr->smax;
+    if (!strcmp(s->render.field, "sigma_min")) {
+        v = fr->smin;
+    } else if (!c->kind.stress) {
+        plate_vectors(c, fr->st, c->kind.velocity);
+        frames_magnitude(c->va, c->vb, lat->n, c->node);
+        v = c->node;
+    }
+    frames_set_field(&c->fb, lat, v);
+    held_frame now = {.values = c->fb.values, .breaking = c->fb.breaking, .n_breaking = c->fb.n_breaking,
+                      .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
+    /* render.magnify: the field on the grid displaced by magnify u */
+    if (s->render.magnify > 0) {
+        plate_vectors(c, fr->st, false);
+        if ((rc = frames_set_displacement(&c->fb, lat, c->va, c->vb, e)))
             return rc;
-        strip.key_vmax = FRAMES_TRACKS_VMAX;
+        now.ux = c->fb.ux, now.uy = c->fb.uy;
+    }
+    /* fragments as the analysis labels them: the fragment field at every frame; the layer
+     * at the first frame from each snapshot on */
+    bool relabel = c->fragment_field || (s->render.fragments && fr->snapshot_step >= 0 &&
+                                         fr->snapshot_step != c->labelled);
+    if (relabel) {
+        if ((rc = frames_label_fragments(&c->fb, lat, NULL, s->analysis.min_fragment_area, NULL, e)))
+            return rc;
+        c->labelled = fr->snapshot_step;
+    }
+    if (c->fragment_field || (s->render.fragments && c->labelled >= 0))
+        now.frag = c->fb.frag;
+    /* render.bonds: every bond of the window, the window's breaks numbered */
+    if (c->bond_view) {
+        if ((rc = frames_keep_window_breaks(&c->fb, s->render.window, fr->new_breaks, fr->n_new_breaks, e)) ||
+            (rc = frames_set_bonds(&c->fb, lat, s->render.window, c->fb.wbreaks, c->fb.n_wbreaks, fr->step, e)))
+            return rc;
+        now.bonds = c->fb.bonds, now.n_bonds = c->fb.n_bonds;
+        now.labels = c->fb.labels, now.n_labels = c->fb.n_labels;
+    }
+    /* the tips follow the break log frame by frame, held or not */
+    if ((rc = speed_strip_update(&c->strip, lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
+                                 lat->size, s->dynamics.t_end, c->cs / c->cr, fr->tn, &now.strip, e)))
+        return rc;
+    if (s->render.tips) { /* render.layers.tips */
+        const render_track *tracks = NULL;
+        if ((rc = speed_strip_tracks(&c->strip, &tracks, &now.n_tracks, e)))
+            return rc;
+        now.tracks = (render_track *)tracks; /* the strip's own, copied where held */
+        now.strip.key_vmax = FRAMES_TRACKS_VMAX;
     }
     if (c->pooling) { /* the static state and the early frames set the movie's range */
-        if ((rc = hold(c, fr, &strip, tracks, n_tracks, e)))
+        if ((rc = hold(c, &now, e)))
             return rc;
         if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
             release_held(c);
         return ERR_OK;
     }
-    submit(c, c->fb.values, c->fb.breaking, c->fb.n_breaking, c->fb.n_broken, fr->t, fr->tn, &strip, tracks,
-           n_tracks);
+    submit(c, &now);
     return ERR_OK;
 }
 
@@ -404,11 +501,14 @@ static bool start_frames(run_ctx *c, const scene_t *s, err_t *e)
 {
     stream_ctx *sc = &c->sc;
     sc->s = s;
-    sc->pooling = frames_range_pooled(s);
+    sc->fragment_field = !strcmp(s->render.field, "fragment");
+    sc->bond_view = s->render.bonds_view && s->render.window_on;
+    sc->labelled = -1;
+    sc->pooling = frames_range_pooled(s) && !sc->fragment_field; /* fragment ids have no range */
     derived_t der;
     if (derive_scene(s, &der, e))
         return false;
-    sc->rho_cr2 = der.rho_cr2;
+    sc->kind = frames_field_of(s->render.field, &der, s->lattice.a);
     sc->cl = der.mp.cl, sc->cs = der.mp.cs, sc->cr = der.mp.cr;
     size_t len = strlen(c->out) + 32;
     char *pat = malloc(len), *mp4 = malloc(len);
@@ -568,6 +668,7 @@ int cmd_run(int argc, char **argv)
         o.hooks.frame = on_frame;
         o.hooks.frame_behind = on_frame_behind;
         o.hooks.frame_every = s.render.every;
+        o.hooks.frame_smin = !strcmp(s.render.field, "sigma_min");
     }
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);
@@ -596,7 +697,7 @@ int cmd_run(int argc, char **argv)
         }
     }
     if (c.frames && (rc == ERR_OK || r.nodes > 0)) {
-        char *rj = frames_range_json(&c.sc.fb, &s, "sigma_max", "rho c_r^2");
+        char *rj = frames_range_json(&c.sc.fb, &s, s.render.field, c.sc.kind.unit);
         json_buf j;
         json_init(&j);
         json_obj_begin(&j, NULL);
@@ -670,6 +771,7 @@ int cmd_run(int argc, char **argv)
             cli_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
                     ss.dropped, ss.frames);
         frames_free(&sc->fb);
+        free(sc->node), free(sc->va), free(sc->vb), free(sc->vc), free(sc->vd);
         speed_strip_free(&sc->strip);
     }
     if (stop_flag && !r.interrupted && (rc == ERR_OK || r.nodes > 0)) {

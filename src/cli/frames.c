@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fragment.h"
 #include "summary.h"
 
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e)
@@ -43,6 +44,8 @@ void frames_free(frame_buf *fb)
 {
     free(fb->values);
     free(fb->frag);
+    free(fb->ux), free(fb->uy);
+    free(fb->wbreaks);
     free(fb->broken);
     free(fb->breaking);
     free(fb->bonds);
@@ -50,16 +53,12 @@ void frames_free(frame_buf *fb)
     memset(fb, 0, sizeof *fb);
 }
 
+static void to_grid(const frame_buf *fb, const lattice_t *lat, const float *vf, const double *vd,
+                    float *out);
+
 void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *v)
 {
-    for (size_t c = 0; c < fb->cells; c++)
-        fb->values[c] = NAN;
-    for (int k = 0; k < lat->nrows; k++) {
-        size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
-        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
-            fb->values[base + (i - lat->row_start[k])] =
-                (lat->flag[i] & NODE_REMOVED) ? NAN : v[i];
-    }
+    to_grid(fb, lat, v, NULL, fb->values);
 }
 
 err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
@@ -77,6 +76,52 @@ err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *l
                 fb->frag[base + (i - lat->row_start[k])] = (uint32_t)l;
         }
     }
+    return ERR_OK;
+}
+
+err_code frames_label_fragments(frame_buf *fb, const lattice_t *lat, const uint8_t *bond_state,
+                                double min_area, size_t *kept, err_t *e)
+{
+    fragment_set fs = {0};
+    bool *keep = NULL;
+    size_t nk = 0;
+    err_code rc = fragment_find(lat, bond_state, &fs, e);
+    if (!rc && !(keep = malloc((fs.count + 1) * sizeof *keep)))
+        rc = err_set(e, ERR_NOMEM, "cannot keep the fragments of a frame");
+    for (size_t q = 0; !rc && q < fs.count; q++)
+        nk += keep[q] = fs.area[q] >= min_area;
+    if (!rc)
+        rc = frames_set_fragments(fb, lat, fs.label, keep, e);
+    free(keep);
+    fragment_free(&fs);
+    if (kept)
+        *kept = nk;
+    return rc;
+}
+
+/* Node values into a grid (fb's layout); removed nodes become NaN. */
+static void to_grid(const frame_buf *fb, const lattice_t *lat, const float *vf, const double *vd,
+                    float *out)
+{
+    for (size_t c = 0; c < fb->cells; c++)
+        out[c] = NAN;
+    for (int k = 0; k < lat->nrows; k++) {
+        size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
+        for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
+            out[base + (i - lat->row_start[k])] =
+                (lat->flag[i] & NODE_REMOVED) ? NAN : vf ? vf[i] : (float)vd[i];
+    }
+}
+
+err_code frames_set_displacement(frame_buf *fb, const lattice_t *lat, const double *ux,
+                                 const double *uy, err_t *e)
+{
+    if (!fb->ux && !(fb->ux = malloc(fb->cells * sizeof *fb->ux)))
+        return err_set(e, ERR_NOMEM, "cannot allocate a displacement grid of %zu cells", fb->cells);
+    if (!fb->uy && !(fb->uy = malloc(fb->cells * sizeof *fb->uy)))
+        return err_set(e, ERR_NOMEM, "cannot allocate a displacement grid of %zu cells", fb->cells);
+    to_grid(fb, lat, NULL, ux, fb->ux);
+    to_grid(fb, lat, NULL, uy, fb->uy);
     return ERR_OK;
 }
 
@@ -217,6 +262,20 @@ err_code frames_set_bonds(frame_buf *fb, const lattice_t *lat, const double wind
     return ERR_OK;
 }
 
+err_code frames_keep_window_breaks(frame_buf *fb, const double window[4], const break_rec *b,
+                                   size_t n, err_t *e)
+{
+    for (size_t q = 0; q < n; q++) {
+        if (!in_window(window, b[q].x, b[q].y))
+            continue;
+        err_code rc = grow((void **)&fb->wbreaks, &fb->cap_wbreaks, fb->n_wbreaks, sizeof *fb->wbreaks, e);
+        if (rc)
+            return rc;
+        fb->wbreaks[fb->n_wbreaks++] = b[q];
+    }
+    return ERR_OK;
+}
+
 static render_cmap cmap_of(const char *name)
 {
     if (!strcmp(name, "inferno"))
@@ -261,7 +320,7 @@ char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field
     } else if (frames_range_pooled(s) && fb->range > 0) {
         bool sym = !strcmp(s->render.range, "symlog");
         double m = sym ? fb->range_max : fb->range;
-        json_num(&j, "vmin", -m);
+        json_num(&j, "vmin", fb->magnitude && !sym ? 0.0 : -m);
         json_num(&j, "vmax", m);
         json_num(&j, "quantile", RENDER_RANGE_QUANTILE);
         json_num(&j, "abs_quantile", fb->range);
@@ -278,10 +337,13 @@ char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field
     return j.s;
 }
 
-bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *json)
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const char *json)
 {
     double q, m;
-    if (!json || !frames_range_pooled(s) || !summary_get_num(json, "render.range.abs_quantile", &q) ||
+    char f[32], mode[32];
+    if (!json || !frames_range_pooled(s) || !summary_get_str(json, "render.range.field", f, sizeof f) ||
+        strcmp(f, field) || !summary_get_str(json, "render.range.mode", mode, sizeof mode) ||
+        strcmp(mode, s->render.range) || !summary_get_num(json, "render.range.abs_quantile", &q) ||
         !summary_get_num(json, "render.range.abs_max", &m) || !(q > 0))
         return false;
     fb->range = q;
@@ -302,6 +364,24 @@ const char *frames_field_label(const char *field)
     return "\xcf\x83\xe2\x82\x98\xe2\x82\x90\xe2\x82\x93 / \xcf\x81 c\xe1\xb5\xa3\xc2\xb2";
 }
 
+frames_field_kind frames_field_of(const char *field, const derived_t *der, double a)
+{
+    frames_field_kind k = {.scale = der->rho_cr2, .unit = "rho c_r^2", .label = frames_field_label(field),
+                           .stress = true};
+    if (!strcmp(field, "u_mag"))
+        k = (frames_field_kind){.scale = a, .unit = "a", .label = k.label, .magnitude = true};
+    else if (!strcmp(field, "speed"))
+        k = (frames_field_kind){.scale = der->mp.cr, .unit = "c_r", .label = k.label, .magnitude = true,
+                                .velocity = true};
+    return k;
+}
+
+void frames_magnitude(const double *x, const double *y, size_t n, float *out)
+{
+    for (size_t i = 0; i < n; i++)
+        out[i] = (float)hypot(x[i], y[i]);
+}
+
 /* The field's colour range as the scene's render.range says. */
 static void set_limits(render_field *fd, const frame_buf *fb, const scene_t *s)
 {
@@ -316,7 +396,7 @@ static void set_limits(render_field *fd, const frame_buf *fb, const scene_t *s)
         bool sym = !strcmp(m, "symlog");
         double r = sym ? fmax(fb->range_max, fb->range) : fb->range;
         fd->limits = RENDER_LIMITS_FIXED;
-        fd->vmin = -r;
+        fd->vmin = fb->magnitude && !sym ? 0.0 : -r;
         fd->vmax = r;
         fd->symlog = sym ? symlog_linear(fb->range) : 0;
         fd->show_range = true;

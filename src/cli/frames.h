@@ -3,6 +3,7 @@
 #ifndef RUPERT_FRAMES_H
 #define RUPERT_FRAMES_H
 
+#include "derive.h"
 #include "lattice.h"
 #include "render.h"
 #include "scene.h"
@@ -15,6 +16,9 @@ typedef struct frame_buf {
     int cmin;
     float *values;                 /* grid layout */
     uint32_t *frag;                /* grid layout, when fragments are shown */
+    float *ux, *uy;                /* grid layout, plate frame, m: render.magnify */
+    break_rec *wbreaks;            /* bond-level view of a run: the window's breaks so far */
+    size_t n_wbreaks, cap_wbreaks;
     render_segment *broken;        /* every broken bond so far, after the flaws' bonds */
     size_t n_flaw;                 /* the first n_flaw of broken: the initial flaws' bonds */
     size_t n_broken, cap_broken;
@@ -27,6 +31,8 @@ typedef struct frame_buf {
     double range;                  /* the run's colour range +-range (render.range auto), and
                                       symlog's linear part, displayed units; 0: not known */
     double range_max;              /* symlog: the range's end, displayed units */
+    bool magnitude;                /* the field is a magnitude (u_mag, speed): the run's range
+                                      is [0, range], not +-range (auto) */
 } frame_buf;
 
 /* The run's colour range (render.range auto and symlog) comes from the static state and the
@@ -44,11 +50,28 @@ void frames_set_range(frame_buf *fb, render_range_sample *smp);
 /* The summary.json member `render.range`, as JSON text (malloc'ed), for the scene's mode and
  * fb's range; the field and the unit name what the numbers are. */
 char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field, const char *unit);
-/* fb's range from a run's summary.json text, when it holds the same mode; false if not. */
-bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *json);
+/* fb's range from a run's summary.json text, when it holds the same mode for the same field;
+ * false if not. */
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const char *json);
 
 /* The colour-bar title of a field, typeset as the time label is (sigma_max -> "σₘₐₓ / ρ cᵣ²"). */
 const char *frames_field_label(const char *field);
+
+/* The fields frames show (render.field, rupert render --field): sigma_max, sigma_min (Pa),
+ * u_mag = |u| (m), speed = |v| (m/s), fragment (the ids are drawn; its values are
+ * sigma_max's).  Each is displayed over its own scale: rho c_r^2 for the stresses, the
+ * spacing a for u_mag, c_r for speed. */
+typedef struct frames_field_kind {
+    double scale;     /* divisor of the values */
+    const char *unit; /* the scale's name, as summary.json's render.range.unit says it */
+    const char *label;
+    bool stress;      /* sigma_max, sigma_min, fragment: from the stress field */
+    bool magnitude;   /* u_mag, speed: never negative (frame_buf.magnitude) */
+    bool velocity;    /* speed */
+} frames_field_kind;
+frames_field_kind frames_field_of(const char *field, const derived_t *der, double a);
+/* u_mag and speed: |(x[i], y[i])| of n nodes into out. */
+void frames_magnitude(const double *x, const double *y, size_t n, float *out);
 
 /* The grid of a lattice: one texel per node, rows as stored. */
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e);
@@ -60,6 +83,16 @@ void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *node_val
  * RENDER_NO_FRAGMENT for removed nodes and for fragments not kept (keep[label] false). */
 err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
                               const bool *keep, err_t *e);
+/* The analysis' fragments of a bond state (lat->bond when NULL) into fb->frag: each
+ * fragment of area >= min_area (analysis.min_fragment_area, m^2) its own id, as
+ * fragment_find labels it, the smaller ones background; *kept gets how many have an id (may
+ * be NULL). */
+err_code frames_label_fragments(frame_buf *fb, const lattice_t *lat, const uint8_t *bond_state,
+                                double min_area, size_t *kept, err_t *e);
+/* Plate-frame displacements (m, per node) into fb->ux, fb->uy (allocated here), for the
+ * displaced grid of render.magnify; removed nodes become NaN. */
+err_code frames_set_displacement(frame_buf *fb, const lattice_t *lat, const double *ux,
+                                 const double *uy, err_t *e);
 /* A bond's segment in the plate frame (reference positions). */
 render_segment frames_segment(const lattice_t *lat, size_t i, size_t j);
 /* Appends breaks: to the broken set, and, when current, to this frame's breaking set. */
@@ -77,6 +110,10 @@ err_code frames_set_broken(frame_buf *fb, const lattice_t *lat, err_t *e);
  * their midpoints, and those of the latest such step are marked as breaking. */
 err_code frames_set_bonds(frame_buf *fb, const lattice_t *lat, const double window[4],
                           const break_rec *breaks, size_t n_breaks, int64_t step, err_t *e);
+/* A run's bond-level view: keeps the breaks inside the window (fb->wbreaks), frame by frame,
+ * for frames_set_bonds. */
+err_code frames_keep_window_breaks(frame_buf *fb, const double window[4], const break_rec *b,
+                                   size_t n, err_t *e);
 
 /* A frame of the scene's render settings with the buffers' contents. */
 render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2, double cl,
