@@ -37,6 +37,7 @@ target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
 
+add_subdirectory(scale)
 add_subdirectory(plot)
 add_subdirectory(render)
 add_subdirectory(study)

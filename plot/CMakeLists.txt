@@ -3,4 +3,4 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-pdf cairo-svg cairo
 file(GLOB RUPERT_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(rupert_plot STATIC ${RUPERT_PLOT_SOURCES})
 target_include_directories(rupert_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rupert_plot PUBLIC PkgConfig::CAIRO m)
+target_link_libraries(rupert_plot PUBLIC rupert_scale PkgConfig::CAIRO m)

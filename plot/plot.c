@@ -1,5 +1,7 @@
 /* plot.c: figure panels on cairo: axes arithmetic, layout, series drawing and output. */
 #include "plot.h"
+#include "colormap.h"
+#include "ticks.h"
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
@@ -42,185 +44,26 @@ static plot_code err_fill(plot_err *e, plot_code code, const char *fmt, ...)
 }
 
 /* ---------------------------------------------------------------------------------------
- * Axis arithmetic.  Linear ticks are k * m * 10^e with m in {1, 2, 5}; each tick value is
- * formed as an integer times or over an exact power of ten, so 3 * 0.1 comes out as the
- * double nearest 0.3 rather than 0.30000000000000004.
+ * Axis arithmetic: scale/ticks.h, shared with the renderer's colour bar.
  */
 
-#define TICK_EPS 1e-9
 #define PI 3.14159265358979323846
-
-/* How the major ticks of an axis were chosen, which decides their labels. */
-typedef enum tick_kind { TICKS_LINEAR, TICKS_DECADES, TICKS_125 } tick_kind;
-
-static double pow10i(int e)
-{
-    double p = 1.0;
-    int n = e < 0 ? -e : e;
-    for (int i = 0; i < n; i++) p *= 10.0;
-    return e < 0 ? 1.0 / p : p;
-}
-
-/* (k * m) * 10^e, rounded once; + 0.0 turns a -0 from ceil() into +0. */
-static double scaled(double km, int e)
-{
-    return (e >= 0 ? km * pow10i(e) : km / pow10i(-e)) + 0.0;
-}
-
-/* Smallest linear step m * 10^e giving at most max_ticks ticks in [lo, hi]. */
-static void lin_step(double lo, double hi, int max_ticks, int *m_out, int *e_out)
-{
-    static const int ms[3] = {1, 2, 5};
-    double span = hi - lo;
-    int e = (int)floor(log10(span / max_ticks)) - 1;
-    for (int guard = 0; guard < 40; guard++, e++) {
-        for (int i = 0; i < 3; i++) {
-            double step = scaled(ms[i], e);
-            double k0 = ceil(lo / step - TICK_EPS), k1 = floor(hi / step + TICK_EPS);
-            if (k1 - k0 + 1 <= max_ticks) {
-                *m_out = ms[i];
-                *e_out = e;
-                return;
-            }
-        }
-    }
-    *m_out = 1;
-    *e_out = e;
-}
 
 bool plot_nice_range(double lo, double hi, plot_scale scale, double *out_lo, double *out_hi)
 {
-    if (!isfinite(lo) || !isfinite(hi)) return false;
-    if (lo > hi) {
-        double t = lo;
-        lo = hi;
-        hi = t;
-    }
-    if (scale == PLOT_LOG10) {
-        if (lo <= 0) return false;
-        double a = floor(log10(lo) + TICK_EPS), b = ceil(log10(hi) - TICK_EPS);
-        if (b <= a) {
-            if (fabs(log10(lo) - a) < TICK_EPS) {
-                a -= 1; /* lo == hi == 10^k: one decade either side */
-                b = a + 2;
-            } else {
-                b = a + 1;
-            }
-        }
-        *out_lo = pow10i((int)a);
-        *out_hi = pow10i((int)b);
-        return true;
-    }
-    if (hi == lo) {
-        double w = lo == 0 ? 1.0 : 0.1 * fabs(lo);
-        lo -= w;
-        hi += w;
-    }
-    int m, e;
-    lin_step(lo, hi, 7, &m, &e);
-    double step = scaled(m, e);
-    double k0 = floor(lo / step + TICK_EPS), k1 = ceil(hi / step - TICK_EPS);
-    *out_lo = scaled(k0 * m, e);
-    *out_hi = scaled(k1 * m, e);
-    return true;
-}
-
-static int lin_ticks(double lo, double hi, int max_ticks, double *ticks, int cap,
-                     double *step)
-{
-    int m, e;
-    lin_step(lo, hi, max_ticks, &m, &e);
-    double st = scaled(m, e);
-    double k0 = ceil(lo / st - TICK_EPS), k1 = floor(hi / st + TICK_EPS);
-    int n = 0;
-    for (double k = k0; k <= k1; k += 1, n++)
-        if (n < cap) ticks[n] = scaled(k * m, e);
-    if (step) *step = st;
-    return n;
-}
-
-static int log_ticks(double lo, double hi, int max_ticks, double *ticks, int cap,
-                     double *step, tick_kind *kind)
-{
-    *kind = TICKS_DECADES;
-    double a = ceil(log10(lo) - TICK_EPS), b = floor(log10(hi) + TICK_EPS);
-    int nd = (int)(b - a) + 1;
-    if (nd >= 2) {
-        int stride = 1;
-        while ((nd + stride - 1) / stride > max_ticks) stride++;
-        /* Labelled decades at multiples of the stride, so 10^0 is one when in range. */
-        int k0 = (int)a, n = 0;
-        while (((k0 % stride) + stride) % stride != 0) k0++;
-        for (int k = k0; k <= (int)b; k += stride, n++)
-            if (n < cap) ticks[n] = pow10i(k);
-        if (step) *step = stride;
-        return n;
-    }
-    /* Under two decades: 1, 2, 5 x 10^k, or linear ticks when even those are too few. */
-    int n = 0;
-    static const int ms[3] = {1, 2, 5};
-    for (int k = (int)floor(log10(lo)) - 1; k <= (int)ceil(log10(hi)); k++)
-        for (int i = 0; i < 3; i++) {
-            double v = scaled(ms[i], k);
-            if (v >= lo * (1 - TICK_EPS) && v <= hi * (1 + TICK_EPS)) {
-                if (n < cap) ticks[n] = v;
-                n++;
-            }
-        }
-    if (step) *step = 0;
-    *kind = TICKS_125;
-    if (n >= 3) return n;
-    *kind = TICKS_LINEAR;
-    return lin_ticks(lo, hi, max_ticks, ticks, cap, step);
-}
-
-static int ticks_kind(double lo, double hi, plot_scale scale, int max_ticks, double *ticks,
-                      int cap, double *step, tick_kind *kind)
-{
-    *kind = TICKS_LINEAR;
-    if (step) *step = 0;
-    if (max_ticks <= 0) max_ticks = 7;
-    if (max_ticks < 2) max_ticks = 2;
-    if (!isfinite(lo) || !isfinite(hi) || !(hi > lo)) return 0;
-    if (scale == PLOT_LOG10) {
-        if (lo <= 0) return 0;
-        return log_ticks(lo, hi, max_ticks, ticks, cap, step, kind);
-    }
-    return lin_ticks(lo, hi, max_ticks, ticks, cap, step);
+    return scale_nice_range(lo, hi, scale == PLOT_LOG10, out_lo, out_hi);
 }
 
 int plot_ticks(double lo, double hi, plot_scale scale, int max_ticks, double *ticks,
                int cap, double *step)
 {
-    tick_kind kind;
-    return ticks_kind(lo, hi, scale, max_ticks, ticks, cap, step, &kind);
+    scale_tick_kind kind;
+    return scale_ticks(lo, hi, scale == PLOT_LOG10, max_ticks, ticks, cap, step, &kind);
 }
 
 int plot_minor_ticks(double lo, double hi, double *ticks, int cap)
 {
-    if (!(lo > 0) || !(hi > lo) || !isfinite(hi)) return 0;
-    int n = 0;
-    for (int k = (int)floor(log10(lo)) - 1; k <= (int)ceil(log10(hi)); k++)
-        for (int m = 2; m <= 9; m++) {
-            double v = scaled(m, k);
-            if (v >= lo * (1 - TICK_EPS) && v <= hi * (1 + TICK_EPS)) {
-                if (n < cap) ticks[n] = v;
-                n++;
-            }
-        }
-    return n;
-}
-
-/* Fewest decimals d (0..15) with x * 10^d an integer to a relative 1e-6. */
-static int decimals_of(double x)
-{
-    x = fabs(x);
-    if (x == 0 || !isfinite(x)) return 0;
-    for (int d = 0; d < 15; d++) {
-        double s = x * pow10i(d);
-        if (fabs(s - nearbyint(s)) <= 1e-6 * s) return d;
-    }
-    return 15;
+    return scale_minor_ticks(lo, hi, ticks, cap);
 }
 
 /* "-0" -> "0", "-0.00" -> "0.00": zero keeps the axis's decimals but never a sign. */
@@ -235,14 +78,14 @@ static void drop_negative_zero(char *buf)
 /* m x 10^E with the mantissa to the precision of step; markup form. */
 static char *format_sci(double v, double step, char *buf, size_t size)
 {
-    int E = (int)floor(log10(fabs(v)) + TICK_EPS);
-    int d = decimals_of(step / pow10i(E));
+    int E = (int)floor(log10(fabs(v)) + SCALE_TICK_EPS);
+    int d = scale_decimals(step / scale_pow10i(E));
     char mant[64];
-    snprintf(mant, sizeof mant, "%.*f", d, v / pow10i(E));
+    snprintf(mant, sizeof mant, "%.*f", d, v / scale_pow10i(E));
     if (strcmp(mant, "10") == 0 || strcmp(mant, "-10") == 0 || strncmp(mant, "10.", 3) == 0 ||
         strncmp(mant, "-10.", 4) == 0) {
         E += 1;
-        snprintf(mant, sizeof mant, "%.*f", d > 0 ? d - 1 : 0, v / pow10i(E));
+        snprintf(mant, sizeof mant, "%.*f", d > 0 ? d - 1 : 0, v / scale_pow10i(E));
     }
     snprintf(buf, size, "%s\xc3\x97" "10^{%d}", mant, E);
     return buf;
@@ -257,9 +100,9 @@ char *plot_format_tick(double v, double step, char *buf, size_t size)
     }
     step = fabs(step);
     if (!(step > 0) || !isfinite(step)) step = fabs(v) > 0 ? fabs(v) : 1;
-    if (fabs(v) < 0.5 * step * TICK_EPS * 1e3) v = 0; /* a tick at zero up to round-off */
+    if (fabs(v) < 0.5 * step * SCALE_TICK_EPS * 1e3) v = 0; /* a tick at zero up to round-off */
     if (v != 0 && (step < 1e-3 || step >= 1e5)) return format_sci(v, step, buf, size);
-    snprintf(buf, size, "%.*f", decimals_of(step), v);
+    snprintf(buf, size, "%.*f", scale_decimals(step), v);
     drop_negative_zero(buf);
     return buf;
 }
@@ -269,14 +112,14 @@ char *plot_format_log_tick(double v, char *buf, size_t size)
     if (!buf || size == 0) return buf;
     if (!(v > 0) || !isfinite(v)) return plot_format_tick(v, 1, buf, size);
     int k = (int)nearbyint(log10(v));
-    if (fabs(v / pow10i(k) - 1) < 1e-9) {
+    if (fabs(v / scale_pow10i(k) - 1) < 1e-9) {
         if (k == 0) snprintf(buf, size, "1");
         else if (k == 1) snprintf(buf, size, "10");
         else snprintf(buf, size, "10^{%d}", k);
         return buf;
     }
     if (v >= 1e-3 && v < 1e5) {
-        snprintf(buf, size, "%.*f", decimals_of(v), v);
+        snprintf(buf, size, "%.*f", scale_decimals(v), v);
         return buf;
     }
     return format_sci(v, v, buf, size);
@@ -308,33 +151,17 @@ static void set_rgb(cairo_t *cr, unsigned rgb)
                          (rgb & 255) / 255.0);
 }
 
-/* Anchor colours of the maps, interpolated linearly in sRGB. */
-static const uint8_t viridis[9][3] = {
-    {68, 1, 84},    {71, 45, 123},  {59, 82, 139},  {44, 114, 142}, {33, 145, 140},
-    {40, 174, 128}, {94, 201, 98},  {173, 220, 48}, {253, 231, 37},
-};
-static const uint8_t coolwarm[9][3] = {
-    {59, 76, 192},   {98, 130, 234},  {141, 176, 254}, {184, 208, 249}, {221, 221, 221},
-    {245, 196, 173}, {244, 154, 123}, {222, 96, 77},   {180, 4, 38},
-};
-
+/* The maps of scale/colormap.h, as the renderer's frames use them; NaN is mid gray. */
 void plot_colormap(plot_cmap map, double t, uint8_t rgb[3])
 {
     if (isnan(t)) {
         rgb[0] = rgb[1] = rgb[2] = 128;
         return;
     }
-    t = t < 0 ? 0 : t > 1 ? 1 : t;
-    if (map == PLOT_CMAP_GRAY) {
-        rgb[0] = rgb[1] = rgb[2] = (uint8_t)nearbyint(255 * t);
-        return;
-    }
-    const uint8_t(*a)[3] = map == PLOT_CMAP_COOLWARM ? coolwarm : viridis;
-    double u = t * 8;
-    int i = (int)u;
-    if (i > 7) i = 7;
-    double f = u - i;
-    for (int c = 0; c < 3; c++) rgb[c] = (uint8_t)nearbyint(a[i][c] + f * (a[i + 1][c] - a[i][c]));
+    scale_cmap_rgb(map == PLOT_CMAP_COOLWARM ? SCALE_CMAP_COOLWARM
+                   : map == PLOT_CMAP_GRAY   ? SCALE_CMAP_GRAY
+                                             : SCALE_CMAP_VIRIDIS,
+                   t, rgb);
 }
 
 static void hsl_to_rgb(double h, double s, double l, uint8_t rgb[3])
@@ -942,15 +769,15 @@ static void auto_range(bounds b, plot_scale sc, bool tight, int max_ticks, doubl
             int m, e;
             double st;
             if (pass == 0) {
-                lin_step(l, h, max_ticks, &m, &e);
-                st = scaled(m, e);
+                scale_lin_step(l, h, max_ticks, &m, &e);
+                st = scale_scaled(m, e);
             } else {
                 st = st_prev;
-                e = (int)floor(log10(st) + TICK_EPS);
-                m = (int)nearbyint(st / pow10i(e));
+                e = (int)floor(log10(st) + SCALE_TICK_EPS);
+                m = (int)nearbyint(st / scale_pow10i(e));
             }
-            nlo = scaled(floor(l / st + TICK_EPS) * m, e);
-            nhi = scaled(ceil(h / st - TICK_EPS) * m, e);
+            nlo = scale_scaled(floor(l / st + SCALE_TICK_EPS) * m, e);
+            nhi = scale_scaled(ceil(h / st - SCALE_TICK_EPS) * m, e);
             st_prev = st;
         }
         ul = fwd(nlo, sc);
@@ -960,8 +787,8 @@ static void auto_range(bounds b, plot_scale sc, bool tight, int max_ticks, doubl
         if (uh - dh < 0.01 * span) uh += margin * span;
         if (sc == PLOT_LOG10) break;
         int m2, e2;
-        lin_step(ul, uh, max_ticks, &m2, &e2);
-        double st2 = scaled(m2, e2);
+        scale_lin_step(ul, uh, max_ticks, &m2, &e2);
+        double st2 = scale_scaled(m2, e2);
         if (st2 <= st_prev * (1 + 1e-12)) break;
         st_prev = st2;
     }
@@ -977,25 +804,25 @@ static int max_ticks_for(double len, double per)
 
 static void axis_ticks(axis_layout *a, plot_scale sc, int max_ticks)
 {
-    tick_kind kind;
+    scale_tick_kind kind;
     a->ulo = fwd(a->lo, sc);
     a->uhi = fwd(a->hi, sc);
-    a->nmajor = ticks_kind(a->lo, a->hi, sc, max_ticks, a->major, 64, &a->step, &kind);
+    a->nmajor = scale_ticks(a->lo, a->hi, sc == PLOT_LOG10, max_ticks, a->major, 64, &a->step, &kind);
     if (a->nmajor > 64) a->nmajor = 64;
-    a->log_labels = kind != TICKS_LINEAR;
+    a->log_labels = kind != SCALE_TICKS_LINEAR;
     a->nminor = 0;
-    if (kind == TICKS_DECADES && a->step > 1) {
+    if (kind == SCALE_TICKS_DECADES && a->step > 1) {
         /* Unlabelled decades become the minor ticks. */
-        for (int k = (int)ceil(a->ulo - TICK_EPS); k <= (int)floor(a->uhi + TICK_EPS); k++)
-            if (a->nminor < 256) a->minor[a->nminor++] = pow10i(k);
+        for (int k = (int)ceil(a->ulo - SCALE_TICK_EPS); k <= (int)floor(a->uhi + SCALE_TICK_EPS); k++)
+            if (a->nminor < 256) a->minor[a->nminor++] = scale_pow10i(k);
     } else if (sc == PLOT_LOG10) {
         a->nminor = plot_minor_ticks(a->lo, a->hi, a->minor, 256);
         if (a->nminor > 256) a->nminor = 256;
     } else if (a->step > 0 && a->nmajor > 0) {
-        double lead = a->step / pow10i((int)floor(log10(a->step) + TICK_EPS));
+        double lead = a->step / scale_pow10i((int)floor(log10(a->step) + SCALE_TICK_EPS));
         int sub = fabs(lead - 2) < 1e-6 ? 4 : 5;
         double ms = a->step / sub;
-        double k0 = ceil(a->lo / ms - TICK_EPS), k1 = floor(a->hi / ms + TICK_EPS);
+        double k0 = ceil(a->lo / ms - SCALE_TICK_EPS), k1 = floor(a->hi / ms + SCALE_TICK_EPS);
         for (double k = k0; k <= k1 && a->nminor < 256; k += 1) a->minor[a->nminor++] = k * ms;
     }
 }

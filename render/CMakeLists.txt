@@ -38,6 +38,6 @@ target_include_directories(rupert_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(rupert_render PRIVATE ${GLAD_DIR}/include)
 target_compile_definitions(rupert_render PRIVATE
   RUPERT_FONT_DEFAULT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
-target_link_libraries(rupert_render PUBLIC
+target_link_libraries(rupert_render PUBLIC rupert_scale
   PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::DEFLATE PkgConfig::FREETYPE PkgConfig::AV
   Threads::Threads m)

@@ -1,5 +1,7 @@
 /* render.c: the renderer: GL state, frame layout, layers, overlays, readback, still panels. */
 #include "render.h"
+#include "colormap.h"
+#include "ticks.h"
 #include "status.h"
 
 #include <glad/gl.h>
@@ -326,8 +328,15 @@ static void grid_bounds(const render_grid *g, double b[4])
         }
 }
 
-static double nice_step(double range, int target);
 static void tick_label(char *buf, size_t n, double v, double step);
+
+void render_cmap_rgb(render_cmap m, double t, uint8_t rgb[3])
+{
+    scale_cmap_rgb(m == RENDER_CMAP_INFERNO    ? SCALE_CMAP_INFERNO
+                   : m == RENDER_CMAP_COOLWARM ? SCALE_CMAP_COOLWARM
+                                               : SCALE_CMAP_VIRIDIS,
+                   t, rgb);
+}
 
 #define BAR_TICKS 64
 
@@ -358,12 +367,13 @@ static int bar_ticks(const limits *l, double pos[BAR_TICKS], char lab[BAR_TICKS]
         }
         return n;
     }
-    double step = nice_step(span, 5);
-    for (double t = ceil(l->lo / step - 1e-9) * step; t <= l->hi + 1e-9 * step && n < BAR_TICKS;
-         t += step) {
-        pos[n] = (t - l->lo) / span;
-        tick_label(lab[n], sizeof lab[n], t, step);
-        n++;
+    /* The figure panels' axis ticks (scale/ticks.h), at most 9 on the bar. */
+    double ticks[BAR_TICKS], step = 0;
+    scale_tick_kind kind;
+    int nt = scale_ticks(l->lo, l->hi, false, 9, ticks, BAR_TICKS, &step, &kind);
+    for (int k = 0; k < nt && k < BAR_TICKS; k++, n++) {
+        pos[n] = (ticks[k] - l->lo) / span;
+        tick_label(lab[n], sizeof lab[n], ticks[k], step);
     }
     return n;
 }
@@ -506,12 +516,6 @@ static void field_limits(const render_frame *f, limits *l)
         l->lo = sl(l->lo, fd->symlog);
         l->hi = sl(l->hi, fd->symlog);
     }
-}
-
-static double nice_step(double range, int target)
-{
-    double raw = range / target, p = pow(10, floor(log10(raw))), m = raw / p;
-    return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
 }
 
 /* Tick label with a real minus sign and as many decimals as the step needs (below steps of
@@ -1476,8 +1480,11 @@ static void draw_axes_mm(render_ctx *r, const view *v)
     double fs = r->fs, tl = 0.35 * fs;
     for (int ax = 0; ax < 2; ax++) {
         double lo = (ax ? v->y0 : v->x0) * 1e3, hi = (ax ? v->y1 : v->x1) * 1e3;
-        double step = nice_step(hi - lo, 5);
-        for (double t = ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step) {
+        double ticks[64], step = 0;
+        scale_tick_kind kind;
+        int nt = scale_ticks(lo, hi, false, 7, ticks, 64, &step, &kind);
+        for (int k = 0; k < nt && k < 64; k++) {
+            double t = ticks[k];
             char s[48];
             tick_label(s, sizeof s, t, step);
             double tw = font_text_width(&r->font, s);

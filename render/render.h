@@ -277,7 +277,8 @@ render_status render_draw(render_ctx *r, const render_frame *f, render_image *im
 /* Size the renderer draws at. */
 void render_size(const render_ctx *r, int *width, int *height);
 
-/* Colour-map lookup on the CPU, as the shaders see it: t in [0, 1] -> rgb 0..255. */
+/* Colour-map lookup on the CPU, as the shaders see it: t in [0, 1] -> rgb 0..255, the maps
+ * of scale/colormap.h (DEFAULT: viridis). */
 void render_cmap_rgb(render_cmap m, double t, uint8_t rgb[3]);
 
 /* ---------------------------------------------------------------------------------------- */

@@ -1,8 +1,8 @@
-/* cmap.c: the colour maps (viridis, inferno, coolwarm) as the shaders and the colour bar use
- * them: 256 entries, looked up at round(255 t). */
-#include "render.h"
+/* colormap.c: the colour maps (colormap.h). */
+#include "colormap.h"
 
 #include <math.h>
+#include <stdbool.h>
 
 /* Polynomial fits (degree 6) of matplotlib's viridis and inferno, max error about 1/255. */
 static const double viridis_c[7][3] = {
@@ -61,7 +61,7 @@ static void lab_to_rgb(const double lab[3], double rgb[3])
         rgb[c] = 255 * lin_to_srgb(lin[c] < 0 ? 0 : lin[c] > 1 ? 1 : lin[c]);
 }
 
-void render_cmap_rgb(render_cmap m, double t, uint8_t out[3])
+void scale_cmap_rgb(scale_cmap m, double t, uint8_t out[3])
 {
     if (!(t >= 0))
         t = 0;
@@ -69,7 +69,9 @@ void render_cmap_rgb(render_cmap m, double t, uint8_t out[3])
         t = 1;
     t = round(t * 255) / 255; /* the 256-entry table */
     double rgb[3];
-    if (m == RENDER_CMAP_COOLWARM) {
+    if (m == SCALE_CMAP_GRAY) {
+        rgb[0] = rgb[1] = rgb[2] = 255 * t;
+    } else if (m == SCALE_CMAP_COOLWARM) {
         /* Moreland's cool-warm end points through a light gray, interpolated in CIELAB. */
         static const double ends[3][3] = {{59, 76, 192}, {221, 221, 221}, {180, 4, 38}};
         int k = t < 0.5 ? 0 : 1;
@@ -84,7 +86,7 @@ void render_cmap_rgb(render_cmap m, double t, uint8_t out[3])
         static const double ends[2][2][3] = {
             {{0.267004, 0.004874, 0.329415}, {0.993248, 0.906157, 0.143936}},
             {{0.001462, 0.000466, 0.013866}, {0.988362, 0.998364, 0.644924}}};
-        bool inf = m == RENDER_CMAP_INFERNO;
+        bool inf = m == SCALE_CMAP_INFERNO;
         const double(*c)[3] = inf ? inferno_c : viridis_c;
         for (int ch = 0; ch < 3; ch++) {
             double v = c[6][ch], v1 = 0;
