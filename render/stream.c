@@ -7,6 +7,7 @@
 #include "image.h"
 #include "movie.h"
 
+#include <limits.h>
 #include <pthread.h>
 #include <sched.h>
 #include <stdarg.h>
@@ -14,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 typedef struct job {
     render_frame f;          /* every pointer points into mem */
@@ -57,6 +59,8 @@ typedef struct writer {
     movie *m;                /* NULL: no movie */
     const char *png_pattern; /* NULL: no PNG files */
     int png_level;
+    int png_failed;          /* the lowest frame whose PNG failed; INT_MAX: none */
+    int png_last;            /* the highest frame whose PNG was written */
     double png_ms, encode_ms, png_cpu_ms, encode_cpu_ms;
 } writer;
 
@@ -280,6 +284,12 @@ static void writer_run(writer *w, int k, bool encode)
     }
     double ms = render_now_ms() - t0, cpu = render_clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
     pthread_mutex_lock(&w->lock);
+    if (!failed && !encode) {
+        if (st != RENDER_OK && w->frame[k] < w->png_failed)
+            w->png_failed = w->frame[k];
+        else if (st == RENDER_OK && w->frame[k] > w->png_last)
+            w->png_last = w->frame[k];
+    }
     *(encode ? &w->encode_ms : &w->png_ms) += ms;
     *(encode ? &w->encode_cpu_ms : &w->png_cpu_ms) += cpu;
     if (st != RENDER_OK && !w->failed) {
@@ -426,6 +436,7 @@ static void *stream_main(void *arg)
     }
     w.m = m;
     w.png_pattern = s->png_pattern;
+    w.png_failed = INT_MAX, w.png_last = -1;
     w.png_level = s->o.png_level;
     /* Named after the renderer and the encoder have started theirs, which keep the
      * caller's name: the stream's two threads apart in top -H and perf. */
@@ -496,6 +507,14 @@ static void *stream_main(void *arg)
         while (writer_help(&w))
             ;
         pthread_join(w.thread, NULL);
+        /* PNGs are written by several threads at once: one that failed may have a later one
+         * beside it that did not.  Those go, so that frames/ holds frames 0..n-1 without a
+         * gap, as a run that stops at its first failure would leave it. */
+        for (int f = w.png_failed + 1; w.png_failed != INT_MAX && f <= w.png_last; f++) {
+            char path[1024];
+            snprintf(path, sizeof path, w.png_pattern, f);
+            unlink(path);
+        }
         s->stats.png_ms = w.png_ms;
         s->stats.encode_ms = w.encode_ms;
         s->stats.png_cpu_ms = w.png_cpu_ms;

@@ -49,6 +49,14 @@ with s.scratch() as tmp:
         out = "%s/%d-%s" % (tmp, k, stage)
         r = s.rupert(["run", fl.COARSE, "--out", out] + args, signal_on=stage, sig=sig)
 
+        if "hold the 0 drawn" in r.stderr:
+            # Signalled before the stream drew its first frame (a loaded machine): the queued
+            # frames are dropped and there is no movie to finish; frames/ must then be empty.
+            need = ()
+            fr = os.path.join(out, "frames")
+            s.check(not os.path.isdir(fr) or not os.listdir(fr), "no frame drawn, none left in frames/",
+                    r.stderr[-300:])
+
         def expect(r, out, extra=extra):
             return run_h5_complete(r, out) + analysis_whole_or_absent(r, out) + (extra(r, out) if extra else [])
         s.fault("%s during the %s stage" % (sig.name, stage), r, out, exit=1, interrupted=True,
