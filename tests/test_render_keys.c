@@ -196,7 +196,8 @@ static void outline(const render_image *img, int y, int xl_in, int xr_in, int *l
 
 /* render.magnify: the field is drawn on the grid displaced by magnify u, so the plate's
  * outline moves by magnify u_x of its edge nodes (read from the snapshot of the static
- * state) in pixels.  A magnification of 1e-9 draws the same mesh undisplaced. */
+ * state) in pixels.  A magnification of 1e-9 draws the same mesh undisplaced.  rupert
+ * render magnifies its pictures of the snapshots alike. */
 static void magnify(void)
 {
     const double M = 60;
@@ -267,6 +268,12 @@ static void magnify(void)
     free(ux);
     free(uy);
     lattice_destroy(&lat);
+    /* rupert render draws the snapshots on the same displaced lattice */
+    int w = W - strip_width(W, H);
+    int st = sh("%s render %s/mag --size %dx%d --quiet >%s/mag-render.log 2>&1", rupert, tmp, w, H, tmp);
+    if (t_check(st == 0, "rupert render draws the magnified run", "exit %d", st))
+        same_as_offline("mag", 0, "mag/render/sigma_max_00000.png",
+                        "the magnified frame at t = 0 is rupert render's picture of the static state");
 }
 
 /* render.bonds with render.window: the bond-level view in the run's frames, the very

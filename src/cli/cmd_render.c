@@ -22,10 +22,11 @@
 static const char help[] =
     "usage: rupert render RUN_DIR [options]\n"
     "\n"
-    "Renders a run's snapshots (RUN_DIR/run.h5) again: one PNG per snapshot and, with --mp4,\n"
-    "a movie of them; and the figure panels: the residual stress after the static stage\n"
-    "(fig1_residual_stress.png, from static.h5) and the strip of the fracture evolution at\n"
-    "the scene's snapshot times (fig5_evolution.png).\n"
+    "Renders a run's snapshots (RUN_DIR/run.h5) again: one PNG per snapshot (on the lattice\n"
+    "displaced by the scene's render.magnify) and, with --mp4, a movie of them; and the\n"
+    "figure panels: the residual stress after the static stage (fig1_residual_stress.png,\n"
+    "from static.h5) and the strip of the fracture evolution at the scene's snapshot times\n"
+    "(fig5_evolution.png).\n"
     "\n"
     "options:\n"
     "  --field NAME        sigma_max (default), sigma_min, u_mag, speed, or fragment (each\n"
@@ -474,6 +475,13 @@ int cmd_render(int argc, char **argv)
         render_frame f;
         if ((rc = snapshot_frame(&c, &si[q], field, have_window ? window : NULL, &f, &e)))
             break;
+        if (c.s.render.magnify > 0) { /* the scene's render.magnify, as in the run's frames */
+            if ((rc = snap_read_field(h5, si[q].step, "ux", c.tmpa, c.lat.n, &e)) ||
+                (rc = snap_read_field(h5, si[q].step, "uy", c.tmpb, c.lat.n, &e)) ||
+                (rc = frames_set_displacement(&c.fb, &c.lat, c.tmpa, c.tmpb, &e)))
+                break;
+            f.ux = c.fb.ux, f.uy = c.fb.uy, f.magnify = c.s.render.magnify;
+        }
         if (bonds) { /* the bonds themselves instead of the broken-bond layer */
             if ((rc = frames_set_bonds(&c.fb, &c.lat, window, breaks, nbreaks, si[q].step, &e)))
                 break;
