@@ -368,7 +368,9 @@ frames_field_kind frames_field_of(const char *field, const derived_t *der, doubl
 {
     frames_field_kind k = {.scale = der->rho_cr2, .unit = "rho c_r^2", .label = frames_field_label(field),
                            .stress = true};
-    if (!strcmp(field, "u_mag"))
+    if (!strcmp(field, "fragment"))
+        k.unit = "-"; /* ids, drawn in colours of their own: no range */
+    else if (!strcmp(field, "u_mag"))
         k = (frames_field_kind){.scale = a, .unit = "a", .label = k.label, .magnitude = true};
     else if (!strcmp(field, "speed"))
         k = (frames_field_kind){.scale = der->mp.cr, .unit = "c_r", .label = k.label, .magnitude = true,
