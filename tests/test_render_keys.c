@@ -374,6 +374,13 @@ static void fragments(void)
         bool have = js && summary_get_num(js, "analysis.fragments", &want);
         t_check(have && want > 3,
                 "the analysis finds fragments", "%s: %g", name, want);
+        char fname[32] = "", unit[32] = "";
+        bool named = js && summary_get_str(js, "render.range.field", fname, sizeof fname) &&
+                     summary_get_str(js, "render.range.unit", unit, sizeof unit);
+        if (k)
+            t_check(named && !strcmp(fname, "fragment") && !strcmp(unit, "-"),
+                    "summary.json's render.range names the fragment field, which has no unit", "%s, %s", fname,
+                    unit);
         free(js);
         render_image a = {0};
         char fa[64];
