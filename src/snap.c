@@ -1099,23 +1099,33 @@ err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf,
     return rc;
 }
 
-err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e)
+err_code snap_read_group_attr_f64(const char *h5path, const char *group, const char *name, double *v,
+                                  err_t *e)
 {
     hid_t fid;
     err_code rc = open_ro(h5path, &fid, e);
     if (rc)
         return rc;
-    if (H5Aexists(fid, name) <= 0) {
-        rc = err_set(e, ERR_IO, "%s has no root attribute %s", h5path, name);
+    const char *where = group && group[0] ? group : ".";
+    if (H5Lexists(fid, where, H5P_DEFAULT) <= 0 && strcmp(where, ".") != 0) {
+        rc = err_set(e, ERR_IO, "%s has no group %s", h5path, where);
+    } else if (H5Aexists_by_name(fid, where, name, H5P_DEFAULT) <= 0) {
+        rc = err_set(e, ERR_IO, "%s: %s has no attribute %s", h5path, group && group[0] ? group : "the root", name);
     } else {
-        hid_t a = H5Aopen(fid, name, H5P_DEFAULT);
+        hid_t a = H5Aopen_by_name(fid, where, name, H5P_DEFAULT, H5P_DEFAULT);
         if (a < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0)
-            rc = h5_fail(e, ERR_IO, "%s: cannot read root attribute %s as a number", h5path, name);
+            rc = h5_fail(e, ERR_IO, "%s: cannot read attribute %s of %s as a number", h5path, name,
+                         group && group[0] ? group : "the root");
         if (a >= 0)
             H5Aclose(a);
     }
     H5Fclose(fid);
     return rc;
+}
+
+err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e)
+{
+    return snap_read_group_attr_f64(h5path, NULL, name, v, e);
 }
 
 /* Reads a string attribute, variable- or fixed-length, into a malloc'ed C string. */

@@ -140,6 +140,9 @@ err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf,
                    err_t *e);
 /* A numeric attribute of the root group. */
 err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e);
+/* A numeric attribute of a group (NULL or "": the root). */
+err_code snap_read_group_attr_f64(const char *h5path, const char *group, const char *name, double *v,
+                                  err_t *e);
 /* The resolved scene text stored in the file's "scene_yaml" attribute (malloc'ed). */
 err_code snap_read_scene_text(const char *h5path, char **text, err_t *e);
 /* That scene, parsed (its errors name the file). */

@@ -1,0 +1,56 @@
+/* step_impl.h: what the parts of a step share (src/step.c, step_break.c, step_energy.c,
+ * step_edges.c, step_io.c): the row helpers of the hot loops and the parts' entry points.
+ * Private to the engine's step files; the rest of rupert uses step.h. */
+#ifndef RUPERT_STEP_IMPL_H
+#define RUPERT_STEP_IMPL_H
+
+#include <stdint.h>
+#include <string.h>
+
+#include "step.h"
+
+/* Length of the run of nodes from i (< end) whose mask is (full) or is not (!full) 63.
+ * Full runs span most of a row: they are scanned eight masks at a time. */
+static inline size_t mask_run(const uint8_t *mask, size_t i, size_t end, bool full)
+{
+    size_t j = i;
+    if (full)
+        for (uint64_t w; j + 8 <= end; j += 8) {
+            memcpy(&w, mask + j, 8);
+            if (w != 0x3F3F3F3F3F3F3F3Full)
+                break;
+        }
+    while (j < end && (mask[j] == 63) == full)
+        j++;
+    return j - i;
+}
+
+/* Thread t's row scratch: six arrays of wd_len doubles. */
+static inline double *thread_wd(const step_state *st, int t) { return st->wd + (size_t)t * 6 * st->wd_len; }
+
+/* Sum of w[0 .. n) in a fixed order: eight interleaved partial sums, then those in order.
+ * The order does not depend on the vector width, so every clone gives the same bits. */
+static inline double sum8(const double *restrict w, size_t n)
+{
+    double p[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int l = 0; l < 8; l++)
+            p[l] += w[i + (size_t)l];
+    for (int l = 0; i < n; i++, l++)
+        p[l] += w[i];
+    return ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
+}
+
+/* step_break.c: node i's constant loads from the current bond states; the cut of bond b with
+ * its energy booking; the bonds whose strain reaches their threshold, in bond order. */
+void step_node_loads(const step_state *st, size_t i, double *fx, double *fy, double *ex, double *ey);
+void step_cut_bond(step_state *st, size_t b, uint8_t state, bool book, const double pi[2],
+                   const double pj[2], double dfi[2], double dfj[2]);
+err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e);
+
+/* step_edges.c: the edge nodes of the scene's boundary section, and their loads of a step. */
+err_code step_edges_init(step_state *st, const scene_t *s, err_t *e);
+void step_edges_apply(step_state *st);
+
+#endif
