@@ -510,9 +510,9 @@ static void *stream_main(void *arg)
         /* PNGs are written by several threads at once: one that failed may have a later one
          * beside it that did not.  Those go, so that frames/ holds frames 0..n-1 without a
          * gap, as a run that stops at its first failure would leave it. */
-        for (int f = w.png_failed + 1; w.png_failed != INT_MAX && f <= w.png_last; f++) {
+        for (int f = w.png_failed; w.png_failed != INT_MAX && f < w.png_last; f++) { /* INT_MAX: none failed */
             char path[1024];
-            snprintf(path, sizeof path, w.png_pattern, f);
+            snprintf(path, sizeof path, w.png_pattern, f + 1);
             unlink(path);
         }
         s->stats.png_ms = w.png_ms;
