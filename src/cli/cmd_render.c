@@ -263,7 +263,8 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
             break;
         }
         memcpy(vals[nf], c.fb.values, c.fb.cells * sizeof(float));
-        memcpy(seg, c.fb.broken, c.fb.n_broken * sizeof *seg);
+        if (c.fb.n_broken) /* none yet in a snapshot at t = 0: the list is NULL */
+            memcpy(seg, c.fb.broken, c.fb.n_broken * sizeof *seg);
         f.field.values = vals[nf];
         f.broken = seg;
         f.breaking = NULL;
