@@ -65,6 +65,26 @@ static void first_error(const char *log, char *out, size_t n)
         copy_line(out, n, last);
 }
 
+/* The id of an error line "error [ID]: ...", or fallback. */
+static err_code line_code(const char *line, err_code fallback)
+{
+    if (strncmp(line, "error [", 7))
+        return fallback;
+    const char *id = line + 7, *end = strchr(id, ']');
+    for (int c = 1; end && c < ERR_COUNT; c++)
+        if (strlen(err_name((err_code)c)) == (size_t)(end - id) && !strncmp(err_name((err_code)c), id, (size_t)(end - id)))
+            return (err_code)c;
+    return fallback;
+}
+
+const char *launch_message(const launch_result *res)
+{
+    if (res->code == ERR_OK || strncmp(res->error, "error [", 7))
+        return res->error;
+    const char *end = strchr(res->error, ']');
+    return end && end[1] == ':' ? end + 2 + (end[2] == ' ') : res->error;
+}
+
 err_code launch_run(const char *const *args, const char *log, launch_result *res, err_t *e)
 {
     memset(res, 0, sizeof *res);
@@ -123,7 +143,9 @@ err_code launch_run(const char *const *args, const char *log, launch_result *res
         res->killed = true;
         res->exit_status = 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
     }
-    if (res->exit_status)
+    if (res->exit_status) {
         first_error(log, res->error, sizeof res->error);
+        res->code = line_code(res->error, res->exit_status == 2 && !res->killed ? ERR_CLI : ERR_INTERNAL);
+    }
     return ERR_OK;
 }

@@ -214,6 +214,10 @@ int main(int argc, char **argv)
             "rupert paper --help exits 0 and names its options", "status %d", st);
     st = sh("%s paper --out %s/bad --scenes %s --only fig10", rupert, tmp, scenes);
     t_check(st == 2 && strstr(out, "fig10"), "an unknown --only item is bad input (status 2)", "status %d", st);
+    /* a case that fails: its own error id and exit status */
+    st = sh("%s paper --out %s/fails --scenes %s %s --set fracture.eps_b=5e-4 --only fig1", rupert, tmp, scenes, coarse);
+    t_check(st == 2 && strstr(out, "error [EPS_B_TOO_LOW]: case 2 failed (exit status 2)"),
+            "a case that fails ends the command with the case's error id and status", "status %d: %.600s", st, out);
 
     /* the whole command */
     st = sh("%s paper --out %s --scenes %s %s", rupert, dir, scenes, coarse);

@@ -179,20 +179,23 @@ static void launcher(void)
             line[0] = '\0';
         fclose(f);
     }
-    t_check(rc == ERR_OK && r.exit_status == 0 && !r.killed && !r.interrupted && !r.error[0] && r.wall_s > 0 &&
+    t_check(rc == ERR_OK && r.exit_status == 0 && !r.killed && !r.interrupted && !r.error[0] && r.code == ERR_OK &&
+                r.wall_s > 0 &&
                 !strcmp(line, "rupert: all fine\n"),
             "a child that succeeds: status 0, its output in the log", "status %d, log '%s'", r.exit_status, line);
 
     const char *fail[] = {"run", "fail", NULL};
     rc = launch_run(fail, log, &r, &e);
-    t_check(rc == ERR_OK && r.exit_status == 2 && !r.killed &&
-                !strcmp(r.error, "error [SCENE_RANGE]: lattice.a: -1 is below 0"),
+    t_check(rc == ERR_OK && r.exit_status == 2 && !r.killed && r.code == ERR_SCENE_RANGE &&
+                !strcmp(r.error, "error [SCENE_RANGE]: lattice.a: -1 is below 0") &&
+                !strcmp(launch_message(&r), "lattice.a: -1 is below 0"),
             "a failing child: its exit status and its first error line", "status %d, error '%s'", r.exit_status,
             r.error);
 
     const char *silent[] = {"run", "silent-fail", NULL};
     rc = launch_run(silent, log, &r, &e);
-    t_check(rc == ERR_OK && r.exit_status == 1 && !strcmp(r.error, "the last words"),
+    t_check(rc == ERR_OK && r.exit_status == 1 && r.code == ERR_INTERNAL && !strcmp(r.error, "the last words") &&
+                !strcmp(launch_message(&r), "the last words"),
             "a failing child without an error line: its last line", "'%s'", r.error);
 
     const char *mem[] = {"run", "memory", NULL};
@@ -202,12 +205,12 @@ static void launcher(void)
 
     const char *kill9[] = {"run", "kill", NULL};
     rc = launch_run(kill9, log, &r, &e);
-    t_check(rc == ERR_OK && r.killed && r.exit_status == 128 + SIGKILL, "a child ended by a signal: 128 + signal",
+    t_check(rc == ERR_OK && r.killed && r.exit_status == 128 + SIGKILL && r.code == ERR_INTERNAL, "a child ended by a signal: 128 + signal",
             "status %d", r.exit_status);
 
     const char *intr[] = {"run", "interrupt", NULL};
     rc = launch_run(intr, log, &r, &e);
-    t_check(rc == ERR_OK && r.interrupted && r.exit_status == 1 && strstr(r.error, "INTERRUPTED"),
+    t_check(rc == ERR_OK && r.interrupted && r.exit_status == 1 && r.code == ERR_INTERRUPTED,
             "SIGINT while a child runs: passed on to the child, noted, and waited out", "interrupted %d, status %d",
             r.interrupted, r.exit_status);
     rc = launch_run(ok, log, &r, &e);

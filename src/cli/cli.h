@@ -51,6 +51,16 @@ void cli_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /* Parses "x,y,..." into n doubles; false on a malformed list. */
 bool cli_parse_list(const char *s, double *v, int n);
+/* Starts a getopt_long loop over a subcommand's argv: from its first option, with no
+ * messages of getopt's own (cli_option_error gives them). */
+void cli_getopt_begin(void);
+/* --set KEY=VALUE: appended to sets (n of at most max), else ERR_CLI. */
+err_code cli_add_set(const char **sets, int *n, int max, const char *arg, err_t *e);
+/* --threads N: a whole number from 1 to 1024, else ERR_CLI. */
+err_code cli_parse_threads(const char *arg, int *threads, err_t *e);
+/* ERR_CLI for the option getopt_long just refused (unknown, or missing its value), naming
+ * it and `rupert CMD --help`. */
+err_code cli_option_error(int argc, char **argv, const char *cmd, err_t *e);
 /* mkdir -p */
 err_code cli_mkdirs(const char *path, err_t *e);
 

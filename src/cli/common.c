@@ -1,5 +1,6 @@
 /* common.c: what every subcommand shares: errors, logging, lists, folders, progress. */
 #include <errno.h>
+#include <getopt.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,6 +73,37 @@ bool cli_parse_list(const char *s, double *v, int n)
         }
     }
     return *p == '\0';
+}
+
+void cli_getopt_begin(void)
+{
+    optind = 0;
+    opterr = 0;
+}
+
+err_code cli_add_set(const char **sets, int *n, int max, const char *arg, err_t *e)
+{
+    if (*n >= max)
+        return err_set(e, ERR_CLI, "at most %d --set options", max);
+    sets[(*n)++] = arg;
+    return ERR_OK;
+}
+
+err_code cli_parse_threads(const char *arg, int *threads, err_t *e)
+{
+    char *end;
+    errno = 0;
+    long t = strtol(arg, &end, 10);
+    if (end == arg || *end || errno || t < 1 || t > 1024)
+        return err_set(e, ERR_CLI, "--threads wants a whole number from 1 to 1024, got '%s'", arg);
+    *threads = (int)t;
+    return ERR_OK;
+}
+
+err_code cli_option_error(int argc, char **argv, const char *cmd, err_t *e)
+{
+    const char *what = optind > 0 && optind <= argc ? argv[optind - 1] : "?";
+    return err_set(e, ERR_CLI, "unknown or incomplete option '%s' (see rupert %s --help)", what, cmd);
 }
 
 err_code cli_mkdirs(const char *path, err_t *e)

@@ -1,6 +1,7 @@
-/* paper.h: the pieces of `rupert paper` (docs/paper.md) that live outside its command file. */
-#ifndef RUPERT_CLI_PAPER_H
-#define RUPERT_CLI_PAPER_H
+/* paper_bonds.h: the bond-level movie of `rupert paper` (docs/paper.md) and the file helpers
+ * the workflow shares. */
+#ifndef RUPERT_STUDY_PAPER_BONDS_H
+#define RUPERT_STUDY_PAPER_BONDS_H
 
 #include "analysis.h"
 

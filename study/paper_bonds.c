@@ -17,7 +17,7 @@
 #include "frames.h"
 #include "material.h"
 #include "outfile.h"
-#include "paper.h"
+#include "paper_bonds.h"
 #include "render.h"
 #include "run.h"
 #include "snap.h"
