@@ -92,7 +92,7 @@ int cmd_bench(int argc, char **argv)
         } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
             if (sscanf(argv[++i], "%dx%d", &width, &height) != 2 || width < 16 || height < 16 || width > 8192 ||
                 height > 8192) {
-                fprintf(stderr, "rupert: error: --size wants WIDTHxHEIGHT, 16 to 8192 each (e.g. 1280x720)\n");
+                cli_usage("--size wants WIDTHxHEIGHT, 16 to 8192 each (e.g. 1280x720)");
                 return 2;
             }
         } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
@@ -100,7 +100,7 @@ int cmd_bench(int argc, char **argv)
         } else if (argv[i][0] != '-' && !what) {
             what = argv[i];
         } else {
-            fprintf(stderr, "rupert: error: unknown option '%s' (see rupert bench --help)\n", argv[i]);
+            cli_usage("unknown option '%s' (see rupert bench --help)", argv[i]);
             return 2;
         }
     }
@@ -111,7 +111,7 @@ int cmd_bench(int argc, char **argv)
     if (!strcmp(what, "strip"))
         return bench_strip(0.02, 1e-4);
     if (repeat < 1 || steps < 1) {
-        fprintf(stderr, "rupert: error: --repeat and --steps want positive numbers\n");
+        cli_usage("--repeat and --steps want positive numbers");
         return 2;
     }
     if (!strcmp(what, "render")) {
@@ -119,7 +119,9 @@ int cmd_bench(int argc, char **argv)
         render_bench_result r;
         render_error re = {0};
         if (render_bench(&o, &r, &re) != RENDER_OK) {
-            fprintf(stderr, "rupert: error: render benchmark failed: %s\n", re.msg);
+            err_t e = {0};
+            cli_render_err(&e, &re, "render benchmark");
+            cli_print_error(&e);
             return 1;
         }
         printf("bench render: %d nodes, %d broken-bond segments, %dx%d\n", r.nodes, r.segments, width, height);

@@ -228,7 +228,7 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
             snprintf(png, sizeof png, "%s/fig1_residual_stress.png", run_dir);
             po.png_path = png;
             if (render_panels(&po, &f, 1, NULL, &re) != RENDER_OK)
-                rc = err_set(e, ERR_GL, "fig1: %s", re.msg);
+                rc = cli_render_err(e, &re, "fig1");
         }
         free_run(&cs);
     }
@@ -276,7 +276,7 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
         po.png_path = png;
         po.panel_width = 600, po.panel_height = 600;
         if (render_panels(&po, frames, nf, NULL, &re) != RENDER_OK)
-            rc = err_set(e, ERR_GL, "fig5: %s", re.msg);
+            rc = cli_render_err(e, &re, "fig5");
     }
     for (int k = 0; k < nf; k++) {
         free(vals[k]);
@@ -327,26 +327,26 @@ int cmd_render(int argc, char **argv)
             field = argv[++i];
             if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min") && strcmp(field, "u_mag") &&
                 strcmp(field, "speed") && strcmp(field, "fragment")) {
-                fprintf(stderr, "rupert: error: --field takes sigma_max, sigma_min, u_mag, speed or fragment (got '%s')\n", field);
+                cli_usage("--field takes sigma_max, sigma_min, u_mag, speed or fragment (got '%s')", field);
                 return 2;
             }
         } else if (!strcmp(s, "--fps") && more) {
             char *end = NULL;
             fps = strtol(argv[++i], &end, 10);
             if (!end || *end || fps < 1 || fps > 1000) {
-                fprintf(stderr, "rupert: error: --fps wants a whole number of frames per second in [1, 1000] (got '%s')\n", argv[i]);
+                cli_usage("--fps wants a whole number of frames per second in [1, 1000] (got '%s')", argv[i]);
                 return 2;
             }
         } else if (!strcmp(s, "--window") && more) {
             if (!cli_parse_list(argv[++i], window, 4) || !isfinite(window[0]) || !isfinite(window[1]) ||
                 !isfinite(window[2]) || !isfinite(window[3]) || !(window[2] > window[0]) || !(window[3] > window[1])) {
-                fprintf(stderr, "rupert: error: --window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')\n", argv[i]);
+                cli_usage("--window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')", argv[i]);
                 return 2;
             }
             have_window = true;
         } else if (!strcmp(s, "--size") && more) {
             if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w % 2 || h % 2) {
-                fprintf(stderr, "rupert: error: --size wants WxH with even sides >= 16 (got '%s')\n", argv[i]);
+                cli_usage("--size wants WxH with even sides >= 16 (got '%s')", argv[i]);
                 return 2;
             }
         } else if (!strcmp(s, "--out") && more) {
@@ -367,7 +367,7 @@ int cmd_render(int argc, char **argv)
         } else if (s[0] != '-' && !dir) {
             dir = s;
         } else {
-            fprintf(stderr, "rupert: error: unknown option '%s' (see rupert render --help)\n", s);
+            cli_usage("unknown option '%s' (see rupert render --help)", s);
             return 2;
         }
     }
@@ -376,7 +376,7 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     if (bonds && !have_window) {
-        fprintf(stderr, "rupert: error: --bonds draws the bonds of a window: give --window X0,Y0,X1,Y1\n");
+        cli_usage("--bonds draws the bonds of a window: give --window X0,Y0,X1,Y1");
         return 2;
     }
     err_t e = {0};
@@ -385,7 +385,7 @@ int cmd_render(int argc, char **argv)
     if (access(h5, R_OK) != 0) {
         snprintf(h5, sizeof h5, "%s/static.h5", dir);
         if (access(h5, R_OK) != 0) {
-            fprintf(stderr, "rupert: error: %s holds neither run.h5 nor static.h5: not a run folder\n", dir);
+            cli_usage("%s holds neither run.h5 nor static.h5: not a run folder", dir);
             return 2;
         }
     }
@@ -395,7 +395,7 @@ int cmd_render(int argc, char **argv)
         err_t we = {0};
         if (snap_read_scene(h5, &ws, &we) == ERR_OK) {
             if (!scene_window_hits_plate(&ws, window)) {
-                fprintf(stderr, "rupert: error: --window %g,%g,%g,%g lies outside the plate (%s of %g m about the "
+                cli_usage("--window %g,%g,%g,%g lies outside the plate (%s of %g m about the "
                         "centre); expected a window that overlaps it, in m from the plate centre\n",
                         window[0], window[1], window[2], window[3],
                         ws.plate.shape == PLATE_DISK ? "a disk" : "a square", ws.plate.size);
@@ -466,11 +466,13 @@ int cmd_render(int argc, char **argv)
     render_error re = {0};
     render_stream *rs = NULL;
     if (render_backend_parse(gl, &so.render.backend, &re) != RENDER_OK || render_stream_start(&rs, &so, &re) != RENDER_OK) {
-        fprintf(stderr, "rupert: error: renderer: %s\n", re.msg);
+        err_t re2 = {0};
+        cli_render_err(&re2, &re, "renderer");
+        cli_print_error(&re2);
         free(breaks);
         free(si);
         free_run(&c);
-        return 1;
+        return re.code == RENDER_ARG ? 2 : 1;
     }
     for (size_t q = 0; q < ns && !rc; q++) {
         render_frame f;
@@ -493,12 +495,12 @@ int cmd_render(int argc, char **argv)
             f.fronts = false;
         }
         if (render_stream_submit(rs, &f, &re) != RENDER_OK)
-            rc = err_set(&e, ERR_GL, "%s", re.msg);
+            rc = cli_render_err(&e, &re, NULL);
         progress_update("render", (int64_t)q + 1, (int64_t)ns, "");
     }
     render_stream_stats st = {0};
     if (render_stream_finish(rs, &st, &re) != RENDER_OK && !rc)
-        rc = err_set(&e, ERR_GL, "%s", re.msg);
+        rc = cli_render_err(&e, &re, NULL);
     free(breaks);
     free(si);
     free_run(&c);

@@ -116,13 +116,13 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             return -1;
         } else if (!strcmp(s, "--set") && more) {
             if (a->nsets == MAX_SETS) {
-                fprintf(stderr, "rupert: error: at most %d --set options\n", MAX_SETS);
+                cli_usage("at most %d --set options", MAX_SETS);
                 return 2;
             }
             a->sets[a->nsets++] = argv[++i];
         } else if (!strncmp(s, "--set=", 6)) {
             if (a->nsets == MAX_SETS) {
-                fprintf(stderr, "rupert: error: at most %d --set options\n", MAX_SETS);
+                cli_usage("at most %d --set options", MAX_SETS);
                 return 2;
             }
             a->sets[a->nsets++] = s + 6;
@@ -132,14 +132,14 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             char *end;
             long t = strtol(argv[++i], &end, 10);
             if (*end || t < 1 || t > 1024) {
-                fprintf(stderr, "rupert: error: --threads wants a whole number from 1 to 1024, got '%s'\n", argv[i]);
+                cli_usage("--threads wants a whole number from 1 to 1024, got '%s'", argv[i]);
                 return 2;
             }
             a->threads = (int)t;
         } else if (is_run && !strcmp(s, "--stage") && more) {
             const char *v = argv[++i];
             if (strcmp(v, "static") != 0) {
-                fprintf(stderr, "rupert: error: --stage takes 'static' (got '%s')\n", v);
+                cli_usage("--stage takes 'static' (got '%s')", v);
                 return 2;
             }
             a->static_only = true;
@@ -159,19 +159,19 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
             cli_quiet = true;
             progress_quiet(1);
         } else if (s[0] == '-') {
-            fprintf(stderr, "rupert: error: unknown or incomplete option '%s' (see rupert %s --help)\n", s,
+            cli_usage("unknown or incomplete option '%s' (see rupert %s --help)", s,
                     is_run ? "run" : "check");
             return 2;
         } else if (!a->scene) {
             a->scene = s;
         } else {
-            fprintf(stderr, "rupert: error: one scene at a time (got '%s' and '%s')\n", a->scene, s);
+            cli_usage("one scene at a time (got '%s' and '%s')", a->scene, s);
             return 2;
         }
     }
     if (a->cont && (a->restart || a->force || (a->out && strcmp(a->out, a->cont)))) {
-        fprintf(stderr, "rupert: error: --continue DIR continues the run in DIR: it takes no --restart, "
-                        "--force or other --out\n");
+        cli_usage("--continue DIR continues the run in DIR: it takes no --restart, "
+                        "--force or other --out");
         return 2;
     }
     if (!a->scene && a->cont) {
@@ -180,7 +180,7 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
         a->scene = def;
     }
     if (!a->scene) {
-        fprintf(stderr, "rupert: error: no scene given (usage: rupert %s SCENE)\n", is_run ? "run" : "check");
+        cli_usage("no scene given (usage: rupert %s SCENE)", is_run ? "run" : "check");
         return 2;
     }
     return 0;
@@ -579,7 +579,7 @@ int cmd_run(int argc, char **argv)
         omp_set_num_threads(a.threads);
     char out[OUTDIR_PATH_MAX + 64], cache[OUTDIR_PATH_MAX + 64];
     if (a.out && strlen(a.out) > OUTDIR_PATH_MAX) {
-        fprintf(stderr, "rupert: error: --out is %zu bytes long; expected at most %d bytes\n", strlen(a.out),
+        cli_usage("--out is %zu bytes long; expected at most %d bytes", strlen(a.out),
                 OUTDIR_PATH_MAX);
         return 2;
     }
@@ -601,12 +601,14 @@ int cmd_run(int argc, char **argv)
         if (colon)
             rstep = strtoll(colon + 1, &end, 10);
         if (!colon || !end || *end || rstep < 0 || colon - a.restart >= (long)sizeof rpath) {
-            fprintf(stderr, "rupert: error: --restart wants FILE:STEP, e.g. outputs/case2/run.h5:400 (got '%s')\n", a.restart);
+            cli_usage("--restart wants FILE:STEP, e.g. outputs/case2/run.h5:400 (got '%s')", a.restart);
             return 2;
         }
         snprintf(rpath, sizeof rpath, "%.*s", (int)(colon - a.restart), a.restart);
         if (access(rpath, R_OK) != 0) {
-            fprintf(stderr, "rupert: error: cannot read restart file %s\n", rpath);
+            err_t re = {0};
+            err_set(&re, ERR_RESTART, "cannot read restart file %s: %s", rpath, strerror(errno));
+            cli_print_error(&re);
             return 2;
         }
         char *rr = realpath(rpath, NULL), *ro = realpath(out, NULL);
@@ -614,14 +616,16 @@ int cmd_run(int argc, char **argv)
         bool inside = rr && ro && !strncmp(rr, ro, lo) && rr[lo] == '/';
         free(rr), free(ro);
         if (inside) {
-            fprintf(stderr, "rupert: error: --restart reads %s, inside the output folder %s; to continue the "
+            cli_usage("--restart reads %s, inside the output folder %s; to continue the "
                             "run in its folder, give --continue %s\n", rpath, out, out);
             return 2;
         }
     } else if (a.cont) {
         snprintf(rpath, sizeof rpath, "%s/run.h5", out);
         if (access(rpath, R_OK) != 0) {
-            fprintf(stderr, "rupert: error: --continue %s: cannot read %s: %s\n", out, rpath, strerror(errno));
+            err_t re = {0};
+            err_set(&re, ERR_RESTART, "--continue %s: cannot read %s: %s", out, rpath, strerror(errno));
+            cli_print_error(&re);
             return 2;
         }
         if (restart_last(rpath, &rstep, &e)) {
@@ -642,7 +646,7 @@ int cmd_run(int argc, char **argv)
         render_error re = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
         if (render_backend_parse(gl[0] ? gl : "osmesa", &c.backend, &re) != RENDER_OK) {
-            fprintf(stderr, "rupert: error: %s\n", re.msg);
+            cli_usage("%s", re.msg);
             return 2;
         }
     }

@@ -14,6 +14,31 @@
 
 bool cli_quiet;
 
+err_code cli_render_code(render_status st)
+{
+    switch (st) { /* no default: a new status does not compile until it is mapped */
+    case RENDER_OK: return ERR_OK;
+    case RENDER_NOMEM: return ERR_NOMEM;
+    case RENDER_BACKEND:
+    case RENDER_GL:
+    case RENDER_SHADER: return ERR_GL;
+    case RENDER_FONT:
+    case RENDER_IO:
+    case RENDER_PNG: return ERR_IO;
+    case RENDER_VIDEO: return ERR_VIDEO;
+    case RENDER_ARG:
+    case RENDER_THREAD:
+    case RENDER_STATUS_COUNT: return ERR_INTERNAL;
+    }
+    return ERR_INTERNAL;
+}
+
+err_code cli_render_err(err_t *e, const render_error *re, const char *what)
+{
+    err_code c = cli_render_code(re->code);
+    return err_set(e, c == ERR_OK ? ERR_INTERNAL : c, "%s%s%s", what ? what : "", what ? ": " : "", re->msg);
+}
+
 void cli_log(const char *fmt, ...)
 {
     if (cli_quiet)
@@ -54,6 +79,16 @@ void cli_print_error(const err_t *e)
     const char *h = hint(e->code);
     if (h)
         fprintf(stderr, "rupert: hint: %s\n", h);
+}
+
+void cli_usage(const char *fmt, ...)
+{
+    err_t e = {.code = ERR_CLI};
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e.msg, sizeof e.msg, fmt, ap);
+    va_end(ap);
+    cli_print_error(&e);
 }
 
 bool cli_parse_list(const char *s, double *v, int n)
