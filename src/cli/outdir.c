@@ -1,6 +1,7 @@
 /* outdir.c: the output folder's manifest, --force that removes only what it lists, and the
  * folder's lock.  Every walk goes through folder descriptors opened with O_NOFOLLOW, so no
  * symbolic link inside the folder is ever followed, read or removed through. */
+#define _GNU_SOURCE /* fallocate */
 #include "outdir.h"
 
 #include <dirent.h>
@@ -17,6 +18,7 @@
 #include "clock.h"
 
 #define MANIFEST_TMP ".rupert-manifest.tmp"
+#define MANIFEST_RESERVE (256 * 1024) /* bytes the lock file keeps for the manifest */
 
 /* --- sorted lists of relative paths ---------------------------------------------------- */
 
@@ -412,6 +414,9 @@ static err_code take_lock(outdir *d, int dfd, err_t *e)
             close(fd);
             return err_set(e, ERR_IO, "cannot write the lock file %s/%s: %s", d->path, OUTDIR_LOCK, strerror(err));
         }
+        /* Room for the manifest on a disk that fills: blocks the lock file holds beyond its
+         * size (its size stays the pid's), given back when a manifest cannot be rewritten. */
+        (void)fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, MANIFEST_RESERVE);
         d->lock_fd = fd;
         d->lock_made = fresh;
         return ERR_OK;
@@ -599,9 +604,25 @@ err_code outdir_note(outdir *d, bool now, err_t *e)
             for (size_t q = 0; q < ents.n; q++)
                 fprintf(f, "%s\n", ents.v[q]);
             bool ok = !ferror(f);
+            errno = 0;
             ok = fclose(f) == 0 && ok;
-            if (!ok || renameat(dfd, MANIFEST_TMP, dfd, OUTDIR_MANIFEST) != 0)
-                rc = err_set(e, ERR_IO, "cannot write %s/%s: %s", d->path, OUTDIR_MANIFEST, strerror(errno));
+            if (!ok || renameat(dfd, MANIFEST_TMP, dfd, OUTDIR_MANIFEST) != 0) {
+                int err = errno;
+                unlinkat(dfd, MANIFEST_TMP, 0); /* never left behind: the last whole manifest stays */
+                if ((err == ENOSPC || err == EDQUOT) && d->lock_fd >= 0 && !d->reserve_spent) {
+                    /* The lock file's reserve goes to the manifest, once. */
+                    d->reserve_spent = true;
+                    (void)fallocate(d->lock_fd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, 0, MANIFEST_RESERVE);
+                    close(dfd);
+                    free_strings(ents.v, ents.n);
+                    return outdir_note(d, true, e);
+                }
+                rc = err == ENOSPC || err == EDQUOT
+                         ? err_set(e, ERR_DISK_FULL, "the disk of %s is full: its manifest %s could not be rewritten; "
+                                   "the last one written stays", d->path, OUTDIR_MANIFEST)
+                         : err_set(e, ERR_IO, "cannot write %s/%s: %s", d->path, OUTDIR_MANIFEST,
+                                   err ? strerror(err) : "a write failed");
+            }
         }
     }
     close(dfd);

@@ -44,6 +44,7 @@ typedef struct outdir {
     int nmade;
     int lock_fd;         /* the held lock, -1 when none */
     bool lock_made;      /* this process made the lock file */
+    bool reserve_spent;  /* the lock file's reserve was given to the manifest */
     bool began;          /* outdir_begin ran: the folder holds this run's files */
     char **pre;          /* entries there before this process wrote (sorted), never listed */
     size_t npre;
