@@ -1,6 +1,7 @@
 /* test_render_bonds.c: the bond-level view from lattice state (frames_set_bonds, the bridge
  * `rupert render --bonds` uses) rendered headless: known broken, breaking and intact bonds
  * land on their pixels in their colours, labels follow the failure order. */
+#include "flaw.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
@@ -146,8 +147,49 @@ static void test_backend(render_backend be)
     lattice_destroy(&lat);
 }
 
+/* The flaws are cracks from the first frame: frames_add_flaws puts exactly the flaw's bonds
+ * into the broken list, and they stay when the list is rebuilt from the lattice or grows. */
+static void flaws_in_frames(void)
+{
+    scene_t sc;
+    memset(&sc, 0, sizeof sc);
+    sc.material = material_glass();
+    sc.plate.shape = PLATE_SQUARE;
+    sc.plate.size = 2e-3;
+    sc.lattice.a = 1e-4;
+    sc.n_flaws = 1;
+    sc.flaws[0] = (scene_flaw){.x = 0, .y = 0, .length = 1e-3, .angle_deg = 0};
+    lattice_t lat;
+    err_t e = {0};
+    if (lattice_create(&lat, &sc, &e))
+        return;
+    size_t cut = flaw_cut(&lat, &sc);
+    frame_buf fb;
+    if (!t_check(frames_init(&fb, &lat, &e) == ERR_OK && frames_add_flaws(&fb, &lat, &sc, &e) == ERR_OK,
+                 "the frames take the flaws", "%s", e.msg)) {
+        lattice_destroy(&lat);
+        return;
+    }
+    size_t on_flaw = 0;
+    for (size_t k = 0; k < fb.n_broken; k++) {
+        double mx = 0.5 * (fb.broken[k].x0 + fb.broken[k].x1), my = 0.5 * (fb.broken[k].y0 + fb.broken[k].y1);
+        on_flaw += fabs(my) <= 0.5 * lat.a && fabs(mx) <= 0.5e-3 + 0.5 * lat.a;
+    }
+    t_check(cut > 10 && fb.n_flaw == cut && fb.n_broken == cut && on_flaw == cut,
+            "the first frame draws the flaw's bonds as cracks, on the flaw", "%zu cut, %zu drawn, %zu on the flaw",
+            cut, fb.n_broken, on_flaw);
+    size_t b = 3 * (size_t)lat.row_start[1] + 1; /* a bond of the second row, far from the flaw */
+    lattice_cut_bond(&lat, b, BOND_BROKEN);
+    frames_set_broken(&fb, &lat, &e);
+    t_check(fb.n_broken == cut + 1, "rebuilt from the lattice, the list keeps the flaws and adds the break",
+            "%zu, want %zu", fb.n_broken, cut + 1);
+    frames_free(&fb);
+    lattice_destroy(&lat);
+}
+
 int main(void)
 {
+    flaws_in_frames();
     scene_pin_mesa_driver();
     test_backend(RENDER_BACKEND_OSMESA);
     test_backend(RENDER_BACKEND_EGL);
