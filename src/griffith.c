@@ -15,6 +15,18 @@
 
 double griffith_F(double c_over_W) { return sqrt(1.0 / cos(M_PI * c_over_W)); }
 
+double griffith_slope(const double *c, const double *sigma, int n)
+{
+    double mx = 0, my = 0, sxy = 0, sxx = 0;
+    for (int i = 0; i < n; i++)
+        mx += log(c[i]) / n, my += log(sigma[i]) / n;
+    for (int i = 0; i < n; i++) {
+        double dx = log(c[i]) - mx;
+        sxy += dx * (log(sigma[i]) - my), sxx += dx * dx;
+    }
+    return sxx > 0 ? sxy / sxx : NAN;
+}
+
 /* Largest strain of the listed bonds with the displacement scaled by f (the patch arrays
  * hold f u1 at the nodes those bonds' strains read). */
 static double tip_strain(const lattice_t *lat, const double *u1x, const double *u1y, double f,

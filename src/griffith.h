@@ -46,6 +46,9 @@ typedef struct griffith_result {
 /* F(c/W) = sqrt(sec(pi c / W)). */
 double griffith_F(double c_over_W);
 
+/* The least-squares slope of log sigma against log c over n points (n >= 2). */
+double griffith_slope(const double *c, const double *sigma, int n);
+
 /* Runs one case; the result holds the critical stress and K. */
 err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e);
 

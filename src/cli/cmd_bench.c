@@ -1,4 +1,5 @@
-/* cmd_bench.c: `rupert bench static|step|render`: timings with medians, not tests. */
+/* cmd_bench.c: `rupert bench static|step|render|strip|griffith`: timings with medians, and the
+ * full-size Griffith table, not tests. */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -10,6 +11,7 @@
 
 #include "clock.h"
 #include "cli.h"
+#include "griffith.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "render.h"
@@ -53,8 +55,8 @@ static void print_load(void)
 }
 
 static const char help[] =
-    "usage: rupert bench static|step|render|strip [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
-    "                    [--steps N] [--size WxH] [--preset X264_PRESET]\n"
+    "usage: rupert bench static|step|render|griffith|strip [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
+    "                    [--steps N] [--size WxH] [--preset X264_PRESET] [--quick]\n"
     "\n"
     "  static  the static stage of case 2 (417,094 nodes) to relative residual 1e-10:\n"
     "          seconds, iterations, peak memory (median of --repeat runs, default 3)\n"
@@ -69,14 +71,96 @@ static const char help[] =
     "  strip   dynamic fracture in a 20 mm strip at a = 0.1 mm (46,632 nodes) under fixed grips,\n"
     "          G / G_c from 0.8 to 4: crack speed against c_r (1 - G_c / G), branching, energy\n"
     "          per unit crack (docs/validation.md); a few minutes\n"
+    "  griffith the Griffith table (docs/model.md 5a): a 40 mm square glass plate with a\n"
+    "          centre flaw, K_Ic 0.75 MPa sqrt(m), gripped top and bottom, at a = 0.2, 0.141\n"
+    "          and 0.1 mm, c/a = 10, 20, 40, 80, flaws at 0, 15 and 30 degrees to the rows:\n"
+    "          sigma_c, K / K_Ic, log-log slopes of sigma_c against c (--quick: c/a 10 and 20\n"
+    "          at a = 0.2 mm only); then c/a = 10 to 80 along the rows at a fixed c/W = 0.1\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
+
+/* The Griffith table: every case, then the slopes and the direction dependence. */
+static int bench_griffith(bool quick)
+{
+    static const double spacing[] = {2e-4, 1.41421356e-4, 1e-4}, ca[] = {10, 20, 40, 80}, angle[] = {0, 15, 30};
+    enum { NS = 3, NC = 4, NA = 3 };
+    const double W = 0.04, K_Ic = 0.75e6;
+    int ns = quick ? 1 : NS, nc = quick ? 2 : NC;
+    static griffith_result r[NA][NS][NC];
+    double t0 = clock_seconds();
+    printf("bench griffith: %g mm square glass plate, centre flaw, grips uy = +-d on top and bottom, "
+           "K_Ic %.2f MPa sqrt(m)\n", W * 1e3, K_Ic * 1e-6);
+    printf("K = sigma_c sqrt(pi c) F(c/W), F = sqrt(sec(pi c / W)) (Feddersen; Tada, Paris and Irwin 2000)\n\n");
+    printf("| angle to rows | a (mm) | W/a | c/a | c (mm) | c/W | nodes | eps_b | sigma_c (MPa) | F | K / K_Ic | "
+           "tip share | iterations | s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int q = 0; q < NA; q++)
+        for (int k = 0; k < ns; k++)
+            for (int j = 0; j < nc; j++) {
+                griffith_case g = {.W = W, .a = spacing[k], .c_over_a = ca[j], .angle_deg = angle[q],
+                                   .K_Ic = K_Ic, .tol = 1e-7};
+                err_t e = {0};
+                griffith_result *x = &r[q][k][j];
+                if (griffith_run(&g, x, &e)) {
+                    cli_print_error(&e);
+                    return 1;
+                }
+                printf("| %g | %.3g | %.0f | %g | %.3g | %.3f | %zu | %.6f | %.4f | %.4f | %.4f | %.3f | %d | %.1f |\n",
+                       angle[q], spacing[k] * 1e3, W / spacing[k], ca[j], x->c * 1e3, x->c / W, x->nodes,
+                       x->eps_b, x->sigma_c * 1e-6, x->F, x->K_ratio, x->tip_share, x->iterations, x->seconds);
+                fflush(stdout);
+            }
+    printf("\nlog-log slope of sigma_c against c (least squares; want -0.5 +- 0.05), and the largest |K/K_Ic - 1| "
+           "for c/a >= 20 (want <= 0.05):\n");
+    for (int q = 0; q < NA; q++)
+        for (int k = 0; k < ns; k++) {
+            double c[NC], sg[NC], dev = 0;
+            for (int j = 0; j < nc; j++) {
+                c[j] = r[q][k][j].c, sg[j] = r[q][k][j].sigma_c;
+                if (ca[j] >= 20)
+                    dev = fmax(dev, fabs(r[q][k][j].K_ratio - 1));
+            }
+            printf("  %2g deg, a %.3g mm: slope %.4f (c/a 10-%g)", angle[q], spacing[k] * 1e3,
+                   griffith_slope(c, sg, nc), ca[nc - 1]);
+            if (nc > 2)
+                printf(", %.4f (c/a 20-%g)", griffith_slope(c + 1, sg + 1, nc - 1), ca[nc - 1]);
+            printf("; max |K/K_Ic - 1| at c/a >= 20: %.4f %s\n", dev, dev <= 0.05 ? "(within 5%)" : "(NOT within 5%)");
+        }
+    printf("\ndirection: K at 15 and 30 degrees over K at 0 degrees, same a and c/a:\n");
+    for (int k = 0; k < ns; k++)
+        for (int j = 0; j < nc; j++)
+            printf("  a %.3g mm, c/a %2g: 15 deg %.4f, 30 deg %.4f\n", spacing[k] * 1e3, ca[j],
+                   r[1][k][j].K / r[0][k][j].K, r[2][k][j].K / r[0][k][j].K);
+    /* The same flaws at a fixed c/W = 0.1 (W = 10 c), a = 0.1 mm, along the rows: F is the
+     * same for every c, so the slope is the network's alone. */
+    griffith_result rw[NC];
+    double cw[NC], sw[NC];
+    printf("\nfixed c/W = 0.1 (W = 10 c), a = 0.1 mm, 0 degrees:\n\n| c/a | W/a | nodes | sigma_c (MPa) | F | K / K_Ic | "
+           "iterations | s |\n|---|---|---|---|---|---|---|---|\n");
+    for (int j = 0; j < nc; j++) {
+        griffith_case g = {.W = 10 * ca[j] * 1e-4, .a = 1e-4, .c_over_a = ca[j], .K_Ic = K_Ic, .tol = 1e-7};
+        err_t e = {0};
+        if (griffith_run(&g, &rw[j], &e)) {
+            cli_print_error(&e);
+            return 1;
+        }
+        cw[j] = rw[j].c, sw[j] = rw[j].sigma_c;
+        printf("| %g | %.0f | %zu | %.4f | %.4f | %.4f | %d | %.1f |\n", ca[j], g.W / g.a, rw[j].nodes,
+               rw[j].sigma_c * 1e-6, rw[j].F, rw[j].K_ratio, rw[j].iterations, rw[j].seconds);
+        fflush(stdout);
+    }
+    printf("  slope %.4f (c/a 10-%g)", griffith_slope(cw, sw, nc), ca[nc - 1]);
+    if (nc > 2)
+        printf(", %.4f (c/a 20-%g)", griffith_slope(cw + 1, sw + 1, nc - 1), ca[nc - 1]);
+    printf("\n\n%d cases, %.0f s\n", NA * ns * nc + nc, clock_seconds() - t0);
+    return 0;
+}
 
 int cmd_bench(int argc, char **argv)
 {
     const char *what = NULL, *scene = NULL, *preset = NULL;
     const char *sets[64];
     int nsets = 0, repeat = 3, steps = 200, width = 1920, height = 1080;
+    bool quick = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(help, stdout);
@@ -95,6 +179,8 @@ int cmd_bench(int argc, char **argv)
                 cli_usage("--size wants WIDTHxHEIGHT, 16 to 8192 each (e.g. 1280x720)");
                 return 2;
             }
+        } else if (!strcmp(argv[i], "--quick")) {
+            quick = true;
         } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
             steps = atoi(argv[++i]);
         } else if (argv[i][0] != '-' && !what) {
@@ -104,7 +190,8 @@ int cmd_bench(int argc, char **argv)
             return 2;
         }
     }
-    if (!what || (strcmp(what, "static") && strcmp(what, "step") && strcmp(what, "render") && strcmp(what, "strip"))) {
+    if (!what || (strcmp(what, "static") && strcmp(what, "step") && strcmp(what, "render") && strcmp(what, "strip") &&
+                  strcmp(what, "griffith"))) {
         fputs(help, stderr);
         return 2;
     }
@@ -114,6 +201,8 @@ int cmd_bench(int argc, char **argv)
         cli_usage("--repeat and --steps want positive numbers");
         return 2;
     }
+    if (!strcmp(what, "griffith"))
+        return bench_griffith(quick);
     if (!strcmp(what, "render")) {
         render_bench_options o = {.width = width, .height = height, .preset = preset};
         render_bench_result r;
