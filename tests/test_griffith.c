@@ -10,7 +10,9 @@
 #include "griffith.h"
 #include "lattice.h"
 #include "prestress.h"
+#include "run.h"
 #include "scene.h"
+#include "snap.h"
 #include "testlib.h"
 #include "toughness.h"
 
@@ -174,11 +176,67 @@ static void griffith_coarse(void)
         t_rel(rh.K, r.K, 1e-6, "the same plate in spacings at half the spacing gives the same K");
 }
 
+/* The table's arithmetic against closed forms: the log-log slope of an exact power law, and
+ * Feddersen's F = sqrt(sec(pi c / W)) at c/W = 0 and 1/3 (sec(pi/3) = 2). */
+static void slope_and_F(void)
+{
+    double c[4] = {1e-3, 2e-3, 4e-3, 8e-3}, sg[4];
+    for (int i = 0; i < 4; i++)
+        sg[i] = 3e6 * pow(c[i], -0.5);
+    t_close(griffith_slope(c, sg, 4), -0.5, 1e-12, "the slope of sigma = A c^-1/2 is -1/2");
+    for (int i = 0; i < 4; i++)
+        sg[i] = 2.0 * pow(c[i], -0.3);
+    t_close(griffith_slope(c, sg, 4), -0.3, 1e-12, "the slope of sigma = A c^-0.3 is -0.3");
+    t_close(griffith_F(0), 1.0, 1e-15, "F(0) = 1");
+    t_close(griffith_F(1.0 / 3), sqrt(2.0), 1e-12, "F(1/3) = sqrt 2");
+}
+
+/* A run with a flaw: the flaw's bonds are removed before the static stage, so they are no
+ * breaks. The run breaks bonds, its break log holds exactly the broken bonds, and none of
+ * them is a flaw's. */
+static void flaws_not_in_break_log(void)
+{
+    scene_t s;
+    err_t e = {0};
+    const char *sets[] = {"dynamics.t_end=0.3", "output.static_h5=false"};
+    if (!t_check(scene_load(&s, t_src("scenes/verify/coarse-case2.yaml"), sets, 2, &e) == ERR_OK,
+                 "coarse case 2 loads", "%s", e.msg))
+        return;
+    s.n_flaws = 1;
+    s.flaws[0] = (scene_flaw){.x = 0.006, .y = 0.004, .length = 0.008, .angle_deg = 20};
+    lattice_t lat;
+    if (lattice_create(&lat, &s, &e))
+        return;
+    size_t cut = flaw_cut(&lat, &s);
+    const char *dir = t_tmpdir("flawlog");
+    run_result r;
+    run_opts o = {.out_dir = dir};
+    err_code rc = run_scene(&s, &o, &r, &e);
+    char p[512];
+    snprintf(p, sizeof p, "%s/run.h5", dir);
+    break_rec *b = NULL;
+    size_t nb = 0, flawed = 0;
+    if (t_check(rc == ERR_OK && snap_read_breaks(p, &b, &nb, &e) == ERR_OK, "the flawed run and its break log",
+                "%s", e.msg)) {
+        for (size_t q = 0; q < nb; q++)
+            flawed += flaw_bond(&lat, &s, (size_t)b[q].bond);
+        t_check(cut > 10 && r.broken > 0 && nb == (size_t)r.broken, "the flaw cuts bonds, the run breaks others, "
+                "and the break log holds the broken bonds", "%zu cut, %lld broken, %zu logged", cut,
+                (long long)r.broken, nb);
+        t_check(flawed == 0, "the break log lists none of the flaw's bonds", "%zu of %zu", flawed, nb);
+    }
+    free(b);
+    run_result_free(&r);
+    lattice_destroy(&lat);
+}
+
 int main(int argc, char **argv)
 {
     static const t_case cases[] = {{"flaw_errors", flaw_errors},
                                    {"flaw_cut_counts", flaw_cut_counts},
                                    {"grips_and_tractions", grips_and_tractions},
-                                   {"griffith_coarse", griffith_coarse}};
-    return t_main(argc, argv, cases, 4);
+                                   {"griffith_coarse", griffith_coarse},
+                                   {"flaws_not_in_break_log", flaws_not_in_break_log},
+                                   {"slope_and_F", slope_and_F}};
+    return t_main(argc, argv, cases, 6);
 }
