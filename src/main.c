@@ -21,7 +21,7 @@ static const char help[] =
     "  analyze RUN...  fragments, crack chains, crack speeds, N_c(r), figure panels\n"
     "  render RUN      frames, movie and figure panels again from a run's snapshots\n"
     "  bench WHAT      time the static solve (static), the time step (step), the\n"
-    "                  renderer (render)\n"
+    "                  renderer (render); the Griffith table (griffith)\n"
     "  sweep SCENE     run a scene over a grid of values; accuracy and cost of each run\n"
     "  paper           the study's six cases: every figure panel, movies, summary table\n"
     "\n"
