@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "derive.h"
+#include "xdmf.h"
 
 /* ---- loading ---------------------------------------------------------------------------- */
 
@@ -424,7 +425,9 @@ static bool table_init(analysis_table *t, const char *name, size_t nrow, int nco
 
 #define ROW(t, r) (&(t)->v[(size_t)(r) * (size_t)(t)->ncol])
 
-static err_code table_write(const analysis_table *t, const char *dir, snap_file *h5, err_t *e)
+/* Writes the table as CSV and, when h5, as datasets; a table of positions also gets their
+ * [n, 2] view xy_mm, and *xy_rows grows to its row count. */
+static err_code table_write(const analysis_table *t, const char *dir, snap_file *h5, size_t *xy_rows, err_t *e)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/%s.csv", dir, t->name);
@@ -454,6 +457,23 @@ static err_code table_write(const analysis_table *t, const char *dir, snap_file 
         rc = snap_write(h5, ds, SNAP_F64, col, t->nrow, false, e);
     }
     free(col);
+    /* a table of positions gets their [n, 2] view, xy_mm, the points analysis.xmf draws */
+    static const char *const pos[2][2] = {{"x_mm", "y_mm"}, {"cx_mm", "cy_mm"}};
+    for (int p = 0; p < 2 && !rc && t->nrow; p++) {
+        bool hx = false, hy = false;
+        for (int c = 0; c < t->ncol; c++)
+            hx |= !strcmp(t->col[c], pos[p][0]), hy |= !strcmp(t->col[c], pos[p][1]);
+        if (hx && hy) {
+            char ds[256], xs[256], ys[256];
+            snprintf(ds, sizeof ds, "%s/xy_mm", t->name);
+            snprintf(xs, sizeof xs, "/%s/%s", t->name, pos[p][0]);
+            snprintf(ys, sizeof ys, "/%s/%s", t->name, pos[p][1]);
+            rc = snap_write_xy_view(h5, ds, xs, ys, t->nrow, e);
+            if (t->nrow > *xy_rows)
+                *xy_rows = t->nrow;
+            break;
+        }
+    }
     return rc;
 }
 
@@ -476,7 +496,7 @@ static err_code ensure_dir(const char *path, err_t *e)
 /* Builds and writes one table; the filler writes row r. */
 typedef void (*row_fn)(const void *ctx, size_t r, double *row);
 
-static err_code emit(const char *dir, snap_file *h5, const char *name, size_t nrow, int ncol,
+static err_code emit(const char *dir, snap_file *h5, size_t *xy_rows, const char *name, size_t nrow, int ncol,
                      const char *const *cols, row_fn fn, const void *ctx, err_t *e)
 {
     analysis_table t;
@@ -484,7 +504,7 @@ static err_code emit(const char *dir, snap_file *h5, const char *name, size_t nr
         return err_set(e, ERR_NOMEM, "cannot allocate table %s", name);
     for (size_t r = 0; r < nrow; r++)
         fn(ctx, r, ROW(&t, r));
-    err_code rc = table_write(&t, dir, h5, e);
+    err_code rc = table_write(&t, dir, h5, xy_rows, e);
     free(t.v);
     return rc;
 }
@@ -695,13 +715,14 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
         return rc;
     ctx_t cx = {.a = a, .in = in};
     const crack_net *net = &a->net;
+    size_t xy_rows = 0; /* the most rows of a table with positions */
     double *A = NULL, *P = NULL;
     size_t *idx = NULL;
 
     {
         static const char *cols[] = {"label", "nodes", "area_mm2", "cx_mm", "cy_mm", "rmin_mm",
                                      "rmax_mm", "retained", "first_node"};
-        if ((rc = emit(out_dir, h5, "fragments", a->frag.count, 9, cols, row_fragment, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fragments", a->frag.count, 9, cols, row_fragment, &cx, e)))
             goto done;
     }
     A = malloc((a->retained + 1) * sizeof *A);
@@ -717,10 +738,10 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
     cx.y = P;
     {
         static const char *cols[] = {"A_mm2", "P", "P_fit"};
-        if ((rc = emit(out_dir, h5, "fig3_area_distribution", nd, 3, cols, row_dist, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig3_area_distribution", nd, 3, cols, row_dist, &cx, e)))
             goto done;
         static const char *ncols[] = {"A_over_Amean", "P", "P_fit"};
-        if ((rc = emit(out_dir, h5, "fig9_normalised_distribution", a->fit_ok ? nd : 0, 3, ncols,
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig9_normalised_distribution", a->fit_ok ? nd : 0, 3, ncols,
                        row_norm, &cx, e)))
             goto done;
     }
@@ -733,12 +754,12 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
                 idx[nh++] = k;
         cx.idx = idx;
         static const char *cols[] = {"tn", "fragments", "fragments_retained"};
-        if ((rc = emit(out_dir, h5, "fragments_vs_time", nh, 3, cols, row_hist, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fragments_vs_time", nh, 3, cols, row_hist, &cx, e)))
             goto done;
     }
     {
         static const char *cols[] = {"two_r_over_L", "r_mm", "Nc", "Nc_all"};
-        if ((rc = emit(out_dir, h5, "fig4_Nc", a->nr, 4, cols, row_nc, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig4_Nc", a->nr, 4, cols, row_nc, &cx, e)))
             goto done;
     }
     {
@@ -746,21 +767,21 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
                                      "K_J_per_m", "W_drive_J_per_m", "W_damp_J_per_m",
                                      "E_broken_J_per_m", "W_faces_J_per_m", "residual_J_per_m",
                                      "broken"};
-        if ((rc = emit(out_dir, h5, "fig6_energy", in->nseries, 11, cols, row_energy, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig6_energy", in->nseries, 11, cols, row_energy, &cx, e)))
             goto done;
     }
     {
         static const char *cols[] = {"chain", "parent", "attach_bond", "cluster", "primary", "arm",
                                      "bonds", "length_mm", "x0_mm", "y0_mm", "x1_mm", "y1_mm",
                                      "tn_first", "tn_last"};
-        if ((rc = emit(out_dir, h5, "crack_chains", net->nchains, 14, cols, row_chain, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "crack_chains", net->nchains, 14, cols, row_chain, &cx, e)))
             goto done;
         static const char *bcols[] = {"bond", "chain", "micro", "s_mm", "tn", "step", "x_mm", "y_mm"};
-        if ((rc = emit(out_dir, h5, "crack_bonds", net->n, 8, bcols, row_bond, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "crack_bonds", net->n, 8, bcols, row_bond, &cx, e)))
             goto done;
         static const char *mcols[] = {"micro", "chain", "attach_bond", "bonds", "length_mm",
                                       "x_mm", "y_mm", "tn_attach"};
-        if ((rc = emit(out_dir, h5, "micro_branches", net->nmicro, 8, mcols, row_micro, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "micro_branches", net->nmicro, 8, mcols, row_micro, &cx, e)))
             goto done;
         size_t nbp = 0;
         for (size_t c = 0; c < net->nchains; c++)
@@ -768,7 +789,7 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
                 idx[nbp++] = c;
         cx.idx = idx;
         static const char *pcols[] = {"chain", "parent", "bond", "x_mm", "y_mm", "tn"};
-        if ((rc = emit(out_dir, h5, "branch_points", nbp, 6, pcols, row_branch, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "branch_points", nbp, 6, pcols, row_branch, &cx, e)))
             goto done;
     }
     for (size_t k = 0; k < a->nsel; k++) {
@@ -784,7 +805,7 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
         for (int q = 0; q < 3; q++) {
             snprintf(name, sizeof name, "fig8_speed_%s_chain%ld", tr[q].what, a->sel[k]);
             cx.x = (const double *)tr[q].s;
-            if ((rc = emit(out_dir, h5, name, tr[q].n, 3, cols, row_speed, &cx, e)))
+            if ((rc = emit(out_dir, h5, &xy_rows, name, tr[q].n, 3, cols, row_speed, &cx, e)))
                 goto done;
         }
     }
@@ -803,7 +824,7 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
         cx.idx = ti;
         static const char *cols[] = {"track", "parent", "tn", "v_over_cr", "u_over_cr", "window_tn",
                                      "length_mm"};
-        rc = emit(out_dir, h5, "crack_speed_traces", nt, 7, cols, row_trace, &cx, e);
+        rc = emit(out_dir, h5, &xy_rows, "crack_speed_traces", nt, 7, cols, row_trace, &cx, e);
         free(ti);
         if (rc)
             goto done;
@@ -822,16 +843,27 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
         }
         cx.idx = idx;
         static const char *cols[] = {"bond", "on_micro_branch", "micro", "x_mm", "y_mm", "s_mm", "tn"};
-        if ((rc = emit(out_dir, h5, "fig7_crack_path", np, 7, cols, row_path, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig7_crack_path", np, 7, cols, row_path, &cx, e)))
             goto done;
         static const char *scols[] = {"label", "bond", "tn", "step", "x_mm", "y_mm", "s_mm",
                                       "on_chain", "out_of_order"};
-        if ((rc = emit(out_dir, h5, "fig7_sequence", a->nseq, 9, scols, row_seq, &cx, e)))
+        if ((rc = emit(out_dir, h5, &xy_rows, "fig7_sequence", a->nseq, 9, scols, row_seq, &cx, e)))
             goto done;
     }
     rc = snap_attr_f64(h5, "t_analysed", a->tn, e);
     if (!rc)
         rc = snap_attr_f64(h5, "A_min_m2", a->A_min, e);
+    if (!rc && xy_rows) { /* 0 .. n - 1: analysis.xmf's Polyvertex cells take their first n */
+        int32_t *rows = malloc(xy_rows * sizeof *rows);
+        if (!rows) {
+            rc = err_set(e, ERR_NOMEM, "cannot allocate /rows of %zu", xy_rows);
+            goto done;
+        }
+        for (size_t k = 0; k < xy_rows; k++)
+            rows[k] = (int32_t)k;
+        rc = snap_write(h5, "rows", SNAP_I32, rows, xy_rows, false, e);
+        free(rows);
+    }
 done:
     {
         err_t e2;
@@ -842,6 +874,8 @@ done:
     free(A);
     free(P);
     free(idx);
+    if (!rc) /* analysis.xmf, through which ParaView opens analysis.h5 */
+        rc = xdmf_write_beside(h5path, e);
     if (rc || !summary_dir)
         return rc;
     json_buf j;

@@ -585,17 +585,18 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
     return rc;
 }
 
-/* /lattice/xy: the positions as one [n, 2] array, which the Xdmf3 readers of ParaView need
- * for a point geometry (they crash on XDMF's two-array X_Y form).  A virtual dataset over
- * /lattice/x and /lattice/y of the same file: no byte is stored twice. */
-static err_code write_xy_view(snap_file *f, size_t n, err_t *e)
+/* An [n, 2] virtual dataset at path over the 1-D datasets xsrc and ysrc of the same file
+ * (snap.h).  The units come from path's name, as for every dataset. */
+err_code snap_write_xy_view(snap_file *f, const char *path, const char *xsrc, const char *ysrc, size_t n,
+                            err_t *e)
 {
     if (n == 0)
         return ERR_OK;
+    h5_quiet();
     hsize_t dims[2] = {(hsize_t)n, 2}, sdims[1] = {(hsize_t)n};
     hid_t vsp = H5Screate_simple(2, dims, NULL), ssp = H5Screate_simple(1, sdims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    const char *src[2] = {"/lattice/x", "/lattice/y"};
+    const char *src[2] = {xsrc, ysrc};
     for (int c = 0; c < 2; c++) {
         hsize_t start[2] = {0, (hsize_t)c}, count[2] = {(hsize_t)n, 1};
         H5Sselect_hyperslab(vsp, H5S_SELECT_SET, start, NULL, count, NULL);
@@ -603,12 +604,12 @@ static err_code write_xy_view(snap_file *f, size_t n, err_t *e)
     }
     H5Sselect_all(vsp);
     err_code rc = ERR_OK;
-    hid_t d = H5Dcreate2(f->fid, "lattice/xy", H5T_IEEE_F64LE, vsp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(f->fid, path, H5T_IEEE_F64LE, vsp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     if (d < 0) {
-        rc = h5_fail(e, ERR_HDF5, "%s: cannot create the virtual dataset /lattice/xy", f->path);
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot create the virtual dataset /%s", f->path, path);
     } else {
-        const char *u = snap_unit("xy");
-        rc = obj_attr_strs(f, d, "lattice/xy", "units", &u, 1, e);
+        const char *u = snap_unit(path);
+        rc = obj_attr_strs(f, d, path, "units", &u, 1, e);
         H5Dclose(d);
     }
     H5Pclose(dcpl);
@@ -649,7 +650,7 @@ err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
         (rc = snap_write(f, "lattice/bond_j", SNAP_I64, bj, 3 * n, true, e)) ||
         (rc = snap_write(f, "lattice/bond_state0", SNAP_U8, lat->bond, 3 * n, true, e)) ||
         (rc = snap_write(f, "lattice/node_id", SNAP_I64, id, n, true, e)) ||
-        (rc = write_xy_view(f, n, e)) ||
+        (rc = snap_write_xy_view(f, "lattice/xy", "/lattice/x", "/lattice/y", n, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "a", lat->a, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "size", lat->size, e)) ||
         (rc = snap_group_attr_f64(f, "lattice", "angle", lat->angle * 180.0 / M_PI, e)) ||

@@ -109,6 +109,12 @@ err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, 
  * true; otherwise stored contiguous for speed. */
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
                     bool compress, err_t *e);
+/* An [n, 2] view at path ("lattice/xy") over the 1-D float64 datasets xsrc and ysrc of the
+ * same file ("/lattice/x", "/lattice/y"), as a virtual dataset (no byte stored twice): the
+ * point geometry ParaView's Xdmf3 readers need (they crash on XDMF's two-array X_Y form).
+ * Needs HDF5 1.10 to read. */
+err_code snap_write_xy_view(snap_file *f, const char *path, const char *xsrc, const char *ysrc, size_t n,
+                            err_t *e);
 /* The lattice: /lattice/x, y (plate frame), the view xy, node_id, bond_i, bond_j, bond_state0, and attributes
  * a, size, angle, shape, nodes, bonds. */
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e);

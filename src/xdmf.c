@@ -1,4 +1,4 @@
-/* xdmf.c: XDMF 2 sidecars for static.h5 and run.h5 (docs/output.md, "ParaView"). */
+/* xdmf.c: XDMF 2 sidecars for static.h5, run.h5 and analysis.h5 (docs/output.md, "ParaView"). */
 #include "xdmf.h"
 
 #include <stdio.h>
@@ -95,10 +95,92 @@ static err_code grid(FILE *o, const char *h5path, const char *ref, const char *g
     return ERR_OK;
 }
 
+/* analysis.h5: a grid per table with positions (its [n, 2] view xy_mm), the table's
+ * columns as nodal scalars, a Polyvertex cell per row (the first n of /rows). */
+static err_code analysis_grids(const char *h5path, const char *xmf_path, const snap_entry *root, size_t nr,
+                               err_t *e)
+{
+    FILE *o = outfile_open(xmf_path, e);
+    if (!o)
+        return ERR_IO;
+    const char *ref = h5_ref(h5path, xmf_path);
+    fprintf(o, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+               "<Xdmf Version=\"2.0\">\n  <Domain>\n");
+    size_t nrows = 0;
+    for (size_t g = 0; g < nr; g++)
+        if (!root[g].group && !strcmp(root[g].name, "rows") && root[g].rank == 1)
+            nrows = root[g].len;
+    err_code rc = ERR_OK;
+    for (size_t g = 0; g < nr && !rc; g++) {
+        if (!root[g].group)
+            continue;
+        snap_entry *v;
+        size_t nv;
+        if ((rc = snap_group_list(h5path, root[g].name, &v, &nv, e)))
+            break;
+        size_t n = 0;
+        for (size_t k = 0; k < nv; k++)
+            if (!strcmp(v[k].name, "xy_mm") && v[k].rank == 2 && v[k].cols == 2)
+                n = v[k].len;
+        if (n && n <= nrows) {
+            char dims[64], dset[600];
+            fprintf(o, "    <Grid Name=\"");
+            xml_text(o, root[g].name);
+            fprintf(o, "\" GridType=\"Uniform\">\n");
+            /* the cells: the first n of /rows (0, 1, ..); the Xdmf3 readers make no cells
+             * of a Polyvertex topology without them */
+            fprintf(o, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" NodesPerElement=\"1\">\n"
+                       "        <DataItem ItemType=\"HyperSlab\" Dimensions=\"%zu\" Type=\"HyperSlab\">\n"
+                       "          <DataItem Dimensions=\"3 1\" Format=\"XML\">0 1 %zu</DataItem>\n  ", n, n, n);
+            snprintf(dims, sizeof dims, "%zu", nrows);
+            item(o, ref, "rows", dims, SNAP_I32);
+            fprintf(o, "        </DataItem>\n      </Topology>\n");
+            fprintf(o, "      <Geometry GeometryType=\"XY\">\n");
+            snprintf(dims, sizeof dims, "%zu 2", n);
+            snprintf(dset, sizeof dset, "%s/xy_mm", root[g].name);
+            item(o, ref, dset, dims, SNAP_F64);
+            fprintf(o, "      </Geometry>\n");
+            snprintf(dims, sizeof dims, "%zu", n);
+            const char *nt;
+            int prec;
+            for (size_t k = 0; k < nv; k++) {
+                if (v[k].group || v[k].rank != 1 || v[k].len != n || !xdmf_type(v[k].type, &nt, &prec))
+                    continue;
+                snprintf(dset, sizeof dset, "%s/%s", root[g].name, v[k].name);
+                fprintf(o, "      <Attribute Name=\"");
+                xml_text(o, v[k].name);
+                fprintf(o, "\" AttributeType=\"Scalar\" Center=\"Node\">\n");
+                item(o, ref, dset, dims, v[k].type);
+                fprintf(o, "      </Attribute>\n");
+            }
+            fprintf(o, "    </Grid>\n");
+        }
+        free(v);
+    }
+    fprintf(o, "  </Domain>\n</Xdmf>\n");
+    err_t ec;
+    err_code crc = outfile_close(o, xmf_path, rc ? &ec : e);
+    return rc ? rc : crc;
+}
+
 err_code xdmf_write(const char *h5path, const char *xmf_path, err_t *e)
 {
     size_t n, nxy;
-    err_code rc = snap_dataset_length(h5path, "lattice/node_id", &n, e);
+    snap_entry *root0;
+    size_t nr0;
+    err_code rc = snap_group_list(h5path, "", &root0, &nr0, e);
+    if (rc)
+        return rc;
+    bool lattice = false;
+    for (size_t k = 0; k < nr0; k++)
+        lattice |= root0[k].group && !strcmp(root0[k].name, "lattice");
+    if (!lattice) { /* analysis.h5 */
+        rc = analysis_grids(h5path, xmf_path, root0, nr0, e);
+        free(root0);
+        return rc;
+    }
+    free(root0);
+    rc = snap_dataset_length(h5path, "lattice/node_id", &n, e);
     if (rc)
         return rc;
     snap_entry *lv;

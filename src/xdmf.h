@@ -14,8 +14,10 @@
  *   - run.h5: one grid per snapshot in a temporal collection (time value tn, 2 t c_r / L),
  *     with every node-length dataset of the snapshot group as a nodal attribute (the bond
  *     arrays, of length 3n, and the restart state in state/ are left out);
- *   - static.h5: one grid with the node-length datasets of /static.
- * The nodes sit at their reference positions, Polyvertex cells over /lattice/node_id.  The
+ *   - static.h5: one grid with the node-length datasets of /static;
+ *   - analysis.h5 (no /lattice): one grid per table that has positions (the [n, 2] view
+ *     xy_mm, in mm), its points the table's rows, every column a nodal attribute.
+ * The nodes of run.h5 and static.h5 sit at their reference positions, Polyvertex cells over /lattice/node_id.  The
  * h5 file is named relative to the xmf when both sit in one folder, so the pair can be
  * moved together. */
 err_code xdmf_write(const char *h5path, const char *xmf_path, err_t *e);
