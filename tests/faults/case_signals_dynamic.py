@@ -13,12 +13,19 @@ def ends_with_snapshot(r, out):
         return [] if len(f["snapshots"]) >= 1 else ["run.h5 holds no snapshot"]
 
 
+# A long dynamic stage (8 s on an idle machine), so that a signal 1 s in still lands in it on
+# a fast machine: a finer lattice, a slow
+# drive keeps the hole inside the plate, and the free crack-face reading keeps the energy
+# budget at round-off for all of it (under the study reading the residual passes its bound,
+# 1e-6, near 2 t c_r / L = 38: docs/energy.md).
 with s.scratch() as tmp:
     for sig in (signal.SIGINT, signal.SIGTERM):
         for delay in (0.0, 1.0):
             out = "%s/%s-%g" % (tmp, sig.name, delay)
             r = s.rupert(["run", fl.COARSE, "--out", out, "--no-cache", "--no-frames",
-                          "--set", "dynamics.t_end=200"], signal_on="dynamic", sig=sig, delay=delay)
+                          "--set", "dynamics.t_end=200", "--set", "impact.udot_r=0.5",
+                          "--set", "fracture.crack_faces=free", "--set", "lattice.a=3e-4"],
+                         signal_on="dynamic", sig=sig, delay=delay)
             s.fault("%s %.1f s into the dynamic stage" % (sig.name, delay), r, out, exit=1, interrupted=True,
                     require=("run.h5", "static.h5", "summary.json", "scene.yaml"), expect=ends_with_snapshot)
 s.done()
