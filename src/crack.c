@@ -37,16 +37,6 @@ long crack_find_bond(const crack_net *net, int64_t bond)
     return lo < net->n && net->bond[lo] == bond ? (long)lo : -1;
 }
 
-static bool node_at_hole(const lattice_t *lat, size_t i)
-{
-    for (int d = 0; d < 6; d++) {
-        long j = lattice_neighbor(lat, i, d);
-        if (j >= 0 && (lat->flag[j] & NODE_REMOVED))
-            return true;
-    }
-    return false;
-}
-
 typedef struct brk {
     int64_t bond;
     size_t rec; /* index of its first record */
@@ -219,7 +209,7 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
         lattice_bond_nodes(lat, (size_t)bk[m].bond, &i, &j);
         lattice_to_plate(lat, 0.5 * (lat->x[i] + lat->x[j]), 0.5 * (lat->y[i] + lat->y[j]),
                          &net->x[m], &net->y[m]);
-        net->at_hole[m] = node_at_hole(lat, i) || node_at_hole(lat, j);
+        net->at_hole[m] = lattice_at_hole(lat, i) || lattice_at_hole(lat, j);
         net->chain[m] = net->micro[m] = net->cluster[m] = -1;
         net->s[m] = 0.0;
     }

@@ -185,6 +185,16 @@ long lattice_neighbor(const lattice_t *lat, size_t i, int d)
     return (long)lat->row_start[kk] + (cc - lat->row_c0[kk]);
 }
 
+bool lattice_at_hole(const lattice_t *lat, size_t i)
+{
+    for (int d = 0; d < 6; d++) {
+        long j = lattice_neighbor(lat, i, d);
+        if (j >= 0 && (lat->flag[j] & NODE_REMOVED))
+            return true;
+    }
+    return false;
+}
+
 long lattice_bond_id(const lattice_t *lat, size_t i, int d)
 {
     if (d < 3)

@@ -71,6 +71,8 @@ size_t lattice_count_nodes(const scene_t *s);
 
 /* Neighbour of node i in direction d, or -1 where there is no bond slot (outside the plate). */
 long lattice_neighbor(const lattice_t *lat, size_t i, int d);
+/* Whether node i borders the hole: a neighbour slot holds a removed node. */
+bool lattice_at_hole(const lattice_t *lat, size_t i);
 /* Bond id of node i's bond in direction d (3 i + d or 3 j + d - 3), -1 where none. */
 long lattice_bond_id(const lattice_t *lat, size_t i, int d);
 /* The two end nodes of bond b. */

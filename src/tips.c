@@ -110,16 +110,6 @@ double tips_window(const tips_t *t)
     return 2.0 * t->half * t->dt;
 }
 
-static bool node_at_hole(const lattice_t *lat, size_t i)
-{
-    for (int d = 0; d < 6; d++) {
-        long j = lattice_neighbor(lat, i, d);
-        if (j >= 0 && (lat->flag[j] & NODE_REMOVED))
-            return true;
-    }
-    return false;
-}
-
 /* The bonds sharing a lattice triangle with bond b (i -> j in direction k): the bonds of i
  * in directions k +- 1 and of j in directions k + 2, k + 4; -1 where none. */
 static void triangle_bonds(const lattice_t *lat, int64_t b, long out[4])
@@ -314,7 +304,7 @@ static err_code take_step(tips_t *t, const lattice_t *lat, const break_rec *br, 
             break;
         const break_rec *r = &br[t->batch[0]];
         size_t i = (size_t)r->i, j = (size_t)r->j;
-        bool hole = node_at_hole(lat, i) || node_at_hole(lat, j);
+        bool hole = lattice_at_hole(lat, i) || lattice_at_hole(lat, j);
         err_code rc = new_track(t, r, -1, hole, e);
         if (rc)
             return rc;
