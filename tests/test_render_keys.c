@@ -24,22 +24,10 @@ static const char *tmp;
 #define W 1280
 #define H 720
 
-static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int sh(const char *fmt, ...)
-{
-    char cmd[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-}
-
 /* Coarse case 2 into tmp/NAME, 1280 x 720 frames, no movie, with extra --set options. */
 static bool run_case(const char *name, const char *sets)
 {
-    int st = sh("%s run %s --out %s/%s --set render.width=%d --set render.height=%d --set render.mp4=false %s "
+    int st = t_sh("%s run %s --out %s/%s --set render.width=%d --set render.height=%d --set render.mp4=false %s "
                 "--quiet >%s/%s.log 2>&1",
                 rupert, t_src("scenes/verify/coarse-case2.yaml"), tmp, name, W, H, sets, tmp, name);
     return t_check(st == 0, "a coarse case 2 runs", "%s: exit %d (%s/%s.log)", name, st, tmp, name);
@@ -147,7 +135,7 @@ static void field(void)
                 "summary.json's render.range names the field shown, its unit, and its own range",
                 "%s: field %s, unit %s, [%g, %g]", f[k].field, got, unit, vmin, vmax);
         free(js);
-        int st = sh("%s render %s/%s --field %s --size %dx%d --quiet >%s/%s-render.log 2>&1", rupert, tmp, name,
+        int st = t_sh("%s render %s/%s --field %s --size %dx%d --quiet >%s/%s-render.log 2>&1", rupert, tmp, name,
                     f[k].field, w, H, tmp, name);
         if (!t_check(st == 0, "rupert render draws the same field from the snapshots", "exit %d", st))
             continue;
@@ -270,7 +258,7 @@ static void magnify(void)
     lattice_destroy(&lat);
     /* rupert render draws the snapshots on the same displaced lattice */
     int w = W - strip_width(W, H);
-    int st = sh("%s render %s/mag --size %dx%d --quiet >%s/mag-render.log 2>&1", rupert, tmp, w, H, tmp);
+    int st = t_sh("%s render %s/mag --size %dx%d --quiet >%s/mag-render.log 2>&1", rupert, tmp, w, H, tmp);
     if (t_check(st == 0, "rupert render draws the magnified run", "exit %d", st))
         same_as_offline("mag", 0, "mag/render/sigma_max_00000.png",
                         "the magnified frame at t = 0 is rupert render's picture of the static state");
@@ -287,7 +275,7 @@ static void bonds(void)
     if (!run_case("bonds", sets))
         return;
     int w = W - strip_width(W, H);
-    int st = sh("%s render %s/bonds --bonds --window %s --field u_mag --size %dx%d --quiet >%s/bonds-render.log 2>&1",
+    int st = t_sh("%s render %s/bonds --bonds --window %s --field u_mag --size %dx%d --quiet >%s/bonds-render.log 2>&1",
                 rupert, tmp, win, w, H, tmp);
     char off[64];
     snprintf(off, sizeof off, "bonds/render/bonds_%05d.png", last_of("bonds/render", "bonds"));
@@ -310,7 +298,7 @@ static void bonds(void)
     }
     render_image_free(&a);
     char out[4096] = "";
-    st = sh("%s check %s --set render.bonds=true >%s/nowin.log 2>&1", rupert, t_src("scenes/verify/coarse-case2.yaml"),
+    st = t_sh("%s check %s --set render.bonds=true >%s/nowin.log 2>&1", rupert, t_src("scenes/verify/coarse-case2.yaml"),
             tmp);
     char p[512];
     snprintf(p, sizeof p, "%s/nowin.log", tmp);

@@ -17,22 +17,10 @@
 static const char *rupert;
 static char tmp[] = "/tmp/rupert-range-XXXXXX";
 
-static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int sh(const char *fmt, ...)
-{
-    char cmd[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-}
-
 /* A coarse case 2 (a = 0.6 mm) into tmp/NAME with extra --set options. */
 static bool run_case(const char *name, const char *sets)
 {
-    int st = sh("%s run %s --out %s/%s --set lattice.a=6e-4 --set render.mp4=false %s --quiet "
+    int st = t_sh("%s run %s --out %s/%s --set lattice.a=6e-4 --set render.mp4=false %s --quiet "
                 ">%s/%s.log 2>&1",
                 rupert, t_src("scenes/case2.yaml"), tmp, name, sets, tmp, name);
     return t_check(st == 0, "a coarse case 2 runs", "%s: exit %d", name, st);
@@ -356,7 +344,7 @@ static void render_cmd(void)
 {
     if (!run_case("rend", "--set render.every=1000 --set render.png=false"))
         return;
-    int st = sh("%s render %s/rend --field fragment --mp4 --fps 4 --quiet >%s/rend.log 2>&1", rupert, tmp, tmp);
+    int st = t_sh("%s render %s/rend --field fragment --mp4 --fps 4 --quiet >%s/rend.log 2>&1", rupert, tmp, tmp);
     t_check(st == 0, "rupert render takes --field fragment and --fps", "exit %d", st);
     render_image img = {0};
     if (read_png("rend/render/fragment_00003.png", &img)) {
@@ -436,7 +424,7 @@ int main(int argc, char **argv)
                                    {"render", render_cmd}, {"tips", tips_layer}};
     int rc = t_main(argc - 1, argv + 1, cases, 5);
     if (rc == 0)
-        sh("rm -rf %s", tmp);
+        t_sh("rm -rf %s", tmp);
     else
         fprintf(stderr, "outputs kept in %s\n", tmp);
     return rc;

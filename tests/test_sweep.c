@@ -113,24 +113,10 @@ static bool exists(const char *path)
     return stat(path, &sb) == 0 && sb.st_size > 0;
 }
 
-static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int sh(const char *fmt, ...)
-{
-    char cmd[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    printf("$ %s\n", cmd);
-    fflush(stdout);
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-}
-
 /* A two-spacing sweep: rows, columns, relative differences, run folders, shared cache, plots. */
 static void two_spacings(void)
 {
-    int rc = sh("%s sweep %s --vary lattice.a=6e-4,8e-4 --set dynamics.t_end=0.3 --metric FRACTURE,ENERGY,"
+    int rc = t_sh("%s sweep %s --vary lattice.a=6e-4,8e-4 --set dynamics.t_end=0.3 --metric FRACTURE,ENERGY,"
                 "sigma_e_max_MPa --out sweep_two --force --quiet",
                 BIN, t_src("scenes/verify/coarse-case2.yaml"));
     t_check(rc == 0, "a sweep over two spacings exits 0", "exit %d", rc);
@@ -201,7 +187,7 @@ static void two_spacings(void)
                 exists("sweep_two/plots/rel_broken_bonds_vs_wall.png") &&
                 exists("sweep_two/plots/sigma_e_max_MPa_vs_a.png"),
             "each metric is plotted against wall time and against the varied key", "-");
-    rc = sh("%s sweep %s --vary lattice.a=6e-4,8e-4 --out sweep_two --quiet --stage static 2>/dev/null", BIN,
+    rc = t_sh("%s sweep %s --vary lattice.a=6e-4,8e-4 --out sweep_two --quiet --stage static 2>/dev/null", BIN,
             t_src("scenes/verify/coarse-case2.yaml"));
     t_check(rc == 2, "a second sweep into the same folder is refused without --force", "exit %d", rc);
     free(t.text);
@@ -213,7 +199,7 @@ static void two_spacings(void)
 static void fixed_fracture_energy(void)
 {
     const double G_c = 1100.0; /* J/m^2: eps_b 0.0025 at a = 0.8 mm, above the static 0.00205 */
-    int rc = sh("%s sweep %s --vary lattice.a=8e-4,6e-4,4e-4 --set fracture.G_c=%g --set dynamics.t_end=0.3 "
+    int rc = t_sh("%s sweep %s --vary lattice.a=8e-4,6e-4,4e-4 --set fracture.G_c=%g --set dynamics.t_end=0.3 "
                 "--metric eps_b,fragments,broken_per_mm2,crack_mm_per_mm2,primary_cracks --out sweep_gc --force --quiet",
                 BIN, t_src("scenes/verify/coarse-case2.yaml"), G_c);
     t_check(rc == 0, "a spacing sweep at fixed fracture.G_c exits 0", "exit %d", rc);
@@ -242,7 +228,7 @@ static void fixed_fracture_energy(void)
 /* Runs that fail (a value out of range, a time step beyond the Verlet limit) are rows. */
 static void failing_runs(void)
 {
-    int rc = sh("%s sweep %s --vary dynamics.dt_factor=0.45,0.99 --vary lattice.a=8e-4,-1e-3 "
+    int rc = t_sh("%s sweep %s --vary dynamics.dt_factor=0.45,0.99 --vary lattice.a=8e-4,-1e-3 "
                 "--set dynamics.t_end=0.1 --metric broken_bonds --out sweep_fail --force --quiet",
                 BIN, t_src("scenes/verify/coarse-case2.yaml"));
     t_check(rc == 0, "a sweep with failing runs finishes and exits 0", "exit %d", rc);
@@ -268,7 +254,7 @@ static void failing_runs(void)
 /* The closed-form disk error (docs/model.md §3b) falls with a; the observed order is printed. */
 static void disk_order(void)
 {
-    int rc = sh("%s sweep %s --stage static --vary lattice.a=1.2e-3,6e-4,3e-4 --metric STATIC "
+    int rc = t_sh("%s sweep %s --stage static --vary lattice.a=1.2e-3,6e-4,3e-4 --metric STATIC "
                 "--out sweep_disk --force --quiet",
                 BIN, t_src("scenes/verify/disk-quadratic.yaml"));
     t_check(rc == 0, "the disk sweep exits 0", "exit %d", rc);
@@ -316,9 +302,9 @@ static bool same_dataset(const char *d0, const char *d1, const char *dset, size_
 static void rotation(void)
 {
     const char *sc = t_src("scenes/verify/coarse-case2.yaml");
-    int rc = sh("%s run %s --stage static --set output.static_h5=true --out sweep_rot_plain --force --quiet --no-cache",
+    int rc = t_sh("%s run %s --stage static --set output.static_h5=true --out sweep_rot_plain --force --quiet --no-cache",
                 BIN, sc);
-    rc |= sh("%s sweep %s --stage static --no-cache --set output.static_h5=true --vary lattice.angle=0,60 "
+    rc |= t_sh("%s sweep %s --stage static --no-cache --set output.static_h5=true --vary lattice.angle=0,60 "
              "--metric STATIC --out sweep_rot --force --quiet",
              BIN, sc);
     t_check(rc == 0, "the plain run and the angle sweep exit 0", "%d", rc);
@@ -348,7 +334,7 @@ static void rotation(void)
 static void interrupted(void)
 {
     const char *dir = "sweep_intr";
-    sh("rm -rf %s", dir);
+    t_sh("rm -rf %s", dir);
     fflush(stdout);
     pid_t pid = fork();
     if (pid == 0) {

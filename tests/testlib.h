@@ -37,5 +37,8 @@ const char *t_src(const char *rel);
 /* Appends the source-tree file rel (e.g. "docs/scenes.md") to the text in buf (cap bytes),
  * keeping it NUL-terminated; a missing file adds nothing. */
 void t_read_src(const char *rel, char *buf, size_t cap);
+/* Runs a shell command (printed first, after "$ "): its exit status, 128 when a signal
+ * ended it. */
+int t_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 #endif
