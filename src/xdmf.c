@@ -56,28 +56,11 @@ static void item(FILE *o, const char *ref, const char *dset, const char *dims, s
     fprintf(o, ":/%s</DataItem>\n", dset);
 }
 
-/* One grid: the nodes as Polyvertex cells at their reference positions, with the
- * node-length datasets of group as nodal scalars (subgroups are not followed). */
-static err_code grid(FILE *o, const char *h5path, const char *ref, const char *gname,
-                     const char *group, size_t n, const snap_info *time, err_t *e)
+/* The datasets of group (entries v) n long, one number a row, as scalars on the grid's points. */
+static void scalars(FILE *o, const char *ref, const char *group, const snap_entry *v, size_t nv, size_t n,
+                    const char *dims)
 {
-    snap_entry *v;
-    size_t nv;
-    err_code rc = snap_group_list(h5path, group, &v, &nv, e);
-    if (rc)
-        return rc;
-    char dims[64], dset[600];
-    fprintf(o, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n", gname);
-    if (time)
-        fprintf(o, "      <Time Value=\"%.17g\"/>\n", time->tn);
-    fprintf(o, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" NodesPerElement=\"1\">\n", n);
-    snprintf(dims, sizeof dims, "%zu", n);
-    item(o, ref, "lattice/node_id", dims, SNAP_I64);
-    fprintf(o, "      </Topology>\n      <Geometry GeometryType=\"XY\">\n");
-    snprintf(dims, sizeof dims, "%zu 2", n);
-    item(o, ref, "lattice/xy", dims, SNAP_F64);
-    fprintf(o, "      </Geometry>\n");
-    snprintf(dims, sizeof dims, "%zu", n);
+    char dset[600];
     const char *nt;
     int prec;
     for (size_t k = 0; k < nv; k++) {
@@ -90,6 +73,31 @@ static err_code grid(FILE *o, const char *h5path, const char *ref, const char *g
         item(o, ref, dset, dims, v[k].type);
         fprintf(o, "      </Attribute>\n");
     }
+}
+
+/* One grid: the nodes as Polyvertex cells at their reference positions, with the
+ * node-length datasets of group as nodal scalars (subgroups are not followed). */
+static err_code grid(FILE *o, const char *h5path, const char *ref, const char *gname,
+                     const char *group, size_t n, const snap_info *time, err_t *e)
+{
+    snap_entry *v;
+    size_t nv;
+    err_code rc = snap_group_list(h5path, group, &v, &nv, e);
+    if (rc)
+        return rc;
+    char dims[64];
+    fprintf(o, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n", gname);
+    if (time)
+        fprintf(o, "      <Time Value=\"%.17g\"/>\n", time->tn);
+    fprintf(o, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" NodesPerElement=\"1\">\n", n);
+    snprintf(dims, sizeof dims, "%zu", n);
+    item(o, ref, "lattice/node_id", dims, SNAP_I64);
+    fprintf(o, "      </Topology>\n      <Geometry GeometryType=\"XY\">\n");
+    snprintf(dims, sizeof dims, "%zu 2", n);
+    item(o, ref, "lattice/xy", dims, SNAP_F64);
+    fprintf(o, "      </Geometry>\n");
+    snprintf(dims, sizeof dims, "%zu", n);
+    scalars(o, ref, group, v, nv, n, dims);
     fprintf(o, "    </Grid>\n");
     free(v);
     return ERR_OK;
@@ -141,18 +149,7 @@ static err_code analysis_grids(const char *h5path, const char *xmf_path, const s
             item(o, ref, dset, dims, SNAP_F64);
             fprintf(o, "      </Geometry>\n");
             snprintf(dims, sizeof dims, "%zu", n);
-            const char *nt;
-            int prec;
-            for (size_t k = 0; k < nv; k++) {
-                if (v[k].group || v[k].rank != 1 || v[k].len != n || !xdmf_type(v[k].type, &nt, &prec))
-                    continue;
-                snprintf(dset, sizeof dset, "%s/%s", root[g].name, v[k].name);
-                fprintf(o, "      <Attribute Name=\"");
-                xml_text(o, v[k].name);
-                fprintf(o, "\" AttributeType=\"Scalar\" Center=\"Node\">\n");
-                item(o, ref, dset, dims, v[k].type);
-                fprintf(o, "      </Attribute>\n");
-            }
+            scalars(o, ref, root[g].name, v, nv, n, dims);
             fprintf(o, "    </Grid>\n");
         }
         free(v);
