@@ -11,6 +11,7 @@
 #include "derive.h"
 #include "eigen.h"
 #include "figures.h"
+#include "frames.h"
 #include "lattice.h"
 #include "outfile.h"
 #include "paper_int.h"
@@ -287,18 +288,16 @@ static err_code panel_fig5(paper *p, err_t *e)
         return e->code;
     }
     fprintf(f, "tn_asked,tn,step,broken_bonds\n");
-    int want = s->output.n_times > 0 ? s->output.n_times : 4;
-    for (int k = 0; k < want && ns > 0 && k < 8; k++) {
-        /* the snapshot cli_render_panels picks: the one nearest the listed time */
-        double target = s->output.n_times > 0 ? s->output.times[k] : si[ns - 1].tn * (k + 1) / want;
-        size_t best = 0;
-        for (size_t q = 0; q < ns; q++)
-            if (fabs(si[q].tn - target) < fabs(si[best].tn - target))
-                best = q;
+    /* the snapshots cli_render_panels picks */
+    size_t pick[FRAMES_STRIP_MAX];
+    double target[FRAMES_STRIP_MAX];
+    int want = frames_strip_pick(s, si, ns, pick, target);
+    for (int k = 0; k < want; k++) {
+        size_t best = pick[k];
         size_t broken = 0;
         for (size_t q = 0; q < in->nbreaks; q++)
             broken += in->breaks[q].step < si[best].step;
-        fprintf(f, "%.6g,%.6f,%lld,%zu\n", target, si[best].tn, (long long)si[best].step, broken);
+        fprintf(f, "%.6g,%.6f,%lld,%zu\n", target[k], si[best].tn, (long long)si[best].step, broken);
     }
     free(si);
     return close_csv(p, f, name, e);

@@ -35,6 +35,8 @@ typedef struct cli_analyze_opts {
     bool plots;         /* draw the figure panels (else CSV, HDF5 and summary only) */
     bool quiet;
 } cli_analyze_opts;
+/* The defaults: the last state, plots on, no chain or window. */
+cli_analyze_opts cli_analyze_defaults(void);
 
 /* Analyses one run folder (RUN_DIR/run.h5 or RUN_DIR/static.h5): writes RUN_DIR/analysis/
  * and the "analysis" section of RUN_DIR/summary.json. */

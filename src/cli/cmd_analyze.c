@@ -92,9 +92,11 @@ err_code cli_analyze_dir(const char *run_dir, const cli_analyze_opts *o, err_t *
     return ERR_OK;
 }
 
+cli_analyze_opts cli_analyze_defaults(void) { return (cli_analyze_opts){.at = -1, .plots = true}; }
+
 int cmd_analyze(int argc, char **argv)
 {
-    cli_analyze_opts o = {.at = -1, .plots = true};
+    cli_analyze_opts o = cli_analyze_defaults();
     const char *out = NULL;
     const char **dirs = calloc((size_t)argc + 1, sizeof *dirs);
     int nd = 0;

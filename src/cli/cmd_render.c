@@ -239,18 +239,14 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
         return rc;
     }
     /* The snapshots nearest the scene's listed times, else four spread over the run. */
-    int want = c.s.output.n_times > 0 ? c.s.output.n_times : 4;
-    if (want > 8)
-        want = 8;
-    render_frame frames[8];
-    float *vals[8] = {0};
+    size_t pick[FRAMES_STRIP_MAX];
+    double target[FRAMES_STRIP_MAX];
+    int want = frames_strip_pick(&c.s, si, ns, pick, target);
+    render_frame frames[FRAMES_STRIP_MAX];
+    float *vals[FRAMES_STRIP_MAX] = {0};
     int nf = 0;
     for (int k = 0; k < want && !rc; k++) {
-        double target = c.s.output.n_times > 0 ? c.s.output.times[k] : si[ns - 1].tn * (k + 1) / want;
-        size_t best = 0;
-        for (size_t q = 0; q < ns; q++)
-            if (fabs(si[q].tn - target) < fabs(si[best].tn - target))
-                best = q;
+        size_t best = pick[k];
         render_frame f;
         if ((rc = snapshot_frame(&c, &si[best], "sigma_max", NULL, &f, e)))
             break;
@@ -457,10 +453,12 @@ int cmd_render(int argc, char **argv)
         return err_exit_status(rc);
     }
     snprintf(movie, sizeof movie, "%s/movie.mp4", odir);
-    render_stream_options so = {.render = {.width = w ? w : (c.s.render.on ? c.s.render.width : 1280),
-                                           .height = h ? h : (c.s.render.on ? c.s.render.height : 720)},
+    /* Options not given take the run's scene values, which its schema filled with the
+     * defaults where the scene gave none (also with render: false). */
+    render_stream_options so = {.render = {.width = w ? w : c.s.render.width,
+                                           .height = h ? h : c.s.render.height},
                                 .png_pattern = pat, .mp4_path = mp4 ? movie : NULL,
-                                .fps = fps ? (int)fps : c.s.render.on ? (int)lround(c.s.render.fps) : 10,
+                                .fps = fps ? (int)fps : (int)lround(c.s.render.fps),
                                 .crf = c.s.render.crf, .preset = c.s.render.preset,
                                 .queue_mb = c.s.render.queue_mb};
     render_error re = {0};

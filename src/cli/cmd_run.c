@@ -738,7 +738,8 @@ int cmd_run(int argc, char **argv)
     if (rc == ERR_OK && s.analysis.on && r.dynamic && !stop_flag) {
         progress_update("analysis", 0, 1, "fragments, cracks, speeds");
         progress_clear();
-        cli_analyze_opts ao = {.at = -1.0, .plots = s.analysis.plots, .quiet = cli_quiet};
+        cli_analyze_opts ao = cli_analyze_defaults();
+        ao.plots = s.analysis.plots, ao.quiet = cli_quiet;
         err_t ea = {0};
         if (cli_analyze_dir(out, &ao, &ea)) {
             rc = ea.code; /* printed at the end */

@@ -434,3 +434,22 @@ render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2,
         memcpy(f.window, s->render.window, sizeof f.window);
     return f;
 }
+
+int frames_strip_pick(const scene_t *s, const snap_info *si, size_t ns, size_t pick[FRAMES_STRIP_MAX],
+                      double target[FRAMES_STRIP_MAX])
+{
+    if (ns == 0)
+        return 0;
+    int want = s->output.n_times > 0 ? s->output.n_times : 4;
+    if (want > FRAMES_STRIP_MAX)
+        want = FRAMES_STRIP_MAX;
+    for (int k = 0; k < want; k++) {
+        target[k] = s->output.n_times > 0 ? s->output.times[k] : si[ns - 1].tn * (k + 1) / want;
+        size_t best = 0;
+        for (size_t q = 0; q < ns; q++)
+            if (fabs(si[q].tn - target[k]) < fabs(si[best].tn - target[k]))
+                best = q;
+        pick[k] = best;
+    }
+    return want;
+}

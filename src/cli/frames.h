@@ -119,4 +119,11 @@ err_code frames_keep_window_breaks(frame_buf *fb, const double window[4], const 
 render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2, double cl,
                           double cs, double t, double tn);
 
+/* The snapshots of fig5's strip: for each of the scene's listed times (output.snapshot_times)
+ * the index in si (ns > 0) of the nearest snapshot, else four spread over the run; at most
+ * FRAMES_STRIP_MAX.  target gets the time asked for.  Returns how many. */
+#define FRAMES_STRIP_MAX 8
+int frames_strip_pick(const scene_t *s, const snap_info *si, size_t ns, size_t pick[FRAMES_STRIP_MAX],
+                      double target[FRAMES_STRIP_MAX]);
+
 #endif
