@@ -1,4 +1,5 @@
 /* cmd_analyze.c: `rupert analyze`: fragments, crack chains, speeds and figure panels of runs. */
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,47 +105,48 @@ int cmd_analyze(int argc, char **argv)
     memset(&e, 0, sizeof e);
     if (!dirs)
         return 1;
-    for (int i = 1; i < argc; i++) {
-        const char *s = argv[i];
-        bool more = i + 1 < argc;
-        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
-            fputs(help, stdout);
-            free(dirs);
-            return 0;
-        } else if (!strcmp(s, "--at") && more) {
-            char *end;
-            o.at = strtod(argv[++i], &end);
+    static const struct option opts[] = {
+        {"help", no_argument, NULL, 'h'},        {"at", required_argument, NULL, 'a'},
+        {"chain", required_argument, NULL, 'c'}, {"window", required_argument, NULL, 'w'},
+        {"out", required_argument, NULL, 'o'},   {"no-plots", no_argument, NULL, 'P'},
+        {"quiet", no_argument, NULL, 'q'},       {NULL, 0, NULL, 0},
+    };
+    int c;
+    double v[2];
+    char *end;
+    cli_getopt_begin();
+    while ((c = getopt_long(argc, argv, ":hq", opts, NULL)) != -1) {
+        switch (c) {
+        case 'h': fputs(help, stdout); free(dirs); return 0;
+        case 'a':
+            o.at = strtod(optarg, &end);
             if (*end || !(o.at >= 0)) {
-                err_set(&e, ERR_CLI, "--at %s: expected a normalised time >= 0", argv[i]);
+                err_set(&e, ERR_CLI, "--at %s: expected a normalised time >= 0", optarg);
                 goto bad;
             }
-        } else if (!strcmp(s, "--chain") && more) {
-            double v[2];
-            if (!cli_parse_list(argv[++i], v, 2)) {
-                err_set(&e, ERR_CLI, "--chain %s: expected X,Y in m", argv[i]);
+            break;
+        case 'c':
+            if (!cli_parse_list(optarg, v, 2)) {
+                err_set(&e, ERR_CLI, "--chain %s: expected X,Y in m", optarg);
                 goto bad;
             }
             o.have_chain = true, o.chain_x = v[0], o.chain_y = v[1];
-        } else if (!strcmp(s, "--window") && more) {
-            if (!cli_parse_list(argv[++i], o.window, 4)) {
-                err_set(&e, ERR_CLI, "--window %s: expected X0,Y0,X1,Y1 in m", argv[i]);
+            break;
+        case 'w':
+            if (!cli_parse_list(optarg, o.window, 4)) {
+                err_set(&e, ERR_CLI, "--window %s: expected X0,Y0,X1,Y1 in m", optarg);
                 goto bad;
             }
             o.have_window = true;
-        } else if (!strcmp(s, "--out") && more) {
-            out = argv[++i];
-        } else if (!strcmp(s, "--no-plots")) {
-            o.plots = false;
-        } else if (!strcmp(s, "--quiet")) {
-            o.quiet = true;
-            cli_quiet = true;
-        } else if (s[0] == '-') {
-            err_set(&e, ERR_CLI, "%s: unknown option (rupert analyze --help lists them)", s);
-            goto bad;
-        } else {
-            dirs[nd++] = s;
+            break;
+        case 'o': out = optarg; break;
+        case 'P': o.plots = false; break;
+        case 'q': o.quiet = cli_quiet = true; break;
+        default: cli_option_error(argc, argv, "analyze", &e); goto bad;
         }
     }
+    for (int i = optind; i < argc; i++)
+        dirs[nd++] = argv[i];
     if (nd == 0) {
         err_set(&e, ERR_CLI, "no run folder given: rupert analyze RUN_DIR [RUN_DIR...]");
         goto bad;

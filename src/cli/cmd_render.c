@@ -1,5 +1,6 @@
 /* cmd_render.c: `rupert render`: frames, movies and still panels from a run's HDF5 files. */
 #include <dirent.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -313,59 +314,66 @@ int cmd_render(int argc, char **argv)
     bool have_window = false, mp4 = false, panels_only = false, bonds = false, force = false;
     int w = 0, h = 0;
     long fps = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *s = argv[i];
-        bool more = i + 1 < argc;
-        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
-            fputs(help, stdout);
-            return 0;
-        } else if (!strcmp(s, "--field") && more) {
-            field = argv[++i];
+    static const struct option opts[] = {
+        {"help", no_argument, NULL, 'h'},         {"field", required_argument, NULL, 'F'},
+        {"fps", required_argument, NULL, 'r'},    {"window", required_argument, NULL, 'w'},
+        {"size", required_argument, NULL, 's'},   {"out", required_argument, NULL, 'o'},
+        {"gl", required_argument, NULL, 'g'},     {"mp4", no_argument, NULL, 'm'},
+        {"bonds", no_argument, NULL, 'b'},        {"panels-only", no_argument, NULL, 'p'},
+        {"force", no_argument, NULL, 'f'},        {"quiet", no_argument, NULL, 'q'},
+        {NULL, 0, NULL, 0},
+    };
+    int opt;
+    char *end = NULL;
+    err_t ue = {0};
+    cli_getopt_begin();
+    while ((opt = getopt_long(argc, argv, ":hq", opts, NULL)) != -1) {
+        switch (opt) {
+        case 'h': fputs(help, stdout); return 0;
+        case 'F':
+            field = optarg;
             if (strcmp(field, "sigma_max") && strcmp(field, "sigma_min") && strcmp(field, "u_mag") &&
                 strcmp(field, "speed") && strcmp(field, "fragment")) {
                 cli_usage("--field takes sigma_max, sigma_min, u_mag, speed or fragment (got '%s')", field);
                 return 2;
             }
-        } else if (!strcmp(s, "--fps") && more) {
-            char *end = NULL;
-            fps = strtol(argv[++i], &end, 10);
+            break;
+        case 'r':
+            fps = strtol(optarg, &end, 10);
             if (!end || *end || fps < 1 || fps > 1000) {
-                cli_usage("--fps wants a whole number of frames per second in [1, 1000] (got '%s')", argv[i]);
+                cli_usage("--fps wants a whole number of frames per second in [1, 1000] (got '%s')", optarg);
                 return 2;
             }
-        } else if (!strcmp(s, "--window") && more) {
-            if (!cli_parse_list(argv[++i], window, 4) || !isfinite(window[0]) || !isfinite(window[1]) ||
+            break;
+        case 'w':
+            if (!cli_parse_list(optarg, window, 4) || !isfinite(window[0]) || !isfinite(window[1]) ||
                 !isfinite(window[2]) || !isfinite(window[3]) || !(window[2] > window[0]) || !(window[3] > window[1])) {
-                cli_usage("--window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')", argv[i]);
+                cli_usage("--window wants X0,Y0,X1,Y1 in m with X1 > X0, Y1 > Y0 (got '%s')", optarg);
                 return 2;
             }
             have_window = true;
-        } else if (!strcmp(s, "--size") && more) {
-            if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w % 2 || h % 2) {
-                cli_usage("--size wants WxH with even sides >= 16 (got '%s')", argv[i]);
+            break;
+        case 's':
+            if (sscanf(optarg, "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w % 2 || h % 2) {
+                cli_usage("--size wants WxH with even sides >= 16 (got '%s')", optarg);
                 return 2;
             }
-        } else if (!strcmp(s, "--out") && more) {
-            out = argv[++i];
-        } else if (!strcmp(s, "--gl") && more) {
-            gl = argv[++i];
-        } else if (!strcmp(s, "--mp4")) {
-            mp4 = true;
-        } else if (!strcmp(s, "--bonds")) {
-            bonds = true;
-        } else if (!strcmp(s, "--panels-only")) {
-            panels_only = true;
-        } else if (!strcmp(s, "--force")) {
-            force = true;
-        } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
-            cli_quiet = true;
-            progress_quiet(1);
-        } else if (s[0] != '-' && !dir) {
-            dir = s;
-        } else {
-            cli_usage("unknown option '%s' (see rupert render --help)", s);
-            return 2;
+            break;
+        case 'o': out = optarg; break;
+        case 'g': gl = optarg; break;
+        case 'm': mp4 = true; break;
+        case 'b': bonds = true; break;
+        case 'p': panels_only = true; break;
+        case 'f': force = true; break;
+        case 'q': cli_quiet = true, progress_quiet(1); break;
+        default: cli_option_error(argc, argv, "render", &ue); cli_print_error(&ue); return 2;
         }
+    }
+    if (optind < argc)
+        dir = argv[optind++];
+    if (optind < argc) {
+        cli_usage("one run folder at a time (got '%s' and '%s')", dir, argv[optind]);
+        return 2;
     }
     if (!dir) {
         fputs(help, stderr);
