@@ -1,6 +1,7 @@
 /* cmd_run.c: `rupert run` and `rupert check`. */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
+#include <getopt.h>
 #include <libgen.h>
 #include <math.h>
 #include <omp.h>
@@ -108,66 +109,52 @@ static const char check_help[] =
 static int parse_args(int argc, char **argv, run_args *a, bool is_run)
 {
     memset(a, 0, sizeof *a);
-    for (int i = 1; i < argc; i++) {
-        const char *s = argv[i];
-        bool more = i + 1 < argc;
-        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
-            fputs(is_run ? run_help : check_help, stdout);
-            return -1;
-        } else if (!strcmp(s, "--set") && more) {
-            if (a->nsets == MAX_SETS) {
-                cli_usage("at most %d --set options", MAX_SETS);
-                return 2;
-            }
-            a->sets[a->nsets++] = argv[++i];
-        } else if (!strncmp(s, "--set=", 6)) {
-            if (a->nsets == MAX_SETS) {
-                cli_usage("at most %d --set options", MAX_SETS);
-                return 2;
-            }
-            a->sets[a->nsets++] = s + 6;
-        } else if (is_run && !strcmp(s, "--out") && more) {
-            a->out = argv[++i];
-        } else if (is_run && !strcmp(s, "--threads") && more) {
-            char *end;
-            long t = strtol(argv[++i], &end, 10);
-            if (*end || t < 1 || t > 1024) {
-                cli_usage("--threads wants a whole number from 1 to 1024, got '%s'", argv[i]);
-                return 2;
-            }
-            a->threads = (int)t;
-        } else if (is_run && !strcmp(s, "--stage") && more) {
-            const char *v = argv[++i];
-            if (strcmp(v, "static") != 0) {
-                cli_usage("--stage takes 'static' (got '%s')", v);
-                return 2;
-            }
+    static const struct option run_table[] = {
+        {"help", no_argument, NULL, 'h'},          {"set", required_argument, NULL, 's'},
+        {"out", required_argument, NULL, 'o'},     {"threads", required_argument, NULL, 't'},
+        {"stage", required_argument, NULL, 'S'},   {"force", no_argument, NULL, 'f'},
+        {"no-cache", no_argument, NULL, 'C'},      {"no-frames", no_argument, NULL, 'N'},
+        {"restart", required_argument, NULL, 'r'}, {"continue", required_argument, NULL, 'c'},
+        {"gl", required_argument, NULL, 'g'},      {"quiet", no_argument, NULL, 'q'},
+        {NULL, 0, NULL, 0},
+    };
+    static const struct option check_table[] = {
+        {"help", no_argument, NULL, 'h'}, {"set", required_argument, NULL, 's'},
+        {"quiet", no_argument, NULL, 'q'}, {NULL, 0, NULL, 0},
+    };
+    const char *cmd = is_run ? "run" : "check";
+    err_t e = {0};
+    err_code rc = ERR_OK;
+    int c;
+    cli_getopt_begin();
+    while (!rc && (c = getopt_long(argc, argv, ":hq", is_run ? run_table : check_table, NULL)) != -1) {
+        switch (c) {
+        case 'h': fputs(is_run ? run_help : check_help, stdout); return -1;
+        case 's': rc = cli_add_set(a->sets, &a->nsets, MAX_SETS, optarg, &e); break;
+        case 'o': a->out = optarg; break;
+        case 't': rc = cli_parse_threads(optarg, &a->threads, &e); break;
+        case 'S':
+            if (strcmp(optarg, "static") != 0)
+                rc = err_set(&e, ERR_CLI, "--stage takes 'static' (got '%s')", optarg);
             a->static_only = true;
-        } else if (is_run && !strcmp(s, "--force")) {
-            a->force = true;
-        } else if (is_run && !strcmp(s, "--no-cache")) {
-            a->no_cache = true;
-        } else if (is_run && !strcmp(s, "--no-frames")) {
-            a->no_frames = true;
-        } else if (is_run && !strcmp(s, "--restart") && more) {
-            a->restart = argv[++i];
-        } else if (is_run && !strcmp(s, "--continue") && more) {
-            a->cont = argv[++i];
-        } else if (is_run && !strcmp(s, "--gl") && more) {
-            a->gl = argv[++i];
-        } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
-            cli_quiet = true;
-            progress_quiet(1);
-        } else if (s[0] == '-') {
-            cli_usage("unknown or incomplete option '%s' (see rupert %s --help)", s,
-                    is_run ? "run" : "check");
-            return 2;
-        } else if (!a->scene) {
-            a->scene = s;
-        } else {
-            cli_usage("one scene at a time (got '%s' and '%s')", a->scene, s);
-            return 2;
+            break;
+        case 'f': a->force = true; break;
+        case 'C': a->no_cache = true; break;
+        case 'N': a->no_frames = true; break;
+        case 'r': a->restart = optarg; break;
+        case 'c': a->cont = optarg; break;
+        case 'g': a->gl = optarg; break;
+        case 'q': cli_quiet = true, progress_quiet(1); break;
+        default: rc = cli_option_error(argc, argv, cmd, &e); break;
         }
+    }
+    if (!rc && optind < argc)
+        a->scene = argv[optind++];
+    if (!rc && optind < argc)
+        rc = err_set(&e, ERR_CLI, "one scene at a time (got '%s' and '%s')", a->scene, argv[optind]);
+    if (rc) {
+        cli_print_error(&e);
+        return 2;
     }
     if (a->cont && (a->restart || a->force || (a->out && strcmp(a->out, a->cont)))) {
         cli_usage("--continue DIR continues the run in DIR: it takes no --restart, "
