@@ -9,8 +9,11 @@ if(RUPERT_FUZZ)
   endif()
   set(RUPERT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
       -fno-omit-frame-pointer -g -O1)
+  # The scene reader is every src/scene*.c (the loader, its tree, schema, checks and writer).
+  file(GLOB RUPERT_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/scene*.c)
   add_executable(fuzz_scene ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene.c
-    ${CMAKE_SOURCE_DIR}/src/scene.c ${CMAKE_SOURCE_DIR}/src/error.c ${CMAKE_SOURCE_DIR}/src/material.c
+    ${RUPERT_SCENE_SOURCES} ${CMAKE_SOURCE_DIR}/src/derive.c ${CMAKE_SOURCE_DIR}/src/error.c
+    ${CMAKE_SOURCE_DIR}/src/material.c
     ${CMAKE_SOURCE_DIR}/src/toughness.c)
   target_include_directories(fuzz_scene PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(fuzz_scene PRIVATE ${RUPERT_FUZZ_FLAGS})
