@@ -384,6 +384,11 @@ static err_code walk_map(walk *w, const node *m, const char *prefix)
     for (const node *c = m->first; c; c = c->next) {
         char path[PATH_LEN];
         scene_join_path(path, sizeof path, prefix, c->key);
+        if (strchr(c->key, '.')) /* 'render.width:' would set a key of a section left off */
+            return err_set_at(w->e, ERR_SCENE_STRUCTURE, c->file, c->key_line, path,
+                              "'%s' holds a dot; in a scene file each level is a key of its own: "
+                              "expected '%.*s:' and under it, indented, '%s:' (dotted keys are for --set)",
+                              c->key, (int)(strchr(c->key, '.') - c->key), c->key, strchr(c->key, '.') + 1);
         err_code rc;
         int si = scene_find_section(path), ki = scene_find_key(path);
         if (si >= 0)

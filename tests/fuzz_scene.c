@@ -54,9 +54,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     scene_write_yaml(&s, f);
     fclose(f);
     scene_t r;
-    if (scene_load_text(&r, buf, len, "fuzz.yaml", NULL, 0, &e) != ERR_OK ||
-        !scene_equal(&s, &r)) {
-        fprintf(stderr, "round trip failed: %s\n%s", e.msg, buf);
+    err_code rc = scene_load_text(&r, buf, len, "fuzz.yaml", NULL, 0, &e);
+    if (rc != ERR_OK || !scene_equal(&s, &r)) {
+        fprintf(stderr, "round trip failed: %s\n%s", rc ? e.msg : "the scene read back differs", buf);
         abort();
     }
     free(buf);

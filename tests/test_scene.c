@@ -53,6 +53,7 @@ static const bad_case bad[] = {
     {"bad-name.yaml", ERR_SCENE_RANGE, "scene.name", 3, NULL},
     {"range-empty.yaml", ERR_SCENE_RANGE, "render.range", 7, NULL},
     {"eps0-too-large.yaml", ERR_SCENE_RANGE, "prestress.eps0", 7, NULL},
+    {"dotted-key.yaml", ERR_SCENE_STRUCTURE, "render.queue_mb", 6, NULL},
 };
 #define NBAD ((int)(sizeof bad / sizeof bad[0]))
 
