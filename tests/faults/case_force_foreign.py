@@ -3,7 +3,6 @@
 --force removes only what the folder's manifest (.rupert-manifest) lists, never follows a
 symbolic link, and refuses the working folder and a folder that holds the scene being run.
 Each refusal exits 2 and leaves every file as it was (compared byte for byte)."""
-import hashlib
 import os
 import shutil
 
@@ -13,26 +12,10 @@ s = fl.Suite(__file__)
 SHORT = ["--set", "dynamics.t_end=0.2", "--no-frames", "--no-cache"]
 
 
-def tree(folder):
-    """Every entry under folder: kind and content (file hash, link target)."""
-    out = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs + files:
-            p = os.path.join(root, name)
-            rel = os.path.relpath(p, folder)
-            if os.path.islink(p):
-                out[rel] = ("link", os.readlink(p))
-            elif os.path.isdir(p):
-                out[rel] = ("dir", None)
-            else:
-                with open(p, "rb") as fh:
-                    out[rel] = ("file", hashlib.sha256(fh.read()).hexdigest())
-    return out
-
 
 def unchanged(folder, before):
     def f(r, out):
-        after = tree(folder)
+        after = fl.tree(folder)
         gone = sorted(set(before) - set(after))
         changed = sorted(k for k in before if k in after and after[k] != before[k])
         added = sorted(set(after) - set(before))
@@ -78,7 +61,7 @@ with s.scratch() as tmp:
     with open(p + "/data/thesis.tex", "w") as fh:
         fh.write("x\n")
     scene_copy(p + "/scene.yaml")
-    before = tree(p)
+    before = fl.tree(p)
     r = s.rupert(["run", "scene.yaml", "--out", ".", "--force"] + SHORT, cwd=p)
     s.fault("--force --out . in a folder with .git, data/ and the scene", r, nothing, exit=2,
             expect=both(unchanged(p, before), says("working folder")))
@@ -96,7 +79,7 @@ with s.scratch() as tmp:
         fh.write("keep\n")
     with open(q + "/summary.json", "w") as fh:
         fh.write("{}\n")
-    before = tree(q)
+    before = fl.tree(q)
     r = s.rupert(["run", fl.COARSE, "--out", q, "--force"] + SHORT)
     s.fault("--force into a folder with scene.yaml, summary.json and notes, but no manifest", r, nothing,
             exit=2, expect=both(unchanged(q, before), says("OUTPUT_FOREIGN", ".rupert-manifest")))
@@ -112,7 +95,7 @@ with s.scratch() as tmp:
     # A file added to the run folder afterwards: --force refuses, and removes nothing.
     with open(run + "/notes.txt", "w") as fh:
         fh.write("mine\n")
-    before = tree(run)
+    before = fl.tree(run)
     r = s.rupert(["run", fl.COARSE, "--out", run, "--force"] + SHORT)
     s.fault("--force on a run folder that also holds a file of the user's", r, nothing, exit=2,
             expect=both(unchanged(run, before), says("notes.txt", "nothing is removed")))
@@ -124,7 +107,7 @@ with s.scratch() as tmp:
         fh.write("precious\n")
     os.remove(run + "/scene.yaml")
     os.symlink(victim, run + "/scene.yaml")
-    before = tree(run)
+    before = fl.tree(run)
     r = s.rupert(["run", fl.COARSE, "--out", run, "--force"] + SHORT)
     s.fault("--force on a run folder whose scene.yaml became a link to a file outside", r, nothing, exit=2,
             expect=both(unchanged(run, before), says("symbolic link")))
@@ -140,7 +123,7 @@ with s.scratch() as tmp:
         fh.write("a,b\n1,2\n")
     shutil.rmtree(run + "/analysis", ignore_errors=True)
     os.symlink(outside, run + "/analysis")
-    before, obefore = tree(run), tree(outside)
+    before, obefore = fl.tree(run), fl.tree(outside)
     r = s.rupert(["run", fl.COARSE, "--out", run, "--force"] + SHORT)
     s.fault("--force on a run folder whose analysis/ became a link to a folder outside", r, nothing, exit=2,
             expect=both(unchanged(run, before), unchanged(outside, obefore)))
@@ -149,7 +132,7 @@ with s.scratch() as tmp:
     # A manifest that names a path outside the folder: refused as a whole.
     with open(run + "/.rupert-manifest", "a") as fh:
         fh.write("../victim.txt\n")
-    before = tree(run)
+    before = fl.tree(run)
     r = s.rupert(["run", fl.COARSE, "--out", run, "--force"] + SHORT)
     s.fault("--force with a manifest that names ../victim.txt", r, nothing, exit=2,
             expect=both(unchanged(run, before), says("not a path inside the folder")))

@@ -3,7 +3,6 @@ bad --gl, a bad --restart, an --out too long) exits 2 and leaves its output fold
 was: a new folder is not made, an empty one stays empty, and an earlier run given --force
 is kept byte for byte.  Only the static cache may have grown (EPS_B_TOO_LOW needs the
 static stage)."""
-import hashlib
 import os
 
 import faultlib as fl
@@ -11,19 +10,6 @@ import faultlib as fl
 s = fl.Suite(__file__)
 SHORT = ["--set", "dynamics.t_end=0.2", "--no-cache"]
 
-
-def tree(folder):
-    out = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs + files:
-            p = os.path.join(root, name)
-            rel = os.path.relpath(p, folder)
-            if os.path.isdir(p):
-                out[rel] = "dir"
-            else:
-                with open(p, "rb") as fh:
-                    out[rel] = hashlib.sha256(fh.read()).hexdigest()
-    return out
 
 
 with s.scratch() as tmp:
@@ -58,11 +44,11 @@ with s.scratch() as tmp:
             else:
                 out = earlier
                 args = ["run", fl.COARSE, "--out", out, "--force"] + SHORT + extra
-            before = tree(out) if os.path.isdir(out) else None
+            before = fl.tree(out) if os.path.isdir(out) else None
             r = s.rupert(args)
 
             def expect(r, o, before=before, word=word, out=out):
-                after = tree(out) if os.path.isdir(out) else None
+                after = fl.tree(out) if os.path.isdir(out) else None
                 problems = [] if after == before else ["the folder changed: %s -> %s" % (
                     "absent" if before is None else sorted(before)[:6], "absent" if after is None else sorted(after)[:6])]
                 return problems + ([] if word in r.stderr else ["the message does not name %s" % word])

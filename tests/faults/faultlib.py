@@ -23,6 +23,7 @@ run here (Suite.skip).
 """
 import contextlib
 import csv
+import hashlib
 import json
 import os
 import re
@@ -212,6 +213,24 @@ VALIDATORS = {
     ".h5": _check_h5, ".json": _check_json, ".mp4": _check_mp4, ".png": _check_png,
     ".csv": _check_csv, ".xmf": _check_xml, ".pdf": _check_pdf, ".yaml": _check_yaml,
 }
+
+
+def tree(folder):
+    """Every entry under folder: kind and content (file hash, link target), to tell whether
+    a run left a folder as it was."""
+    out = {}
+    for root, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            p = os.path.join(root, name)
+            rel = os.path.relpath(p, folder)
+            if os.path.islink(p):
+                out[rel] = ("link", os.readlink(p))
+            elif os.path.isdir(p):
+                out[rel] = ("dir", None)
+            else:
+                with open(p, "rb") as fh:
+                    out[rel] = ("file", hashlib.sha256(fh.read()).hexdigest())
+    return out
 
 
 def validate(out):
