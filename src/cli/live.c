@@ -1,0 +1,395 @@
+/* live.c: a running scene's frames: frame data from the time loop, held until the colour
+ * range is known, into the renderer's stream. */
+#include "live.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "derive.h"
+#include "frames.h"
+#include "lattice.h"
+#include "outfile.h"
+#include "progress.h"
+#include "speed_strip.h"
+#include "summary.h"
+
+/* What one frame shows besides the run's settings: in the buffers (fb) for the current
+ * frame, or in copies of them for a frame held back until the colour range is known. */
+typedef struct held_frame {
+    float *values;              /* the field, grid layout */
+    float *ux, *uy;             /* render.magnify: the displacements, grid layout; else NULL */
+    uint32_t *frag;             /* fragment ids, grid layout; NULL: none shown */
+    render_segment *breaking;   /* this frame's breaking bonds */
+    size_t n_breaking, n_broken;
+    render_bond *bonds;         /* render.bonds: the window's bonds and their failure order */
+    size_t n_bonds;
+    render_label *labels;
+    size_t n_labels;
+    double t, tn;
+    render_strip strip;         /* the strip chart as it was at the frame's time */
+    void *strip_mem;
+    render_track *tracks;       /* and the tips' tracks (render.layers.tips) */
+    size_t n_tracks;
+} held_frame;
+
+typedef struct live_frames {
+    const scene_t *s;
+    frame_buf fb;
+    render_stream *rs;
+    double cl, cs;
+    frames_field_kind kind; /* render.field: its scale, unit and label */
+    bool fragment_field;    /* render.field fragment: relabelled every frame */
+    bool bond_view;         /* render.bonds (with render.window) */
+    int64_t labelled;       /* render.layers.fragments: the snapshot step of fb.frag (-1: none) */
+    float *node;            /* the field per node */
+    double *va, *vb, *vc, *vd; /* vectors per node: plate frame (va, vb), lattice frame (vc, vd) */
+    size_t sent_broken; /* broken bonds of the last frame submitted */
+    bool pooling;       /* render.range auto or symlog, the range not yet known */
+    render_range_sample smp;
+    held_frame *held;
+    size_t n_held, cap_held;
+    speed_strip strip;  /* the crack-tip speeds of the strip chart */
+    double cr;
+    bool failed;
+    char msg[512];
+} live_frames;
+
+static void free_held(held_frame *h)
+{
+    free(h->values), free(h->ux), free(h->uy), free(h->frag), free(h->breaking);
+    free(h->bonds), free(h->labels), free(h->strip_mem), free(h->tracks);
+}
+
+/* Submits a frame of the run's settings with what h holds. */
+static void submit(live_frames *c, const held_frame *h)
+{
+    render_frame f = frames_frame(&c->fb, c->s, c->kind.scale, c->cl, c->cs, h->t, h->tn);
+    f.field.values = h->values;
+    f.field.label = c->kind.label;
+    f.fragment_id = h->frag;
+    if (h->ux) {
+        f.ux = h->ux, f.uy = h->uy;
+        f.magnify = c->s->render.magnify;
+    }
+    f.strip = h->strip;
+    f.tracks = h->tracks, f.n_tracks = h->n_tracks, f.tracks_vmax = FRAMES_TRACKS_VMAX;
+    if (c->bond_view) { /* the bonds themselves instead of the broken-bond layer */
+        f.bonds = h->bonds, f.n_bonds = h->n_bonds;
+        f.labels = h->labels, f.n_labels = h->n_labels;
+        f.broken = f.breaking = NULL;
+        f.n_broken = f.n_breaking = 0;
+        f.fronts = false;
+    } else if (f.broken) {
+        f.breaking = h->breaking, f.n_breaking = h->n_breaking;
+        f.n_broken = h->n_broken; /* a prefix of the list, which only grows */
+    }
+    f.broken_kept = f.broken ? c->sent_broken : 0; /* the stream copies only the new bonds */
+    c->sent_broken = f.n_broken;
+    render_error re = {0};
+    if (!c->failed && render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
+        /* A renderer failure costs the movie, never the run: report it at the end. */
+        c->failed = true;
+        snprintf(c->msg, sizeof c->msg, "%s", re.msg);
+    }
+}
+
+/* The range from the pooled sample, then the held frames in order. */
+static void release_held(live_frames *c)
+{
+    if (!c->pooling)
+        return;
+    c->pooling = false;
+    frames_set_range(&c->fb, &c->smp);
+    render_range_free(&c->smp);
+    for (size_t k = 0; k < c->n_held; k++) {
+        submit(c, &c->held[k]);
+        free_held(&c->held[k]);
+    }
+    free(c->held);
+    c->held = NULL;
+    c->n_held = c->cap_held = 0;
+}
+
+/* A copy of n bytes at p (NULL when p is NULL); *ok becomes false when it cannot be made. */
+static void *dup_bytes(const void *p, size_t n, bool *ok)
+{
+    if (!p)
+        return NULL;
+    void *q = malloc(n ? n : 1);
+    if (!q)
+        *ok = false;
+    else if (n)
+        memcpy(q, p, n);
+    return q;
+}
+
+/* Keeps a copy of the current frame (now, in the buffers) and its strip chart, and adds its
+ * field to the range's sample. */
+static err_code hold(live_frames *c, const held_frame *now, err_t *e)
+{
+    render_error re = {0};
+    if (render_range_add(&c->smp, now->values, c->fb.cells, c->kind.scale, &re) != RENDER_OK)
+        return err_set(e, ERR_NOMEM, "colour range: %s", re.msg);
+    if (c->n_held == c->cap_held) {
+        size_t cap = c->cap_held ? 2 * c->cap_held : 32;
+        held_frame *p = realloc(c->held, cap * sizeof *p);
+        if (!p)
+            return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+        c->held = p, c->cap_held = cap;
+    }
+    size_t cells = c->fb.cells;
+    bool ok = true;
+    held_frame h = *now;
+    h.values = dup_bytes(now->values, cells * sizeof(float), &ok);
+    h.ux = dup_bytes(now->ux, cells * sizeof(float), &ok);
+    h.uy = dup_bytes(now->uy, cells * sizeof(float), &ok);
+    h.frag = dup_bytes(now->frag, cells * sizeof(uint32_t), &ok);
+    h.breaking = dup_bytes(now->breaking, now->n_breaking * sizeof(render_segment), &ok); /* NULL before
+                                                                                            the first break */
+    h.bonds = dup_bytes(now->bonds, now->n_bonds * sizeof(render_bond), &ok);
+    h.labels = dup_bytes(now->labels, now->n_labels * sizeof(render_label), &ok);
+    h.tracks = dup_bytes(now->tracks, now->n_tracks * sizeof(render_track), &ok);
+    const render_strip *strip = &now->strip;
+    size_t nt = (size_t)strip->ntraces, np = nt ? strip->start[nt] : 0;
+    h.strip_mem = malloc((nt + 1) * sizeof(uint32_t) + 2 * np * sizeof(float) + 3 * nt + 1);
+    if (!ok || !h.strip_mem) {
+        free_held(&h);
+        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
+    }
+    uint32_t *st = h.strip_mem;
+    float *tn = (float *)(st + nt + 1), *v = tn + np;
+    uint8_t *rgb = (uint8_t *)(v + np);
+    if (nt) {
+        memcpy(st, strip->start, (nt + 1) * sizeof *st);
+        memcpy(tn, strip->tn, np * sizeof *tn);
+        memcpy(v, strip->v, np * sizeof *v);
+        memcpy(rgb, strip->rgb, 3 * nt);
+    }
+    h.strip.start = st, h.strip.tn = tn, h.strip.v = v, h.strip.rgb = rgb;
+    c->held[c->n_held++] = h;
+    return ERR_OK;
+}
+
+/* The node arrays of the first frame, from the run's own lattice. */
+static err_code live_begin(live_frames *c, const lattice_t *lat, err_t *e)
+{
+    err_code rc = frames_init(&c->fb, lat, e);
+    if (rc)
+        return rc;
+    c->fb.magnitude = c->kind.magnitude;
+    size_t n = lat->n;
+    c->node = malloc(n * sizeof *c->node);
+    c->va = malloc(n * sizeof(double)), c->vb = malloc(n * sizeof(double));
+    c->vc = malloc(n * sizeof(double)), c->vd = malloc(n * sizeof(double));
+    if (!c->node || !c->va || !c->vb || !c->vc || !c->vd)
+        return err_set(e, ERR_NOMEM, "cannot allocate the frames' fields of %zu nodes", n);
+    return ERR_OK;
+}
+
+/* Plate-frame vectors of the nodes into c->va, c->vb: the displacement u_n, or the velocity. */
+static void plate_vectors(live_frames *c, const step_state *st, bool velocity)
+{
+    const lattice_t *lat = st->lat;
+    const double *x = st->ux, *y = st->uy;
+    if (velocity) {
+        step_velocity(st, c->vc, c->vd);
+        x = c->vc, y = c->vd;
+    }
+    for (size_t i = 0; i < lat->n; i++)
+        lattice_vec_to_plate(lat, x[i], y[i], &c->va[i], &c->vb[i]);
+}
+
+err_code live_frame(live_frames *c, const run_frame *fr, err_t *e)
+{
+    const scene_t *s = c->s;
+    const lattice_t *lat = fr->lat;
+    if (c->failed)
+        return ERR_OK;
+    /* The frame grid comes from the run's own lattice, at its first frame. */
+    err_code rc = ERR_OK;
+    if (!c->fb.values && !(rc = live_begin(c, lat, e)))
+        rc = frames_add_flaws(&c->fb, lat, s, e);
+    if (rc)
+        return rc;
+    rc = frames_add_breaks(&c->fb, lat, fr->new_breaks, fr->n_new_breaks, true, e);
+    if (rc)
+        return rc;
+    /* render.field */
+    const float *v = fr->smax;
+    if (!strcmp(s->render.field, "sigma_min")) {
+        v = fr->smin;
+    } else if (!c->kind.stress) {
+        plate_vectors(c, fr->st, c->kind.velocity);
+        frames_magnitude(c->va, c->vb, lat->n, c->node);
+        v = c->node;
+    }
+    frames_set_field(&c->fb, lat, v);
+    held_frame now = {.values = c->fb.values, .breaking = c->fb.breaking, .n_breaking = c->fb.n_breaking,
+                      .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
+    /* render.magnify: the field on the grid displaced by magnify u */
+    if (s->render.magnify > 0) {
+        plate_vectors(c, fr->st, false);
+        if ((rc = frames_set_displacement(&c->fb, lat, c->va, c->vb, e)))
+            return rc;
+        now.ux = c->fb.ux, now.uy = c->fb.uy;
+    }
+    /* fragments as the analysis labels them: the fragment field at every frame; the layer
+     * at the first frame from each snapshot on */
+    bool relabel = c->fragment_field || (s->render.fragments && fr->snapshot_step >= 0 &&
+                                         fr->snapshot_step != c->labelled);
+    if (relabel) {
+        if ((rc = frames_label_fragments(&c->fb, lat, NULL, s->analysis.min_fragment_area, NULL, e)))
+            return rc;
+        c->labelled = fr->snapshot_step;
+    }
+    if (c->fragment_field || (s->render.fragments && c->labelled >= 0))
+        now.frag = c->fb.frag;
+    /* render.bonds: every bond of the window, the window's breaks numbered */
+    if (c->bond_view) {
+        if ((rc = frames_keep_window_breaks(&c->fb, s->render.window, fr->new_breaks, fr->n_new_breaks, e)) ||
+            (rc = frames_set_bonds(&c->fb, lat, s->render.window, c->fb.wbreaks, c->fb.n_wbreaks, fr->step, e)))
+            return rc;
+        now.bonds = c->fb.bonds, now.n_bonds = c->fb.n_bonds;
+        now.labels = c->fb.labels, now.n_labels = c->fb.n_labels;
+    }
+    /* the tips follow the break log frame by frame, held or not */
+    if ((rc = speed_strip_update(&c->strip, lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
+                                 lat->size, s->dynamics.t_end, c->cs / c->cr, fr->tn, &now.strip, e)))
+        return rc;
+    if (s->render.tips) { /* render.layers.tips */
+        const render_track *tracks = NULL;
+        if ((rc = speed_strip_tracks(&c->strip, &tracks, &now.n_tracks, e)))
+            return rc;
+        now.tracks = (render_track *)tracks; /* the strip's own, copied where held */
+        now.strip.key_vmax = FRAMES_TRACKS_VMAX;
+    }
+    if (c->pooling) { /* the static state and the early frames set the movie's range */
+        if ((rc = hold(c, &now, e)))
+            return rc;
+        if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
+            release_held(c);
+        return ERR_OK;
+    }
+    submit(c, &now);
+    return ERR_OK;
+}
+
+/* Behind once the stream's queue is more than half full; until then it draws in the
+ * engine's idle gaps and at the end of the run. */
+bool live_behind(const live_frames *c)
+{
+    return !c->failed && render_stream_behind(c->rs);
+}
+
+live_frames *live_start(const scene_t *s, const char *out, render_backend backend,
+                        volatile sig_atomic_t *stop)
+{
+    live_frames *sc = calloc(1, sizeof *sc);
+    if (!sc)
+        return NULL;
+    sc->s = s;
+    sc->fragment_field = !strcmp(s->render.field, "fragment");
+    sc->bond_view = s->render.bonds_view && s->render.window_on;
+    sc->labelled = -1;
+    sc->pooling = frames_range_pooled(s) && !sc->fragment_field; /* fragment ids have no range */
+    derived_t der;
+    err_t e = {0};
+    if (derive_scene(s, &der, &e)) {
+        free(sc);
+        return NULL;
+    }
+    sc->kind = frames_field_of(s->render.field, &der, s->lattice.a);
+    sc->cl = der.mp.cl, sc->cs = der.mp.cs, sc->cr = der.mp.cr;
+    size_t len = strlen(out) + 32;
+    char *pat = malloc(len), *mp4 = malloc(len);
+    bool ok = pat && mp4;
+    if (ok) {
+        snprintf(pat, len, "%s/frames", out);
+        ok = cli_mkdirs(pat, &e) == ERR_OK;
+    }
+    if (ok) {
+        snprintf(pat, len, "%s/frames/frame_%%05d.png", out);
+        snprintf(mp4, len, "%s/movie.mp4", out);
+        render_stream_options so = {.render = {.width = s->render.width, .height = s->render.height,
+                                               .backend = backend},
+                                    .png_pattern = s->render.png ? pat : NULL,
+                                    .mp4_path = s->render.mp4 ? mp4 : NULL,
+                                    .fps = (int)lround(s->render.fps), .crf = s->render.crf,
+                                    .preset = s->render.preset, .queue_mb = s->render.queue_mb,
+                                    .stop = stop};
+        render_error re = {0};
+        if (render_stream_start(&sc->rs, &so, &re) != RENDER_OK) {
+            fprintf(stderr, "rupert: warning: no frames: the renderer did not start: %s\n", re.msg);
+            ok = false;
+        }
+    }
+    free(pat), free(mp4);
+    if (!ok) {
+        free(sc);
+        return NULL;
+    }
+    return sc;
+}
+
+void live_release(live_frames *lf)
+{
+    release_held(lf);
+}
+
+err_code live_summary(const live_frames *lf, const char *out, err_t *e)
+{
+    char *rj = frames_range_json(&lf->fb, lf->s, lf->s->render.field, lf->kind.unit);
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_raw(&j, "range", rj ? rj : "null");
+    json_obj_end(&j);
+    err_code rc = j.failed ? ERR_OK : summary_put(out, "render", j.s, e);
+    json_free(&j);
+    free(rj);
+    return rc;
+}
+
+err_code live_finish(live_frames *sc, const char *out, int64_t frame_lent, int64_t steps, err_t *e)
+{
+    /* Last: the stream's writer finishes the PNG frames during the panels and the
+     * analysis, on the core they leave idle. */
+    render_stream_stats ss = {0};
+    render_error re = {0};
+    err_code rc = ERR_OK;
+    progress_update("frames", 0, 1, "drawing and writing the queued frames");
+    progress_clear();
+    if (render_stream_finish(sc->rs, &ss, &re) != RENDER_OK || sc->failed) {
+        /* A renderer failure costs the frames, never the run; a full disk fails it. */
+        err_t ef = {0};
+        err_set(&ef, ERR_IO, "frames incomplete: %s", sc->failed ? sc->msg : re.msg);
+        if (outfile_disk_check(out, &ef) == ERR_DISK_FULL)
+            rc = ef.code, *e = ef;
+        else
+            fprintf(stderr, "rupert: warning: %s\n", ef.msg);
+    } else {
+        double n = ss.frames ? ss.frames : 1;
+        cli_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
+                "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames and "
+                "stepped on one thread fewer for %lld of %lld steps)",
+                ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
+                ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms, (long long)frame_lent, (long long)steps);
+    }
+    if (ss.dropped)
+        cli_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
+                ss.dropped, ss.frames);
+    return rc;
+}
+
+void live_free(live_frames *sc)
+{
+    if (!sc)
+        return;
+    frames_free(&sc->fb);
+    free(sc->node), free(sc->va), free(sc->vb), free(sc->vc), free(sc->vd);
+    speed_strip_free(&sc->strip);
+    free(sc);
+}
