@@ -40,11 +40,12 @@ target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgC
 add_subdirectory(scale)
 add_subdirectory(plot)
 add_subdirectory(render)
+add_subdirectory(view)
 add_subdirectory(study)
 
 file(GLOB RUPERT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(rupert src/main.c ${RUPERT_CLI_SOURCES})
-target_link_libraries(rupert PRIVATE rupert_engine rupert_study rupert_render rupert_plot)
+target_link_libraries(rupert PRIVATE rupert_study rupert_view rupert_engine rupert_render rupert_plot)
 target_compile_definitions(rupert PRIVATE RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()

@@ -477,22 +477,6 @@ static err_code table_write(const analysis_table *t, const char *dir, snap_file 
     return rc;
 }
 
-static err_code ensure_dir(const char *path, err_t *e)
-{
-    char buf[1024];
-    snprintf(buf, sizeof buf, "%s", path);
-    for (char *p = buf + 1; *p; p++)
-        if (*p == '/') {
-            *p = 0;
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return err_set(e, ERR_IO, "cannot create %s: %s", buf, strerror(errno));
-            *p = '/';
-        }
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-        return err_set(e, ERR_IO, "cannot create %s: %s", buf, strerror(errno));
-    return ERR_OK;
-}
-
 /* Builds and writes one table; the filler writes row r. */
 typedef void (*row_fn)(const void *ctx, size_t r, double *row);
 
@@ -704,7 +688,7 @@ static void row_seq(const void *c, size_t r, double *v)
 err_code analysis_write(const analysis_t *a, const analysis_input *in, const char *out_dir,
                         const char *summary_dir, err_t *e)
 {
-    err_code rc = ensure_dir(out_dir, e);
+    err_code rc = outfile_mkdirs(out_dir, e);
     if (rc)
         return rc;
     char h5path[1200];
@@ -894,7 +878,7 @@ done:
 err_code analysis_compare(const analysis_t *const *runs, const analysis_input *const *ins, size_t n,
                           const char *out_dir, fragment_line *line, err_t *e)
 {
-    err_code rc = ensure_dir(out_dir, e);
+    err_code rc = outfile_mkdirs(out_dir, e);
     if (rc)
         return rc;
     char path[1200];

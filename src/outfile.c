@@ -141,3 +141,21 @@ err_code outfile_disk_check(const char *path, err_t *e)
              folder_bytes(path) / 1e6);
     return outfile_disk_full(path, e, what);
 }
+
+err_code outfile_mkdirs(const char *path, err_t *e)
+{
+    char tmp[1024];
+    if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp) /* a cut name is another folder */
+        return err_set(e, ERR_IO, "cannot create folder %.64s...: its name is over %zu bytes", path,
+                       sizeof tmp - 1);
+    for (char *p = tmp + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+                return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
+            *p = '/';
+        }
+    if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+        return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
+    return ERR_OK;
+}

@@ -14,6 +14,10 @@ FILE *outfile_open(const char *path, err_t *e);
  * result, and the file is removed rather than left cut short. */
 err_code outfile_close(FILE *f, const char *path, err_t *e);
 
+/* Makes the folder path and every parent it lacks (mkdir -p); ERR_IO naming the folder
+ * that could not be made, and why. */
+err_code outfile_mkdirs(const char *path, err_t *e);
+
 /* The mount point of the disk that holds path (the nearest existing folder of it), e.g.
  * "/" or "/mnt/scratch"; path itself when it cannot be told. */
 void outfile_disk(const char *path, char *mount, size_t cap);

@@ -9,7 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "report.h"
 #include "clock.h"
 #include "derive.h"
 #include "lattice.h"
@@ -52,7 +52,7 @@ static void report(paper *p, const char *fmt, ...)
     va_end(ap);
     clock_text(clock_seconds() - p->t0, el, sizeof el);
     clock_text(p->pending, left, sizeof left);
-    cli_log("paper: %s  [elapsed %s, about %s left]", msg, el, left);
+    report_log("paper: %s  [elapsed %s, about %s left]", msg, el, left);
 }
 
 /* Seconds a case is expected to take: the dynamic work at the rate measured so far (before
@@ -200,7 +200,7 @@ static err_code run_cases(paper *p, unsigned mask, err_t *e)
             if (st == CASE_OTHER && !p->force)
                 return err_set(e, ERR_OUTPUT_EXISTS, "%s holds a run of a different scene (or no rupert run); it "
                                "is not replaced", p->cdir[k]);
-            cli_log("paper: case%d: running (%s, about %.0f s; log in %s/logs/case%d.log)", k + 1,
+            report_log("paper: case%d: running (%s, about %.0f s; log in %s/logs/case%d.log)", k + 1,
                     p->path[k], case_estimate(p, k), p->dir, k + 1);
             launch_result lr;
             err_code rc = run_child(p, k, st != CASE_EMPTY, &lr, e);
@@ -294,7 +294,7 @@ err_code paper_make(const paper_opts *o, err_t *e)
         snprintf(p->cdir[k], sizeof p->cdir[k], "%.900s/case%d", p->dir, k + 1);
     char logs[1100], tpath[1100];
     snprintf(logs, sizeof logs, "%.900s/logs", p->dir);
-    if ((rc = cli_mkdirs(logs, e))) {
+    if ((rc = outfile_mkdirs(logs, e))) {
         free_paper(p);
         return rc;
     }
@@ -312,7 +312,7 @@ err_code paper_make(const paper_opts *o, err_t *e)
         return e->code;
     }
     fprintf(p->timing, "item,action,seconds,static_s,dynamic_s\n");
-    cli_log("paper: %s reading, a = %g mm, into %s", scene_faces_name(p->sc[1].fracture.faces),
+    report_log("paper: %s reading, a = %g mm, into %s", scene_faces_name(p->sc[1].fracture.faces),
             p->sc[1].lattice.a * 1e3, p->dir);
 
     rc = run_cases(p, mask, e);
@@ -342,7 +342,7 @@ err_code paper_make(const paper_opts *o, err_t *e)
     }
     p->timing = NULL;
     if (!rc)
-        cli_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", clock_seconds() - p->t0, p->started,
+        report_log("paper: done in %.1f s: %d runs started, %d reused; panels in %s", clock_seconds() - p->t0, p->started,
                 p->reused, p->dir);
     free_paper(p);
     /* every figure is destroyed by now: cairo's and fontconfig's caches go too, so that

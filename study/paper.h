@@ -30,7 +30,7 @@ void paper_defaults(paper_opts *o);
 const char *paper_item_name(int k);
 int paper_item_index(const char *name);
 
-/* Runs the workflow into o->out.  Progress lines go through cli_log.  A case that fails is
+/* Runs the workflow into o->out.  Progress lines go through report_log.  A case that fails is
  * the error of its run (its id from the run's log, the log's end on stderr); a case folder
  * holding another scene's run is ERR_OUTPUT_EXISTS unless o->force. */
 err_code paper_make(const paper_opts *o, err_t *e);

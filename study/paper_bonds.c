@@ -13,7 +13,6 @@
 #include <unistd.h>
 
 #include "clock.h"
-#include "cli.h"
 #include "frames.h"
 #include "material.h"
 #include "outfile.h"
@@ -166,7 +165,7 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
     if (render_stream_submit(c->rs, &f, &re) != RENDER_OK) {
         c->failed = true;
         snprintf(c->msg, sizeof c->msg, "%s", re.msg);
-        return cli_render_err(e, &re, "bond-level movie");
+        return frames_render_err(e, &re, "bond-level movie");
     }
     c->frames++;
     return ERR_OK;
@@ -315,7 +314,7 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
         render_stream_start(&c.rs, &so, &re) != RENDER_OK) {
         frames_free(&c.fb);
         free(c.wb), free(c.bonds), free(c.labels);
-        return cli_render_err(e, &re, "bond-level movie: the renderer did not start");
+        return frames_render_err(e, &re, "bond-level movie: the renderer did not start");
     }
     char *yaml = NULL;
     size_t ylen = 0;
@@ -333,7 +332,7 @@ err_code paper_bond_movie(const char *run_dir, const analysis_t *a, const analys
     free(yaml);
     render_stream_stats st = {0};
     if (render_stream_finish(c.rs, &st, &re) != RENDER_OK && !rc)
-        rc = cli_render_err(e, &re, "bond-level movie");
+        rc = frames_render_err(e, &re, "bond-level movie");
     res->frames = c.frames;
     res->mismatched = c.mismatched;
 

@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
 #include "derive.h"
 #include "eigen.h"
 #include "figures.h"
@@ -200,7 +199,7 @@ static err_code compare(paper *p, unsigned mask, const char *const *from, const 
     char work[1200];
     snprintf(work, sizeof work, "%s/.work/compare", p->dir);
     paper_rmtree(work);
-    if ((rc = cli_mkdirs(work, e)))
+    if ((rc = outfile_mkdirs(work, e)))
         return rc;
     fragment_line line;
     if ((rc = analysis_compare(ra, ri, m, work, &line, e)) || (rc = figures_compare(ra, ri, m, &line, work, e)))
@@ -288,7 +287,7 @@ static err_code panel_fig5(paper *p, err_t *e)
         return e->code;
     }
     fprintf(f, "tn_asked,tn,step,broken_bonds\n");
-    /* the snapshots cli_render_panels picks */
+    /* fig5's snapshots, as `rupert render` picks them (frames_strip_pick) */
     size_t pick[FRAMES_STRIP_MAX];
     double target[FRAMES_STRIP_MAX];
     int want = frames_strip_pick(s, si, ns, pick, target);
@@ -366,7 +365,7 @@ static err_code panel_bonds(paper *p, err_t *e)
     snprintf(stem, sizeof stem, "%s/movie_bonds_case2", p->dir);
     snprintf(cache, sizeof cache, "%s/.cache", p->dir);
     paper_rmtree(work);
-    if ((rc = cli_mkdirs(work, e)))
+    if ((rc = outfile_mkdirs(work, e)))
         return rc;
     const char *gl = p->gl ? p->gl : p->sc[1].render.gl;
     rc = paper_bond_movie(p->cdir[1], &p->an[1], &p->in[1], cache, work, stem, gl, &p->bonds, e);

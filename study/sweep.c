@@ -1,5 +1,5 @@
 /* sweep.c: `rupert sweep`: the grid of runs, each a child `rupert run` (study/launch.h), its
- * metrics read back by type (study/result.h) or measured from its files (metrics_*), and
+ * metrics read back by type (view/result.h) or measured from its files (metrics_*), and
  * sweep.csv with each run against the finest (docs/accuracy.md). */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
@@ -10,7 +10,6 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "cli.h"
 #include "launch.h"
 #include "metrics.h"
 #include "outfile.h"
@@ -544,7 +543,7 @@ static err_code setup(sweep *w, const sweep_opts *o, err_t *e)
     if (access(path, F_OK) == 0 && !w->force)
         return err_set(e, ERR_OUTPUT_EXISTS, "%s holds an earlier sweep; it is not overwritten", w->out);
     snprintf(path, sizeof path, "%s/logs", w->out);
-    if ((rc = cli_mkdirs(path, e)))
+    if ((rc = outfile_mkdirs(path, e)))
         return rc;
     int nrows = 1;
     for (int k = 0; k < w->nvary; k++)

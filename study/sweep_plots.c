@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
+#include "outfile.h"
 #include "plot.h"
 #include "sweep_int.h"
 
@@ -217,7 +217,7 @@ err_code sweep_write_plots(const sweep *w, err_t *e)
 {
     char dir[1100];
     snprintf(dir, sizeof dir, "%s/plots", w->out);
-    err_code rc = cli_mkdirs(dir, e);
+    err_code rc = outfile_mkdirs(dir, e);
     double *y = malloc((size_t)w->nrows * sizeof *y);
     if (!y)
         return err_set(e, ERR_NOMEM, "no memory for plots");

@@ -7,8 +7,7 @@ set_tests_properties(test_render_egl PROPERTIES TIMEOUT 120 LABELS render)
 rupert_test(test_render_movie SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_movie.c
             LIBS rupert_render TIMEOUT 120 LABELS render)
 rupert_test(test_render_bonds SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_bonds.c
-            ${CMAKE_SOURCE_DIR}/src/cli/frames.c LIBS rupert_render TIMEOUT 120 LABELS render)
-target_include_directories(test_render_bonds PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
+            LIBS rupert_view TIMEOUT 120 LABELS render)
 rupert_test(test_render_strip SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_strip.c
             LIBS rupert_render TIMEOUT 120 LABELS render)
 target_include_directories(test_render_strip PRIVATE ${CMAKE_SOURCE_DIR}/render)

@@ -1,8 +1,10 @@
 /* test_outfile.c: text outputs report the file and the reason when they cannot be written,
- * including a write that fails only when the buffer is flushed. */
+ * including a write that fails only when the buffer is flushed; folders made with their
+ * parents. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "outfile.h"
@@ -47,5 +49,38 @@ int main(void)
                 "%zu bytes: %s", sizes[k], e.msg);
     }
     t_check(outfile_close(NULL, "none", &e) == ERR_OK, "closing no file is no error", " ");
+
+    /* outfile_mkdirs: every missing parent, an existing folder again, a name too long. */
+    const char *dir = t_tmpdir("outfile");
+    if (t_check(dir != NULL, "a temporary folder is made", " ")) {
+        char deep[1400];
+        snprintf(deep, sizeof deep, "%s/a/b/c", dir);
+        struct stat sb;
+        e = (err_t){0};
+        t_check(outfile_mkdirs(deep, &e) == ERR_OK && stat(deep, &sb) == 0 && S_ISDIR(sb.st_mode),
+                "outfile_mkdirs makes a folder and its missing parents", "%s", e.msg);
+        t_check(outfile_mkdirs(deep, &e) == ERR_OK, "an existing folder is no error", "%s", e.msg);
+        snprintf(deep, sizeof deep, "%s/%s", dir, "f");
+        fclose(fopen(deep, "w"));
+        char under[1500];
+        snprintf(under, sizeof under, "%s/g", deep);
+        e = (err_t){0};
+        t_check(outfile_mkdirs(under, &e) == ERR_IO && strstr(e.msg, deep),
+                "a folder under a file is ERR_IO naming it", "%s", e.msg);
+        /* A name longer than the folder buffer: refused, never cut to a shorter folder. */
+        char longname[1300];
+        int n = snprintf(longname, sizeof longname, "%s/", dir);
+        memset(longname + n, 'x', sizeof longname - (size_t)n - 1);
+        longname[sizeof longname - 1] = '\0';
+        for (size_t k = (size_t)n + 200; k < sizeof longname - 1; k += 200)
+            longname[k] = '/';
+        e = (err_t){0};
+        char cut[1024];
+        memcpy(cut, longname, sizeof cut - 1);
+        cut[sizeof cut - 1] = '\0';
+        t_check(outfile_mkdirs(longname, &e) == ERR_IO && stat(cut, &sb) != 0,
+                "a folder name over 1023 bytes is ERR_IO, and no folder of its first 1023 bytes is made",
+                "%s", e.msg);
+    }
     return t_done();
 }

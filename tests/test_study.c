@@ -1,4 +1,4 @@
-/* test_study.c: study/result.c against files written here with known contents, and
+/* test_study.c: view/result.c against files written here with known contents, and
  * study/launch.c against children of this very program whose behaviour is known (argv[1] =
  * "run" makes this program the child: what it does is named by argv[2]). */
 #include <math.h>

@@ -51,9 +51,6 @@ void cli_print_error(const err_t *e);
 /* A command-line error (ERR_CLI) printed as cli_print_error prints every error; the caller
  * then exits 2. */
 void cli_usage(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-/* Logging on stderr, silenced by --quiet. */
-extern bool cli_quiet;
-void cli_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /* Parses "x,y,..." into n doubles; false on a malformed list. */
 bool cli_parse_list(const char *s, double *v, int n);
@@ -67,13 +64,5 @@ err_code cli_parse_threads(const char *arg, int *threads, err_t *e);
 /* ERR_CLI for the option getopt_long just refused (unknown, or missing its value), naming
  * it and `rupert CMD --help`. */
 err_code cli_option_error(int argc, char **argv, const char *cmd, err_t *e);
-/* The error id of a renderer status, one to one by kind: a failed video encoder is
- * ERR_VIDEO, a GL context, call or shader ERR_GL, a font, file or PNG ERR_IO, memory
- * ERR_NOMEM; an argument the caller got wrong or a thread failure ERR_INTERNAL. */
-err_code cli_render_code(render_status st);
-/* err_set with the renderer's error: its id by cli_render_code, "what: message". */
-err_code cli_render_err(err_t *e, const render_error *re, const char *what);
-/* mkdir -p */
-err_code cli_mkdirs(const char *path, err_t *e);
 
 #endif

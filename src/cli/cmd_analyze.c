@@ -9,6 +9,7 @@
 #include "clock.h"
 #include "analysis.h"
 #include "cli.h"
+#include "report.h"
 #include "figures.h"
 #include "outdir.h"
 
@@ -72,7 +73,7 @@ static err_code analyze_one(const char *dir, const cli_analyze_opts *o, analysis
         return rc;
     }
     if (!o->quiet)
-        cli_log("%s: %zu fragments (%zu below A_min), A_mean %.4g mm^2, b %.4g /mm^2, "
+        report_log("%s: %zu fragments (%zu below A_min), A_mean %.4g mm^2, b %.4g /mm^2, "
                 "%zu primary cracks, %zu branches, %zu micro-branches, tip v/c_r median %.3g p95 %.3g "
                 "(%zu tracks); %.2f s\n",
                 dir, a->retained, a->excluded, a->fit.A_mean * 1e6, a->fit.b / 1e6, a->net.primary,
@@ -141,7 +142,7 @@ int cmd_analyze(int argc, char **argv)
             break;
         case 'o': out = optarg; break;
         case 'P': o.plots = false; break;
-        case 'q': o.quiet = cli_quiet = true; break;
+        case 'q': o.quiet = true, report_quiet(true); break;
         default: cli_option_error(argc, argv, "analyze", &e); goto bad;
         }
     }
@@ -175,7 +176,7 @@ int cmd_analyze(int argc, char **argv)
             if (!rc && o.plots)
                 rc = figures_compare(ra, ri, (size_t)nd, &line, dir, &e);
             if (!rc && !o.quiet)
-                cli_log("%d runs: 1/b = %.4g + %.4g A_mean (mm^2), R^2 %.4f; overlays in %s\n", nd,
+                report_log("%d runs: 1/b = %.4g + %.4g A_mean (mm^2), R^2 %.4f; overlays in %s\n", nd,
                         line.intercept, line.slope, line.R2, dir);
         }
         free(ra);

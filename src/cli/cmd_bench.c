@@ -11,6 +11,7 @@
 
 #include "clock.h"
 #include "cli.h"
+#include "frames.h"
 #include "griffith.h"
 #include "lattice.h"
 #include "prestress.h"
@@ -209,7 +210,7 @@ int cmd_bench(int argc, char **argv)
         render_error re = {0};
         if (render_bench(&o, &r, &re) != RENDER_OK) {
             err_t e = {0};
-            cli_render_err(&e, &re, "render benchmark");
+            frames_render_err(&e, &re, "render benchmark");
             cli_print_error(&e);
             return 1;
         }

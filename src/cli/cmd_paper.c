@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "report.h"
 #include "paper.h"
 
 static const char help[] =
@@ -74,7 +75,7 @@ int cmd_paper(int argc, char **argv)
         case 't': rc = cli_parse_threads(optarg, &o.threads, &e); break;
         case 'S': o.scenes = optarg; break;
         case 'g': o.gl = optarg; break;
-        case 'q': cli_quiet = true; break;
+        case 'q': report_quiet(true); break;
         default: rc = cli_option_error(argc, argv, "paper", &e); break;
         }
     }

@@ -10,11 +10,12 @@
 #include "cli.h"
 #include "derive.h"
 #include "flaw.h"
-#include "outdir.h"
 #include "frames.h"
 #include "lattice.h"
 #include "material.h"
-#include "progress.h"
+#include "outdir.h"
+#include "outfile.h"
+#include "report.h"
 #include "render.h"
 #include "scene.h"
 #include "snap.h"
@@ -229,7 +230,7 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
             snprintf(png, sizeof png, "%s/fig1_residual_stress.png", run_dir);
             po.png_path = png;
             if (render_panels(&po, &f, 1, NULL, &re) != RENDER_OK)
-                rc = cli_render_err(e, &re, "fig1");
+                rc = frames_render_err(e, &re, "fig1");
         }
         free_run(&cs);
     }
@@ -273,7 +274,7 @@ err_code cli_render_panels(const char *run_dir, const char *gl, err_t *e)
         po.png_path = png;
         po.panel_width = 600, po.panel_height = 600;
         if (render_panels(&po, frames, nf, NULL, &re) != RENDER_OK)
-            rc = cli_render_err(e, &re, "fig5");
+            rc = frames_render_err(e, &re, "fig5");
     }
     for (int k = 0; k < nf; k++) {
         free(vals[k]);
@@ -365,7 +366,7 @@ int cmd_render(int argc, char **argv)
         case 'b': bonds = true; break;
         case 'p': panels_only = true; break;
         case 'f': force = true; break;
-        case 'q': cli_quiet = true, progress_quiet(1); break;
+        case 'q': report_quiet(true); break;
         default: cli_option_error(argc, argv, "render", &ue); cli_print_error(&ue); return 2;
         }
     }
@@ -429,11 +430,11 @@ int cmd_render(int argc, char **argv)
         cli_print_error(&e);
         return err_exit_status(rc);
     }
-    cli_log("figure panels written to %s", dir);
+    report_log("figure panels written to %s", dir);
     snprintf(h5, sizeof h5, "%s/run.h5", dir);
     if (panels_only || access(h5, R_OK) != 0)
         return 0;
-    if ((rc = cli_mkdirs(odir, &e))) {
+    if ((rc = outfile_mkdirs(odir, &e))) {
         cli_print_error(&e);
         return 1;
     }
@@ -473,7 +474,7 @@ int cmd_render(int argc, char **argv)
     render_stream *rs = NULL;
     if (render_backend_parse(gl, &so.render.backend, &re) != RENDER_OK || render_stream_start(&rs, &so, &re) != RENDER_OK) {
         err_t re2 = {0};
-        cli_render_err(&re2, &re, "renderer");
+        frames_render_err(&re2, &re, "renderer");
         cli_print_error(&re2);
         free(breaks);
         free(si);
@@ -501,12 +502,12 @@ int cmd_render(int argc, char **argv)
             f.fronts = false;
         }
         if (render_stream_submit(rs, &f, &re) != RENDER_OK)
-            rc = cli_render_err(&e, &re, NULL);
-        progress_update("render", (int64_t)q + 1, (int64_t)ns, "");
+            rc = frames_render_err(&e, &re, NULL);
+        report_progress("render", (int64_t)q + 1, (int64_t)ns, "");
     }
     render_stream_stats st = {0};
     if (render_stream_finish(rs, &st, &re) != RENDER_OK && !rc)
-        rc = cli_render_err(&e, &re, NULL);
+        rc = frames_render_err(&e, &re, NULL);
     free(breaks);
     free(si);
     free_run(&c);
@@ -514,6 +515,6 @@ int cmd_render(int argc, char **argv)
         cli_print_error(&e);
         return err_exit_status(rc);
     }
-    cli_log("%d frames in %s%s", st.frames, odir, mp4 ? " with movie.mp4" : "");
+    report_log("%d frames in %s%s", st.frames, odir, mp4 ? " with movie.mp4" : "");
     return 0;
 }

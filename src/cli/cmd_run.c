@@ -18,7 +18,7 @@
 #include "material.h"
 #include "outdir.h"
 #include "outfile.h"
-#include "progress.h"
+#include "report.h"
 #include "live.h"
 #include "render.h"
 #include "restart.h"
@@ -143,7 +143,7 @@ static int parse_args(int argc, char **argv, run_args *a, bool is_run)
         case 'r': a->restart = optarg; break;
         case 'c': a->cont = optarg; break;
         case 'g': a->gl = optarg; break;
-        case 'q': cli_quiet = true, progress_quiet(1); break;
+        case 'q': report_quiet(true); break;
         default: rc = cli_option_error(argc, argv, cmd, &e); break;
         }
     }
@@ -209,7 +209,7 @@ static void on_progress(void *ctx, const char *stage, int64_t done, int64_t tota
     run_ctx *c = ctx;
     err_t ignore = {0};
     outdir_note(&c->od, false, &ignore); /* a killed run leaves a manifest of nearly all it wrote */
-    if (cli_quiet)
+    if (report_is_quiet())
         return;
     char extra[128];
     if (!strcmp(stage, "static"))
@@ -217,7 +217,7 @@ static void on_progress(void *ctx, const char *stage, int64_t done, int64_t tota
     else
         snprintf(extra, sizeof extra, "step %lld/%lld  2tc_r/L %.3f  broken %lld", (long long)done,
                  (long long)total, tn, (long long)broken);
-    progress_update(stage, done, total, extra);
+    report_progress(stage, done, total, extra);
 }
 
 /* The run writes its first file: the folder is made ready (an earlier run's files removed
@@ -319,7 +319,7 @@ int cmd_run(int argc, char **argv)
         return 2;
     }
     if (a.cont && s.render.on && !a.no_frames)
-        cli_log("frames are not continued (rupert render %s draws them from the snapshots)", out);
+        report_log("frames are not continued (rupert render %s draws them from the snapshots)", out);
     run_ctx c = {.out = out,
                  .want_frames = s.render.on && s.dynamics.on && !a.static_only && !a.no_frames && !a.cont};
     if (c.want_frames) {
@@ -338,9 +338,9 @@ int cmd_run(int argc, char **argv)
     char *yaml = scene_yaml_text(&s);
     c.yaml = yaml;
     if (a.cont)
-        cli_log("%s: continuing from step %lld (%d threads)", out, (long long)rstep, omp_get_max_threads());
+        report_log("%s: continuing from step %lld (%d threads)", out, (long long)rstep, omp_get_max_threads());
     else
-        cli_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
+        report_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
 
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
                   .static_only = a.static_only, .restart_h5 = a.restart || a.cont ? rpath : NULL,
@@ -356,7 +356,7 @@ int cmd_run(int argc, char **argv)
     }
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);
-    progress_clear();
+    report_clear();
     if (c.live)
         live_release(c.live); /* a run that ended before FRAMES_RANGE_TN */
     if (!c.od.began && (err_exit_status(rc) == 2 || r.nodes == 0)) {
@@ -384,13 +384,13 @@ int cmd_run(int argc, char **argv)
         rc = e2.code, e = e2;
     outdir_note(&c.od, true, &e2);
     if (rc == ERR_OK) {
-        cli_log("static: sigma_e max %.2f MPa, min %.2f MPa, bond strain max %.5f, %s %d iterations, "
+        report_log("static: sigma_e max %.2f MPa, min %.2f MPa, bond strain max %.5f, %s %d iterations, "
                 "residual %.2e, %.2f s%s",
                 r.ps.ext.smax * 1e-6, r.ps.ext.smin * 1e-6, r.ps.bond_strain_max,
                 r.ps.stats.method ? r.ps.stats.method : "-", r.ps.stats.iterations,
                 r.ps.stats.relative_residual, r.seconds_static, r.ps.from_cache ? " (cached solution)" : "");
         if (r.dynamic)
-            cli_log("dynamic: %lld steps, %lld bonds broken, %.2f s, %.1f M node-steps/s, energy budget residual %.2e",
+            report_log("dynamic: %lld steps, %lld bonds broken, %.2f s, %.1f M node-steps/s, energy budget residual %.2e",
                     (long long)r.steps, (long long)r.broken, r.seconds_dynamic,
                     r.node_steps_per_second * 1e-6, r.budget_residual);
     }
@@ -399,17 +399,17 @@ int cmd_run(int argc, char **argv)
     if (rc == ERR_OK && s.render.on && !a.no_frames && !stop_flag) {
         err_t ep = {0};
         const char *gl = a.gl ? a.gl : s.render.gl;
-        progress_update("panels", 0, 1, "drawing the figure panels");
+        report_progress("panels", 0, 1, "drawing the figure panels");
         if (cli_render_panels(out, gl, &ep))
             fprintf(stderr, "rupert: warning: figure panels not drawn: %s\n", ep.msg);
-        progress_clear();
+        report_clear();
         outdir_note(&c.od, true, &ep);
     }
     if (rc == ERR_OK && s.analysis.on && r.dynamic && !stop_flag) {
-        progress_update("analysis", 0, 1, "fragments, cracks, speeds");
-        progress_clear();
+        report_progress("analysis", 0, 1, "fragments, cracks, speeds");
+        report_clear();
         cli_analyze_opts ao = cli_analyze_defaults();
-        ao.plots = s.analysis.plots, ao.quiet = cli_quiet;
+        ao.plots = s.analysis.plots, ao.quiet = report_is_quiet();
         err_t ea = {0};
         if (cli_analyze_dir(out, &ao, &ea)) {
             rc = ea.code; /* printed at the end */

@@ -1,4 +1,4 @@
-/* common.c: what every subcommand shares: errors, logging, lists, folders, progress. */
+/* common.c: what every subcommand shares: its error lines and its options' parsers. */
 #include <errno.h>
 #include <getopt.h>
 #include <stdarg.h>
@@ -10,47 +10,7 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "progress.h"
-
-bool cli_quiet;
-
-err_code cli_render_code(render_status st)
-{
-    switch (st) { /* no default: a new status does not compile until it is mapped */
-    case RENDER_OK: return ERR_OK;
-    case RENDER_NOMEM: return ERR_NOMEM;
-    case RENDER_BACKEND:
-    case RENDER_GL:
-    case RENDER_SHADER: return ERR_GL;
-    case RENDER_FONT:
-    case RENDER_IO:
-    case RENDER_PNG: return ERR_IO;
-    case RENDER_VIDEO: return ERR_VIDEO;
-    case RENDER_ARG:
-    case RENDER_THREAD:
-    case RENDER_STATUS_COUNT: return ERR_INTERNAL;
-    }
-    return ERR_INTERNAL;
-}
-
-err_code cli_render_err(err_t *e, const render_error *re, const char *what)
-{
-    err_code c = cli_render_code(re->code);
-    return err_set(e, c == ERR_OK ? ERR_INTERNAL : c, "%s%s%s", what ? what : "", what ? ": " : "", re->msg);
-}
-
-void cli_log(const char *fmt, ...)
-{
-    if (cli_quiet)
-        return;
-    progress_clear();
-    va_list ap;
-    va_start(ap, fmt);
-    fputs("rupert: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
-    va_end(ap);
-}
+#include "report.h"
 
 static const char *hint(err_code c)
 {
@@ -72,7 +32,7 @@ static const char *hint(err_code c)
 
 void cli_print_error(const err_t *e)
 {
-    progress_clear();
+    report_clear();
     char buf[2048];
     err_format(e, buf, sizeof buf);
     fprintf(stderr, "rupert: error [%s]: %s\n", err_name(e->code), buf);
@@ -139,20 +99,4 @@ err_code cli_option_error(int argc, char **argv, const char *cmd, err_t *e)
 {
     const char *what = optind > 0 && optind <= argc ? argv[optind - 1] : "?";
     return err_set(e, ERR_CLI, "unknown or incomplete option '%s' (see rupert %s --help)", what, cmd);
-}
-
-err_code cli_mkdirs(const char *path, err_t *e)
-{
-    char tmp[1024];
-    snprintf(tmp, sizeof tmp, "%s", path);
-    for (char *p = tmp + 1; *p; p++)
-        if (*p == '/') {
-            *p = '\0';
-            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
-                return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
-            *p = '/';
-        }
-    if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
-        return err_set(e, ERR_IO, "cannot create folder %s: %s", tmp, strerror(errno));
-    return ERR_OK;
 }

@@ -12,7 +12,7 @@
 #include "frames.h"
 #include "lattice.h"
 #include "outfile.h"
-#include "progress.h"
+#include "report.h"
 #include "speed_strip.h"
 #include "summary.h"
 
@@ -308,7 +308,7 @@ live_frames *live_start(const scene_t *s, const char *out, render_backend backen
     bool ok = pat && mp4;
     if (ok) {
         snprintf(pat, len, "%s/frames", out);
-        ok = cli_mkdirs(pat, &e) == ERR_OK;
+        ok = outfile_mkdirs(pat, &e) == ERR_OK;
     }
     if (ok) {
         snprintf(pat, len, "%s/frames/frame_%%05d.png", out);
@@ -360,8 +360,8 @@ err_code live_finish(live_frames *sc, const char *out, int64_t frame_lent, int64
     render_stream_stats ss = {0};
     render_error re = {0};
     err_code rc = ERR_OK;
-    progress_update("frames", 0, 1, "drawing and writing the queued frames");
-    progress_clear();
+    report_progress("frames", 0, 1, "drawing and writing the queued frames");
+    report_clear();
     if (render_stream_finish(sc->rs, &ss, &re) != RENDER_OK || sc->failed) {
         /* A renderer failure costs the frames, never the run; a full disk fails it. */
         err_t ef = {0};
@@ -372,14 +372,14 @@ err_code live_finish(live_frames *sc, const char *out, int64_t frame_lent, int64
             fprintf(stderr, "rupert: warning: %s\n", ef.msg);
     } else {
         double n = ss.frames ? ss.frames : 1;
-        cli_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
+        report_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
                 "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames and "
                 "stepped on one thread fewer for %lld of %lld steps)",
                 ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
                 ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms, (long long)frame_lent, (long long)steps);
     }
     if (ss.dropped)
-        cli_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
+        report_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
                 ss.dropped, ss.frames);
     return rc;
 }

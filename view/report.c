@@ -1,19 +1,36 @@
-/* progress.c: the progress bar: redrawn in place on a terminal, a line every 5 s otherwise. */
-#include "progress.h"
+/* report.c: log lines and the progress bar on stderr. */
+#include "report.h"
 
 #include "clock.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
-static int quiet, drawn;
+static bool quiet;
+static int drawn;
 static double t_start, t_last;
 static char cur_stage[32];
 
-void progress_quiet(int q) { quiet = q; }
+void report_quiet(bool q) { quiet = q; }
 
-void progress_clear(void)
+bool report_is_quiet(void) { return quiet; }
+
+void report_log(const char *fmt, ...)
+{
+    if (quiet)
+        return;
+    report_clear();
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("rupert: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+void report_clear(void)
 {
     if (drawn) {
         fputs("\r\033[K", stderr);
@@ -21,7 +38,7 @@ void progress_clear(void)
     }
 }
 
-void progress_update(const char *stage, int64_t done, int64_t total, const char *extra)
+void report_progress(const char *stage, int64_t done, int64_t total, const char *extra)
 {
     if (quiet)
         return;
@@ -48,7 +65,7 @@ void progress_update(const char *stage, int64_t done, int64_t total, const char 
                 extra ? extra : "", eta);
         drawn = 1;
         if (frac >= 1.0)
-            progress_clear(), fprintf(stderr, "%s: %s %s\n", stage, extra ? extra : "", eta);
+            report_clear(), fprintf(stderr, "%s: %s %s\n", stage, extra ? extra : "", eta);
     } else if (t - t_last >= 5.0 || frac >= 1.0) {
         fprintf(stderr, "rupert: %s %3.0f%% %s ETA %s\n", stage, 100.0 * frac, extra ? extra : "", eta);
         t_last = t;

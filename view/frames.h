@@ -57,6 +57,13 @@ bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *fiel
 /* The colour-bar title of a field, typeset as the time label is (sigma_max -> "σₘₐₓ / ρ cᵣ²"). */
 const char *frames_field_label(const char *field);
 
+/* The error id of a renderer status, one to one by kind: a failed video encoder is
+ * ERR_VIDEO, a GL context, call or shader ERR_GL, a font, file or PNG ERR_IO, memory
+ * ERR_NOMEM; an argument the caller got wrong or a thread failure ERR_INTERNAL. */
+err_code frames_render_code(render_status st);
+/* err_set with the renderer's error: its id by frames_render_code, "what: message". */
+err_code frames_render_err(err_t *e, const render_error *re, const char *what);
+
 /* The fields frames show (render.field, rupert render --field): sigma_max, sigma_min (Pa),
  * u_mag = |u| (m), speed = |v| (m/s), fragment (the ids are drawn; its values are
  * sigma_max's).  Each is displayed over its own scale: rho c_r^2 for the stresses, the

@@ -1,6 +1,7 @@
-/* figures.h: the figure panels of `rupert analyze` (docs/analysis.md), drawn with plot/. */
-#ifndef RUPERT_CLI_FIGURES_H
-#define RUPERT_CLI_FIGURES_H
+/* figures.h: the figure panels of a run's analysis (`rupert analyze`, the paper), drawn with plot/.
+ * Implements docs/analysis.md, Files, and docs/plotting.md. */
+#ifndef RUPERT_FIGURES_H
+#define RUPERT_FIGURES_H
 
 #include "analysis.h"
 

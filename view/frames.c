@@ -453,3 +453,28 @@ int frames_strip_pick(const scene_t *s, const snap_info *si, size_t ns, size_t p
     }
     return want;
 }
+
+err_code frames_render_code(render_status st)
+{
+    switch (st) { /* no default: a new status does not compile until it is mapped */
+    case RENDER_OK: return ERR_OK;
+    case RENDER_NOMEM: return ERR_NOMEM;
+    case RENDER_BACKEND:
+    case RENDER_GL:
+    case RENDER_SHADER: return ERR_GL;
+    case RENDER_FONT:
+    case RENDER_IO:
+    case RENDER_PNG: return ERR_IO;
+    case RENDER_VIDEO: return ERR_VIDEO;
+    case RENDER_ARG:
+    case RENDER_THREAD:
+    case RENDER_STATUS_COUNT: return ERR_INTERNAL;
+    }
+    return ERR_INTERNAL;
+}
+
+err_code frames_render_err(err_t *e, const render_error *re, const char *what)
+{
+    err_code c = frames_render_code(re->code);
+    return err_set(e, c == ERR_OK ? ERR_INTERNAL : c, "%s%s%s", what ? what : "", what ? ": " : "", re->msg);
+}
