@@ -148,7 +148,8 @@ void json_raw(json_buf *j, const char *key, const char *text)
     }
 }
 
-/* --- reading: just enough JSON to split the top level into members --- */
+/* --- merging: just enough JSON to split summary.json's top level into its members, each
+ * kept as the text it was written as (view/result.h reads the members themselves) --- */
 
 static const char *skip_ws(const char *p)
 {
@@ -302,78 +303,4 @@ err_code summary_put(const char *dir, const char *key, const char *value, err_t 
         return err_set(e, ERR_IO, "cannot write %s: %s", path, err ? strerror(err) : "a write failed");
     }
     return ERR_OK;
-}
-
-/* The value at a dotted path in JSON text, or NULL. */
-static const char *find_path(const char *json, const char *path)
-{
-    const char *p = skip_ws(json);
-    char part[128];
-    while (*path) {
-        const char *dot = strchr(path, '.');
-        size_t n = dot ? (size_t)(dot - path) : strlen(path);
-        if (n >= sizeof part)
-            return NULL;
-        memcpy(part, path, n);
-        part[n] = '\0';
-        path += n + (dot != NULL);
-        if (*p != '{')
-            return NULL;
-        p++;
-        bool found = false;
-        for (;;) {
-            p = skip_ws(p);
-            if (*p != '"')
-                return NULL;
-            const char *k0 = p + 1, *k1 = skip_string(p) - 1;
-            p = skip_ws(k1 + 1);
-            if (*p != ':')
-                return NULL;
-            p = skip_ws(p + 1);
-            if ((size_t)(k1 - k0) == n && strncmp(k0, part, n) == 0) {
-                found = true;
-                break;
-            }
-            p = skip_ws(skip_value(p));
-            if (*p != ',')
-                return NULL;
-            p++;
-        }
-        if (!found)
-            return NULL;
-    }
-    return p;
-}
-
-bool summary_get_num(const char *json, const char *path, double *v)
-{
-    const char *p = find_path(json, path);
-    if (!p)
-        return false;
-    char *end;
-    double d = strtod(p, &end);
-    if (end == p)
-        return false;
-    *v = d;
-    return true;
-}
-
-bool summary_get_str(const char *json, const char *path, char *out, size_t cap)
-{
-    const char *p = find_path(json, path);
-    if (!p || *p != '"' || cap == 0)
-        return false;
-    const char *q = skip_string(p) - 1; /* the closing quote */
-    size_t n = 0;
-    for (p++; p < q; p++) {
-        if (*p == '\\' && (p[1] == '"' || p[1] == '\\' || p[1] == '/'))
-            p++;
-        else if (*p == '\\') /* \n, \u...: not a plain word, which is all this reads */
-            return false;
-        if (n + 1 == cap)
-            return false;
-        out[n++] = *p;
-    }
-    out[n] = '\0';
-    return true;
 }

@@ -36,12 +36,8 @@ void json_raw(json_buf *j, const char *key, const char *text);
  * written to a temporary name and renamed, so a reader never sees half of it. */
 err_code summary_put(const char *dir, const char *key, const char *value, err_t *e);
 
-/* Reads DIR/summary.json whole (malloc'ed text), or NULL with e set. */
+/* Reads DIR/summary.json whole (malloc'ed text), or NULL with e set.  Its members are read
+ * through view/result.h (jansson), never from this text. */
 char *summary_read(const char *dir, err_t *e);
-/* Finds the number at a dotted path ("analysis.b_per_mm2") in JSON text; false if absent. */
-bool summary_get_num(const char *json, const char *path, double *v);
-/* The string at a dotted path into out (cap bytes with its NUL); false if absent, not a
- * string, or longer. */
-bool summary_get_str(const char *json, const char *path, char *out, size_t cap);
 
 #endif

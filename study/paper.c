@@ -131,7 +131,7 @@ static int case_state(const paper *p, int k)
     if (!same)
         return CASE_OTHER;
     err_t e = {0};
-    run_result res;
+    result_t res;
     result_open(&res, d, &e);
     double steps = result_num(&res, "dynamic.steps");
     bool done = isfinite(steps) && (int64_t)steps == case_steps(&p->sc[k]) &&
@@ -218,7 +218,7 @@ static err_code run_cases(paper *p, unsigned mask, err_t *e)
             action = "run";
         }
         err_t ignored = {0};
-        run_result res;
+        result_t res;
         result_open(&res, p->cdir[k], &ignored);
         double ss = result_num(&res, "static.seconds"), sd = result_num(&res, "dynamic.seconds");
         result_close(&res);

@@ -409,7 +409,7 @@ enum { NSUM = sizeof sum_cols / sizeof sum_cols[0] };
 static void summary_row(const paper *p, int k, double v[NSUM])
 {
     err_t e = {0};
-    run_result res;
+    result_t res;
     result_open(&res, p->cdir[k], &e);
     for (int c = 0; c < NSUM; c++)
         v[c] = sum_cols[c].path ? result_num(&res, sum_cols[c].path) : NAN;

@@ -294,9 +294,9 @@ static void measure(const sweep *w, run_row *r, FILE *angles)
     r->static_s = r->dynamic_s = r->nodes = NAN;
     r->cached = -1;
     err_t e = {0};
-    run_result res;
+    result_t res;
     result_open(&res, dir, &e);
-    const run_result *js = &res;
+    const result_t *js = &res;
     r->static_s = result_num(js, "static.seconds");
     r->dynamic_s = result_num(js, "dynamic.seconds");
     r->nodes = result_num(js, "nodes");

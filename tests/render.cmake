@@ -17,7 +17,7 @@ if(RUPERT_SANITIZE)
 endif()
 # The colour range of a run's frames and panels (coarse case-2 runs through the command line).
 rupert_test(test_render_range SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_range.c
-            LIBS rupert_render ARGS $<TARGET_FILE:rupert> TIMEOUT 600 LABELS render slow)
+            LIBS rupert_view ARGS $<TARGET_FILE:rupert> TIMEOUT 600 LABELS render slow)
 add_dependencies(test_render_range rupert)
 if(RUPERT_SANITIZE)
   set_tests_properties(test_render_range PROPERTIES

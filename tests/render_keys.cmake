@@ -2,7 +2,7 @@
 # line), one ctest entry per key.
 add_executable(test_render_keys ${CMAKE_CURRENT_SOURCE_DIR}/test_render_keys.c ${CMAKE_CURRENT_SOURCE_DIR}/testlib.c)
 target_include_directories(test_render_keys PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render)
-target_link_libraries(test_render_keys PRIVATE rupert_engine rupert_render)
+target_link_libraries(test_render_keys PRIVATE rupert_engine rupert_render rupert_view)
 target_compile_definitions(test_render_keys PRIVATE
   RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RUPERT_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(test_render_keys rupert)

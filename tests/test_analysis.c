@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "analysis.h"
+#include "result.h"
 #include "testlib.h"
 
 static const char scene_text[] = "scene:\n  name: interrupted\nplate:\n  shape: square\n  size: 4.0e-3\n"
@@ -84,12 +85,13 @@ int main(void)
             char out[700];
             snprintf(out, sizeof out, "%s/analysis", dir);
             rc = analysis_write(&a, &in, out, dir, &e);
-            char *js = summary_read(dir, &e);
-            double v = -1;
-            bool ok = rc == ERR_OK && js && summary_get_num(js, "analysis.primary_cracks", &v) && v == 1;
-            t_check(ok, "interrupted run: CSV, HDF5 and summary.json analysis section written",
-                    "%s, primary_cracks %g", rc ? e.msg : "ok", v);
-            free(js);
+            result_t js;
+            err_t ej = {0};
+            result_open(&js, dir, &ej);
+            double v = result_num(&js, "analysis.primary_cracks");
+            t_check(rc == ERR_OK && v == 1, "interrupted run: CSV, HDF5 and summary.json analysis section written",
+                    "%s, primary_cracks %g", rc ? e.msg : ej.code ? ej.msg : "ok", v);
+            result_close(&js);
             analysis_free(&a);
         }
         analysis_input_free(&in);

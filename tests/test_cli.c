@@ -1,6 +1,7 @@
 /* test_cli.c: the rupert command line: exit statuses, error messages, output folders,
  * the summary.json contract, and an interrupted run that keeps its outputs. */
 #include <ctype.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,7 +11,7 @@
 #include <unistd.h>
 
 #include "snap.h"
-#include "summary.h"
+#include "result.h"
 #include "testlib.h"
 
 static const char *rupert;
@@ -53,30 +54,23 @@ static bool has_word(const char *text, const char *name)
 
 /* Keys of the JSON text (every "name": whose name is an identifier) that the documents do not
  * name; returns how many, the first in first. */
-static int undocumented_keys(const char *js, const char *docs, char *first, size_t cap)
+/* Members of summary.json that neither doc names (docs holds both), counted; the first in
+ * first.  Names that are not identifiers (analysis.Nc's radii) are data, not keys. */
+typedef struct undocumented {
+    const char *docs;
+    int missing;
+    char first[128];
+} undocumented;
+
+static void undocumented_key(void *ctx, const char *path, const char *name)
 {
-    int missing = 0;
-    for (const char *p = js; (p = strchr(p, '"'));) {
-        const char *q = strchr(p + 1, '"');
-        if (!q)
-            break;
-        char name[128];
-        size_t len = (size_t)(q - p - 1);
-        bool ident = len > 0 && len < sizeof name && !isdigit((unsigned char)p[1]);
-        for (size_t k = 0; ident && k < len; k++)
-            ident = ident_char(p[1 + k]);
-        const char *r = q + 1;
-        while (*r == ' ')
-            r++;
-        if (ident && *r == ':') {
-            memcpy(name, p + 1, len);
-            name[len] = '\0';
-            if (!has_word(docs, name) && !missing++)
-                snprintf(first, cap, "%s", name);
-        }
-        p = q + 1;
-    }
-    return missing;
+    undocumented *u = ctx;
+    size_t len = strlen(name);
+    bool ident = len > 0 && !isdigit((unsigned char)name[0]);
+    for (size_t k = 0; ident && k < len; k++)
+        ident = ident_char(name[k]);
+    if (ident && !has_word(u->docs, name) && !u->missing++)
+        snprintf(u->first, sizeof u->first, "%s", path);
 }
 
 static bool exists(const char *dir, const char *name)
@@ -162,7 +156,8 @@ int main(int argc, char **argv)
     st = sh(out, sizeof out, "%s run %s --out %s --set dynamics.t_end=0.3 --no-cache -q", rupert, coarse, run1);
     t_check(st == 0, "a coarse case-2 run succeeds", "status %d: %s", st, out);
     err_t e = {0};
-    char *js = summary_read(run1, &e);
+    result_t js;
+    t_check(result_open(&js, run1, &e) == ERR_OK, "the run's summary.json parses", "%s", e.msg);
     static const char *keys[] = {
         "nodes", "bonds", "c_l", "c_s", "c_r", "static.sigma_e_max_MPa", "static.sigma_e_min_MPa",
         "static.bond_strain_max", "static.iterations", "static.relative_residual", "static.seconds",
@@ -173,36 +168,36 @@ int main(int argc, char **argv)
         "dynamic.stage_counts.bond_forces", "analysis.fragments", "analysis.fragments_excluded",
         "analysis.primary_cracks", "analysis.t_last_break"};
     int missing = 0;
-    for (size_t k = 0; js && k < sizeof keys / sizeof keys[0]; k++) {
-        double v;
-        if (!summary_get_num(js, keys[k], &v)) {
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+        if (isnan(result_num(&js, keys[k]))) {
             printf("  missing or not a number: %s\n", keys[k]);
             missing++;
         }
     }
-    t_check(js && missing == 0, "summary.json holds every contract key as a number", "%d missing", missing);
-    t_check(js && strstr(js, "\"sigma_e_max_at_m\"") && strstr(js, "\"solver\""),
+    t_check(missing == 0, "summary.json holds every contract key as a number", "%d missing", missing);
+    t_check(result_has(&js, "static.sigma_e_max_at_m") && result_str(&js, "static.solver"),
             "summary.json holds the stress positions and the solver name", "%s", "");
     /* Fits may be null when a short run leaves too few fragments; the keys are always there. */
-    static const char *present[] = {"\"A_mean_mm2\"", "\"b_per_mm2\"", "\"alpha\"", "\"R2\"",
-                                    "\"branches\"", "\"micro_branches\"", "\"v_over_cr_median\"",
-                                    "\"v_over_cr_p95\"", "\"frac_v_above_cr\"", "\"frac_v_negative\"",
-                                    "\"Nc\"", "\"stage_counts\""};
+    static const char *present[] = {"analysis.A_mean_mm2", "analysis.b_per_mm2", "analysis.alpha",
+                                    "analysis.R2", "analysis.branches", "analysis.micro_branches",
+                                    "analysis.v_over_cr_median", "analysis.v_over_cr_p95",
+                                    "analysis.frac_v_above_cr", "analysis.frac_v_negative", "analysis.Nc",
+                                    "dynamic.stage_counts"};
     int absent = 0;
-    for (size_t k = 0; js && k < sizeof present / sizeof present[0]; k++)
-        if (!strstr(js, present[k])) {
+    for (size_t k = 0; k < sizeof present / sizeof present[0]; k++)
+        if (!result_has(&js, present[k])) {
             printf("  absent: %s\n", present[k]);
             absent++;
         }
-    t_check(js && absent == 0, "summary.json names every analysis key of the contract", "%d absent", absent);
+    t_check(absent == 0, "summary.json names every analysis key of the contract", "%d absent", absent);
     static char docs[1 << 18];
     t_read_src("docs/output.md", docs, sizeof docs);
     t_read_src("docs/analysis.md", docs, sizeof docs);
-    char first[128] = "";
-    int undocumented = js ? undocumented_keys(js, docs, first, sizeof first) : -1;
-    t_check(undocumented == 0, "docs/output.md and docs/analysis.md name every key of summary.json",
-            "%d not named (%s)", undocumented, first);
-    free(js);
+    undocumented u = {.docs = docs};
+    result_walk(&js, undocumented_key, &u);
+    t_check(js.doc && u.missing == 0, "docs/output.md and docs/analysis.md name every key of summary.json",
+            "%d not named (%s)", u.missing, u.first);
+    result_close(&js);
     t_check(exists(run1, "static.h5") && exists(run1, "run.h5") && exists(run1, "scene.yaml"),
             "the run folder holds static.h5, run.h5 and scene.yaml", "%s", run1);
 
@@ -242,10 +237,10 @@ int main(int argc, char **argv)
     snprintf(run2, sizeof run2, "%s/run2", tmp);
     sh(out, sizeof out, "%s run %s --out %s --stage static -q", rupert, coarse, run1 /* fills tmp/.cache */);
     st = sh(out, sizeof out, "%s run %s --out %s --stage static", rupert, coarse, run2);
-    js = summary_read(run2, &e);
-    t_check(st == 0 && js && strstr(js, "\"from_cache\": true") && strstr(out, "cached"),
+    result_open(&js, run2, &e);
+    t_check(st == 0 && result_bool(&js, "static.from_cache") == 1 && strstr(out, "cached"),
             "a second static stage in the same parent folder uses the cache and says so", "status %d", st);
-    free(js);
+    result_close(&js);
 
     /* Interrupted: SIGINT halfway leaves valid files and a summary that says so. */
     char run3[1100];
@@ -279,9 +274,10 @@ int main(int argc, char **argv)
     rc = snap_list(h5, &si, &nsn, &e);
     t_check(rc == ERR_OK && nsn >= 1, "the interrupted run ends with a snapshot of the state it reached",
             "%zu snapshots, the last at step %lld", nsn, nsn ? (long long)si[nsn - 1].step : -1LL);
-    js = summary_read(run3, &e);
-    t_check(js && strstr(js, "\"interrupted\": true"), "summary.json says the run was interrupted", "%s", "");
-    free(js), free(br), free(sr), free(si);
+    result_open(&js, run3, &e);
+    t_check(result_bool(&js, "interrupted") == 1, "summary.json says the run was interrupted", "%s", "");
+    result_close(&js);
+    free(br), free(sr), free(si);
 
     char rm[1200];
     snprintf(rm, sizeof rm, "rm -rf %s", tmp);

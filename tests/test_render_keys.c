@@ -8,7 +8,7 @@
 #include "scene.h"
 #include "snap.h"
 #include "strip.h"
-#include "summary.h"
+#include "result.h"
 #include "testlib.h"
 
 #include <math.h>
@@ -97,12 +97,15 @@ static void same_as_offline(const char *run, int frame, const char *offline, con
     render_image_free(&b);
 }
 
-static char *summary_of(const char *name)
+/* The case's summary.json, parsed (empty when it could not be read). */
+static result_t summary_of(const char *name)
 {
     char d[512];
     snprintf(d, sizeof d, "%s/%s", tmp, name);
     err_t e = {0};
-    return summary_read(d, &e);
+    result_t r;
+    result_open(&r, d, &e);
+    return r;
 }
 
 /* render.field: the live frames show the chosen field, the very picture rupert render draws
@@ -124,17 +127,14 @@ static void field(void)
                  "--set render.layers.cracks=false --set analysis.plots=false", f[k].field);
         if (!run_case(name, sets))
             continue;
-        char *js = summary_of(name);
-        char got[32] = "", unit[32] = "";
-        double vmin = -1, vmax = 0;
-        bool have = js && summary_get_str(js, "render.range.field", got, sizeof got) &&
-                    summary_get_str(js, "render.range.unit", unit, sizeof unit) &&
-                    summary_get_num(js, "render.range.vmin", &vmin) && summary_get_num(js, "render.range.vmax", &vmax);
-        t_check(have && !strcmp(got, f[k].field) && !strcmp(unit, f[k].unit) && vmax > 0 &&
+        result_t js = summary_of(name);
+        const char *got = result_str(&js, "render.range.field"), *unit = result_str(&js, "render.range.unit");
+        double vmin = result_num(&js, "render.range.vmin"), vmax = result_num(&js, "render.range.vmax");
+        t_check(got && unit && !strcmp(got, f[k].field) && !strcmp(unit, f[k].unit) && vmax > 0 &&
                     (f[k].magnitude ? vmin == 0 : vmin == -vmax),
                 "summary.json's render.range names the field shown, its unit, and its own range",
-                "%s: field %s, unit %s, [%g, %g]", f[k].field, got, unit, vmin, vmax);
-        free(js);
+                "%s: field %s, unit %s, [%g, %g]", f[k].field, got ? got : "-", unit ? unit : "-", vmin, vmax);
+        result_close(&js);
         int st = t_sh("%s render %s/%s --field %s --size %dx%d --quiet >%s/%s-render.log 2>&1", rupert, tmp, name,
                     f[k].field, w, H, tmp, name);
         if (!t_check(st == 0, "rupert render draws the same field from the snapshots", "exit %d", st))
@@ -357,19 +357,15 @@ static void fragments(void)
         const char *name = k ? "frag-field" : "frag-layer";
         if (!(k ? fld : layer))
             continue;
-        char *js = summary_of(name);
-        double want = -1;
-        bool have = js && summary_get_num(js, "analysis.fragments", &want);
-        t_check(have && want > 3,
-                "the analysis finds fragments", "%s: %g", name, want);
-        char fname[32] = "", unit[32] = "";
-        bool named = js && summary_get_str(js, "render.range.field", fname, sizeof fname) &&
-                     summary_get_str(js, "render.range.unit", unit, sizeof unit);
+        result_t js = summary_of(name);
+        double want = result_num(&js, "analysis.fragments");
+        t_check(want > 3, "the analysis finds fragments", "%s: %g", name, want);
+        const char *fname = result_str(&js, "render.range.field"), *unit = result_str(&js, "render.range.unit");
         if (k)
-            t_check(named && !strcmp(fname, "fragment") && !strcmp(unit, "-"),
-                    "summary.json's render.range names the fragment field, which has no unit", "%s, %s", fname,
-                    unit);
-        free(js);
+            t_check(fname && unit && !strcmp(fname, "fragment") && !strcmp(unit, "-"),
+                    "summary.json's render.range names the fragment field, which has no unit", "%s, %s",
+                    fname ? fname : "-", unit ? unit : "-");
+        result_close(&js);
         render_image a = {0};
         char fa[64];
         snprintf(fa, sizeof fa, "%s/frames/frame_%05d.png", name, last_frame(name));

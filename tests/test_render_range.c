@@ -4,7 +4,7 @@
 #include "image.h"
 #include "render.h"
 #include "strip.h"
-#include "summary.h"
+#include "result.h"
 #include "testlib.h"
 
 #include <math.h>
@@ -151,13 +151,12 @@ static void auto_range(void)
     char dir[300];
     snprintf(dir, sizeof dir, "%s/auto", tmp);
     err_t e = {0};
-    char *js = summary_read(dir, &e);
-    double vmin = 0, vmax = 0, q = 0, mx = 0;
-    bool have = js && summary_get_num(js, "render.range.vmin", &vmin) &&
-                summary_get_num(js, "render.range.vmax", &vmax) &&
-                summary_get_num(js, "render.range.abs_quantile", &q) &&
-                summary_get_num(js, "render.range.abs_max", &mx);
-    free(js);
+    result_t js;
+    result_open(&js, dir, &e);
+    double vmin = result_num(&js, "render.range.vmin"), vmax = result_num(&js, "render.range.vmax");
+    double q = result_num(&js, "render.range.abs_quantile"), mx = result_num(&js, "render.range.abs_max");
+    bool have = isfinite(vmin) && isfinite(vmax) && isfinite(q) && isfinite(mx);
+    result_close(&js);
     t_check(have && vmin == -vmax && vmax == q && vmax > 0, "summary.json has render.range, symmetric",
             "vmin %g vmax %g abs_quantile %g", vmin, vmax, q);
     t_check(have && mx > 3 * q, "the range is robust, well inside the extremes", "range %g, largest |sigma| %g",
@@ -228,23 +227,23 @@ static void other_modes(void)
         char dir[300];
         snprintf(dir, sizeof dir, "%s/fixed", tmp);
         err_t e = {0};
-        char *js = summary_read(dir, &e);
-        double vmin = 0, vmax = 0;
-        bool have = js && summary_get_num(js, "render.range.vmin", &vmin) &&
-                    summary_get_num(js, "render.range.vmax", &vmax);
-        free(js);
+        result_t js;
+        result_open(&js, dir, &e);
+        double vmin = result_num(&js, "render.range.vmin"), vmax = result_num(&js, "render.range.vmax");
+        bool have = isfinite(vmin) && isfinite(vmax);
+        result_close(&js);
         t_check(have && vmin == -0.004 && vmax == 0.004, "a fixed range is the one given", "[%g, %g]", vmin, vmax);
     }
     if (run_case("symlog", "--set render.range=symlog --set render.every=50")) {
         char dir[300];
         snprintf(dir, sizeof dir, "%s/symlog", tmp);
         err_t e = {0};
-        char *js = summary_read(dir, &e);
-        double vmax = 0, lin = 0, q = 0;
-        bool have = js && summary_get_num(js, "render.range.vmax", &vmax) &&
-                    summary_get_num(js, "render.range.linear_within", &lin) &&
-                    summary_get_num(js, "render.range.abs_quantile", &q);
-        free(js);
+        result_t js;
+        result_open(&js, dir, &e);
+        double vmax = result_num(&js, "render.range.vmax"), lin = result_num(&js, "render.range.linear_within");
+        double q = result_num(&js, "render.range.abs_quantile");
+        bool have = isfinite(vmax) && isfinite(lin) && isfinite(q);
+        result_close(&js);
         t_check(have && lin > 0 && lin <= 0.1 * q && vmax > q,
                 "symlog: linear within a decade below the robust range, out to the largest value",
                 "linear within %g, robust %g, to %g", lin, q, vmax);

@@ -79,6 +79,28 @@ static void write_file(const char *dir, const char *name, const char *text)
     }
 }
 
+/* The paths result_walk gives, space-separated. */
+typedef struct walked {
+    char paths[1024];
+    size_t len;
+} walked;
+
+static void walk_one(void *ctx, const char *path, const char *name)
+{
+    walked *w = ctx;
+    const char *dot = strrchr(path, '.');
+    if (strcmp(dot ? dot + 1 : path, name)) /* a name with a dot would not match; none here */
+        return;
+    int n = snprintf(w->paths + w->len, sizeof w->paths - w->len, "%s ", path);
+    if (n > 0 && (size_t)n < sizeof w->paths - w->len)
+        w->len += (size_t)n;
+}
+
+static void last_name(void *ctx, const char *path, const char *name)
+{
+    snprintf(ctx, 32, "%s", name);
+}
+
 static void summary(void)
 {
     const char *dir = t_tmpdir("study-summary");
@@ -88,7 +110,7 @@ static void summary(void)
                "{\"nodes\": 1234, \"static\": {\"seconds\": 1.5e-3, \"from_cache\": true, \"sigma\": null,"
                " \"name\": \"x\"}, \"dynamic\": {\"steps\": 600, \"nested\": {\"deep\": -2.25}},"
                " \"analysis\": {\"fragments\": 17, \"plots\": false}}\n");
-    run_result r;
+    result_t r;
     err_t e = {0};
     err_code rc = result_open(&r, dir, &e);
     t_check(rc == ERR_OK, "a summary.json opens", "code %s: %s", err_name(rc), e.msg);
@@ -103,6 +125,27 @@ static void summary(void)
     t_check(result_bool(&r, "static.from_cache") == 1 && result_bool(&r, "analysis.plots") == 0 &&
                 result_bool(&r, "nodes") == -1 && result_bool(&r, "static.nope") == -1,
             "booleans read as 1 and 0; a number or a missing member is -1", " ");
+    const char *name = result_str(&r, "static.name");
+    t_check(name && !strcmp(name, "x") && !result_str(&r, "nodes") && !result_str(&r, "static.sigma") &&
+                !result_str(&r, "static.none"),
+            "a string reads as itself; a number, null or a missing member is no string", "%s", name ? name : "-");
+    t_check(result_has(&r, "static.sigma") && result_has(&r, "dynamic.nested") && !result_has(&r, "static.none") &&
+                !result_has(&r, "nodes.x") && !result_has(&r, ""),
+            "a member is there whatever its value, null included; a path through a number is not", " ");
+    walked w = {0};
+    result_walk(&r, walk_one, &w);
+    t_check(!strcmp(w.paths, "nodes static static.seconds static.from_cache static.sigma static.name dynamic "
+                             "dynamic.steps dynamic.nested dynamic.nested.deep analysis analysis.fragments "
+                             "analysis.plots "),
+            "the walk gives every member's path, depth first in the file's order", "%s", w.paths);
+    result_close(&r);
+    /* a member's name with a dot in it (analysis.Nc's radii) comes whole */
+    write_file(dir, "summary.json", "{\"Nc\": {\"0.25\": 3}}");
+    char last[32] = "";
+    rc = result_open(&r, dir, &e);
+    result_walk(&r, last_name, last);
+    t_check(rc == ERR_OK && !strcmp(last, "0.25"), "the walk names a member whose name holds a dot whole", "'%s'",
+            last);
     /* the same key text inside a string is no member */
     write_file(dir, "summary.json", "{\"note\": \"\\\"from_cache\\\": true\", \"static\": {\"from_cache\": false}}");
     result_close(&r);

@@ -1,10 +1,13 @@
-/* test_summary.c: summary.json sections merge without losing or mangling each other. */
+/* test_summary.c: summary.json sections merge without losing or mangling each other, read back
+ * through the one reader of summary.json (view/result.h). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "result.h"
 #include "summary.h"
 #include "testlib.h"
 
@@ -39,23 +42,27 @@ int main(void)
     char *second = summary_read(dir, &e);
     t_check(first && second && strcmp(first, second) == 0,
             "putting a section again leaves the file byte-identical (indentation does not creep)", "%s", "");
-    double v = 0;
-    t_check(summary_get_num(second, "static.value", &v) && v == 1.5, "static.value reads back", "%g", v);
-    t_check(summary_get_num(second, "dynamic.value", &v) && v == 2.25, "dynamic.value reads back", "%g", v);
-    t_check(summary_get_num(second, "dynamic.nested.count", &v) && v == 3, "a nested key reads back", "%g", v);
-    t_check(summary_get_num(second, "nodes", &v) && v == 417094, "a top-level key reads back", "%g", v);
-    t_check(!summary_get_num(second, "analysis.value", &v), "an absent section is reported absent", "%s", "");
-    char w[16] = "";
-    t_check(summary_get_str(second, "dynamic.nested.word", w, sizeof w) && !strcmp(w, "dynamic"),
-            "a string reads back", "'%s'", w);
-    t_check(!summary_get_str(second, "dynamic.nested.word", w, 7), "a string longer than the buffer is refused",
-            "%s", "");
-    t_check(!summary_get_str(second, "dynamic.value", w, sizeof w), "a number is not a string", "%s", "");
+    /* read back through the one reader of summary.json (jansson): the merge is valid JSON */
+    result_t r;
+    t_check(result_open(&r, dir, &e) == ERR_OK, "the merged summary.json parses", "%s", e.msg);
+    t_check(result_num(&r, "static.value") == 1.5, "static.value reads back", "%g", result_num(&r, "static.value"));
+    t_check(result_num(&r, "dynamic.value") == 2.25, "dynamic.value reads back", "%g", result_num(&r, "dynamic.value"));
+    t_check(result_num(&r, "dynamic.nested.count") == 3, "a nested key reads back", "%g",
+            result_num(&r, "dynamic.nested.count"));
+    t_check(result_num(&r, "nodes") == 417094, "a top-level key reads back", "%g", result_num(&r, "nodes"));
+    t_check(!result_has(&r, "analysis") && isnan(result_num(&r, "analysis.value")),
+            "an absent section is reported absent", "%s", "");
+    const char *w = result_str(&r, "dynamic.nested.word");
+    t_check(w && !strcmp(w, "dynamic"), "a string reads back", "'%s'", w ? w : "(none)");
+    t_check(!result_str(&r, "dynamic.value") && result_has(&r, "dynamic.value"), "a number is not a string", "%s", "");
+    result_close(&r);
     char *c = section("static", 4.0);
     summary_put(dir, "static", c, &e);
-    char *third = summary_read(dir, &e);
-    t_check(summary_get_num(third, "static.value", &v) && v == 4.0, "replacing a section changes its value", "%g", v);
-    t_check(summary_get_num(third, "dynamic.value", &v) && v == 2.25, "replacing one section keeps the others", "%g", v);
+    t_check(result_open(&r, dir, &e) == ERR_OK && result_num(&r, "static.value") == 4.0,
+            "replacing a section changes its value", "%g", result_num(&r, "static.value"));
+    t_check(result_num(&r, "dynamic.value") == 2.25, "replacing one section keeps the others", "%g",
+            result_num(&r, "dynamic.value"));
+    result_close(&r);
     /* non-finite numbers become null, still valid JSON for strict readers */
     json_buf j;
     json_init(&j);
@@ -94,6 +101,6 @@ int main(void)
         free(longdir);
     }
     rmdir(dir);
-    free(a), free(b), free(c), free(first), free(second), free(third);
+    free(a), free(b), free(c), free(first), free(second);
     return t_done();
 }

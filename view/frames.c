@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fragment.h"
+#include "result.h"
 #include "summary.h"
 
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e)
@@ -337,14 +338,12 @@ char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field
     return j.s;
 }
 
-bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const char *json)
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const result_t *sum)
 {
-    double q, m;
-    char f[32], mode[32];
-    if (!json || !frames_range_pooled(s) || !summary_get_str(json, "render.range.field", f, sizeof f) ||
-        strcmp(f, field) || !summary_get_str(json, "render.range.mode", mode, sizeof mode) ||
-        strcmp(mode, s->render.range) || !summary_get_num(json, "render.range.abs_quantile", &q) ||
-        !summary_get_num(json, "render.range.abs_max", &m) || !(q > 0))
+    const char *f = result_str(sum, "render.range.field"), *mode = result_str(sum, "render.range.mode");
+    double q = result_num(sum, "render.range.abs_quantile"), m = result_num(sum, "render.range.abs_max");
+    if (!frames_range_pooled(s) || !f || strcmp(f, field) || !mode || strcmp(mode, s->render.range) ||
+        !(q > 0) || isnan(m))
         return false;
     fb->range = q;
     fb->range_max = m;

@@ -6,6 +6,7 @@
 #include "derive.h"
 #include "lattice.h"
 #include "render.h"
+#include "result.h"
 #include "scene.h"
 #include "snap.h"
 
@@ -50,9 +51,9 @@ void frames_set_range(frame_buf *fb, render_range_sample *smp);
 /* The summary.json member `render.range`, as JSON text (malloc'ed), for the scene's mode and
  * fb's range; the field and the unit name what the numbers are. */
 char *frames_range_json(const frame_buf *fb, const scene_t *s, const char *field, const char *unit);
-/* fb's range from a run's summary.json text, when it holds the same mode for the same field;
- * false if not. */
-bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const char *json);
+/* fb's range from a run's summary.json (result_open), when it holds the same mode for the
+ * same field; false if not (an empty sum included). */
+bool frames_range_from_summary(frame_buf *fb, const scene_t *s, const char *field, const result_t *sum);
 
 /* The colour-bar title of a field, typeset as the time label is (sigma_max -> "σₘₐₓ / ρ cᵣ²"). */
 const char *frames_field_label(const char *field);

@@ -6,14 +6,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "snap.h"
 
-err_code result_open(run_result *r, const char *dir, err_t *e)
+err_code result_open(result_t *r, const char *dir, err_t *e)
 {
     r->doc = NULL;
     char path[1200];
     snprintf(path, sizeof path, "%s/summary.json", dir);
+    struct stat sb;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) /* a folder, a FIFO: never waited on */
+        return err_set(e, ERR_IO, "cannot read %s: not a regular file", path);
     json_error_t je;
     json_t *doc = json_load_file(path, 0, &je);
     if (!doc && je.line < 1)
@@ -28,14 +32,14 @@ err_code result_open(run_result *r, const char *dir, err_t *e)
     return ERR_OK;
 }
 
-void result_close(run_result *r)
+void result_close(result_t *r)
 {
     json_decref(r->doc);
     r->doc = NULL;
 }
 
 /* The member at a dotted path, or NULL. */
-static json_t *lookup(const run_result *r, const char *path)
+static json_t *lookup(const result_t *r, const char *path)
 {
     json_t *v = r->doc;
     char part[128];
@@ -52,16 +56,51 @@ static json_t *lookup(const run_result *r, const char *path)
     return v;
 }
 
-double result_num(const run_result *r, const char *path)
+double result_num(const result_t *r, const char *path)
 {
     json_t *v = lookup(r, path);
     return json_is_number(v) ? json_number_value(v) : NAN;
 }
 
-int result_bool(const run_result *r, const char *path)
+int result_bool(const result_t *r, const char *path)
 {
     json_t *v = lookup(r, path);
     return json_is_boolean(v) ? json_is_true(v) : -1;
+}
+
+bool result_has(const result_t *r, const char *path)
+{
+    return r->doc && *path && lookup(r, path) != NULL;
+}
+
+const char *result_str(const result_t *r, const char *path)
+{
+    json_t *v = lookup(r, path);
+    return json_is_string(v) ? json_string_value(v) : NULL;
+}
+
+/* The members of object o under prefix (len bytes of buf), depth first. */
+static void walk(json_t *o, char *buf, size_t len, size_t cap, void (*fn)(void *, const char *, const char *),
+                 void *ctx)
+{
+    const char *key;
+    json_t *v;
+    json_object_foreach(o, key, v) {
+        int n = snprintf(buf + len, cap - len, "%s%s", len ? "." : "", key);
+        if (n < 0 || (size_t)n >= cap - len)
+            continue; /* a path longer than any summary.json holds */
+        fn(ctx, buf, key);
+        if (json_is_object(v))
+            walk(v, buf, len + (size_t)n, cap, fn, ctx);
+        buf[len] = '\0';
+    }
+}
+
+void result_walk(const result_t *r, void (*fn)(void *ctx, const char *path, const char *name), void *ctx)
+{
+    char buf[1024] = "";
+    if (json_is_object((json_t *)r->doc))
+        walk(r->doc, buf, 0, sizeof buf, fn, ctx);
 }
 
 double result_nc_at(const char *run_dir, double two_r_over_L)

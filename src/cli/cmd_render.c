@@ -19,7 +19,7 @@
 #include "render.h"
 #include "scene.h"
 #include "snap.h"
-#include "summary.h"
+#include "result.h"
 
 static const char help[] =
     "usage: rupert render RUN_DIR [options]\n"
@@ -120,9 +120,10 @@ static err_code run_range(rctx *c, const char *run_dir, const char *field, const
     if (!frames_range_pooled(&c->s))
         return ERR_OK;
     err_t ej = {0};
-    char *json = summary_read(run_dir, &ej);
-    bool have = frames_range_from_summary(&c->fb, &c->s, field, json);
-    free(json);
+    result_t sum;
+    result_open(&sum, run_dir, &ej); /* none, or not JSON: the range is pooled again below */
+    bool have = frames_range_from_summary(&c->fb, &c->s, field, &sum);
+    result_close(&sum);
     if (have)
         return ERR_OK;
     render_range_sample smp = {0};
