@@ -13,6 +13,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RUPERT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RUPERT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# MPI domain decomposition of the dynamic stage (docs/scaling.md): on when an MPI is found.
+# The sanitizer build is serial by default: LeakSanitizer counts OpenMPI's own allocations.
+find_package(MPI COMPONENTS C QUIET)
+set(RUPERT_MPI_DEFAULT ${MPI_C_FOUND})
+if(RUPERT_SANITIZE)
+  set(RUPERT_MPI_DEFAULT OFF)
+endif()
+option(RUPERT_MPI "Build with MPI: mpirun -np N rupert run SCENE splits the plate's rows" ${RUPERT_MPI_DEFAULT})
+if(RUPERT_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "RUPERT_MPI is on but no MPI for C was found (Debian: libopenmpi-dev)")
+endif()
 
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Werror)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
@@ -36,6 +47,11 @@ target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # The version, one place: `rupert --version` and the files' rupert_version attribute.
 target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
+if(RUPERT_MPI)
+  target_link_libraries(rupert_engine PUBLIC MPI::MPI_C)
+  target_compile_definitions(rupert_engine PUBLIC RUPERT_MPI=1)
+endif()
+message(STATUS "rupert: MPI ${RUPERT_MPI}")
 
 add_subdirectory(scale)
 add_subdirectory(plot)

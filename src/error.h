@@ -30,6 +30,7 @@
     X(OUTPUT_FOREIGN, 2, "output folder holds files no rupert run wrote")          \
     X(OUTPUT_BUSY, 2, "another run holds the output folder")                      \
     X(RESTART, 2, "bad restart point")                                             \
+    X(DECOMPOSE, 2, "the scene cannot be split over this many MPI ranks")          \
     X(NOMEM, 1, "out of memory")                                                   \
     X(IO, 1, "file input/output failed")                                           \
     X(DISK_FULL, 1, "no space left on the disk of an output")                      \
@@ -40,6 +41,7 @@
     X(GL, 1, "OpenGL / renderer failure")                                          \
     X(VIDEO, 1, "video encoding failure")                                          \
     X(PLOT, 1, "plotting failure")                                                 \
+    X(RANKS, 1, "another rank of the MPI run failed, or the ranks disagreed")     \
     X(INTERNAL, 1, "internal error")
 
 typedef enum err_code {

@@ -7,6 +7,7 @@
 
 #include "cli/cli.h"
 #include "cli/outdir.h"
+#include "par.h"
 #include "plot.h"
 
 static const char help[] =
@@ -54,15 +55,18 @@ static void short_spin(char **argv)
 int main(int argc, char **argv)
 {
     short_spin(argv);
+    par_init(&argc, &argv); /* under mpirun: one of its ranks (docs/scaling.md) */
     /* A closed stdout or stderr (`rupert run ... 2>&1 | head`) fails the writes to it,
      * which nothing depends on; it never ends the run. */
     signal(SIGPIPE, SIG_IGN);
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(help, argc < 2 ? stderr : stdout);
+        par_finalize();
         return argc < 2 ? 2 : 0;
     }
     if (!strcmp(argv[1], "--version")) {
         puts("rupert " RUPERT_VERSION);
+        par_finalize();
         return 0;
     }
     static const struct {
@@ -78,9 +82,11 @@ int main(int argc, char **argv)
             int status = cmds[k].fn(argc - 1, argv + 1);
             outdir_track_end(); /* what analyze or render added to run folders, in their manifests */
             plot_shutdown(); /* cairo's and fontconfig's caches: nothing left for leak checkers */
+            par_finalize();
             return status;
         }
     fprintf(stderr, "rupert: error: unknown command '%s' (commands: run, check, analyze, render, bench, sweep, paper; see rupert --help)\n",
             argv[1]);
+    par_finalize();
     return 2;
 }

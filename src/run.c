@@ -12,6 +12,7 @@
 #include "eigen.h"
 #include "field.h"
 #include "flaw.h"
+#include "par.h"
 #include "snap.h"
 #include "summary.h"
 #include "xdmf.h"
@@ -59,6 +60,8 @@ typedef struct dyn {
 
 static err_code flush_tables(dyn *d, err_t *e)
 {
+    if (!d->f) /* another rank than 0 of an MPI run: rank 0 writes */
+        return ERR_OK;
     err_code rc = ERR_OK;
     if (d->nbbuf)
         rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
@@ -89,6 +92,9 @@ static err_code write_snapshot(dyn *d, err_t *e)
     size_t n = lat->n;
     char g[64], p[128];
     snprintf(g, sizeof g, "snapshots/%06lld", (long long)st->step);
+    step_gather(st); /* rank 0 of an MPI run holds the whole plate; the others are done */
+    if (!par_root())
+        return ERR_OK;
     stress_now(d, true);
     double *ux = d->tmp[0], *uy = d->tmp[1], *vx = d->tmp[2], *vy = d->tmp[3];
     step_velocity(st, vx, vy);
@@ -129,6 +135,7 @@ static err_code write_snapshot(dyn *d, err_t *e)
 
 static err_code emit_frame(dyn *d, err_t *e)
 {
+    step_gather(&d->st); /* every rank takes part; rank 0 alone has the frame hook */
     if (!d->o->hooks.frame)
         return ERR_OK;
     bool full = d->o->hooks.frame_smin;
@@ -167,6 +174,8 @@ static void share_cores(dyn *d)
 
 static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
 {
+    if (!d->f)
+        return ERR_OK;
     for (size_t q = 0; q < nb; q++) {
         if (d->nbbuf == d->cap_bbuf) {
             err_code rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
@@ -325,7 +334,7 @@ static err_code ev_series(dyn *d, err_t *e)
     err_code bad = run_check_energy(rec, scale, &rel, e);
     if (rel > r->budget_residual)
         r->budget_residual = rel;
-    if (bad)
+    if (bad || !d->f)
         return bad;
     d->sbuf[d->nsbuf++] = *rec;
     if (d->nsbuf == 64) {
@@ -371,8 +380,10 @@ static void plan_snapshot(dyn *d, struct trigger *t)
 static void plan_frame(dyn *d, struct trigger *t)
 {
     const run_hooks *h = &d->o->hooks;
-    *t = (struct trigger){.on = h->frame != NULL, .every = h->frame_every > 0 ? h->frame_every : 10,
-                          .last = -1, .at_end = h->frame != NULL};
+    /* Rank 0's plan on every rank of an MPI run: each frame gathers the plate there. */
+    bool on = par_bcast_int(h->frame != NULL) != 0;
+    int every = par_bcast_int(h->frame_every > 0 ? h->frame_every : 10);
+    *t = (struct trigger){.on = on, .every = every, .last = -1, .at_end = on};
 }
 
 static void plan_series(dyn *d, struct trigger *t)
@@ -442,6 +453,20 @@ static err_code run_events(dyn *d, bool after, int64_t n0, err_t *e)
     return ERR_OK;
 }
 
+/* The ranks of an MPI run agree after a phase that can fail or stop on one of them: an
+ * error on any rank fails every rank (ERR_RANKS on the others), a stop on any stops all. */
+static err_code agree(dyn *d, err_code rc, err_t *e)
+{
+    if (par_size() < 2)
+        return rc;
+    int v = par_max_int(rc && rc != ERR_INTERRUPTED ? 2 : d->stopping ? 1 : 0);
+    if (v == 2 && !rc)
+        rc = err_set(e, ERR_RANKS, "another rank of the run failed at step %lld", (long long)d->st.step);
+    if (v == 1 && !d->stopping)
+        d->r->interrupted = true, d->stopping = true;
+    return rc;
+}
+
 static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *lat, run_result *r,
                               err_t *e)
 {
@@ -467,28 +492,45 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     d.V0 = st->H0;
     char path[1100];
     snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
-    if (o->restart_in_place) {
-        /* The restart point is read (the file closed again) before the file opens to be
-         * continued.  H0 comes with it: the energy budget continues where it was. */
-        if ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
-            (rc = history_budget(&d, e)) || (rc = snap_open_rw(&d.f, path, e)) ||
-            (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) || (rc = trim_history(&d, e)))
-            goto done;
-    } else {
-        /* The lattice as struck (bond_state0, the hole cut) before a restart point replaces
-         * its bond states. */
-        if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
-            (rc = snap_write_lattice(d.f, lat, e)))
-            goto done;
-        /* /breaks and /series exist from the start, empty until the first rows: a run with no
-         * break, or one interrupted before it, still has its (empty) break log. */
-        if ((rc = snap_append_breaks(d.f, NULL, 0, e)) || (rc = snap_append_series(d.f, NULL, 0, e)))
-            goto done;
-        if (o->restart_h5 && ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
-                              (rc = history_budget(&d, e)) || (rc = copy_history(&d, e))))
-            goto done;
-    }
-    if ((rc = schedule_snapshots(&d, e)))
+    bool root = par_root(); /* rank 0 alone writes run.h5 */
+    do { /* an error here leaves the block; the ranks agree on it below */
+        if (o->restart_in_place) {
+            /* The restart point is read (the file closed again) before the file opens to be
+             * continued.  H0 comes with it: the energy budget continues where it was.  Every
+             * rank reads it before rank 0 opens it for writing. */
+            rc = step_load(st, o->restart_h5, o->restart_step, e);
+            if (!rc)
+                d.V0 = st->H0, rc = history_budget(&d, e);
+            par_barrier();
+            if (!rc && root &&
+                ((rc = snap_open_rw(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
+                 (rc = trim_history(&d, e))))
+                break;
+            if (rc)
+                break;
+        } else if (!root) {
+            if (o->restart_h5 && ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
+                                  (rc = history_budget(&d, e))))
+                break;
+        } else {
+            /* The lattice as struck (bond_state0, the hole cut) before a restart point replaces
+             * its bond states. */
+            if ((rc = snap_create(&d.f, path, e)) || (rc = snap_write_scene(d.f, s, &r->der, o->scene_yaml, e)) ||
+                (rc = snap_write_lattice(d.f, lat, e)))
+                break;
+            /* /breaks and /series exist from the start, empty until the first rows: a run with no
+             * break, or one interrupted before it, still has its (empty) break log. */
+            if ((rc = snap_append_breaks(d.f, NULL, 0, e)) || (rc = snap_append_series(d.f, NULL, 0, e)))
+                break;
+            if (o->restart_h5 && ((rc = step_load(st, o->restart_h5, o->restart_step, e)) || (d.V0 = st->H0, 0) ||
+                                  (rc = history_budget(&d, e)) || (rc = copy_history(&d, e))))
+                break;
+        }
+    } while (0);
+    /* Each rank steps its own rows from here (one rank: all of them). */
+    if (!rc)
+        rc = step_decompose(st, e);
+    if ((rc = agree(&d, rc, e)) || (rc = schedule_snapshots(&d, e)))
         goto done;
     double t0 = clock_seconds();
     d.last_flush = d.last_progress = d.now = t0;
@@ -498,20 +540,27 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     while (st->step < d.nsteps && !d.stopping) {
         int64_t n0 = st->step;
         share_cores(&d);
-        if ((rc = run_events(&d, false, n0, e)))
+        bool before = due(&d, RUN_EV_SNAPSHOT, n0) || due(&d, RUN_EV_FRAME, n0); /* the same on every rank */
+        rc = run_events(&d, false, n0, e);
+        if (before)
+            rc = agree(&d, rc, e);
+        if (rc)
             goto done;
         bool energy = due(&d, RUN_EV_SERIES, n0);
         d.n0 = n0, d.nb = 0;
         if ((rc = step_advance(st, energy, &d.rec, &d.nb, e)))
             goto done;
         d.now = clock_seconds();
-        if ((rc = run_events(&d, true, n0, e)))
+        if ((rc = agree(&d, run_events(&d, true, n0, e), e)))
             goto done;
     }
     /* The final state: a snapshot (a restart point), a frame, the progress line. */
     for (int k = 0; k < RUN_NEVENTS; k++)
         if (d.trig[k].at_end) {
-            if ((rc = events[k].run(&d, e)))
+            rc = events[k].run(&d, e);
+            if (k == RUN_EV_SNAPSHOT || k == RUN_EV_FRAME) /* collective: on every rank */
+                rc = agree(&d, rc, e);
+            if (rc)
                 goto done;
             r->counts.event[k]++;
         }
@@ -519,6 +568,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     r->steps = st->step;
     r->broken = st->broken;
     r->node_steps_per_second = r->seconds_dynamic > 0 ? (double)(st->step - first) * (double)n / r->seconds_dynamic : 0;
+    step_gather(st); /* the sums below on rank 0, over the whole plate */
     r->U1 = field_stored_energy(lat, &r->der.mp, st->ux, st->uy, st->e);
     r->Us1 = field_spring_energy(lat, s->material.rho, r->der.kn, r->der.kt, st->ux, st->uy);
     r->counts.step = st->counts;
@@ -555,6 +605,8 @@ done:
 err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
 {
     memset(r, 0, sizeof *r);
+    r->ranks = par_size();
+    r->threads = omp_get_max_threads();
     err_code rc = derive_scene(s, &r->der, e);
     if (rc)
         return rc;
@@ -567,10 +619,26 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     flaw_cut(&lat, s); /* before the static stage, which then carries the flaws */
     r->nodes = lat.n;
     r->bonds = lat.nbonds;
+    if (dynamic && par_size() > 1 && (s->boundary.on || lat.nrows < 2 * par_size())) {
+        rc = err_set(e, ERR_DECOMPOSE, s->boundary.on ? "a boundary section's grips and tractions are not split over "
+                                                        "ranks yet: run this scene on one rank (without mpirun)"
+                                                      : "%d ranks need at least %d rows, the plate has %d: "
+                                                        "expected at most %d ranks",
+                     par_size(), 2 * par_size(), lat.nrows, lat.nrows / 2);
+        goto done;
+    }
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
     double t0 = clock_seconds();
+    /* The static stage is not split over ranks: every rank solves the whole plate, rank 0
+     * first so that the others read its solution from the cache (docs/scaling.md). */
+    if (!par_root())
+        par_barrier();
     rc = prestress_solve(s, &lat, &r->der.mp, o->cache_dir, o->stop, &r->ps, e);
+    if (par_root())
+        par_barrier();
+    if (dynamic && par_size() > 1 && par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "another rank's static stage failed");
     if (rc == ERR_INTERRUPTED)
         r->interrupted = true;
     r->seconds_static = clock_seconds() - t0;
@@ -608,17 +676,21 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
             goto done;
         }
     }
-    if (o->hooks.outputs && (rc = o->hooks.outputs(o->hooks.ctx, s, e)))
-        goto done;
+    if (o->hooks.outputs)
+        rc = o->hooks.outputs(o->hooks.ctx, s, e);
     char spath[1100];
     snprintf(spath, sizeof spath, "%s/static.h5", o->out_dir);
-    if (s->output.fields_static && !(o->restart_in_place && access(spath, F_OK) == 0)) {
+    if (!rc && par_root() && s->output.fields_static && !(o->restart_in_place && access(spath, F_OK) == 0)) {
         char path[1100];
         snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
-        if ((rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, path, e)) ||
-            (rc = xdmf_write_beside(path, e)))
-            goto done;
+        if (!(rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, path, e)))
+            rc = xdmf_write_beside(path, e);
     }
+    /* Rank 0's outputs failed: every rank of an MPI run stops here. */
+    if (dynamic && par_size() > 1 && par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "rank 0 could not write the outputs");
+    if (rc)
+        goto done;
     if (dynamic) {
         r->dynamic = true;
         rc = dynamic_stage(s, o, &lat, r, e);
@@ -652,6 +724,8 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     TOP("scene", "\"%s\"", s->name)
     TOP("nodes", "%zu", r->nodes)
     TOP("bonds", "%zu", r->bonds)
+    TOP("ranks", "%d", r->ranks)
+    TOP("threads", "%d", r->threads)
     TOP("c_l", "%.10g", r->der.mp.cl)
     TOP("c_s", "%.10g", r->der.mp.cs)
     TOP("c_r", "%.10g", r->der.mp.cr)

@@ -95,6 +95,7 @@ typedef struct run_counts {
 
 typedef struct run_result {
     size_t nodes, bonds;
+    int ranks, threads;     /* MPI ranks of the run, OpenMP threads of each */
     derived_t der;          /* the scene's derived numbers: wave speeds, k_n, k_t, dt, ... */
     prestress_t ps;
     bool dynamic;

@@ -78,6 +78,8 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->impact = s->impact.on;
     st->udot = s->impact.udot_r;
     st->nthreads = st->max_threads = omp_get_max_threads();
+    st->nranks = 1;
+    st->own1 = st->pass1 = st->brk1 = lat->nrows;
 
     st->ux = padded(n, pad), st->uy = padded(n, pad);
     st->uxp = padded(n, pad), st->uyp = padded(n, pad);
@@ -200,6 +202,8 @@ void step_free(step_state *st)
     free(st->drive);
     free(st->drive_x0);
     free(st->edge), free(st->edge_side), free(st->edge_fix), free(st->edge_bx);
+    free(st->rank_row0), free(st->rank_node0), free(st->rank_acc0), free(st->par_counts);
+    free(st->par_buf), free(st->par_all);
     memset(st, 0, sizeof *st);
 }
 
@@ -431,7 +435,7 @@ VARIANT(rows_23, true, true, true, true)
 
 static void pass_one(step_state *st)
 {
-    const int nrows = st->lat->nrows;
+    const int kp = st->pass0, nrows = st->pass1 - st->pass0; /* the rank's rows (all on one rank) */
     const bool fr = st->fracture, pr = st->prestress, el = st->elastic, dm = st->zeta != 0.0;
     unsigned key = (unsigned)fr | (unsigned)pr << 1 | (unsigned)el << 2 | (unsigned)dm << 4;
     void (*fn)(step_state *, int, int, double *);
@@ -451,12 +455,12 @@ static void pass_one(step_state *st)
 #pragma omp parallel num_threads(st->nthreads)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
-        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), thread_wd(st, t));
+        fn(st, kp + (int)((long)nrows * t / T), kp + (int)((long)nrows * (t + 1) / T), thread_wd(st, t));
     }
 }
 
 /* Bond force per unit mass on driven node i at u_n with the current bonds. */
-static void drive_force(const step_state *st, size_t i, double *fx, double *fy)
+void step_drive_force(const step_state *st, size_t i, double *fx, double *fy)
 {
     const lattice_t *lat = st->lat;
     const long *off = lat->row_off[lat->row_of[i]];
@@ -475,10 +479,10 @@ static void drive_force(const step_state *st, size_t i, double *fx, double *fy)
 
 /* u_{n-1} of node i, recovered from u_n and the u_{n+1} that pass 1 wrote over it (the
  * Verlet update solved for u_{n-1}, with the bonds and loads pass 1 used). */
-static void node_prev(const step_state *st, size_t i, double p[2])
+void step_node_prev(const step_state *st, size_t i, double p[2])
 {
     double fx, fy;
-    drive_force(st, i, &fx, &fy);
+    step_drive_force(st, i, &fx, &fy);
     if (st->fcx)
         fx += st->fcx[i], fy += st->fcy[i];
     double dt = st->dt, zd = st->zeta * dt;
@@ -506,6 +510,8 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
     st->counts.bond_forces++;
     if (st->fracture)
         st->counts.strain++;
+    if (st->nranks > 1)
+        return step_par_rest(st, energy, out, nbrk, e);
     double d_damp = 0;
     for (int k = 0; k < nrows; k++)
         d_damp += st->row_acc[2 * (size_t)k];
@@ -528,8 +534,8 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
             for (size_t q = 0; q < nc; q++) {
                 size_t i, j;
                 lattice_bond_nodes(lat, st->cand[q], &i, &j);
-                node_prev(st, i, st->prev + 4 * q);
-                node_prev(st, j, st->prev + 4 * q + 2);
+                step_node_prev(st, i, st->prev + 4 * q);
+                step_node_prev(st, j, st->prev + 4 * q + 2);
             }
         }
         double dt2 = st->dt * st->dt;
@@ -565,7 +571,7 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
         for (size_t q = 0; q < st->ndrive; q++) {
             size_t i = st->drive[q];
             double fx, fy;
-            drive_force(st, i, &fx, &fy);
+            step_drive_force(st, i, &fx, &fy);
             st->uxp[i] = st->drive_x0[q] + st->udot * t1 * st->drive_rx[q];
             st->uyp[i] = st->drive_y0[q] + st->udot * t1 * st->drive_ry[q];
             w -= 0.5 * m * (fx * (st->uxp[i] - st->drive_fx[q]) + fy * (st->uyp[i] - st->drive_fy[q]));

@@ -108,6 +108,22 @@ typedef struct step_state {
     double *cand_strain;
 
     step_counts counts;
+    double cut_book[3];    /* the last cut's energy terms: out of H, crack-face offsets of its two ends */
+
+    /* The rows this rank steps (docs/scaling.md); all rows [0, nrows) on one rank.  Pass 1
+     * runs over [pass0, pass1), the owned rows and one halo row each side; the break search
+     * over [brk0, brk1), the bonds whose first end is in an owned row or in the halo row
+     * below; the row sums and the energy over [own0, own1). */
+    int rank, nranks;
+    int own0, own1, pass0, pass1, brk0, brk1;
+    int *rank_row0;        /* nranks + 1: each rank's first row (NULL on one rank) */
+    size_t *rank_node0;    /* nranks + 1: each rank's first node */
+    size_t *rank_acc0;     /* nranks + 1: each rank's first row-sum entry, E_TERMS per row */
+    double *par_buf, *par_all; /* the step's outgoing and gathered records */
+    size_t par_cap, par_all_cap;
+    size_t *par_counts;    /* doubles each rank sent in the last gather */
+    double par_halo_bytes; /* bytes this rank sent in halo exchanges */
+    double par_seconds_halo, par_seconds_gather; /* wall time in halo exchanges, in the step's gathers */
 } step_state;
 
 /* Sets up the dynamic stage from the static solution (u0x, u0y may be NULL: at rest,
@@ -124,6 +140,16 @@ size_t step_state_bytes(const step_state *st);
 /* Threads for the next steps, 1 to the OpenMP maximum at step_init (clamped).  The results
  * do not depend on it, so a caller may change it between any two steps. */
 void step_set_threads(step_state *st, int n);
+
+/* Splits the rows over the ranks of an MPI run (par.h) in contiguous blocks of about equal
+ * node counts; each rank then steps its own rows, with halos of two rows of u each side.
+ * The whole state must be valid on every rank when it is called (after step_init or
+ * step_load).  One rank: nothing changes.  ERR_DECOMPOSE when a rank would get fewer than
+ * two rows, or for a boundary section (its grips are not decomposed yet). */
+err_code step_decompose(step_state *st, err_t *e);
+/* Rank 0 receives the other ranks' rows of u_n and u_{n-1}: its state is then the whole
+ * plate's, for a snapshot, a frame or the final sums.  Collective; a no-op on one rank. */
+void step_gather(step_state *st);
 
 /* Advances one step; *nbrk gets the number of bonds that broke in it (listed in bond order
  * until the next step: step_break_record).  When energy is true, *energy_out gets the

@@ -75,6 +75,7 @@ void step_cut_bond(step_state *st, size_t b, uint8_t state, bool book, const dou
     double wi = (lat->flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, wj = (lat->flag[j] & NODE_DRIVEN) ? 0.0 : 1.0;
     double jump = 0.5 * m * (Fx * (pj[0] - pi[0]) + Fy * (pj[1] - pi[1]));
     lattice_cut_bond(lat, b, state);
+    st->cut_book[1] = st->cut_book[2] = 0.0;
     dfi[0] = -Fx, dfi[1] = -Fy, dfj[0] = Fx, dfj[1] = Fy;
     if (st->prestress) {
         size_t ends[2] = {i, j};
@@ -92,13 +93,15 @@ void step_cut_bond(step_state *st, size_t b, uint8_t state, bool book, const dou
             df[0] += nx - ox, df[1] += ny - oy;
             jump += m * w[q] * ((fx - (ox - oex)) * mx + (fy - (oy - oey)) * my);
             if (st->fex) {
+                st->cut_book[1 + q] = m * w[q] * ((ex - oex) * mx + (ey - oey) * my);
                 if (book)
-                    st->W_faces_offset += m * w[q] * ((ex - oex) * mx + (ey - oey) * my);
+                    st->W_faces_offset += st->cut_book[1 + q];
                 st->fex[n] = ex, st->fey[n] = ey;
             }
             st->fcx[n] = nx, st->fcy[n] = ny;
         }
     }
+    st->cut_book[0] = jump;
     if (book)
         st->E_broken += jump;
 }
@@ -165,7 +168,7 @@ static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restr
 
 err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e)
 {
-    const int nrows = st->lat->nrows;
+    const int kb = st->brk0, nrows = st->brk1 - st->brk0; /* the rank's rows (all on one rank) */
     double thr = 2.0 * st->eps_b_min * (1.0 - 1e-6);
     size_t counts[256] = {0};
     int nt = st->nthreads > 256 ? 256 : st->nthreads;
@@ -175,7 +178,7 @@ err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e)
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
-        int k0 = (int)((long)nrows * t / T), k1 = (int)((long)nrows * (t + 1) / T);
+        int k0 = kb + (int)((long)nrows * t / T), k1 = kb + (int)((long)nrows * (t + 1) / T);
         uint8_t *hot = (uint8_t *)(thread_wd(st, t));
         size_t *cb = st->cand + (size_t)t * cap;
         double *cs = st->cand_strain + (size_t)t * cap;

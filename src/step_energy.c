@@ -155,11 +155,13 @@ void step_energy(step_state *st, series_rec *out)
     const double m = st->rho * lat->node_area;
     void (*fn)(step_state *, int, int, double *) = !st->fcx ? energy_plain : st->fex ? energy_study : energy_pre;
     st->counts.energy++;
+    const int ko = st->own0, nown = st->own1 - st->own0; /* the rank's rows (all on one rank) */
 #pragma omp parallel num_threads(st->nthreads)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
-        fn(st, (int)((long)nrows * t / T), (int)((long)nrows * (t + 1) / T), thread_wd(st, t));
+        fn(st, ko + (int)((long)nown * t / T), ko + (int)((long)nown * (t + 1) / T), thread_wd(st, t));
     }
+    step_par_rows(st); /* every rank's row sums, then all of them in row order */
     double acc[E_TERMS] = {0};
     for (int k = 0; k < nrows; k++) {
         const double *a = st->row_acc + E_TERMS * (size_t)k;

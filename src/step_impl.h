@@ -49,6 +49,16 @@ void step_cut_bond(step_state *st, size_t b, uint8_t state, bool book, const dou
                    const double pj[2], double dfi[2], double dfj[2]);
 err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e);
 
+/* step.c: the bond force on node i at u_n with its current bonds; u_{n-1} of node i recovered
+ * from u_n and the u_{n+1} that pass 1 wrote over it. */
+void step_drive_force(const step_state *st, size_t i, double *fx, double *fy);
+void step_node_prev(const step_state *st, size_t i, double p[2]);
+
+/* step_par.c: the rest of a step after pass 1 on the rows of one of several MPI ranks; the
+ * energy's row sums of every rank on every rank. */
+err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbrk, err_t *e);
+void step_par_rows(step_state *st);
+
 /* step_edges.c: the edge nodes of the scene's boundary section, and their loads of a step. */
 err_code step_edges_init(step_state *st, const scene_t *s, err_t *e);
 void step_edges_apply(step_state *st);

@@ -51,6 +51,8 @@ void cli_print_error(const err_t *e);
 /* A command-line error (ERR_CLI) printed as cli_print_error prints every error; the caller
  * then exits 2. */
 void cli_usage(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* How this process runs, for the log and the progress line: "2 ranks x 1 thread". */
+const char *cli_ranks_threads(void);
 
 /* Parses "x,y,..." into n doubles; false on a malformed list. */
 bool cli_parse_list(const char *s, double *v, int n);

@@ -20,6 +20,7 @@
 #include "outfile.h"
 #include "report.h"
 #include "live.h"
+#include "par.h"
 #include "render.h"
 #include "restart.h"
 #include "run.h"
@@ -215,8 +216,8 @@ static void on_progress(void *ctx, const char *stage, int64_t done, int64_t tota
     if (!strcmp(stage, "static"))
         snprintf(extra, sizeof extra, "solving equilibrium");
     else
-        snprintf(extra, sizeof extra, "step %lld/%lld  2tc_r/L %.3f  broken %lld", (long long)done,
-                 (long long)total, tn, (long long)broken);
+        snprintf(extra, sizeof extra, "step %lld/%lld  2tc_r/L %.3f  broken %lld  %s", (long long)done,
+                 (long long)total, tn, (long long)broken, cli_ranks_threads());
     report_progress(stage, done, total, extra);
 }
 
@@ -331,16 +332,32 @@ int cmd_run(int argc, char **argv)
         }
     }
     outdir_opts oo = {.mode = a.cont ? OUTDIR_CONTINUE : a.force ? OUTDIR_FORCE : OUTDIR_NEW, .scene = a.scene};
-    if (outdir_open(&c.od, out, &oo, &e)) {
+    /* Rank 0 of an MPI run holds the folder and writes every file; the others step their
+     * rows of the plate and write nothing (docs/scaling.md). */
+    bool refused = par_root() && outdir_open(&c.od, out, &oo, &e);
+    if (par_bcast_int(refused)) {
+        if (!par_root())
+            return 2;
         cli_print_error(&e);
         return err_exit_status(e.code);
+    }
+    if (!par_root()) {
+        run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .static_only = a.static_only,
+                      .restart_h5 = a.restart || a.cont ? rpath : NULL, .restart_step = rstep,
+                      .restart_in_place = a.cont != NULL, .stop = &stop_flag};
+        run_result r;
+        err_code rc = run_scene(&s, &o, &r, &e);
+        run_result_free(&r);
+        if (rc && rc != ERR_RANKS && rc != ERR_INTERRUPTED && err_exit_status(rc) != 2)
+            cli_print_error(&e); /* rank 0 prints the errors all ranks share */
+        return err_exit_status(rc);
     }
     char *yaml = scene_yaml_text(&s);
     c.yaml = yaml;
     if (a.cont)
-        report_log("%s: continuing from step %lld (%d threads)", out, (long long)rstep, omp_get_max_threads());
+        report_log("%s: continuing from step %lld (%s)", out, (long long)rstep, cli_ranks_threads());
     else
-        report_log("%s -> %s (%d threads)", a.scene, out, omp_get_max_threads());
+        report_log("%s -> %s (%s)", a.scene, out, cli_ranks_threads());
 
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
                   .static_only = a.static_only, .restart_h5 = a.restart || a.cont ? rpath : NULL,

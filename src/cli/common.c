@@ -1,6 +1,7 @@
 /* common.c: what every subcommand shares: its error lines and its options' parsers. */
 #include <errno.h>
 #include <getopt.h>
+#include <omp.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,7 +11,16 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "par.h"
 #include "report.h"
+
+const char *cli_ranks_threads(void)
+{
+    static char buf[64];
+    int r = par_size(), t = omp_get_max_threads();
+    snprintf(buf, sizeof buf, "%d rank%s x %d thread%s", r, r == 1 ? "" : "s", t, t == 1 ? "" : "s");
+    return buf;
+}
 
 static const char *hint(err_code c)
 {

@@ -1,0 +1,207 @@
+/* par.c: the ranks of an MPI run, or one rank without MPI (docs/scaling.md). */
+#include "par.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "clock.h"
+
+#ifdef RUPERT_MPI
+#include <mpi.h>
+
+static int joined, rank_, size_ = 1;
+
+void par_init(int *argc, char ***argv)
+{
+    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMI_SIZE") && !getenv("PMIX_RANK"))
+        return;
+    int provided = 0;
+    MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+    joined = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+void par_finalize(void)
+{
+    if (!joined)
+        return;
+    /* A barrier that sleeps: MPI's own would spin while rank 0 finishes its outputs. */
+    MPI_Request rq;
+    MPI_Ibarrier(MPI_COMM_WORLD, &rq);
+    for (int done = 0;;) {
+        MPI_Test(&rq, &done, MPI_STATUS_IGNORE);
+        if (done)
+            break;
+        struct timespec ts = {0, 2000000};
+        nanosleep(&ts, NULL);
+    }
+    MPI_Finalize();
+    joined = 0;
+}
+
+void par_abort(int status)
+{
+    if (joined && size_ > 1)
+        MPI_Abort(MPI_COMM_WORLD, status);
+    exit(status);
+}
+
+int par_rank(void) { return rank_; }
+int par_size(void) { return size_; }
+
+void par_barrier(void)
+{
+    if (size_ > 1)
+        MPI_Barrier(MPI_COMM_WORLD);
+}
+
+bool par_any(bool v)
+{
+    int x = v, y = x;
+    if (size_ > 1)
+        MPI_Allreduce(&x, &y, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+    return y != 0;
+}
+
+int par_max_int(int v)
+{
+    int y = v;
+    if (size_ > 1)
+        MPI_Allreduce(&v, &y, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return y;
+}
+
+int par_bcast_int(int v)
+{
+    if (size_ > 1)
+        MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return v;
+}
+
+bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size_t *counts)
+{
+    int R = size_, c = (int)n;
+    int *cnt = malloc(2 * (size_t)R * sizeof *cnt);
+    if (!cnt)
+        return false;
+    int *dsp = cnt + R;
+    if (R > 1)
+        MPI_Allgather(&c, 1, MPI_INT, cnt, 1, MPI_INT, MPI_COMM_WORLD);
+    else
+        cnt[0] = c;
+    size_t total = 0;
+    for (int r = 0; r < R; r++) {
+        dsp[r] = (int)total;
+        counts[r] = (size_t)cnt[r];
+        total += (size_t)cnt[r];
+    }
+    if (total > *cap || !*out) {
+        size_t nc = total > 64 ? total : 64;
+        double *p = realloc(*out, nc * sizeof *p);
+        if (!p) {
+            free(cnt);
+            return false;
+        }
+        *out = p, *cap = nc;
+    }
+    if (R > 1)
+        MPI_Allgatherv(mine, c, MPI_DOUBLE, *out, cnt, dsp, MPI_DOUBLE, MPI_COMM_WORLD);
+    else if (n)
+        memcpy(*out, mine, n * sizeof *mine);
+    free(cnt);
+    return true;
+}
+
+/* Counts and displacements of blocks lo[r] .. lo[r+1] (int: MPI's counts). */
+static void blocks(const size_t *lo, int *cnt, int *dsp)
+{
+    for (int r = 0; r < size_; r++)
+        cnt[r] = (int)(lo[r + 1] - lo[r]), dsp[r] = (int)lo[r];
+}
+
+void par_allgather_inplace(double *a, const size_t *lo)
+{
+    if (size_ < 2)
+        return;
+    int cnt[size_], dsp[size_];
+    blocks(lo, cnt, dsp);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, a, cnt, dsp, MPI_DOUBLE, MPI_COMM_WORLD);
+}
+
+void par_gather_inplace(double *a, const size_t *lo)
+{
+    if (size_ < 2)
+        return;
+    int cnt[size_], dsp[size_];
+    blocks(lo, cnt, dsp);
+    if (rank_ == 0)
+        MPI_Gatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, a, cnt, dsp, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    else
+        MPI_Gatherv(a + lo[rank_], cnt[rank_], MPI_DOUBLE, NULL, NULL, NULL, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+}
+
+void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
+              const size_t send_up[2], const size_t recv_up[2])
+{
+    if (size_ < 2)
+        return;
+    MPI_Request rq[4 * 8];
+    int nr = 0;
+    for (int k = 0; k < narr && k < 8; k++) {
+        double *a = arrs[k];
+        if (rank_ > 0) {
+            MPI_Irecv(a + recv_dn[0], (int)(recv_dn[1] - recv_dn[0]), MPI_DOUBLE, rank_ - 1, 2 * k,
+                      MPI_COMM_WORLD, &rq[nr++]);
+            MPI_Isend(a + send_dn[0], (int)(send_dn[1] - send_dn[0]), MPI_DOUBLE, rank_ - 1, 2 * k + 1,
+                      MPI_COMM_WORLD, &rq[nr++]);
+        }
+        if (rank_ < size_ - 1) {
+            MPI_Irecv(a + recv_up[0], (int)(recv_up[1] - recv_up[0]), MPI_DOUBLE, rank_ + 1, 2 * k + 1,
+                      MPI_COMM_WORLD, &rq[nr++]);
+            MPI_Isend(a + send_up[0], (int)(send_up[1] - send_up[0]), MPI_DOUBLE, rank_ + 1, 2 * k,
+                      MPI_COMM_WORLD, &rq[nr++]);
+        }
+    }
+    MPI_Waitall(nr, rq, MPI_STATUSES_IGNORE);
+}
+
+double par_seconds(void) { return joined ? MPI_Wtime() : clock_seconds(); }
+
+#else /* one rank, no MPI */
+
+void par_init(int *argc, char ***argv) {}
+void par_finalize(void) {}
+void par_abort(int status) { exit(status); }
+int par_rank(void) { return 0; }
+int par_size(void) { return 1; }
+void par_barrier(void) {}
+bool par_any(bool v) { return v; }
+int par_max_int(int v) { return v; }
+int par_bcast_int(int v) { return v; }
+
+bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size_t *counts)
+{
+    if (n > *cap || !*out) {
+        size_t nc = n > 64 ? n : 64;
+        double *p = realloc(*out, nc * sizeof *p);
+        if (!p)
+            return false;
+        *out = p, *cap = nc;
+    }
+    if (n)
+        memcpy(*out, mine, n * sizeof *mine);
+    counts[0] = n;
+    return true;
+}
+
+void par_allgather_inplace(double *a, const size_t *lo) {}
+void par_gather_inplace(double *a, const size_t *lo) {}
+void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
+              const size_t send_up[2], const size_t recv_up[2])
+{
+}
+double par_seconds(void) { return clock_seconds(); }
+
+#endif

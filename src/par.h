@@ -1,0 +1,55 @@
+/* par.h: the ranks of an MPI run (docs/scaling.md).
+ *
+ * One binary for any number of ranks: started by mpirun (or any launcher that sets the
+ * ranks' environment), rupert joins MPI; started alone, or built without MPI
+ * (-DRUPERT_MPI=OFF), it is one rank and nothing here sends a message.  Only the main
+ * thread calls MPI (MPI_THREAD_FUNNELED); OpenMP threads run inside each rank.
+ */
+#ifndef RUPERT_PAR_H
+#define RUPERT_PAR_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+/* Joins MPI when a launcher started this process (OMPI_COMM_WORLD_SIZE, PMI_SIZE or
+ * PMIX_RANK in the environment); else, and in a build without MPI, one rank. */
+void par_init(int *argc, char ***argv);
+/* Leaves MPI (a no-op for one rank).  The ranks that finish first wait without spinning, so
+ * that rank 0's analysis and frames after the dynamic stage keep the cores. */
+void par_finalize(void);
+/* Ends every rank at once, with this exit status (after an error one rank cannot share). */
+void par_abort(int status);
+
+int par_rank(void);
+int par_size(void);
+static inline bool par_root(void) { return par_rank() == 0; }
+
+void par_barrier(void);
+/* Whether v is true on any rank. */
+bool par_any(bool v);
+/* The largest of v over the ranks. */
+int par_max_int(int v);
+/* Rank 0's v on every rank. */
+int par_bcast_int(int v);
+
+/* Every rank's n doubles (n may differ per rank), concatenated in rank order into *out
+ * (grown with realloc as needed, capacity *cap doubles); counts[r] gets rank r's n
+ * (counts holds par_size() entries).  Returns false when out of memory. */
+bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size_t *counts);
+/* The same with every rank's block already in place in a: rank r's is a[lo[r] .. lo[r+1])
+ * (lo holds par_size() + 1 offsets); afterwards every rank has every block. */
+void par_allgather_inplace(double *a, const size_t *lo);
+/* Rank 0 receives every rank's block of a in place (lo as above). */
+void par_gather_inplace(double *a, const size_t *lo);
+
+/* One halo exchange of array a: with the rank below (rank - 1) this rank sends
+ * a[send_dn[0] .. send_dn[1]) and receives a[recv_dn[0] .. recv_dn[1]); with the rank above
+ * the same with send_up and recv_up.  Empty ranges (and missing neighbours) send nothing.
+ * Each of the narr arrays of arrs is exchanged; the messages run at once (Isend/Irecv). */
+void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
+              const size_t send_up[2], const size_t recv_up[2]);
+
+/* Seconds on MPI's clock (or the monotonic clock). */
+double par_seconds(void);
+
+#endif

@@ -1,0 +1,64 @@
+#!/bin/sh
+# test_mpi.sh RUPERT MPIEXEC SOURCE_DIR WORK_DIR: the coarse case 2 (7,600 breaks in 134
+# steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each gives the
+# one-rank run's snapshots, break log, series, static state, analysis and summary numbers
+# bit for bit (tests/mpi_compare.py); the comparison itself fails on a file with one bit
+# changed; a plate with too few rows for its ranks is refused with exit 2 before any work.
+set -u
+rupert=$1 mpiexec=$2 src=$3 work=$4/test_mpi
+scene=$src/scenes/verify/coarse-case2.yaml
+cmp="/usr/bin/python3 $src/tests/mpi_compare.py"
+# The test machine runs as root; OpenMPI refuses that unless told.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mpi="$mpiexec --oversubscribe"
+rm -rf "$work" && mkdir -p "$work" || exit 1
+fails=0
+check() { # check OK WHAT
+    if [ "$1" -eq 0 ]; then echo "ok   $2"; else echo "FAIL $2"; fails=$((fails + 1)); fi
+}
+run() { # run DIR THREADS [mpiexec -np N]
+    dir=$1 t=$2
+    shift 2
+    OMP_NUM_THREADS=$t "$@" "$rupert" run "$scene" --out "$work/$dir" --no-frames --no-cache -q \
+        >"$work/$dir.log" 2>&1
+}
+run serial 1
+check $? "the one-rank run (no mpirun) succeeds"
+for rt in 1x1 1x2 2x1 3x1 4x1; do
+    r=${rt%x*} t=${rt#*x}
+    run "mpi$rt" "$t" $mpi -np "$r"
+    st=$?
+    check $st "mpirun -np $r, $t thread(s): the run succeeds"
+    [ $st -eq 0 ] || { cat "$work/mpi$rt.log"; continue; }
+    $cmp "$work/serial" "$work/mpi$rt"
+    check $? "$r rank(s) x $t thread(s): the serial run's results bit for bit"
+    grep -q "\"ranks\": $r," "$work/mpi$rt/summary.json" && grep -q "\"threads\": $t," "$work/mpi$rt/summary.json"
+    check $? "$r rank(s) x $t thread(s): summary.json says ranks $r, threads $t"
+done
+# The static stage through the cache: rank 0 solves and stores, the other ranks read it.
+OMP_NUM_THREADS=1 $mpi -np 2 "$rupert" run "$scene" --out "$work/cached" --no-frames -q >"$work/cached.log" 2>&1
+check $? "2 ranks with the static cache: the run succeeds"
+$cmp "$work/serial" "$work/cached" from_cache
+check $? "2 ranks with the static cache: the serial run's results bit for bit"
+# The comparison can fail: one bit of one displacement of the last snapshot.
+cp -r "$work/serial" "$work/perturbed"
+/usr/bin/python3 - "$work/perturbed/run.h5" <<'PY'
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "r+") as f:
+    g = f["snapshots"][sorted(f["snapshots"])[-1]]
+    u = g["ux"][()]
+    v = u.view(np.uint64)
+    v[len(v) // 2] ^= np.uint64(1)
+    g["ux"][...] = u
+PY
+$cmp "$work/serial" "$work/perturbed" >/dev/null
+[ $? -eq 1 ]
+check $? "the comparison finds one bit changed in one displacement"
+# Too many ranks for the rows: refused, exit 2, nothing written.
+OMP_NUM_THREADS=1 $mpi -np 5 "$rupert" run "$scene" --out "$work/refused" --no-frames --no-cache -q \
+    --set lattice.a=1e-2 --set impact.hole_diameter=0.02 >"$work/refused.log" 2>&1
+st=$?
+[ $st -eq 2 ] && grep -q "DECOMPOSE.*at most 4 ranks" "$work/refused.log" && [ ! -e "$work/refused" ]
+check $? "5 ranks on a plate of 8 rows: refused with exit 2 before any output (status $st)"
+[ $fails -eq 0 ] && echo "test_mpi: all passed" || echo "test_mpi: $fails failed"
+[ $fails -eq 0 ]
