@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "analysis.h"
+#include "holed_plate.h"
 #include "result.h"
 #include "testlib.h"
 
@@ -28,9 +29,7 @@ int main(void)
         return t_done();
     lattice_t lat;
     lattice_create(&lat, &s, &e);
-    for (size_t i = 0; i < lat.n; i++)
-        if (hypot(lat.x[i], lat.y[i]) < 0.3e-3)
-            lattice_remove_node(&lat, i);
+    t_drill(&lat, 0.3e-3);
     /* a straight crack from the hole along y = h/2; the log holds its first half only */
     size_t nb = 0;
     break_rec br[64];

@@ -6,74 +6,22 @@
 
 #include "crack.h"
 #include "lattice.h"
+#include "holed_plate.h"
 #include "testlib.h"
 
 static const double A = 0.1e-3;  /* lattice spacing, m */
 static const double CR = 3000.0; /* Rayleigh speed of the test, m/s */
 #define DT (0.45 * A / CR)       /* the study's step */
 
-static scene_t plate(double size)
-{
-    scene_t s;
-    memset(&s, 0, sizeof s);
-    s.plate.shape = PLATE_SQUARE;
-    s.plate.size = size;
-    s.lattice.a = A;
-    s.material = material_glass();
-    return s;
-}
-
-static void make_plate(lattice_t *lat, double size, double hole_r)
-{
-    scene_t s = plate(size);
-    lattice_create(lat, &s, NULL);
-    for (size_t i = 0; i < lat->n; i++)
-        if (hypot(lat->x[i], lat->y[i]) < hole_r)
-            lattice_remove_node(lat, i);
-}
-
-/* Parameter u along segment P0 P1 where it crosses segment Q0 Q1, or -1. */
-static double cross(double px, double py, double qx, double qy, double ax, double ay, double bx,
-                    double by)
-{
-    double rx = qx - px, ry = qy - py, sx = bx - ax, sy = by - ay;
-    double den = rx * sy - ry * sx;
-    if (fabs(den) < 1e-30)
-        return -1;
-    double t = ((ax - px) * sy - (ay - py) * sx) / den; /* along the bond */
-    double u = ((ax - px) * ry - (ay - py) * rx) / den; /* along the cut */
-    return t >= 0 && t <= 1 && u >= 0 && u <= 1 ? u : -1;
-}
-
+/* The bonds a cut crosses, in order along it. */
 typedef struct cut {
     size_t n;
-    int64_t bond[400];
-    double u[400]; /* distance from the cut's start, m */
+    t_hit h[400];
 } cut;
 
-/* Every intact bond crossing the segment (ax, ay)-(bx, by), ordered by the crossing point's
- * distance from the start. */
 static void find_cut(const lattice_t *lat, double ax, double ay, double bx, double by, cut *c)
 {
-    c->n = 0;
-    double len = hypot(bx - ax, by - ay);
-    for (size_t b = 0; b < 3 * lat->n; b++) {
-        if (lat->bond[b] != BOND_INTACT)
-            continue;
-        size_t i, j;
-        lattice_bond_nodes(lat, b, &i, &j);
-        double u = cross(lat->x[i], lat->y[i], lat->x[j], lat->y[j], ax, ay, bx, by);
-        if (u < 0)
-            continue;
-        size_t k = c->n++;
-        while (k > 0 && c->u[k - 1] > u * len) {
-            c->u[k] = c->u[k - 1];
-            c->bond[k] = c->bond[k - 1];
-            k--;
-        }
-        c->u[k] = u * len;
-        c->bond[k] = (int64_t)b;
-    }
+    c->n = t_cut(lat, ax, ay, bx, by, c->h, sizeof c->h / sizeof c->h[0]);
 }
 
 static void add_breaks(break_rec *br, size_t *nbr, const cut *c, const int64_t *steps)
@@ -81,7 +29,7 @@ static void add_breaks(break_rec *br, size_t *nbr, const cut *c, const int64_t *
     for (size_t k = 0; k < c->n; k++) {
         break_rec r;
         memset(&r, 0, sizeof r);
-        r.bond = c->bond[k];
+        r.bond = c->h[k].bond;
         r.step = steps[k];
         r.t = (double)steps[k] * DT;
         r.tn = r.t; /* the tests read speeds from t; tn only has to be monotone */
@@ -110,7 +58,7 @@ static long pos_on(const crack_net *net, long c, int64_t bond)
 static void test_straight(void)
 {
     lattice_t lat;
-    make_plate(&lat, 4e-3, 0.3e-3);
+    t_holed_plate(&lat, 4e-3, A, 0.3e-3);
     cut c;
     find_cut(&lat, 0.0, 0.5 * lat.h, 1.9e-3, 0.5 * lat.h, &c);
     int64_t steps[400];
@@ -125,16 +73,16 @@ static void test_straight(void)
     crack_net net;
     err_code rc = crack_trace(&lat, br, nbr, NULL, &net, NULL);
     t_check(rc == ERR_OK && c.n > 30, "straight: traced", "%zu bonds", c.n);
-    long ch = chain_of(&net, c.bond[c.n - 1]);
+    long ch = chain_of(&net, c.h[c.n - 1].bond);
     t_check(ch >= 0 && net.chains[ch].primary && net.primary == 1 && net.branches == 0 &&
                 net.nmicro == 0,
             "straight: one primary crack, no branch, no micro-branch",
             "primary %zu branches %zu micro %zu", net.primary, net.branches, net.nmicro);
     /* the chain runs outward in x order from the last bond touching the hole */
-    long p0 = pos_on(&net, ch, c.bond[K]);
+    long p0 = pos_on(&net, ch, c.h[K].bond);
     bool ordered = p0 >= 0;
     for (size_t k = K; k < c.n && ordered; k++)
-        ordered = pos_on(&net, ch, c.bond[k]) == p0 + (long)(k - K);
+        ordered = pos_on(&net, ch, c.h[k].bond) == p0 + (long)(k - K);
     t_check(ordered && net.chains[ch].count + 4 > c.n,
             "straight: chain bonds ordered by arc length along x", "chain %zu of %zu bonds",
             net.chains[ch].count, c.n);
@@ -154,8 +102,8 @@ static void test_straight(void)
             "%zu tip advances for %zu bond pairs (the swapped pair is one advance)", nt, ns);
 
     /* sequence in a window around the swap */
-    double x0 = net.x[crack_find_bond(&net, c.bond[K - 2])] - 0.01e-3;
-    double x1 = net.x[crack_find_bond(&net, c.bond[K + 3])] + 0.01e-3;
+    double x0 = net.x[crack_find_bond(&net, c.h[K - 2].bond)] - 0.01e-3;
+    double x1 = net.x[crack_find_bond(&net, c.h[K + 3].bond)] + 0.01e-3;
     double box[4] = {x0, -lat.h, x1, 2 * lat.h};
     crack_seq *sq;
     size_t nq;
@@ -163,9 +111,9 @@ static void test_straight(void)
     int lab_late = 0, lab_early = 0, nooo = 0;
     bool ooo_right = true;
     for (size_t q = 0; q < nq; q++) {
-        if (net.bond[sq[q].m] == c.bond[K])
+        if (net.bond[sq[q].m] == c.h[K].bond)
             lab_late = sq[q].label;
-        if (net.bond[sq[q].m] == c.bond[K + 1])
+        if (net.bond[sq[q].m] == c.h[K + 1].bond)
             lab_early = sq[q].label, ooo_right &= sq[q].out_of_order;
         nooo += sq[q].out_of_order;
     }
@@ -185,7 +133,7 @@ static void test_straight(void)
 static void test_branching(void)
 {
     lattice_t lat;
-    make_plate(&lat, 4e-3, 0.3e-3);
+    t_holed_plate(&lat, 4e-3, A, 0.3e-3);
     double yc = 0.5 * lat.h, xb = 0.8e-3 + 0.013e-3, xm = 1.3e-3 + 0.021e-3;
     double ang = 50 * M_PI / 180, angm = -55 * M_PI / 180;
     cut main_c, br_c, mi_c;
@@ -207,8 +155,8 @@ static void test_branching(void)
     crack_opts o = {.micro_max = 0.5e-3};
     crack_net net;
     crack_trace(&lat, br, nbr, &o, &net, NULL);
-    long cm = chain_of(&net, main_c.bond[main_c.n - 1]);
-    long cb = chain_of(&net, br_c.bond[br_c.n - 1]);
+    long cm = chain_of(&net, main_c.h[main_c.n - 1].bond);
+    long cb = chain_of(&net, br_c.h[br_c.n - 1].bond);
     t_check(cm >= 0 && cb >= 0 && cb != cm && net.chains[cb].parent == cm && net.branches == 1 &&
                 net.primary == 1,
             "branching: one primary crack and one branch that leaves it",
@@ -225,7 +173,7 @@ static void test_branching(void)
     for (size_t k = 0; k < mi_c.n; k++) {
         bool shared = false;
         for (size_t q = 0; q < main_c.n; q++)
-            shared |= main_c.bond[q] == mi_c.bond[k];
+            shared |= main_c.h[q].bond == mi_c.h[k].bond;
         mi_own += !shared;
     }
     bool micro_ok = net.nmicro == 1;
@@ -255,7 +203,7 @@ static void test_branching(void)
 static void test_bulk(void)
 {
     lattice_t lat;
-    make_plate(&lat, 4e-3, 0.3e-3);
+    t_holed_plate(&lat, 4e-3, A, 0.3e-3);
     cut c;
     find_cut(&lat, -1.7e-3, 1.0e-3 + 0.5 * lat.h, 1.7e-3, 1.0e-3 + 0.5 * lat.h, &c);
     int64_t steps[400];
@@ -283,8 +231,8 @@ static void test_bulk(void)
         free(tp);
     }
     t_check(pos, "bulk crack: both arms run away from the nucleation point (v > 0)", " ");
-    long near = crack_nearest_chain(&net, net.x[crack_find_bond(&net, c.bond[2])], 1.0e-3);
-    t_check(near >= 0 && near == chain_of(&net, c.bond[1]),
+    long near = crack_nearest_chain(&net, net.x[crack_find_bond(&net, c.h[2].bond)], 1.0e-3);
+    t_check(near >= 0 && near == chain_of(&net, c.h[1].bond),
             "chain selection: a point near the crack picks the chain through the nearest bond",
             "chain %ld", near);
     crack_free(&net);

@@ -7,19 +7,9 @@
 #include <string.h>
 
 #include "fragment.h"
+#include "holed_plate.h"
 #include "lattice.h"
 #include "testlib.h"
-
-static scene_t plate(plate_shape shape, double size, double a)
-{
-    scene_t s;
-    memset(&s, 0, sizeof s);
-    s.plate.shape = shape;
-    s.plate.size = size;
-    s.lattice.a = a;
-    s.material = material_glass();
-    return s;
-}
 
 /* Deterministic generator (splitmix64) for reproducible samples. */
 static uint64_t rng_state;
@@ -31,13 +21,6 @@ static uint64_t rng_next(void)
     return z ^ (z >> 31);
 }
 static double rng_uniform(void) { return ((double)(rng_next() >> 11) + 0.5) / 9007199254740992.0; }
-
-static void remove_disk(lattice_t *lat, double r)
-{
-    for (size_t i = 0; i < lat->n; i++)
-        if (hypot(lat->x[i], lat->y[i]) < r)
-            lattice_remove_node(lat, i);
-}
 
 /* Breaks every intact bond whose ends lie in different regions; returns the count. */
 static size_t cut_regions(lattice_t *lat, int (*region)(double, double))
@@ -94,13 +77,13 @@ static int quadrant(double x, double y) { return (x > 0.03e-3) + 2 * (y > 0.02e-
 
 static void test_hand_cut(void)
 {
-    scene_t s = plate(PLATE_SQUARE, 3e-3, 0.1e-3);
+    scene_t s = t_plate(PLATE_SQUARE, 3e-3, 0.1e-3);
     lattice_t lat;
     if (lattice_create(&lat, &s, NULL) != ERR_OK) {
         t_check(false, "hand cut: lattice builds", " ");
         return;
     }
-    remove_disk(&lat, 0.35e-3);
+    t_drill(&lat, 0.35e-3);
     cut_regions(&lat, quadrant);
     /* one node cut loose on its own, far from the cuts */
     size_t lone = lat.row_start[lat.nrows - 3] + 3;
@@ -161,10 +144,10 @@ static void test_hand_cut(void)
  * blocks; labels against an independent search, on 1, 2 and 3 threads. */
 static void test_random_damage(void)
 {
-    scene_t s = plate(PLATE_SQUARE, 4e-3, 0.1e-3);
+    scene_t s = t_plate(PLATE_SQUARE, 4e-3, 0.1e-3);
     lattice_t lat;
     lattice_create(&lat, &s, NULL);
-    remove_disk(&lat, 0.5e-3);
+    t_drill(&lat, 0.5e-3);
     rng_state = 12345;
     for (size_t b = 0; b < 3 * lat.n; b++)
         if (lat.bond[b] == BOND_INTACT && rng_uniform() < 0.55)
@@ -192,7 +175,7 @@ static int halves(double x, double y) { return x > 0.03e-3; }
 
 static void test_history(void)
 {
-    scene_t s = plate(PLATE_SQUARE, 3e-3, 0.1e-3);
+    scene_t s = t_plate(PLATE_SQUARE, 3e-3, 0.1e-3);
     lattice_t lat;
     lattice_create(&lat, &s, NULL);
     /* break the vertical cut first, then the horizontal one: 1 -> 2 -> 4 fragments */
@@ -288,10 +271,10 @@ static int sectors(double x, double y)
 
 static void test_nc(void)
 {
-    scene_t s = plate(PLATE_DISK, 6e-3, 0.1e-3);
+    scene_t s = t_plate(PLATE_DISK, 6e-3, 0.1e-3);
     lattice_t lat;
     lattice_create(&lat, &s, NULL);
-    remove_disk(&lat, 0.5e-3);
+    t_drill(&lat, 0.5e-3);
     cut_regions(&lat, sectors);
     fragment_set f;
     fragment_find(&lat, NULL, &f, NULL);

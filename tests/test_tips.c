@@ -8,69 +8,13 @@
 
 #include "tips.h"
 #include "lattice.h"
+#include "holed_plate.h"
 #include "testlib.h"
 
 static const double A = 0.1e-3;  /* lattice spacing, m */
 static const double CR = 3000.0; /* Rayleigh speed of the test, m/s */
 static const double L = 40e-3;   /* plate size, m: 400 a, so that the window is 40 a / c_r */
 #define DT (0.45 * A / CR)       /* the study's step */
-
-static void make_plate(lattice_t *lat, double hole_r)
-{
-    scene_t s;
-    memset(&s, 0, sizeof s);
-    s.plate.shape = PLATE_SQUARE;
-    s.plate.size = L;
-    s.lattice.a = A;
-    s.material = material_glass();
-    lattice_create(lat, &s, NULL);
-    for (size_t i = 0; i < lat->n; i++)
-        if (hypot(lat->x[i], lat->y[i]) < hole_r)
-            lattice_remove_node(lat, i);
-}
-
-/* Where segment P0 P1 (a bond) crosses segment A B (the crack): the parameter along A B, or -1. */
-static double cross(double px, double py, double qx, double qy, double ax, double ay, double bx,
-                    double by)
-{
-    double rx = qx - px, ry = qy - py, sx = bx - ax, sy = by - ay;
-    double den = rx * sy - ry * sx;
-    if (fabs(den) < 1e-30)
-        return -1;
-    double t = ((ax - px) * sy - (ay - py) * sx) / den;
-    double u = ((ax - px) * ry - (ay - py) * rx) / den;
-    return t >= 0 && t <= 1 && u >= 0 && u <= 1 ? u : -1;
-}
-
-typedef struct hit {
-    int64_t bond;
-    double u; /* distance of the crossing from the crack's start, m */
-} hit;
-
-static int cmp_hit(const void *a, const void *b)
-{
-    const hit *x = a, *y = b;
-    return (x->u > y->u) - (x->u < y->u);
-}
-
-/* The intact bonds crossed by the segment (ax, ay)-(bx, by), by distance from its start. */
-static size_t find_cut(const lattice_t *lat, double ax, double ay, double bx, double by, hit *h,
-                       size_t cap)
-{
-    size_t n = 0;
-    double len = hypot(bx - ax, by - ay);
-    for (size_t b = 0; b < 3 * lat->n && n < cap; b++) {
-        if (lat->bond[b] != BOND_INTACT)
-            continue;
-        size_t i, j;
-        lattice_bond_nodes(lat, b, &i, &j);
-        double u = cross(lat->x[i], lat->y[i], lat->x[j], lat->y[j], ax, ay, bx, by);
-        if (u >= 0)
-            h[n++] = (hit){(int64_t)b, u * len};
-    }
-    qsort(h, n, sizeof *h, cmp_hit);
-    return n;
-}
 
 static break_rec rec_of(const lattice_t *lat, int64_t bond, int64_t step)
 {
@@ -94,7 +38,7 @@ static int cmp_rec(const void *a, const void *b)
 }
 
 /* Breaks of a crack along the cut h[0..n-1] at speed v (m/s), from step s0. */
-static size_t crack_breaks(const lattice_t *lat, const hit *h, size_t n, double v, int64_t s0,
+static size_t crack_breaks(const lattice_t *lat, const t_hit *h, size_t n, double v, int64_t s0,
                            break_rec *out)
 {
     for (size_t k = 0; k < n; k++)
@@ -115,8 +59,8 @@ static int cmpd(const void *x, const void *y)
 static void test_known_speeds(void)
 {
     lattice_t lat;
-    make_plate(&lat, 0);
-    static hit h[CAP];
+    t_holed_plate(&lat, L, A, 0);
+    static t_hit h[CAP];
     static break_rec br[CAP];
     const double angles[3] = {0, 90, 17}; /* degrees: along a bond row, across the rows, oblique */
     printf("  v_true/c_r  angle  bonds  points  median v/c_r  max |err|  median u/c_r  max |err|/u\n");
@@ -126,7 +70,7 @@ static void test_known_speeds(void)
         double th = angles[ia] * M_PI / 180, len = 12e-3;
         /* start off the nodes: a quarter spacing right, a third of a row up */
         double ax = 0.25 * A, ay = lat.h / 3;
-        size_t n = find_cut(&lat, ax, ay, ax + len * cos(th), ay + len * sin(th), h, CAP);
+        size_t n = t_cut(&lat, ax, ay, ax + len * cos(th), ay + len * sin(th), h, CAP);
         for (int iv = 1; iv <= 9; iv++) {
             double v = 0.1 * iv;
             size_t nb = crack_breaks(&lat, h, n, v * CR, 1, br);
@@ -176,24 +120,24 @@ static void test_known_speeds(void)
 static void test_tracks(void)
 {
     lattice_t lat;
-    make_plate(&lat, 0.6e-3);
-    static hit h[CAP];
+    t_holed_plate(&lat, L, A, 0.6e-3);
+    static t_hit h[CAP];
     static break_rec br[4 * CAP];
     size_t nb = 0;
     double y0 = lat.h / 3;
     /* main: from the hole edge along +x at 0.6 c_r */
-    size_t n = find_cut(&lat, 0.45e-3, y0, 10e-3, y0, h, CAP);
+    size_t n = t_cut(&lat, 0.45e-3, y0, 10e-3, y0, h, CAP);
     nb += crack_breaks(&lat, h, n, 0.6 * CR, 1, br + nb);
     /* branch: leaves the main crack at x = 4 mm, 40 degrees up, at 0.5 c_r */
     double xb = 4.0e-3 + 0.013e-3, tb = (xb - 0.45e-3) / (0.6 * CR);
-    n = find_cut(&lat, xb, y0 + 0.6 * lat.h, xb + 6e-3 * cos(0.7), y0 + 6e-3 * sin(0.7), h, CAP);
+    n = t_cut(&lat, xb, y0 + 0.6 * lat.h, xb + 6e-3 * cos(0.7), y0 + 6e-3 * sin(0.7), h, CAP);
     nb += crack_breaks(&lat, h, n, 0.5 * CR, 1 + (int64_t)ceil(tb / DT), br + nb);
     /* side crack: 0.4 mm down from the main crack at x = 7 mm, stops */
     double xs = 7.0e-3 + 0.021e-3, ts = (xs - 0.45e-3) / (0.6 * CR);
-    n = find_cut(&lat, xs, y0 - 0.6 * lat.h, xs + 0.1e-3, y0 - 0.4e-3, h, CAP);
+    n = t_cut(&lat, xs, y0 - 0.6 * lat.h, xs + 0.1e-3, y0 - 0.4e-3, h, CAP);
     nb += crack_breaks(&lat, h, n, 0.3 * CR, 1 + (int64_t)ceil(ts / DT), br + nb);
     /* bulk crack: far away, along -x from (-5 mm, 8 mm) */
-    n = find_cut(&lat, -5e-3, 8e-3 + y0, -11e-3, 8e-3 + y0, h, CAP);
+    n = t_cut(&lat, -5e-3, 8e-3 + y0, -11e-3, 8e-3 + y0, h, CAP);
     nb += crack_breaks(&lat, h, n, 0.4 * CR, 50, br + nb);
     qsort(br, nb, sizeof *br, cmp_rec);
 
@@ -269,11 +213,11 @@ static void test_tracks(void)
 static void test_arrest(void)
 {
     lattice_t lat;
-    make_plate(&lat, 0);
-    static hit h[CAP];
+    t_holed_plate(&lat, L, A, 0);
+    static t_hit h[CAP];
     static break_rec br[CAP];
     double y0 = lat.h / 3;
-    size_t n = find_cut(&lat, 0.25 * A, y0, 8e-3, y0, h, CAP), nb = 0;
+    size_t n = t_cut(&lat, 0.25 * A, y0, 8e-3, y0, h, CAP), nb = 0;
     while (nb < n && h[nb].u < 6e-3)
         nb++;
     crack_breaks(&lat, h, nb, 0.6 * CR, 1, br);
