@@ -251,7 +251,7 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     if (nchains > SCENE_MAX_CHAINS)
         nchains = SCENE_MAX_CHAINS;
     int npts = d.nc_points > 0 ? d.nc_points : sc->analysis.nc_points > 0 ? sc->analysis.nc_points : 30;
-    double L = lat->size;
+    double L = fmin(lat->size, lat->height); /* the N_c radii reach the nearer edge */
     err_code rc;
 
     /* the breaks up to the analysed time (the log is in break order) */

@@ -1,4 +1,4 @@
-/* boundary.c: grips and tractions on the edges of a square plate (docs/model.md §4a). */
+/* boundary.c: grips and tractions on the edges of a square or rectangular plate (docs/model.md §4a). */
 #include "boundary.h"
 
 #include <math.h>
@@ -46,7 +46,7 @@ err_code boundary_create(boundary_t *bnd, const lattice_t *lat, const scene_t *s
         boundary_free(bnd);
         return err_set(e, ERR_NOMEM, "cannot allocate the boundary of %zu nodes", n);
     }
-    double half = 0.5 * s->plate.size, a = lat->a;
+    double half = 0.5 * s->plate.size, half_y = 0.5 * scene_plate_height(s), a = lat->a;
     for (size_t i = 0; i < n; i++) {
         bnd->side[i] = -1;
         bool outline = false;
@@ -56,7 +56,7 @@ err_code boundary_create(boundary_t *bnd, const lattice_t *lat, const scene_t *s
             continue;
         double px, py;
         lattice_to_plate(lat, lat->x[i], lat->y[i], &px, &py);
-        int sd = py >= half - a ? BOUNDARY_TOP : py <= -half + a ? BOUNDARY_BOTTOM
+        int sd = py >= half_y - a ? BOUNDARY_TOP : py <= -half_y + a ? BOUNDARY_BOTTOM
                  : px <= -half + a ? BOUNDARY_LEFT : px >= half - a ? BOUNDARY_RIGHT : -1;
         if (sd < 0)
             continue;
@@ -68,7 +68,7 @@ err_code boundary_create(boundary_t *bnd, const lattice_t *lat, const scene_t *s
     to_comp(lat, 1, 0, &ex[0], &ex[1]);
     to_comp(lat, 0, 1, &ey[0], &ey[1]);
     bool held_x = false, held_y = false;
-    double m = s->material.rho * lat->node_area, L = s->plate.size;
+    double m = s->material.rho * lat->node_area, L = s->plate.size, H = scene_plate_height(s);
     for (size_t i = 0; i < n; i++) {
         int sd = bnd->side[i];
         if (sd < 0)
@@ -90,8 +90,9 @@ err_code boundary_create(boundary_t *bnd, const lattice_t *lat, const scene_t *s
             held_y = held_y || g->has_uy;
         } else if (g->kind == EDGE_TRACTION) {
             bnd->tractions = true;
-            /* The edge's force t L in equal shares, per unit mass. */
-            double share = L / (double)bnd->count[sd] / m;
+            /* The edge's force t times its length (L for top and bottom, H for left and
+             * right) in equal shares, per unit mass. */
+            double share = (sd == BOUNDARY_TOP || sd == BOUNDARY_BOTTOM ? L : H) / (double)bnd->count[sd] / m;
             double fx = g->tx * share, fy = g->ty * share;
             bnd->tfx[i] = fx * ex[0] + fy * ey[0];
             bnd->tfy[i] = fx * ex[1] + fy * ey[1];

@@ -1,4 +1,4 @@
-/* boundary.h: loads on the edges of a square plate, grips and tractions (docs/model.md §4a).
+/* boundary.h: loads on the edges of a square or rectangular plate, grips and tractions (docs/model.md §4a).
  *
  * Each of the four edges (top, bottom, left, right, in the plate frame) is free, held by a
  * grip at a prescribed displacement {ux, uy} (a component not given stays free), or loaded

@@ -52,7 +52,7 @@ static int parity(int g) { return ((g % 2) + 2) % 2; }
 typedef struct region {
     plate_shape shape;
     double cx, cy;     /* plate centre in lattice coordinates */
-    double hx, hy;     /* square: half widths; disk: hx = radius */
+    double hx, hy;     /* square, rectangle: half widths; disk: hx = radius */
     double cosa, sina; /* lattice rotation */
     double a, h;
 } region;
@@ -75,7 +75,8 @@ static bool inside(const region *rg, double qx, double qy)
 }
 
 /* Square: nx = round(L/a) + 1 columns, ny = round(L/h) + 1 rows, so that the unrotated
- * lattice is the study's nx x ny block (601 x 694 at L = 60 mm, a = 0.1 mm).  Its centre is
+ * lattice is the study's nx x ny block (601 x 694 at L = 60 mm, a = 0.1 mm); a rectangle
+ * L x H likewise with ny = round(H/h) + 1.  Its centre is
  * the centre of the block's bounding box; the rotation pivot is the node nearest to it, so
  * that a rotation by 60 degrees maps the lattice onto itself.  Disk: centred on a node. */
 static void make_region(const scene_t *s, region *rg, double *pivx, double *pivy)
@@ -94,7 +95,7 @@ static void make_region(const scene_t *s, region *rg, double *pivx, double *pivy
         *pivx = *pivy = 0.0;
         return;
     }
-    long nx = lround(s->plate.size / rg->a) + 1, ny = lround(s->plate.size / rg->h) + 1;
+    long nx = lround(s->plate.size / rg->a) + 1, ny = lround(scene_plate_height(s) / rg->h) + 1;
     double Cx = 0.5 * ((double)nx - 0.5) * rg->a, Cy = 0.5 * (double)(ny - 1) * rg->h;
     rg->hx = Cx;
     rg->hy = Cy;
@@ -265,6 +266,7 @@ err_code lattice_create(lattice_t *lat, const scene_t *s, err_t *e)
     lat->h = rg.h;
     lat->angle = s->lattice.angle_deg * M_PI / 180.0;
     lat->size = s->plate.size;
+    lat->height = scene_plate_height(s);
     lat->shape = s->plate.shape;
     lat->node_area = LATTICE_SIN60 * rg.a * rg.a;
     lat->pivot_x = pivx - rg.cx;

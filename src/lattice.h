@@ -37,7 +37,8 @@ typedef struct lattice_t {
     double a;          /* spacing, m */
     double h;          /* row pitch sqrt(3)/2 a, m */
     double angle;      /* lattice rotation relative to the plate, rad */
-    double size;       /* plate side or diameter, m */
+    double size;       /* plate side (a rectangle's along x) or diameter, m */
+    double height;     /* the plate's extent along y: a rectangle's y side, else size, m */
     plate_shape shape;
     double node_area;  /* A0 = sqrt(3)/2 a^2, m^2 per unit thickness */
     double pivot_x, pivot_y; /* rotation pivot (a node), computational frame, m */
@@ -57,8 +58,9 @@ typedef struct lattice_t {
     uint8_t *flag;     /* n: NODE_* bits */
 } lattice_t;
 
-/* Builds the plate of the scene (shape, size, a, angle).  The study's 60 mm square at
- * a = 0.1 mm has 601 x 694 nodes.  Arrays are allocated once, 64-byte aligned, and owned by
+/* Builds the plate of the scene (shape, size, height, a, angle).  The study's 60 mm square at
+ * a = 0.1 mm has 601 x 694 nodes; a rectangle L x H has round(L/a) + 1 columns and
+ * round(H/h) + 1 rows.  Arrays are allocated once, 64-byte aligned, and owned by
  * the lattice; free with lattice_destroy. */
 err_code lattice_create(lattice_t *lat, const scene_t *s, err_t *e);
 void lattice_destroy(lattice_t *lat);

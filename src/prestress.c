@@ -30,7 +30,12 @@ void prestress_cache_key(const scene_t *s, char key[17])
              (int)s->plate.shape, s->plate.size, s->lattice.a, s->lattice.angle_deg,
              (int)s->prestress.on, (int)s->prestress.profile, s->prestress.eps0, s->prestress.m,
              s->prestress.R_over_L, s->prestress.width, s->statics.tol, (int)s->statics.solver);
-    /* Flaws change the network; a scene without them keeps the key it always had. */
+    /* A rectangle's height and flaws change the network; a scene without them keeps the key
+     * it always had. */
+    if (s->plate.shape == PLATE_RECTANGLE) {
+        size_t len = strlen(t);
+        snprintf(t + len, sizeof t - len, "|height=%.17g", s->plate.height);
+    }
     for (int q = 0; q < s->n_flaws; q++) {
         size_t len = strlen(t);
         const scene_flaw *f = &s->flaws[q];

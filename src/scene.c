@@ -561,14 +561,19 @@ static err_code load_core(scene_t *s, loader *L, const char *text, size_t len, c
     return rc;
 }
 
+double scene_plate_height(const scene_t *s)
+{
+    return s->plate.shape == PLATE_RECTANGLE ? s->plate.height : s->plate.size;
+}
+
 bool scene_window_hits_plate(const scene_t *s, const double w[4])
 {
-    double R = s->plate.size / 2;
+    double R = s->plate.size / 2, Ry = scene_plate_height(s) / 2;
     if (s->plate.shape == PLATE_DISK) { /* the window's point nearest the centre */
         double nx = fmin(fmax(0.0, w[0]), w[2]), ny = fmin(fmax(0.0, w[1]), w[3]);
         return nx * nx + ny * ny < R * R;
     }
-    return w[0] < R && w[2] > -R && w[1] < R && w[3] > -R;
+    return w[0] < R && w[2] > -R && w[1] < Ry && w[3] > -Ry;
 }
 
 bool scene_equal(const scene_t *a, const scene_t *b)

@@ -31,7 +31,7 @@ typedef struct scene_flaw {
     double x, y, length, angle_deg;
 } scene_flaw;
 
-typedef enum { PLATE_SQUARE = 0, PLATE_DISK = 1 } plate_shape;
+typedef enum { PLATE_SQUARE = 0, PLATE_DISK = 1, PLATE_RECTANGLE = 2 } plate_shape;
 /* Eigenstrain profiles e(r) (docs/model.md §3):
  *  STUDY:    eps0 [1 - (1 - r/R)^m] for r <= R, eps0 beyond;
  *  UNIFORM:  eps0 everywhere;
@@ -51,8 +51,9 @@ typedef struct scene_t {
     material_t material; /* material.E, .nu, .rho, .plane (defaults: glass, plane strain) */
 
     struct {
-        plate_shape shape; /* plate.shape: square | disk (default square) */
-        double size;       /* plate.size: side or diameter, m (required) */
+        plate_shape shape; /* plate.shape: square | disk | rectangle (default square) */
+        double size;       /* plate.size: side or diameter, m (required); a rectangle's x side */
+        double height;     /* plate.height: a rectangle's y side, m (0 for the other shapes) */
     } plate;
 
     struct {
@@ -202,6 +203,10 @@ const char *scene_measure_name(strain_measure k);
 const char *scene_faces_name(crack_faces k);
 const char *scene_solver_name(solver_kind k);
 const char *scene_shape_name(plate_shape k);
+
+/* The plate's extent along the plate frame's y axis: plate.height for a rectangle,
+ * plate.size for a square or a disk. */
+double scene_plate_height(const scene_t *s);
 const char *scene_plane_name(plane_t k);
 
 /* The i-th key path of the schema ("material.E", ...), NULL past the last: for help

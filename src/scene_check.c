@@ -146,10 +146,10 @@ static err_code check_ranges(const walk *w, const scene_t *s, err_t *e)
                             v[2], v[3]);
             if (s->render.window_on && !scene_window_hits_plate(s, v))
                 return scene_fail(w, s, e, ERR_SCENE_RANGE, k->path,
-                            "[%g, %g, %g, %g] lies outside the plate (%s of %g m about the centre); "
-                            "expected a window that overlaps it, in m from the plate centre",
-                            v[0], v[1], v[2], v[3], s->plate.shape == PLATE_DISK ? "a disk" : "a square",
-                            s->plate.size);
+                            "[%g, %g, %g, %g] lies outside the plate (a %s of %g x %g m about the "
+                            "centre); expected a window that overlaps it, in m from the plate centre",
+                            v[0], v[1], v[2], v[3], scene_shape_name(s->plate.shape), s->plate.size,
+                            scene_plate_height(s));
         } else if (k->type == T_ENUM) {
             int v = *(const int *)f, n = 0;
             while (k->words[n])
@@ -197,7 +197,7 @@ static err_code check_flaws(const walk *w, const scene_t *s, err_t *e)
 {
     /* The lattice's outline reaches up to a/4 past the plate size: a flaw may end half a
      * spacing outside, so that it can cut through the outline (an edge crack). */
-    double L = s->plate.size, a = s->lattice.a, tol = 1e-9 * L + 0.5 * a;
+    double L = s->plate.size, H = scene_plate_height(s), a = s->lattice.a, tol = 1e-9 * L + 0.5 * a;
     for (int q = 0; q < s->n_flaws; q++) {
         const scene_flaw *f = &s->flaws[q];
         double th = f->angle_deg * M_PI / 180.0, h = 0.5 * f->length;
@@ -213,13 +213,19 @@ static err_code check_flaws(const walk *w, const scene_t *s, err_t *e)
         for (int k = -1; k <= 1; k += 2) {
             double px = f->x + k * h * ex, py = f->y + k * h * ey;
             bool out = s->plate.shape == PLATE_DISK ? hypot(px, py) > 0.5 * L + tol
-                                                    : fabs(px) > 0.5 * L + tol || fabs(py) > 0.5 * L + tol;
+                                                    : fabs(px) > 0.5 * L + tol || fabs(py) > 0.5 * H + tol;
+            if (out && s->plate.shape == PLATE_DISK)
+                return flaw_fail(w, s, e, q, fabs(px) > 0.5 * L + tol ? "x" : "y",
+                                 "the flaw's end (%g, %g) m is outside the %g m disk plate; expected "
+                                 "both ends within %g m (L/2 + a/2) of the plate centre",
+                                 px, py, L, 0.5 * L + 0.5 * a);
             if (out)
                 return flaw_fail(w, s, e, q, fabs(px) > 0.5 * L + tol ? "x" : "y",
-                                 "the flaw's end (%g, %g) m is outside the %g m %s plate; expected "
-                                 "both ends within %g m (L/2 + a/2) of the plate centre%s",
-                                 px, py, L, scene_shape_name(s->plate.shape), 0.5 * L + 0.5 * a,
-                                 s->plate.shape == PLATE_DISK ? "" : " in x and in y");
+                                 "the flaw's end (%g, %g) m is outside the %g x %g m %s plate; "
+                                 "expected both ends within %g m in x and %g m in y (half the side "
+                                 "plus a/2) of the plate centre",
+                                 px, py, L, H, scene_shape_name(s->plate.shape), 0.5 * L + 0.5 * a,
+                                 0.5 * H + 0.5 * a);
         }
         if (s->impact.on) {
             /* Distance from the plate centre (the hole's centre) to the segment. */
@@ -240,10 +246,10 @@ static err_code check_boundary(const walk *w, const scene_t *s, err_t *e)
 {
     if (!s->boundary.on)
         return ERR_OK;
-    if (s->plate.shape != PLATE_SQUARE)
+    if (s->plate.shape == PLATE_DISK)
         return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
-                    "a boundary section needs a square plate (its edges top, bottom, left, "
-                    "right); expected plate.shape: square");
+                    "a boundary section needs straight edges (top, bottom, left, right); "
+                    "expected plate.shape: square or rectangle");
     if (s->boundary.ramp > 0 && !s->dynamics.on)
         return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary.ramp",
                     "boundary.ramp = %g ramps the loads in the dynamic stage, which this scene "
@@ -254,17 +260,19 @@ static err_code check_boundary(const walk *w, const scene_t *s, err_t *e)
         grip = grip || s->boundary.edge[q].kind == EDGE_GRIP;
     if (!grip) {
         /* Tractions alone: they must balance, or there is no equilibrium (force and torque
-         * of the uniform edge loads, plate frame, edges of length L at distance L/2). */
+         * of the uniform edge loads, plate frame: the top and bottom edges L long at
+         * distance H/2, the left and right H long at L/2). */
         const scene_edge *g = s->boundary.edge;
-        double L = s->plate.size, sc = 0;
+        double L = s->plate.size, H = scene_plate_height(s), sc = 0;
         double fx = 0, fy = 0, tq = 0;
         for (int q = 0; q < 4; q++) {
             double tx = g[q].kind == EDGE_TRACTION ? g[q].tx : 0, ty = g[q].kind == EDGE_TRACTION ? g[q].ty : 0;
-            double cx = q == 2 ? -0.5 * L : q == 3 ? 0.5 * L : 0, cy = q == 0 ? 0.5 * L : q == 1 ? -0.5 * L : 0;
-            fx += tx * L, fy += ty * L, tq += cx * ty * L - cy * tx * L;
-            sc += fabs(tx * L) + fabs(ty * L);
+            double cx = q == 2 ? -0.5 * L : q == 3 ? 0.5 * L : 0, cy = q == 0 ? 0.5 * H : q == 1 ? -0.5 * H : 0;
+            double len = q < 2 ? L : H;
+            fx += tx * len, fy += ty * len, tq += cx * ty * len - cy * tx * len;
+            sc += fabs(tx * len) + fabs(ty * len);
         }
-        if (fabs(fx) > 1e-12 * sc || fabs(fy) > 1e-12 * sc || fabs(tq) > 1e-12 * sc * L)
+        if (fabs(fx) > 1e-12 * sc || fabs(fy) > 1e-12 * sc || fabs(tq) > 1e-12 * sc * fmax(L, H))
             return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "boundary",
                         "the tractions on a plate no grip holds do not balance (net force (%g, %g) "
                         "N/m, torque %g N): it has no equilibrium; expected opposite edges with "
@@ -288,14 +296,22 @@ err_code scene_validate_walk(const walk *w, const scene_t *s, err_t *e)
         return err_set_at(e, rc, l.file, l.line, me.key, "%s", me.msg);
     }
 
-    double L = s->plate.size, a = s->lattice.a;
-    if (a > L / 4)
+    double L = s->plate.size, H = scene_plate_height(s), a = s->lattice.a;
+    if (s->plate.shape == PLATE_RECTANGLE && !(s->plate.height > 0))
+        return scene_fail(w, s, e, ERR_SCENE_MISSING, "plate.height",
+                    "a rectangle needs its side along y; expected plate.height > 0 (m)");
+    if (s->plate.shape != PLATE_RECTANGLE && s->plate.height != 0)
+        return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "plate.height",
+                    "plate.height = %g m is for a rectangle, and this plate is a %s; expected "
+                    "plate.shape: rectangle, or no plate.height", s->plate.height,
+                    scene_shape_name(s->plate.shape));
+    if (a > fmin(L, H) / 4)
         return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "lattice.a",
-                    "a = %g m is coarser than a quarter of plate.size = %g m; expected a <= %g m",
-                    a, L, L / 4);
+                    "a = %g m is coarser than a quarter of the plate's shorter side %g m; expected "
+                    "a <= %g m", a, fmin(L, H), fmin(L, H) / 4);
     /* Nodes from the area alone (A0 = sqrt(3)/2 a^2 each): no allocation, no row scan, and
      * the boundary's few extra nodes do not change whether it fits. */
-    double area = s->plate.shape == PLATE_DISK ? M_PI * L * L / 4 : L * L;
+    double area = s->plate.shape == PLATE_DISK ? M_PI * L * L / 4 : L * H;
     double nodes = area / (LATTICE_SIN60 * a * a);
     double need = nodes * LATTICE_BYTES_PER_NODE, have = physical_memory();
     if (!(need < have))
@@ -350,11 +366,11 @@ err_code scene_validate_walk(const walk *w, const scene_t *s, err_t *e)
             return scene_fail(w, s, e, ERR_SCENE_INCONSISTENT, "impact",
                         "an impact needs the dynamic stage; expected a 'dynamics' section too "
                         "(e.g. 'dynamics: {}' for its defaults)");
-        if (D >= L - 2 * a)
+        if (D >= fmin(L, H) - 2 * a)
             return scene_fail(w, s, e, ERR_SCENE_HOLE_TOO_LARGE, "impact.hole_diameter",
                         "a hole of %g m leaves no plate around it in a %g m plate; expected "
-                        "hole_diameter < plate.size - 2 a = %g m",
-                        D, L, L - 2 * a);
+                        "hole_diameter < the plate's shorter side - 2 a = %g m",
+                        D, fmin(L, H), fmin(L, H) - 2 * a);
         if (D < a)
             return scene_fail(w, s, e, ERR_SCENE_RANGE, "impact.hole_diameter",
                         "a hole of %g m is smaller than the spacing a = %g m and may hold no "

@@ -22,7 +22,7 @@
  * The schema. */
 
 static const char *const w_plane[] = {"strain", "stress", NULL};
-static const char *const w_shape[] = {"square", "disk", NULL};
+static const char *const w_shape[] = {"square", "disk", "rectangle", NULL};
 static const char *const w_profile[] = {"study", "uniform", "power", "erfc", NULL};
 static const char *const w_solver[] = {"pcg-mg", "pcg-jacobi", "cg", NULL};
 static const char *const w_measure[] = {"total", "elastic", NULL};
@@ -59,9 +59,12 @@ const keydef scene_keys[] = {
      .meaning = "outline of the plate"},
     {K("plate.size", T_DOUBLE, plate.size), .lo = 0, .hi = INF,
      .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "m",
-     .meaning = "side of the square, or diameter of the disk (`L`)"},
+     .meaning = "side of the square, diameter of the disk, or the rectangle's side along x (`L`)"},
+    {K("plate.height", T_DOUBLE, plate.height), .lo = 0, .hi = INF, .flags = F_HI_OPEN, .unit = "m",
+     .def = "0", .note = "; `> 0` with `plate.shape: rectangle`, 0 with the other shapes",
+     .meaning = "the rectangle's side along y (`H`); the square and the disk have none"},
     {K("lattice.a", T_DOUBLE, lattice.a), .lo = 0, .hi = INF, .flags = F_REQ | F_LO_OPEN | F_HI_OPEN,
-     .unit = "m", .note = ", `<= plate.size / 4`, and the lattice must fit in memory",
+     .unit = "m", .note = ", `<=` a quarter of the plate's shorter side, and the lattice must fit in memory",
      .meaning = "bond spacing"},
     {K("lattice.angle", T_DOUBLE, lattice.angle_deg), .lo = -360, .hi = 360, .unit = "degrees",
      .def = "0",
@@ -146,7 +149,7 @@ const keydef scene_keys[] = {
                 "the static stage, and the dynamic stage ramps them up linearly over this time, then holds them"},
     {K("impact.hole_diameter", T_DOUBLE, impact.hole_diameter), .lo = 0, .hi = INF,
      .flags = F_LO_OPEN | F_HI_OPEN, .unit = "m", .def = "2.4e-3",
-     .note = ", `>= a`, `< plate.size - 2 a`",
+     .note = ", `>= a`, `<` the plate's shorter side `- 2 a`",
      .meaning = "diameter `D_c` of the excised central hole"},
     {K("impact.udot_r", T_DOUBLE, impact.udot_r), .lo = 0, .hi = INF,
      .flags = F_REQ | F_LO_OPEN | F_HI_OPEN, .unit = "m/s", .note = ", `< c_l`",

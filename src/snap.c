@@ -618,7 +618,7 @@ err_code snap_write_xy_view(snap_file *f, const char *path, const char *xsrc, co
     return rc;
 }
 
-static const char *shape_name(plate_shape s) { return s == PLATE_DISK ? "disk" : "square"; }
+static const char *shape_name(plate_shape s) { return scene_shape_name(s); }
 
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
 {

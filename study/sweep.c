@@ -271,7 +271,7 @@ static bool run_area(const char *dir, double *area_mm2, double *a_mm)
     if (scene_load(&s, path, NULL, 0, &e) != ERR_OK)
         return false;
     double L = s.plate.size * 1e3, d = s.impact.on ? s.impact.hole_diameter * 1e3 : 0.0;
-    *area_mm2 = (s.plate.shape == PLATE_DISK ? M_PI * L * L / 4.0 : L * L) - M_PI * d * d / 4.0;
+    *area_mm2 = (s.plate.shape == PLATE_DISK ? M_PI * L * L / 4.0 : L * scene_plate_height(&s) * 1e3) - M_PI * d * d / 4.0;
     *a_mm = s.lattice.a * 1e3;
     return *area_mm2 > 0;
 }

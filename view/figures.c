@@ -40,19 +40,22 @@ static long node_at(const lattice_t *lat, double x, double y)
 static err_code fig_pattern(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
 {
     const lattice_t *lat = &in->lat;
-    double L = lat->size;
+    double L = lat->size, H = lat->height;
     int W = (int)ceil(L / lat->a);
     if (W > 1200)
         W = 1200;
     if (W < 64)
         W = 64;
-    uint8_t *img = malloc((size_t)W * (size_t)W * 3);
+    int Wy = (int)lround(W * H / L); /* pixels along y: square pixels on a rectangle */
+    if (Wy < 16)
+        Wy = 16;
+    uint8_t *img = malloc((size_t)W * (size_t)Wy * 3);
     if (!img)
         return err_set(e, ERR_NOMEM, "cannot allocate the pattern raster");
     double c = cos(lat->angle), s = sin(lat->angle);
-    for (int py = 0; py < W; py++)
+    for (int py = 0; py < Wy; py++)
         for (int px = 0; px < W; px++) {
-            double X = -0.5 * L + (px + 0.5) * L / W, Y = 0.5 * L - (py + 0.5) * L / W;
+            double X = -0.5 * L + (px + 0.5) * L / W, Y = 0.5 * H - (py + 0.5) * H / Wy;
             long i = node_at(lat, c * X + s * Y, -s * X + c * Y);
             uint8_t *p = &img[3 * ((size_t)py * (size_t)W + (size_t)px)];
             long l = i >= 0 ? a->frag.label[i] : -1;
@@ -68,11 +71,11 @@ static err_code fig_pattern(const analysis_t *a, const analysis_input *in, const
              a->retained, a->A_min * 1e6, a->tn);
     plot_desc d = {.width = 360, .height = 360, .title = title, .xlabel = "x (mm)",
                    .ylabel = "y (mm)", .equal_aspect = true, .tight = true,
-                   .xmin = -0.5 * L * 1e3, .xmax = 0.5 * L * 1e3, .ymin = -0.5 * L * 1e3,
-                   .ymax = 0.5 * L * 1e3};
+                   .xmin = -0.5 * L * 1e3, .xmax = 0.5 * L * 1e3, .ymin = -0.5 * H * 1e3,
+                   .ymax = 0.5 * H * 1e3};
     plot_fig *f = plot_create(&d);
     if (f)
-        plot_image(f, img, W, W, -0.5 * L * 1e3, -0.5 * L * 1e3, 0.5 * L * 1e3, 0.5 * L * 1e3);
+        plot_image(f, img, W, Wy, -0.5 * L * 1e3, -0.5 * H * 1e3, 0.5 * L * 1e3, 0.5 * H * 1e3);
     free(img);
     return save(f, dir, "fig3_pattern", e);
 }

@@ -401,10 +401,10 @@ int cmd_render(int argc, char **argv)
         err_t we = {0};
         if (snap_read_scene(h5, &ws, &we) == ERR_OK) {
             if (!scene_window_hits_plate(&ws, window)) {
-                cli_usage("--window %g,%g,%g,%g lies outside the plate (%s of %g m about the "
+                cli_usage("--window %g,%g,%g,%g lies outside the plate (a %s of %g x %g m about the "
                         "centre); expected a window that overlaps it, in m from the plate centre\n",
-                        window[0], window[1], window[2], window[3],
-                        ws.plate.shape == PLATE_DISK ? "a disk" : "a square", ws.plate.size);
+                        window[0], window[1], window[2], window[3], scene_shape_name(ws.plate.shape),
+                        ws.plate.size, scene_plate_height(&ws));
                 return 2;
             }
         }
