@@ -65,18 +65,6 @@ static err_code close_csv(const paper *p, FILE *f, const char *name, err_t *e)
     return outfile_close(f, path, e);
 }
 
-static err_code save_fig(const paper *p, plot_fig *f, const char *name, err_t *e)
-{
-    if (!f)
-        return err_set(e, ERR_NOMEM, "cannot create figure %s", name);
-    char stem[1200];
-    snprintf(stem, sizeof stem, "%s/%s", p->dir, name);
-    plot_err pe;
-    plot_code pc = plot_save(f, stem, PLOT_PNG | PLOT_PDF, &pe);
-    plot_destroy(f);
-    return pc == PLOT_ERR_OK ? ERR_OK : err_set(e, ERR_PLOT, "%s: %s", name, pe.msg);
-}
-
 /* fig1: case 2's GL panel, its PDF, and the stress along the row through the centre. */
 static err_code panel_fig1(paper *p, err_t *e)
 {
@@ -160,7 +148,7 @@ static err_code panel_fig2(paper *p, err_t *e)
         plot_vline(g, 1.0, "plate edge", NULL);
         plot_vline(g, sqrt(2.0), "corner", NULL);
     }
-    return save_fig(p, g, name, e);
+    return figures_save(g, p->dir, name, e);
 }
 
 static err_code panel_fig3(paper *p, err_t *e)

@@ -8,18 +8,28 @@
 
 #include "plot.h"
 
-static err_code save(plot_fig *f, const char *dir, const char *name, err_t *e)
+/* Saves the figure f, or the grid g when f is NULL, as DIR/NAME.png and .pdf and destroys it;
+ * ERR_PLOT naming it when saving failed. */
+static err_code save_as(plot_fig *f, plot_grid *g, const char *dir, const char *name, err_t *e)
 {
-    if (!f)
-        return err_set(e, ERR_NOMEM, "cannot create figure %s", name);
     char stem[1200];
     snprintf(stem, sizeof stem, "%s/%s", dir, name);
     plot_err pe;
-    plot_code pc = plot_save(f, stem, PLOT_PNG | PLOT_PDF, &pe);
-    plot_destroy(f);
+    plot_code pc = f ? plot_save(f, stem, PLOT_PNG | PLOT_PDF, &pe) : plot_grid_save(g, stem, PLOT_PNG | PLOT_PDF, &pe);
+    if (f)
+        plot_destroy(f);
+    else
+        plot_grid_destroy(g);
     if (pc != PLOT_ERR_OK)
         return err_set(e, ERR_PLOT, "%s: %s (%s)", name, pe.msg, plot_err_name(pc));
     return ERR_OK;
+}
+
+err_code figures_save(plot_fig *f, const char *dir, const char *name, err_t *e)
+{
+    if (!f)
+        return err_set(e, ERR_NOMEM, "cannot create figure %s", name);
+    return save_as(f, NULL, dir, name, e);
 }
 
 /* Node of the lattice nearest the computational-frame point (x, y), or -1 beyond a/2. */
@@ -77,7 +87,7 @@ static err_code fig_pattern(const analysis_t *a, const analysis_input *in, const
     if (f)
         plot_image(f, img, W, Wy, -0.5 * L * 1e3, -0.5 * H * 1e3, 0.5 * L * 1e3, 0.5 * H * 1e3);
     free(img);
-    return save(f, dir, "fig3_pattern", e);
+    return figures_save(f, dir, "fig3_pattern", e);
 }
 
 static err_code fig_distribution(const analysis_t *a, const analysis_input *in, const char *dir,
@@ -120,7 +130,7 @@ static err_code fig_distribution(const analysis_t *a, const analysis_input *in, 
     }
     free(A);
     free(P);
-    return save(f, dir, normalised ? "fig9_collapse" : "fig3_area_distribution", e);
+    return figures_save(f, dir, normalised ? "fig9_collapse" : "fig3_area_distribution", e);
 }
 
 static err_code fig_nc(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
@@ -142,7 +152,7 @@ static err_code fig_nc(const analysis_t *a, const analysis_input *in, const char
         plot_line(f, x, y, a->nr, &(plot_style){.label = in->name, .marker = PLOT_MARKER_CIRCLE});
     free(x);
     free(y);
-    return save(f, dir, "fig4_Nc", e);
+    return figures_save(f, dir, "fig4_Nc", e);
 }
 
 static err_code fig_energy(const analysis_input *in, const char *dir, err_t *e)
@@ -187,7 +197,7 @@ static err_code fig_energy(const analysis_input *in, const char *dir, err_t *e)
                   &(plot_style){.label = lab[q], .dash = q >= 2 ? PLOT_DASHED : PLOT_SOLID});
     free(t);
     free(y);
-    return save(f, dir, "fig6_energy", e);
+    return figures_save(f, dir, "fig6_energy", e);
 }
 
 static err_code fig_path(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
@@ -229,7 +239,7 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
         plot_line(f, bx, by, 5, &(plot_style){.label = "sequence window", .color = PLOT_BLUE,
                                                .dash = PLOT_DASHED});
     }
-    err_code rc = save(f, dir, "fig7_crack_path", e);
+    err_code rc = figures_save(f, dir, "fig7_crack_path", e);
 
     /* the bond-level sequence in the window */
     char **txt = calloc(a->nseq + 1, sizeof *txt);
@@ -261,7 +271,7 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
             plot_points(g, ox, oy, no, &(plot_style){.label = "out of order", .color = PLOT_VERMILLION,
                                                       .marker_size = 6, .marker_open = true});
         }
-        rc = save(g, dir, "fig7_sequence", e);
+        rc = figures_save(g, dir, "fig7_sequence", e);
     }
     if (txt)
         for (size_t k = 0; k < a->nseq; k++)
@@ -326,7 +336,7 @@ static err_code fig_speed(const analysis_t *a, const analysis_input *in, const c
             plot_hline(f, 0.0, NULL, &(plot_style){.color = PLOT_BLACK, .line_width = 0.5});
         }
         snprintf(name, sizeof name, k == 0 ? "fig8_crack_speed" : "fig8_crack_speed_%zu", k + 1);
-        rc = save(f, dir, name, e);
+        rc = figures_save(f, dir, name, e);
     }
     return rc;
 }
@@ -395,7 +405,7 @@ static err_code fig_traces(const analysis_t *a, const analysis_input *in, const 
         else
             plot_note(f, 0.02, 0.10, "dotted: \xc2\xb1 one standard error; window up to 4\xc3\x97 wider for a slow tip");
     }
-    return save(f, dir, "crack_speed_traces", e);
+    return figures_save(f, dir, "crack_speed_traces", e);
 }
 
 static err_code fig_history(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
@@ -415,7 +425,7 @@ static err_code fig_history(const analysis_t *a, const analysis_input *in, const
     if (f)
         plot_step(f, t, y, n, &(plot_style){.label = in->name});
     free(t), free(y);
-    return save(f, dir, "fragments_vs_time", e);
+    return figures_save(f, dir, "fragments_vs_time", e);
 }
 
 err_code figures_run(const analysis_t *a, const analysis_input *in, const char *dir, err_t *e)
@@ -447,7 +457,7 @@ err_code figures_compare(const analysis_t *const *runs, const analysis_input *co
             x[q] = 2 * a->r[q] / ins[k]->lat.size, y[q] = a->nc[q];
         plot_line(f, x, y, m, &(plot_style){.label = ins[k]->name, .marker = PLOT_MARKER_CIRCLE});
     }
-    if ((rc = save(f, dir, "fig4_Nc_runs", e)))
+    if ((rc = figures_save(f, dir, "fig4_Nc_runs", e)))
         return rc;
     /* U(t) overlay */
     plot_desc de = {.title = "stored elastic energy", .xlabel = "2 t c_{r} / L", .ylabel = "U (J/m)",
@@ -463,7 +473,7 @@ err_code figures_compare(const analysis_t *const *runs, const analysis_input *co
         }
         free(x), free(y);
     }
-    if ((rc = save(f, dir, "fig6_energy_runs", e)))
+    if ((rc = figures_save(f, dir, "fig6_energy_runs", e)))
         return rc;
     /* collapse with the 1/b against A_mean inset */
     plot_desc dc = {.title = "collapse of the area distributions", .xlabel = "A / A_{mean}",
@@ -506,7 +516,7 @@ err_code figures_compare(const analysis_t *const *runs, const analysis_input *co
             }
         }
     }
-    return save(f, dir, "fig9_collapse_runs", e);
+    return figures_save(f, dir, "fig9_collapse_runs", e);
 }
 
 err_code figures_energy_runs(const analysis_input *const *ins, size_t n, const char *dir, const char *name,
@@ -533,12 +543,5 @@ err_code figures_energy_runs(const analysis_input *const *ins, size_t n, const c
         }
         free(x), free(u), free(us);
     }
-    char stem[1200];
-    snprintf(stem, sizeof stem, "%s/%s", dir, name);
-    plot_err pe;
-    plot_code pc = plot_grid_save(g, stem, PLOT_PNG | PLOT_PDF, &pe);
-    plot_grid_destroy(g);
-    if (pc != PLOT_ERR_OK)
-        return err_set(e, ERR_PLOT, "%s: %s (%s)", name, pe.msg, plot_err_name(pc));
-    return ERR_OK;
+    return save_as(NULL, g, dir, name, e);
 }

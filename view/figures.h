@@ -4,6 +4,11 @@
 #define RUPERT_FIGURES_H
 
 #include "analysis.h"
+#include "plot.h"
+
+/* Saves f as DIR/NAME.png and DIR/NAME.pdf and destroys it; ERR_NOMEM when f is NULL (its
+ * creation failed), ERR_PLOT naming it when saving failed. */
+err_code figures_save(plot_fig *f, const char *dir, const char *name, err_t *e);
 
 /* Draws every single-run panel (fig3_pattern, fig3_area_distribution, fig4_Nc, fig6_energy,
  * fig7_crack_path, fig7_sequence, fig8_crack_speed, fig9_collapse, fragments_vs_time) as
