@@ -1,6 +1,7 @@
 /* render_impl.h: what the parts of the renderer share (render/render.c, field_layer.c,
  * layers.c): the context, a frame's view and colour limits, the quads and text every overlay
- * is made of, and the layers' entry points.  Private to those files; callers use render.h. */
+ * is made of, and the layers' entry points.  Private to those files; callers use render.h.
+ * Implements docs/rendering.md, Frame data and Frame assembly. */
 #ifndef RUPERT_RENDER_IMPL_H
 #define RUPERT_RENDER_IMPL_H
 

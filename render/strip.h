@@ -1,4 +1,5 @@
-/* strip.h: the crack-speed strip chart drawn beside a frame's field, on the CPU. */
+/* strip.h: the crack-speed strip chart drawn beside a frame's field, on the CPU.
+ * Implements docs/rendering.md, Frame assembly. */
 #ifndef RUPERT_STRIP_H
 #define RUPERT_STRIP_H
 

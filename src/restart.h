@@ -1,5 +1,6 @@
 /* restart.h: a run's restart points: the last one of a run.h5, and whether one may continue
- * a scene, checked before anything is written.
+ * a scene, checked before anything is written.  Implements docs/output.md, Crash safety,
+ * restarts, overwriting, and /snapshots/NNNNNN/state.
  *
  * A restart point is a snapshot whose state/ group is complete (its last attribute, H0,
  * written).  A scene may continue from it when it has the same physics as the run that

@@ -1,7 +1,7 @@
 /* scene_impl.h: what the parts of the scene reader share (src/scene.c and scene_tree.c,
  * scene_schema.c, scene_check.c, scene_write.c): the document tree, the schema table's rows
  * and the walk's record of where each key stood.  Private to those files; the rest of rupert
- * uses scene.h. */
+ * uses scene.h.  Implements docs/scenes.md. */
 #ifndef RUPERT_SCENE_IMPL_H
 #define RUPERT_SCENE_IMPL_H
 

@@ -1,4 +1,5 @@
-/* paper_int.h: the state the paper workflow (paper.c) and its panels (paper_panels.c) share. */
+/* paper_int.h: the state the paper workflow (paper.c) and its panels (paper_panels.c) share.
+ * Implements docs/paper.md. */
 #ifndef RUPERT_STUDY_PAPER_INT_H
 #define RUPERT_STUDY_PAPER_INT_H
 

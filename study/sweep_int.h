@@ -1,4 +1,5 @@
-/* sweep_int.h: the state the sweep (sweep.c) and its plots (sweep_plots.c) share. */
+/* sweep_int.h: the state the sweep (sweep.c) and its plots (sweep_plots.c) share.
+ * Implements docs/accuracy.md, `rupert sweep`. */
 #ifndef RUPERT_STUDY_SWEEP_INT_H
 #define RUPERT_STUDY_SWEEP_INT_H
 

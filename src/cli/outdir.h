@@ -1,5 +1,7 @@
 /* outdir.h: a run's output folder: the manifest of what rupert wrote into it, --force that
- * removes that and nothing else, and the lock that keeps a second run out.
+ * removes that and nothing else, and the lock that keeps a second run out.  Implements
+ * docs/output.md, The output folder: its manifest and its lock, and Crash safety, restarts,
+ * overwriting.
  *
  * The manifest, DIR/.rupert-manifest, lists every file and folder this program wrote into
  * DIR, one path relative to DIR a line (folders end in '/').  It is rewritten as the run

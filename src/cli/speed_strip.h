@@ -1,5 +1,6 @@
 /* speed_strip.h: the crack-tip speeds a run's frames show in their strip chart, kept up to
- * date from the break log frame by frame (src/tips.h), as render_strip data. */
+ * date from the break log frame by frame (src/tips.h), as render_strip data.  Implements
+ * docs/rendering.md, Frame assembly (the strip chart). */
 #ifndef RUPERT_SPEED_STRIP_H
 #define RUPERT_SPEED_STRIP_H
 
