@@ -55,6 +55,7 @@ typedef struct dyn {
     size_t nsbuf;
     double V0;                  /* the budget's reference H0 of the run (and of the run restarted) */
     double last_flush, last_progress;
+    double seconds_output;      /* in the output events, gathers left out */
     int64_t last_snap;          /* step of the latest snapshot (-1: none yet) */
 } dyn;
 
@@ -436,6 +437,16 @@ static bool due(const dyn *d, int k, int64_t n0)
                      (t->every_s > 0 && d->now - *t->since > t->every_s));
 }
 
+/* Runs event k, timing the outputs (the gathers they wait in are counted apart). */
+static err_code run_event(dyn *d, int k, err_t *e)
+{
+    double t0 = clock_seconds(), g0 = d->st.par_seconds_gather;
+    err_code rc = events[k].run(d, e);
+    if (k != RUN_EV_PROGRESS && k != RUN_EV_STOP)
+        d->seconds_output += clock_seconds() - t0 - (d->st.par_seconds_gather - g0);
+    return rc;
+}
+
 /* Runs the due events of one phase in table order. */
 static err_code run_events(dyn *d, bool after, int64_t n0, err_t *e)
 {
@@ -443,7 +454,7 @@ static err_code run_events(dyn *d, bool after, int64_t n0, err_t *e)
         struct trigger *t = &d->trig[k];
         if (events[k].after != after || !due(d, k, n0))
             continue;
-        err_code rc = events[k].run(d, e);
+        err_code rc = run_event(d, k, e);
         if (rc)
             return rc;
         d->r->counts.event[k]++;
@@ -557,7 +568,7 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     /* The final state: a snapshot (a restart point), a frame, the progress line. */
     for (int k = 0; k < RUN_NEVENTS; k++)
         if (d.trig[k].at_end) {
-            rc = events[k].run(&d, e);
+            rc = run_event(&d, k, e);
             if (k == RUN_EV_SNAPSHOT || k == RUN_EV_FRAME) /* collective: on every rank */
                 rc = agree(&d, rc, e);
             if (rc)
@@ -565,6 +576,20 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
             r->counts.event[k]++;
         }
     r->seconds_dynamic = clock_seconds() - t0;
+    r->seconds_halo = st->par_seconds_halo;
+    r->seconds_gather = st->par_seconds_gather;
+    r->seconds_output = d.seconds_output;
+    {
+        double mine = st->par_halo_bytes, *all = NULL;
+        size_t cap = 0, counts[par_size()];
+        if (par_allgather(&mine, 1, &all, &cap, counts)) {
+            double sum = 0;
+            for (int q = 0; q < par_size(); q++)
+                sum += all[q];
+            r->halo_bytes_per_step = st->step > first ? sum / (double)(st->step - first) : 0;
+        }
+        free(all);
+    }
     r->steps = st->step;
     r->broken = st->broken;
     r->node_steps_per_second = r->seconds_dynamic > 0 ? (double)(st->step - first) * (double)n / r->seconds_dynamic : 0;
@@ -778,6 +803,10 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_num(&j, "t_end", r->t_end);
     json_num(&j, "seconds", r->seconds_dynamic);
     json_num(&j, "node_steps_per_second", r->node_steps_per_second);
+    json_num(&j, "seconds_halo", r->seconds_halo);
+    json_num(&j, "seconds_gather", r->seconds_gather);
+    json_num(&j, "seconds_output", r->seconds_output);
+    json_num(&j, "halo_bytes_per_step", r->halo_bytes_per_step);
     json_num(&j, "stored_energy_initial_J_per_m", r->U0);
     json_num(&j, "stored_energy_final_J_per_m", r->U1);
     json_num(&j, "spring_energy_initial_J_per_m", r->Us0);

@@ -103,6 +103,10 @@ typedef struct run_result {
     double t_end;
     int64_t broken;
     double seconds_static, seconds_dynamic;
+    /* Rank 0's dynamic stage split (docs/scaling.md): in the halo exchanges, in the gathers of
+     * the steps' records and of the plate for the outputs, writing outputs (snapshots, series,
+     * break log, frames); and the halo bytes all ranks send per step. */
+    double seconds_halo, seconds_gather, seconds_output, halo_bytes_per_step;
     double node_steps_per_second;
     double U0, U1, Us0, Us1; /* stored and spring energy at the start and the end, J/m */
     double budget_residual;  /* largest |residual| / U0 over the run */

@@ -14,7 +14,8 @@ import h5py
 import numpy as np
 
 # summary.json keys that measure the run, not its result.
-HOW_IT_RAN = {"ranks", "threads", "seconds", "solver_seconds", "node_steps_per_second"}
+HOW_IT_RAN = {"ranks", "threads", "seconds", "solver_seconds", "node_steps_per_second", "seconds_halo",
+              "seconds_gather", "seconds_output", "halo_bytes_per_step"}
 
 
 def same_value(a, b):

@@ -410,6 +410,10 @@ int cmd_run(int argc, char **argv)
             report_log("dynamic: %lld steps, %lld bonds broken, %.2f s, %.1f M node-steps/s, energy budget residual %.2e",
                     (long long)r.steps, (long long)r.broken, r.seconds_dynamic,
                     r.node_steps_per_second * 1e-6, r.budget_residual);
+        if (r.dynamic && r.ranks > 1)
+            report_log("dynamic on %s: rank 0 %.2f s in halo exchanges, %.2f s in gathers, %.2f s writing "
+                       "outputs; halo %.1f kB per step", cli_ranks_threads(), r.seconds_halo, r.seconds_gather,
+                       r.seconds_output, r.halo_bytes_per_step * 1e-3);
     }
     /* After the dynamic stage a signal skips the stages not yet begun; one that has begun
      * (the panels, the analysis) finishes its files. */
