@@ -24,7 +24,7 @@ for c in $CONFIGS; do
   k=1
   while [ $k -le "$N" ]; do
     # shellcheck disable=SC2086
-    OMP_NUM_THREADS=$t mpirun --oversubscribe -np "$r" "$R" run "$S" --out "$O/$c-$k" --force --no-frames -q \
+    OMP_NUM_THREADS=$t mpirun --bind-to none --oversubscribe -np "$r" "$R" run "$S" --out "$O/$c-$k" --force --no-frames -q \
       --set analysis=false $SETS || exit 1
     k=$((k + 1))
   done

@@ -1,11 +1,21 @@
 /* par.c: the ranks of an MPI run, or one rank without MPI (docs/scaling.md). */
+#define _GNU_SOURCE /* sched_getaffinity */
 #include "par.h"
+
+#include <sched.h>
 
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "clock.h"
+
+int par_cores(void)
+{
+    cpu_set_t cs;
+    CPU_ZERO(&cs);
+    return sched_getaffinity(0, sizeof cs, &cs) == 0 ? CPU_COUNT(&cs) : 0;
+}
 
 #ifdef RUPERT_MPI
 #include <mpi.h>

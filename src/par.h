@@ -49,6 +49,10 @@ void par_gather_inplace(double *a, const size_t *lo);
 void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
               const size_t send_up[2], const size_t recv_up[2]);
 
+/* The cores this process may run on (its affinity mask; 0 when unknown).  mpirun binds each
+ * rank to one core by default when there are as many cores as ranks. */
+int par_cores(void);
+
 /* Seconds on MPI's clock (or the monotonic clock). */
 double par_seconds(void);
 

@@ -2,7 +2,8 @@
 # test_mpi.sh RUPERT MPIEXEC SOURCE_DIR WORK_DIR: the coarse case 2 (7,600 breaks in 134
 # steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each gives the
 # one-rank run's snapshots, break log, series, static state, analysis and summary numbers
-# bit for bit (tests/mpi_compare.py); the comparison itself fails on a file with one bit
+# bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
+# on one; the comparison itself fails on a file with one bit
 # changed; a plate with too few rows for its ranks is refused with exit 2 before any work.
 set -u
 rupert=$1 mpiexec=$2 src=$3 work=$4/test_mpi
@@ -10,7 +11,7 @@ scene=$src/scenes/verify/coarse-case2.yaml
 cmp="/usr/bin/python3 $src/tests/mpi_compare.py"
 # The test machine runs as root; OpenMPI refuses that unless told.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-mpi="$mpiexec --oversubscribe"
+mpi="$mpiexec --oversubscribe --bind-to none"
 rm -rf "$work" && mkdir -p "$work" || exit 1
 fails=0
 check() { # check OK WHAT
@@ -40,6 +41,15 @@ OMP_NUM_THREADS=1 $mpi -np 2 "$rupert" run "$scene" --out "$work/cached" --no-fr
 check $? "2 ranks with the static cache: the run succeeds"
 $cmp "$work/serial" "$work/cached" from_cache
 check $? "2 ranks with the static cache: the serial run's results bit for bit"
+# A restart point written by 2 ranks continues on 3 as the one-rank run's point does on 1.
+OMP_NUM_THREADS=1 "$rupert" run "$scene" --out "$work/restart1" --no-frames --no-cache -q \
+    --restart "$work/serial/run.h5:74" >"$work/restart1.log" 2>&1
+check $? "a restart from step 74 on one rank succeeds"
+OMP_NUM_THREADS=1 $mpi -np 3 "$rupert" run "$scene" --out "$work/restart3" --no-frames --no-cache -q \
+    --restart "$work/mpi2x1/run.h5:74" >"$work/restart3.log" 2>&1
+check $? "a restart from step 74 of the 2-rank run on 3 ranks succeeds"
+$cmp "$work/restart1" "$work/restart3"
+check $? "restarted on 3 ranks from the 2-rank file: the one-rank restart's results bit for bit"
 # The comparison can fail: one bit of one displacement of the last snapshot.
 cp -r "$work/serial" "$work/perturbed"
 /usr/bin/python3 - "$work/perturbed/run.h5" <<'PY'

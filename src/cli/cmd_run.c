@@ -358,6 +358,12 @@ int cmd_run(int argc, char **argv)
         report_log("%s: continuing from step %lld (%s)", out, (long long)rstep, cli_ranks_threads());
     else
         report_log("%s -> %s (%s)", a.scene, out, cli_ranks_threads());
+    int cores = par_cores();
+    if (par_size() > 1 && cores > 0 && (cores < omp_get_max_threads() || (c.want_frames && cores < 2)))
+        report_log("warning: rank 0 may run on %d core%s only, for %d thread%s%s: mpirun binds each rank to a "
+                   "core unless given --bind-to none (or --map-by slot:PE=N)", cores, cores == 1 ? "" : "s",
+                   omp_get_max_threads(), omp_get_max_threads() == 1 ? "" : "s",
+                   c.want_frames ? " and the frames" : "");
 
     run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .scene_yaml = yaml,
                   .static_only = a.static_only, .restart_h5 = a.restart || a.cont ? rpath : NULL,
