@@ -43,6 +43,35 @@ static double tip_strain(const lattice_t *lat, const double *u1x, const double *
     return m;
 }
 
+void griffith_placement(int k, int n, double *s, double *t)
+{
+    const double alpha = 0.5 * (sqrt(5.0) - 1.0);
+    double x = k + 0.5;
+    *s = x / n;
+    *t = alpha * x - floor(alpha * x);
+}
+
+err_code griffith_run_placements(const griffith_case *g, int n, griffith_mean *m, griffith_result *r, err_t *e)
+{
+    memset(m, 0, sizeof *m);
+    m->K_min = INFINITY, m->K_max = -INFINITY, m->n = n;
+    for (int k = 0; k < n; k++) {
+        griffith_case gk = *g;
+        if (n > 1)
+            griffith_placement(k, n, &gk.cell_s, &gk.cell_t);
+        griffith_result x;
+        err_code rc = griffith_run(&gk, &x, e);
+        if (rc)
+            return rc;
+        if (r)
+            r[k] = x;
+        m->K_ratio += x.K_ratio / n, m->sigma_c += x.sigma_c / n, m->seconds += x.seconds;
+        m->K_min = fmin(m->K_min, x.K_ratio), m->K_max = fmax(m->K_max, x.K_ratio);
+        m->c = x.c, m->nodes = x.nodes;
+    }
+    return ERR_OK;
+}
+
 err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e)
 {
     double t0 = clock_seconds();
@@ -58,7 +87,12 @@ err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e)
     double c = g->c_over_a * g->a, d0 = 1e-6 * g->W;
     r->c = c;
     s.n_flaws = 1;
-    s.flaws[0] = (scene_flaw){.x = 0, .y = 0, .length = 2 * c, .angle_deg = 0};
+    /* The flaw centre's offset in the lattice frame, turned into the plate frame. */
+    double an0 = g->angle_deg * M_PI / 180.0;
+    double ox = (g->cell_s + 0.5 * g->cell_t) * g->a, oy = g->cell_t * 0.5 * sqrt(3.0) * g->a;
+    double fx = g->angle_deg == 0.0 ? ox : cos(an0) * ox - sin(an0) * oy;
+    double fy = g->angle_deg == 0.0 ? oy : sin(an0) * ox + cos(an0) * oy;
+    s.flaws[0] = (scene_flaw){.x = fx, .y = fy, .length = 2 * c, .angle_deg = 0};
     s.boundary.on = true;
     s.boundary.edge[BOUNDARY_TOP] = (scene_edge){.kind = EDGE_GRIP, .has_uy = true, .uy = d0};
     s.boundary.edge[BOUNDARY_BOTTOM] = (scene_edge){.kind = EDGE_GRIP, .has_uy = true, .uy = -d0};
@@ -102,7 +136,7 @@ err_code griffith_run(const griffith_case *g, griffith_result *r, err_t *e)
      * neighbours). */
     double tips[2][2];
     for (int k = 0; k < 2; k++) {
-        double tx = k ? c : -c, ty = 0, an = lat.angle;
+        double tx = fx + (k ? c : -c), ty = fy, an = lat.angle;
         tips[k][0] = cos(an) * tx + sin(an) * ty; /* plate to computational frame */
         tips[k][1] = -sin(an) * tx + cos(an) * ty;
     }

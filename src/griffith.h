@@ -26,6 +26,9 @@ typedef struct griffith_case {
     double angle_deg;    /* flaw to the lattice rows, degrees */
     double K_Ic;         /* input toughness, Pa sqrt(m) */
     double tol;          /* static solver tolerance (0: 1e-9) */
+    double cell_s, cell_t; /* the flaw centre's place in the lattice cell: the plate centre
+                            * plus s (a, 0) + t (a/2, sqrt(3)/2 a) in the lattice's frame,
+                            * s, t in [0, 1) */
 } griffith_case;
 
 typedef struct griffith_result {
@@ -42,6 +45,20 @@ typedef struct griffith_result {
     int bisections;
     double seconds;
 } griffith_result;
+
+/* The k-th of n placements of the flaw centre in the lattice cell (k < n): the points
+ * ((k + 1/2) / n, frac(alpha (k + 1/2))) of a rank-1 lattice rule with alpha the golden
+ * ratio's fractional part, spread evenly over the cell for any n. */
+void griffith_placement(int k, int n, double *s, double *t);
+
+/* K over n placements of one case: the mean of K / K_Ic, its smallest and largest value,
+ * and the mean sigma_c; every run's result in r[0..n-1] when r is not NULL. */
+typedef struct griffith_mean {
+    double K_ratio, K_min, K_max, sigma_c, c, seconds;
+    size_t nodes;
+    int n;
+} griffith_mean;
+err_code griffith_run_placements(const griffith_case *g, int n, griffith_mean *m, griffith_result *r, err_t *e);
 
 /* F(c/W) = sqrt(sec(pi c / W)). */
 double griffith_F(double c_over_W);

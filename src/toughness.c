@@ -31,6 +31,11 @@ toughness_t toughness_resolve(tough_input input, double value, const material_pr
     return t;
 }
 
+double toughness_C_bond_count(const material_props *mp)
+{
+    return sqrt(3.0) / 8.0 * (2.0 * mp->lambda + 5.0 * mp->mu) / toughness_E_prime(mp);
+}
+
 double toughness_max_spacing(const toughness_t *t, double eps_needed)
 {
     return t->G_c / (t->C * t->E_prime * eps_needed * eps_needed);

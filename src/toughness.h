@@ -15,12 +15,13 @@
 #include "material.h"
 
 /* The constant C of G_c = C E' eps_b^2 a for this network and its strain criterion (the
- * mean of two nodes' least-squares strain tensors, maximum principal value), for a crack
- * along the rows.  docs/model.md §5a derives it (bond-energy count, and what the strain
- * averaging changes) and gives the value measured by the Griffith test (src/griffith.c,
- * tests/test_griffith.c): the Griffith value along the rows for glass (plane strain), measured at c/a = 20,
- * W = 200 a; the bond-energy count is 0.5485, 5.48 times smaller. */
-#define TOUGHNESS_C 3.008
+ * mean of two nodes' least-squares strain tensors, maximum principal value).  docs/model.md
+ * §5a derives it (bond-energy count, and what the strain averaging changes) and gives the
+ * value measured by the Griffith test (src/griffith.c, `rupert bench griffith`): for glass
+ * (plane strain) at c/W = 0.1, the mean of (K / K_Ic)^2 times the C used, over flaws at 0, 15
+ * and 30 degrees to the rows, 8 placements of the flaw in the lattice cell (4 at c/a = 80)
+ * and c/a = 20, 40 and 80.  The bond-energy count is 0.5485, 5.375 times smaller. */
+#define TOUGHNESS_C 2.948
 
 /* How a scene gave its threshold. */
 typedef enum { TOUGH_EPS_B = 0, TOUGH_G_C = 1, TOUGH_K_IC = 2 } tough_input;
@@ -47,6 +48,11 @@ toughness_t toughness_resolve(tough_input input, double value, const material_pr
 /* The largest spacing at which a threshold given as G_c stays above the strain eps_needed
  * (m): G_c / (C E' eps_needed^2). */
 double toughness_max_spacing(const toughness_t *t, double eps_needed);
+
+/* The bond-energy count of C for a crack along the rows (docs/model.md §5a): the energy of
+ * the two bonds per spacing it cuts, each at the uniaxial strain eps_b normal to the crack,
+ * (sqrt 3 / 8)(2 lambda + 5 mu) / E'. */
+double toughness_C_bond_count(const material_props *mp);
 
 /* Key name of an input kind: "eps_b", "G_c" or "K_Ic". */
 const char *toughness_input_name(tough_input k);

@@ -149,31 +149,53 @@ static void grips_and_tractions(void)
             "a grip and a traction on one edge are refused naming the edge", "%s", e.msg);
 }
 
-/* The Griffith set-up at a coarse size (W = 100 a): K within 5% of K_Ic at c/a = 20, and
- * the same K at half the spacing for the same plate in spacings (eps_b ~ a^-1/2). */
+/* The Griffith set-up at a coarse size: at c/a = 20 and c/W = 0.1, for flaws at 0, 15 and 30
+ * degrees to the rows, K = sigma_c sqrt(pi c) F(c/W), averaged over placements of the flaw
+ * centre in the lattice cell (2 along the rows, 4 off them), within 5% of K_Ic; the log-log slope of sigma_c against c from
+ * c/a = 20 to 40 at a fixed c/W (so F cancels) -1/2 within 0.05; and the same K at half the
+ * spacing for the same plate in spacings (eps_b ~ a^-1/2). */
 static void griffith_coarse(void)
 {
-    griffith_case g = {.W = 100 * 2e-4, .a = 2e-4, .c_over_a = 20, .angle_deg = 0, .K_Ic = 0.75e6, .tol = 1e-9};
-    griffith_result r, r10, rh;
+    static const double angle[] = {0, 15, 30};
     err_t e = {0};
-    if (!t_check(griffith_run(&g, &r, &e) == ERR_OK, "the Griffith plate solves", "%s", e.msg))
-        return;
-    printf("W/a 100, c/a 20: sigma_c %.4f MPa, F %.4f, K/K_Ic %.4f, %d iterations, %.2f s\n",
-           r.sigma_c * 1e-6, r.F, r.K_ratio, r.iterations, r.seconds);
-    t_close(r.tip_share, 1.0, 1e-12, "the plate's largest bond strain is at the flaw's tips");
-    t_rel(r.K_ratio, 1.0, 0.05, "K = sigma_c sqrt(pi c) F(c/W) within 5% of K_Ic at c/a = 20");
-    griffith_case g10 = g;
-    g10.c_over_a = 10;
-    if (griffith_run(&g10, &r10, &e) == ERR_OK) {
-        double slope = log(r.sigma_c / r10.sigma_c) / log(2.0);
-        printf("c/a 10: sigma_c %.4f MPa, K/K_Ic %.4f; slope of sigma_c against c %.4f\n", r10.sigma_c * 1e-6,
-               r10.K_ratio, slope);
-        t_close(slope, -0.5, 0.1, "sigma_c falls about as c^-1/2 from c/a = 10 to 20 (coarse: within 0.1)");
+    for (int q = 0; q < 3; q++) {
+        griffith_case g = {.W = 200 * 2e-4, .a = 2e-4, .c_over_a = 20, .angle_deg = angle[q], .K_Ic = 0.75e6,
+                           .tol = 1e-7};
+        griffith_result r[4];
+        griffith_mean m;
+        int np = q ? 4 : 2; /* along the rows K does not depend on the placement (to 1e-4) */
+        if (!t_check(griffith_run_placements(&g, np, &m, r, &e) == ERR_OK, "the Griffith plate solves", "%s", e.msg))
+            return;
+        printf("%2g deg, W/a 200, c/a 20: K/K_Ic", angle[q]);
+        for (int k = 0; k < np; k++)
+            printf(" %.4f", r[k].K_ratio);
+        printf(", mean %.4f, %.1f s\n", m.K_ratio, m.seconds);
+        if (!q)
+            t_rel(r[1].K_ratio, r[0].K_ratio, 1e-3, "along the rows K is the same for two placements of the flaw");
+        bool tips = true;
+        for (int k = 0; k < np; k++)
+            tips = tips && fabs(r[k].tip_share - 1.0) < 1e-12;
+        t_check(tips, "the plate's largest bond strain is at the flaw's tips", "%g", r[0].tip_share);
+        char name[160];
+        snprintf(name, sizeof name, "%g degrees to the rows: K over %d placements within 5%% of K_Ic at c/a = 20",
+                 angle[q], np);
+        t_rel(m.K_ratio, 1.0, 0.05, name);
     }
-    griffith_case gh = g;
+    griffith_case g20 = {.W = 100 * 2e-4, .a = 2e-4, .c_over_a = 20, .K_Ic = 0.75e6, .tol = 1e-9}, g40 = g20;
+    g40.W = 200 * 2e-4, g40.c_over_a = 40;
+    griffith_result r20, r40, rh;
+    if (griffith_run(&g20, &r20, &e) == ERR_OK && griffith_run(&g40, &r40, &e) == ERR_OK) {
+        double slope = log(r40.sigma_c / r20.sigma_c) / log(2.0);
+        printf("c/W 0.2, c/a 20 and 40: sigma_c %.4f and %.4f MPa; slope %.4f\n", r20.sigma_c * 1e-6,
+               r40.sigma_c * 1e-6, slope);
+        t_close(slope, -0.5, 0.05, "sigma_c falls as c^-1/2 from c/a = 20 to 40 at c/W = 0.2 (within 0.05)");
+    } else {
+        t_check(false, "the slope's plates solve", "%s", e.msg);
+    }
+    griffith_case gh = g20;
     gh.a = 1e-4, gh.W = 100 * 1e-4;
     if (griffith_run(&gh, &rh, &e) == ERR_OK)
-        t_rel(rh.K, r.K, 1e-6, "the same plate in spacings at half the spacing gives the same K");
+        t_rel(rh.K, r20.K, 1e-6, "the same plate in spacings at half the spacing gives the same K");
 }
 
 /* The table's arithmetic against closed forms: the log-log slope of an exact power law, and

@@ -206,11 +206,29 @@ static void refusal(void)
         t_check(false, "temporary folder removed", "%s", dir);
 }
 
+/* The bond-energy count (sqrt 3 / 8)(2 lambda + 5 mu) / E' from E and nu alone, in plane
+ * strain: lambda = E nu / ((1 + nu)(1 - 2 nu)), mu = E / (2 (1 + nu)); 0.5485 for the default
+ * glass (docs/model.md §5a). */
+static void bond_count(void)
+{
+    const double E = 70e9, nu = 0.2;
+    material_t m = {.E = E, .nu = nu, .rho = 2500, .plane = PLANE_STRAIN};
+    material_props mp;
+    err_t e = {0};
+    if (!t_check(material_derive(&m, &mp, &e) == ERR_OK, "glass derives", "%s", e.msg))
+        return;
+    double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu)), Ep = E / (1 - nu * nu);
+    double want = sqrt(3.0) / 8 * (2 * lam + 5 * mu) / Ep;
+    t_rel(toughness_C_bond_count(&mp), want, 1e-13, "the bond-energy count from E and nu");
+    t_close(toughness_C_bond_count(&mp), 0.5485, 5e-5, "the bond-energy count of glass is 0.5485");
+}
+
 int main(int argc, char **argv)
 {
     static const t_case cases[] = {{"conversions", conversions},
                                    {"one_of_three", one_of_three},
                                    {"replacement", replacement},
-                                   {"refusal", refusal}};
-    return t_main(argc, argv, cases, 4);
+                                   {"refusal", refusal},
+                                   {"bond_count", bond_count}};
+    return t_main(argc, argv, cases, 5);
 }

@@ -72,87 +72,123 @@ static const char help[] =
     "  strip   dynamic fracture in a 20 mm strip at a = 0.1 mm (46,632 nodes) under fixed grips,\n"
     "          G / G_c from 0.8 to 4: crack speed against c_r (1 - G_c / G), branching, energy\n"
     "          per unit crack (docs/validation.md); a few minutes\n"
-    "  griffith the Griffith table (docs/model.md 5a): a 40 mm square glass plate with a\n"
-    "          centre flaw, K_Ic 0.75 MPa sqrt(m), gripped top and bottom, at a = 0.2, 0.141\n"
-    "          and 0.1 mm, c/a = 10, 20, 40, 80, flaws at 0, 15 and 30 degrees to the rows:\n"
-    "          sigma_c, K / K_Ic, log-log slopes of sigma_c against c (--quick: c/a 10 and 20\n"
-    "          at a = 0.2 mm only); then c/a = 10 to 80 along the rows at a fixed c/W = 0.1\n"
+    "  griffith the Griffith table (docs/model.md 5a): a square glass plate of width 10 c\n"
+    "          with a centre flaw of half-length c, K_Ic 0.75 MPa sqrt(m), gripped top and\n"
+    "          bottom, c/a = 10, 20, 40, 80, flaws at 0, 15 and 30 degrees to the rows, each\n"
+    "          K the mean over 8 placements of the flaw in the lattice cell (4 at c/a 80),\n"
+    "          with its spread;\n"
+    "          slopes of sigma_c against c, the measured C; then K against c/W, and at three\n"
+    "          spacings (--quick: c/a 10 and 20, 4 placements)\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
 
-/* The Griffith table: every case, then the slopes and the direction dependence. */
+/* The Griffith table (docs/model.md §5a): K over placements of the flaw centre in the
+ * lattice cell, per direction and c/a at a fixed c/W; the slopes; the measured C; then the
+ * width correction's error against c/W, and the spacing's absence at fixed c/a and c/W. */
 static int bench_griffith(bool quick)
 {
-    static const double spacing[] = {2e-4, 1.41421356e-4, 1e-4}, ca[] = {10, 20, 40, 80}, angle[] = {0, 15, 30};
-    enum { NS = 3, NC = 4, NA = 3 };
-    const double W = 0.04, K_Ic = 0.75e6;
-    int ns = quick ? 1 : NS, nc = quick ? 2 : NC;
-    static griffith_result r[NA][NS][NC];
+    static const double ca[] = {10, 20, 40, 80}, angle[] = {0, 15, 30};
+    enum { NC = 4, NA = 3 };
+    const double a = 1e-4, K_Ic = 0.75e6, cW = 0.1;
+    int nc = quick ? 2 : NC, np = quick ? 4 : 8;
+    static griffith_mean m[NA][NC];
     double t0 = clock_seconds();
-    printf("bench griffith: %g mm square glass plate, centre flaw, grips uy = +-d on top and bottom, "
-           "K_Ic %.2f MPa sqrt(m)\n", W * 1e3, K_Ic * 1e-6);
-    printf("K = sigma_c sqrt(pi c) F(c/W), F = sqrt(sec(pi c / W)) (Feddersen; Tada, Paris and Irwin 2000)\n\n");
-    printf("| angle to rows | a (mm) | W/a | c/a | c (mm) | c/W | nodes | eps_b | sigma_c (MPa) | F | K / K_Ic | "
-           "tip share | iterations | s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (int q = 0; q < NA; q++)
-        for (int k = 0; k < ns; k++)
-            for (int j = 0; j < nc; j++) {
-                griffith_case g = {.W = W, .a = spacing[k], .c_over_a = ca[j], .angle_deg = angle[q],
-                                   .K_Ic = K_Ic, .tol = 1e-7};
-                err_t e = {0};
-                griffith_result *x = &r[q][k][j];
-                if (griffith_run(&g, x, &e)) {
-                    cli_print_error(&e);
-                    return 1;
-                }
-                printf("| %g | %.3g | %.0f | %g | %.3g | %.3f | %zu | %.6f | %.4f | %.4f | %.4f | %.3f | %d | %.1f |\n",
-                       angle[q], spacing[k] * 1e3, W / spacing[k], ca[j], x->c * 1e3, x->c / W, x->nodes,
-                       x->eps_b, x->sigma_c * 1e-6, x->F, x->K_ratio, x->tip_share, x->iterations, x->seconds);
-                fflush(stdout);
-            }
-    printf("\nlog-log slope of sigma_c against c (least squares; want -0.5 +- 0.05), and the largest |K/K_Ic - 1| "
-           "for c/a >= 20 (want <= 0.05):\n");
-    for (int q = 0; q < NA; q++)
-        for (int k = 0; k < ns; k++) {
-            double c[NC], sg[NC], dev = 0;
-            for (int j = 0; j < nc; j++) {
-                c[j] = r[q][k][j].c, sg[j] = r[q][k][j].sigma_c;
-                if (ca[j] >= 20)
-                    dev = fmax(dev, fabs(r[q][k][j].K_ratio - 1));
-            }
-            printf("  %2g deg, a %.3g mm: slope %.4f (c/a 10-%g)", angle[q], spacing[k] * 1e3,
-                   griffith_slope(c, sg, nc), ca[nc - 1]);
-            if (nc > 2)
-                printf(", %.4f (c/a 20-%g)", griffith_slope(c + 1, sg + 1, nc - 1), ca[nc - 1]);
-            printf("; max |K/K_Ic - 1| at c/a >= 20: %.4f %s\n", dev, dev <= 0.05 ? "(within 5%)" : "(NOT within 5%)");
-        }
-    printf("\ndirection: K at 15 and 30 degrees over K at 0 degrees, same a and c/a:\n");
-    for (int k = 0; k < ns; k++)
-        for (int j = 0; j < nc; j++)
-            printf("  a %.3g mm, c/a %2g: 15 deg %.4f, 30 deg %.4f\n", spacing[k] * 1e3, ca[j],
-                   r[1][k][j].K / r[0][k][j].K, r[2][k][j].K / r[0][k][j].K);
-    /* The same flaws at a fixed c/W = 0.1 (W = 10 c), a = 0.1 mm, along the rows: F is the
-     * same for every c, so the slope is the network's alone. */
-    griffith_result rw[NC];
-    double cw[NC], sw[NC];
-    printf("\nfixed c/W = 0.1 (W = 10 c), a = 0.1 mm, 0 degrees:\n\n| c/a | W/a | nodes | sigma_c (MPa) | F | K / K_Ic | "
-           "iterations | s |\n|---|---|---|---|---|---|---|---|\n");
-    for (int j = 0; j < nc; j++) {
-        griffith_case g = {.W = 10 * ca[j] * 1e-4, .a = 1e-4, .c_over_a = ca[j], .K_Ic = K_Ic, .tol = 1e-7};
+    material_props mp;
+    material_t glass;
+    {
+        scene_t s;
+        scene_defaults(&s);
+        glass = s.material;
         err_t e = {0};
-        if (griffith_run(&g, &rw[j], &e)) {
+        if (material_derive(&glass, &mp, &e)) {
             cli_print_error(&e);
             return 1;
         }
-        cw[j] = rw[j].c, sw[j] = rw[j].sigma_c;
-        printf("| %g | %.0f | %zu | %.4f | %.4f | %.4f | %d | %.1f |\n", ca[j], g.W / g.a, rw[j].nodes,
-               rw[j].sigma_c * 1e-6, rw[j].F, rw[j].K_ratio, rw[j].iterations, rw[j].seconds);
+    }
+    printf("bench griffith: glass, K_Ic %.2f MPa sqrt(m), C = %.4f in the threshold; a square plate of width "
+           "W = c / %.2g with a centre flaw of half-length c,\ngrips uy = +-d on top and bottom; K = sigma_c "
+           "sqrt(pi c) F, F = sqrt(sec(pi c / W)) = %.4f (Feddersen; Tada, Paris and Irwin 2000);\neach K the "
+           "mean over %d placements of the flaw centre in the lattice cell (4 at c/a = 80; min and max beside it)\n\n",
+           K_Ic * 1e-6, TOUGHNESS_C, cW, griffith_F(cW), np);
+    printf("| angle to rows | c/a | W/a | nodes | sigma_c (MPa, a = %.2g mm) | K / K_Ic | min | max | "
+           "spread | s |\n|---|---|---|---|---|---|---|---|---|---|\n", a * 1e3);
+    for (int q = 0; q < NA; q++)
+        for (int j = 0; j < nc; j++) {
+            griffith_case g = {.W = ca[j] * a / cW, .a = a, .c_over_a = ca[j], .angle_deg = angle[q],
+                               .K_Ic = K_Ic, .tol = 1e-7};
+            err_t e = {0};
+            griffith_mean *x = &m[q][j];
+            /* 8 placements (quick: 4), 4 at c/a = 80 (740,000 nodes each) */
+            if (griffith_run_placements(&g, ca[j] >= 80 ? 4 : np, x, NULL, &e)) {
+                cli_print_error(&e);
+                return 1;
+            }
+            printf("| %g | %g | %.0f | %zu | %.4f | %.4f | %.4f | %.4f | %.3f | %.1f |\n", angle[q], ca[j],
+                   g.W / a, x->nodes, x->sigma_c * 1e-6, x->K_ratio, x->K_min, x->K_max,
+                   (x->K_max - x->K_min) / x->K_ratio, x->seconds);
+            fflush(stdout);
+        }
+    printf("\nlog-log slope of the mean sigma_c against c (least squares; want -0.5 +- 0.05), and the largest "
+           "|K/K_Ic - 1| of the means for c/a >= 20 (want <= 0.05):\n");
+    double sumK2 = 0, worst = 0;
+    int cnt = 0;
+    for (int q = 0; q < NA; q++) {
+        double c[NC], sg[NC], dev = 0, k2 = 0;
+        int n20 = 0;
+        for (int j = 0; j < nc; j++) {
+            c[j] = m[q][j].c, sg[j] = m[q][j].sigma_c;
+            if (ca[j] >= 20)
+                dev = fmax(dev, fabs(m[q][j].K_ratio - 1)), k2 += m[q][j].K_ratio * m[q][j].K_ratio, n20++;
+        }
+        sumK2 += k2, cnt += n20, worst = fmax(worst, dev);
+        printf("  %2g deg: slope %.4f (c/a 10-%g)", angle[q], griffith_slope(c, sg, nc), ca[nc - 1]);
+        if (nc > 2)
+            printf(", %.4f (c/a 20-%g)", griffith_slope(c + 1, sg + 1, nc - 1), ca[nc - 1]);
+        printf("; mean K/K_Ic at c/a >= 20 %.4f; max |K/K_Ic - 1| %.4f %s\n", sqrt(k2 / n20), dev,
+               dev <= 0.05 ? "(within 5%)" : "(NOT within 5%)");
+    }
+    double Cm = TOUGHNESS_C * sumK2 / cnt, Cb = toughness_C_bond_count(&mp);
+    printf("measured C = C x mean (K/K_Ic)^2 over the %d directions, placements and c/a >= 20: %.4f "
+           "(%.3f times the bond-energy count %.4f); largest |K/K_Ic - 1| %.4f\n",
+           NA, Cm, Cm / Cb, Cb, worst);
+
+    /* The width correction: the same flaw (0 degrees, c/a = 20) in plates of c/W = 0.05 to
+     * 0.4; a flaw along the rows gives the same K wherever its centre lies in the cell. */
+    static const double cws[] = {0.05, 0.1, 0.2, 0.4};
+    printf("\nwidth: 0 deg, c/a 20, one placement; K with F = sqrt(sec(pi c / W)):\n\n| c/W | W/a | F | K / K_Ic | "
+           "K / K(c/W = 0.05) |\n|---|---|---|---|---|\n");
+    double K05 = 0;
+    for (int j = 0; j < (quick ? 2 : 4); j++) {
+        griffith_case g = {.W = 20 * a / cws[j], .a = a, .c_over_a = 20, .K_Ic = K_Ic, .tol = 1e-7};
+        griffith_result r;
+        err_t e = {0};
+        if (griffith_run(&g, &r, &e)) {
+            cli_print_error(&e);
+            return 1;
+        }
+        K05 = j ? K05 : r.K;
+        printf("| %.2g | %.0f | %.4f | %.4f | %.4f |\n", cws[j], g.W / a, r.F, r.K_ratio, r.K / K05);
         fflush(stdout);
     }
-    printf("  slope %.4f (c/a 10-%g)", griffith_slope(cw, sw, nc), ca[nc - 1]);
-    if (nc > 2)
-        printf(", %.4f (c/a 20-%g)", griffith_slope(cw + 1, sw + 1, nc - 1), ca[nc - 1]);
-    printf("\n\n%d cases, %.0f s\n", NA * ns * nc + nc, clock_seconds() - t0);
+    /* The spacing: the same c/a and c/W at three spacings. */
+    static const double sp[] = {2e-4, 1.41421356e-4, 1e-4};
+    printf("\nspacing: 0 and 30 deg, c/a 20, c/W 0.1, one placement:\n\n| a (mm) | angle | sigma_c (MPa) | "
+           "K / K_Ic |\n|---|---|---|---|\n");
+    for (int q = 0; q < 2; q++)
+        for (int k = 0; k < 3; k++) {
+            griffith_case g = {.W = 200 * sp[k], .a = sp[k], .c_over_a = 20, .angle_deg = q ? 30 : 0,
+                               .K_Ic = K_Ic, .tol = 1e-7};
+            griffith_result r;
+            err_t e = {0};
+            if (griffith_run(&g, &r, &e)) {
+                cli_print_error(&e);
+                return 1;
+            }
+            printf("| %.3g | %g | %.4f | %.6f |\n", sp[k] * 1e3, g.angle_deg, r.sigma_c * 1e-6, r.K_ratio);
+            fflush(stdout);
+        }
+    printf("\n%.0f s\n", clock_seconds() - t0);
+    (void)glass;
     return 0;
 }
 
