@@ -3,7 +3,6 @@
 #include <errno.h>
 #include <getopt.h>
 #include <libgen.h>
-#include <math.h>
 #include <omp.h>
 #include <signal.h>
 #include <stdio.h>
@@ -15,13 +14,13 @@
 #include "cli.h"
 #include "derive.h"
 #include "lattice.h"
+#include "live.h"
 #include "material.h"
 #include "outdir.h"
 #include "outfile.h"
-#include "report.h"
-#include "live.h"
 #include "par.h"
 #include "render.h"
+#include "report.h"
 #include "restart.h"
 #include "run.h"
 #include "scene.h"
