@@ -644,11 +644,8 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     flaw_cut(&lat, s); /* before the static stage, which then carries the flaws */
     r->nodes = lat.n;
     r->bonds = lat.nbonds;
-    if (dynamic && par_size() > 1 && (s->boundary.on || lat.nrows < 2 * par_size())) {
-        rc = err_set(e, ERR_DECOMPOSE, s->boundary.on ? "a boundary section's grips and tractions are not split over "
-                                                        "ranks yet: run this scene on one rank (without mpirun)"
-                                                      : "%d ranks need at least %d rows, the plate has %d: "
-                                                        "expected at most %d ranks",
+    if (dynamic && par_size() > 1 && lat.nrows < 2 * par_size()) {
+        rc = err_set(e, ERR_DECOMPOSE, "%d ranks need at least %d rows, the plate has %d: expected at most %d ranks",
                      par_size(), 2 * par_size(), lat.nrows, lat.nrows / 2);
         goto done;
     }

@@ -201,7 +201,7 @@ void step_free(step_state *st)
     free(st->T), free(st->e);
     free(st->drive);
     free(st->drive_x0);
-    free(st->edge), free(st->edge_side), free(st->edge_fix), free(st->edge_bx);
+    free(st->edge), free(st->edge_side), free(st->edge_fix), free(st->edge_bx), free(st->edge_t);
     free(st->rank_row0), free(st->rank_node0), free(st->rank_acc0), free(st->par_counts);
     free(st->par_buf), free(st->par_all);
     memset(st, 0, sizeof *st);

@@ -72,6 +72,7 @@ typedef struct step_state {
     double *edge_px, *edge_py;   /* scratch: their u_{n-1} during a step, m */
     double ramp;           /* boundary.ramp (2 t c_r / L); 0: at full scale from the static stage */
     double edge_F[4][2];   /* force of each edge on the plate in the last step, N/m, plate frame */
+    double *edge_t;        /* scratch: each edge node's work, damping and force terms of a step */
 
     /* parameters */
     double dt, zeta;       /* s, 1/s */
@@ -145,7 +146,7 @@ void step_set_threads(step_state *st, int n);
  * node counts; each rank then steps its own rows, with halos of two rows of u each side.
  * The whole state must be valid on every rank when it is called (after step_init or
  * step_load).  One rank: nothing changes.  ERR_DECOMPOSE when a rank would get fewer than
- * two rows, or for a boundary section (its grips are not decomposed yet). */
+ * two rows. */
 err_code step_decompose(step_state *st, err_t *e);
 /* Rank 0 receives the other ranks' rows of u_n and u_{n-1}: its state is then the whole
  * plate's, for a snapshot, a frame or the final sums.  Collective; a no-op on one rank. */

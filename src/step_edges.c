@@ -31,7 +31,8 @@ err_code step_edges_init(step_state *st, const scene_t *s, err_t *e)
     st->edge = malloc((ne + 1) * sizeof *st->edge);
     st->edge_side = malloc(ne + 1), st->edge_fix = malloc(ne + 1);
     double *buf = malloc((ne + 1) * 10 * sizeof(double));
-    if (!st->edge || !st->edge_side || !st->edge_fix || !buf) {
+    st->edge_t = malloc((ne + 1) * 4 * sizeof(double));
+    if (!st->edge || !st->edge_side || !st->edge_fix || !buf || !st->edge_t) {
         free(buf);
         boundary_free(&bnd);
         return err_set(e, ERR_NOMEM, "cannot allocate the %zu edge nodes", ne);
@@ -64,35 +65,49 @@ err_code step_edges_init(step_state *st, const scene_t *s, err_t *e)
  * The correction c is the Verlet step of the force g = m c / dt^2, booked as the other
  * external forces are (docs/energy.md): its work 1/2 g . (u_{n+1} - u_{n-1}), and the damping
  * work extended by 1/2 m zeta v_n . c. */
-void step_edges_apply(step_state *st)
+void step_edge_node(step_state *st, size_t q, double t[4])
 {
     const lattice_t *lat = st->lat;
     const double m = st->rho * lat->node_area, dt = st->dt, dt2 = dt * dt;
     const double sn = step_load_scale(st, st->step), s1 = step_load_scale(st, st->step + 1);
-    double w = 0.0, wd = 0.0, F[4][2] = {{0}};
-    for (size_t q = 0; q < st->nedge; q++) {
-        size_t i = st->edge[q];
-        double cx, cy;
-        if (st->edge_fix[q] == 0) {
-            cx = dt2 * sn * st->edge_tx[q], cy = dt2 * sn * st->edge_ty[q];
-        } else {
-            cx = st->edge_bx[q] + s1 * st->edge_gx[q] - st->uxp[i];
-            cy = st->edge_by[q] + s1 * st->edge_gy[q] - st->uyp[i];
-            if (st->edge_fix[q] == 1) {
-                double f = cx * st->edge_fdx[q] + cy * st->edge_fdy[q];
-                cx -= f * st->edge_fdx[q], cy -= f * st->edge_fdy[q];
-            }
+    size_t i = st->edge[q];
+    double cx, cy;
+    if (st->edge_fix[q] == 0) {
+        cx = dt2 * sn * st->edge_tx[q], cy = dt2 * sn * st->edge_ty[q];
+    } else {
+        cx = st->edge_bx[q] + s1 * st->edge_gx[q] - st->uxp[i];
+        cy = st->edge_by[q] + s1 * st->edge_gy[q] - st->uyp[i];
+        if (st->edge_fix[q] == 1) {
+            double f = cx * st->edge_fdx[q] + cy * st->edge_fdy[q];
+            cx -= f * st->edge_fdx[q], cy -= f * st->edge_fdy[q];
         }
-        st->uxp[i] += cx, st->uyp[i] += cy;
-        double gx = m * cx / dt2, gy = m * cy / dt2;
-        w += 0.5 * (gx * (st->uxp[i] - st->edge_px[q]) + gy * (st->uyp[i] - st->edge_py[q]));
-        wd += (st->ux[i] - st->edge_px[q]) * cx + (st->uy[i] - st->edge_py[q]) * cy;
-        double px, py;
-        lattice_vec_to_plate(lat, gx, gy, &px, &py);
-        F[st->edge_side[q]][0] += px, F[st->edge_side[q]][1] += py;
+    }
+    st->uxp[i] += cx, st->uyp[i] += cy;
+    double gx = m * cx / dt2, gy = m * cy / dt2;
+    t[0] = 0.5 * (gx * (st->uxp[i] - st->edge_px[q]) + gy * (st->uyp[i] - st->edge_py[q]));
+    t[1] = (st->ux[i] - st->edge_px[q]) * cx + (st->uy[i] - st->edge_py[q]) * cy;
+    lattice_vec_to_plate(lat, gx, gy, &t[2], &t[3]);
+}
+
+void step_edges_book(step_state *st, const double *t, size_t n)
+{
+    const double m = st->rho * st->lat->node_area, dt = st->dt;
+    double w = 0.0, wd = 0.0, F[4][2] = {{0}};
+    for (size_t q = 0; q < n; q++, t += 4) {
+        w += t[0];
+        wd += t[1];
+        F[st->edge_side[q]][0] += t[2], F[st->edge_side[q]][1] += t[3];
     }
     st->W_edges += w;
     if (st->zeta != 0.0)
         st->W_damp += 0.5 * m * st->zeta * wd / dt;
     memcpy(st->edge_F, F, sizeof F);
+}
+
+void step_edges_apply(step_state *st)
+{
+    double *t = st->edge_t; /* the terms of each edge node, then booked in node order */
+    for (size_t q = 0; q < st->nedge; q++)
+        step_edge_node(st, q, t + 4 * q);
+    step_edges_book(st, t, st->nedge);
 }

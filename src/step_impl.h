@@ -62,5 +62,9 @@ void step_par_rows(step_state *st);
 /* step_edges.c: the edge nodes of the scene's boundary section, and their loads of a step. */
 err_code step_edges_init(step_state *st, const scene_t *s, err_t *e);
 void step_edges_apply(step_state *st);
+/* The load of edge node q on u_{n+1} and its terms t: work, damping (before its factor),
+ * force on the plate (x, y, plate frame); the terms of n edge nodes booked in node order. */
+void step_edge_node(step_state *st, size_t q, double t[4]);
+void step_edges_book(step_state *st, const double *t, size_t n);
 
 #endif

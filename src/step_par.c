@@ -8,9 +8,9 @@
 #include "par.h"
 
 /* Records of a rank's step in its outgoing buffer, doubles:
- *   [0] owned breaks nb, [1] own drive nodes nd, [2] own rows nr,
- *   nr damping row sums, nb x BREC break records, nd drive work terms. */
-enum { PK_HEAD = 3, BREC = 6 };
+ *   [0] owned breaks nb, [1] own drive nodes nd, [2] own rows nr, [3] own edge nodes ne,
+ *   nr damping row sums, nb x BREC break records, ne x 4 edge terms, nd drive work terms. */
+enum { PK_HEAD = 4, BREC = 6 };
 
 static bool own_node(const step_state *st, size_t i)
 {
@@ -23,9 +23,6 @@ err_code step_decompose(step_state *st, err_t *e)
     int R = par_size(), me = par_rank(), nrows = lat->nrows;
     if (R < 2)
         return ERR_OK;
-    if (st->nedge)
-        return err_set(e, ERR_DECOMPOSE, "a boundary section's grips and tractions are not split over ranks "
-                                         "yet: run this scene on one rank (without mpirun)");
     st->rank_row0 = malloc((size_t)(R + 1) * sizeof *st->rank_row0);
     st->rank_node0 = malloc((size_t)(R + 1) * sizeof *st->rank_node0);
     st->rank_acc0 = malloc((size_t)(R + 1) * sizeof *st->rank_acc0);
@@ -149,7 +146,7 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
         }
     }
     size_t nr = (size_t)(st->own1 - st->own0), w = PK_HEAD;
-    if (!room(st, 0, PK_HEAD + nr + BREC * nc + st->ndrive))
+    if (!room(st, 0, PK_HEAD + nr + BREC * nc + 4 * st->nedge + st->ndrive))
         return err_set(e, ERR_NOMEM, "cannot keep the records of a step");
     double *pk = st->par_buf;
     for (int k = st->own0; k < st->own1; k++)
@@ -185,6 +182,13 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
         r[2] = st->cut_book[0], r[3] = st->cut_book[1], r[4] = st->cut_book[2], r[5] = ext;
     }
     w += BREC * nb;
+    /* The grips and tractions of the owned edge nodes, after the breaks (step_advance). */
+    size_t ne = 0;
+    for (size_t q = 0; q < st->nedge; q++)
+        if (own_node(st, st->edge[q])) {
+            step_edge_node(st, q, pk + w);
+            w += 4, ne++;
+        }
     /* The drive of the owned hole-edge nodes, after the breaks (step_advance). */
     size_t nd = 0;
     if (st->impact) {
@@ -201,7 +205,7 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
             nd++;
         }
     }
-    pk[0] = (double)nb, pk[1] = (double)nd, pk[2] = (double)nr;
+    pk[0] = (double)nb, pk[1] = (double)nd, pk[2] = (double)nr, pk[3] = (double)ne;
     double t0 = par_seconds();
     if (!par_allgather(pk, w, &st->par_all, &st->par_all_cap, st->par_counts))
         return err_set(e, ERR_NOMEM, "cannot gather the records of a step");
@@ -230,12 +234,12 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
             return err_set(e, ERR_NOMEM, "cannot grow the break list to %zu", ntot);
         st->cand_strain = s2, st->cand_cap = ntot;
     }
-    size_t q = 0, nseen = 0;
+    size_t q = 0, nseen = 0, qe = 0;
     double wdrive = 0.0;
     off = 0;
     for (int r = 0; r < st->nranks; r++) {
         const double *p = all + off;
-        size_t rnb = (size_t)p[0], rnd = (size_t)p[1], rnr = (size_t)p[2];
+        size_t rnb = (size_t)p[0], rnd = (size_t)p[1], rnr = (size_t)p[2], rne = (size_t)p[3];
         const double *br = p + PK_HEAD + rnr;
         for (size_t k = 0; k < rnb; k++, q++) {
             const double *rec = br + BREC * k;
@@ -254,11 +258,16 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
             }
             cut_topology(st, b);
         }
-        const double *dr = br + BREC * rnb;
+        const double *er = br + BREC * rnb;
+        memcpy(st->edge_t + 4 * qe, er, 4 * rne * sizeof *er);
+        qe += rne;
+        const double *dr = er + 4 * rne;
         for (size_t k = 0; k < rnd; k++)
             wdrive -= dr[k];
         off += st->par_counts[r];
     }
+    if (st->nedge)
+        step_edges_book(st, st->edge_t, qe); /* after the breaks' damping terms, as on one rank */
     if (nseen != nhalo)
         return err_set(e, ERR_RANKS, "rank %d found %zu breaks in the halo row below its rows at step %lld, "
                                      "the rank below %zu: the ranks disagree",

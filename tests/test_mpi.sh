@@ -1,6 +1,7 @@
 #!/bin/sh
 # test_mpi.sh RUPERT MPIEXEC SOURCE_DIR WORK_DIR: the coarse case 2 (7,600 breaks in 134
-# steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each gives the
+# steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each, and the
+# gripped strip with its running flaw on 3 ranks, give the
 # one-rank run's snapshots, break log, series, static state, analysis and summary numbers
 # bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
 # on one; the comparison itself fails on a file with one bit
@@ -25,7 +26,7 @@ run() { # run DIR THREADS [mpiexec -np N]
 }
 run serial 1
 check $? "the one-rank run (no mpirun) succeeds"
-for rt in 1x1 1x2 2x1 3x1 4x1; do
+for rt in 1x1 1x2 2x1 2x2 3x1 4x1; do
     r=${rt%x*} t=${rt#*x}
     run "mpi$rt" "$t" $mpi -np "$r"
     st=$?
@@ -41,6 +42,18 @@ OMP_NUM_THREADS=1 $mpi -np 2 "$rupert" run "$scene" --out "$work/cached" --no-fr
 check $? "2 ranks with the static cache: the run succeeds"
 $cmp "$work/serial" "$work/cached" from_cache
 check $? "2 ranks with the static cache: the serial run's results bit for bit"
+# Grips and a running flaw (a boundary section, no impact): the strip on 3 ranks.
+strip="$src/scenes/verify/strip.yaml"
+for d in strip1 strip3; do
+    np=${d#strip}
+    if [ "$np" = 1 ]; then pre=""; else pre="$mpi -np $np"; fi
+    # shellcheck disable=SC2086
+    OMP_NUM_THREADS=1 $pre "$rupert" run "$strip" --out "$work/$d" --no-frames --no-cache -q \
+        --set lattice.a=2e-4 --set dynamics.t_end=2 >"$work/$d.log" 2>&1
+    check $? "the gripped strip on $np rank(s) succeeds"
+done
+$cmp "$work/strip1" "$work/strip3"
+check $? "the gripped strip on 3 ranks: the one-rank run's results bit for bit (edge forces and work included)"
 # A restart point written by 2 ranks continues on 3 as the one-rank run's point does on 1.
 OMP_NUM_THREADS=1 "$rupert" run "$scene" --out "$work/restart1" --no-frames --no-cache -q \
     --restart "$work/serial/run.h5:74" >"$work/restart1.log" 2>&1
