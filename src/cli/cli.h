@@ -20,8 +20,8 @@ int cmd_check(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
-/* `rupert bench strip`: the dynamic-fracture table at width W and spacing a (bench_strip.c). */
-int bench_strip(double W, double a);
+/* `rupert bench strip`: the dynamic-fracture table at width W, length L_over_W W and spacing a (bench_strip.c). */
+int bench_strip(double W, double L_over_W, double a);
 int cmd_sweep(int argc, char **argv);
 int cmd_paper(int argc, char **argv);
 

@@ -69,9 +69,9 @@ static const char help[] =
     "          the PNG frame file, and MP4 encoding of 120 frames (wall and CPU; --preset\n"
     "          picks libx264's preset, default ultrafast as the stream uses)\n"
     "          (the whole stream against a run without frames: bench/stream.sh)\n"
-    "  strip   dynamic fracture in a 20 mm strip at a = 0.1 mm (46,632 nodes) under fixed grips,\n"
-    "          G / G_c from 0.8 to 4: crack speed against c_r (1 - G_c / G), branching, energy\n"
-    "          per unit crack (docs/validation.md); a few minutes\n"
+    "  strip   dynamic fracture in a strip 20 mm wide and 120 mm long at a = 0.1 mm (278,632\n"
+    "          nodes) under fixed grips, G / G_c from 0.8 to 4: crack speed against\n"
+    "          c_r (1 - G_c / G), branching, energy per unit crack (docs/validation.md)\n"
     "  griffith the Griffith table (docs/model.md 5a): a square glass plate of width 10 c\n"
     "          with a centre flaw of half-length c, K_Ic 0.75 MPa sqrt(m), gripped top and\n"
     "          bottom, c/a = 10, 20, 40, 80, flaws at 0, 15 and 30 degrees to the rows, each\n"
@@ -233,7 +233,7 @@ int cmd_bench(int argc, char **argv)
         return 2;
     }
     if (!strcmp(what, "strip"))
-        return bench_strip(0.02, 1e-4);
+        return bench_strip(0.02, 6, 1e-4);
     if (repeat < 1 || steps < 1) {
         cli_usage("--repeat and --steps want positive numbers");
         return 2;
