@@ -231,86 +231,81 @@ verlet_node(double fx, double fy, double uxi, double uyi, double fcx, double fcy
     *py = ny;
 }
 
-/* Pass 1 over the nodes [i0, i1) of row k whose six bonds are all intact (mask 63), the
- * bulk of the plate.  Opposite directions d and d + 3 have r_{d+3} = -r_d and the same
- * stiffness K_d = kd r_d r_d + kt I, so with a_d = u_{i+o_d} - u_i, b_d = u_{i+o_{d+3}} - u_i:
+/* What pass 1 computes of one node before its Verlet update: the bond force per unit mass
+ * and, with fracture on, the breaking measure. */
+typedef struct node_out {
+    double fx, fy;
+    float lam;
+} node_out;
+
+/* The constants of pass 1's node arithmetic, once per row. */
+typedef struct pass_k {
+    long o0, o1, o2, o3, o4, o5;
+    double kd, kt, ia, i6a, c0, c1, c2, c3;
+} pass_k;
+
+static inline pass_k pass_constants(const step_state *st, const long *off)
+{
+    const double kd = st->kn - st->kt, kt = st->kt;
+    return (pass_k){off[0], off[1], off[2], off[3], off[4], off[5], kd, kt, 1.0 / st->lat->a,
+                    1.0 / (6.0 * st->lat->a), kd + kt, 0.25 * kd + kt, 0.75 * kd + kt,
+                    LATTICE_SIN60 * 0.5 * kd};
+}
+
+/* Node i with all six bonds intact (mask 63), the bulk of the plate.  Opposite directions d
+ * and d + 3 have r_{d+3} = -r_d and the same stiffness K_d = kd r_d r_d + kt I, so with
+ * a_d = u_{i+o_d} - u_i, b_d = u_{i+o_{d+3}} - u_i:
  *   force  sum_d K_d (a_d + b_d)                   (three directions instead of six),
  *   H = sum_d (a_d - b_d) r_d,  S = sum r r = 3 I  (no mask, no S, no division),
  * and eps = sym H / (3 a), whose largest principal value is
  *   ((P + Q) + sqrt((P - Q)^2 + R^2)) / (6 a),  P = H_xx, Q = H_yy, R = H_xy + H_yx.
- * The same quantities as row_generic up to round-off; the break search re-checks candidates
+ * The same quantities as node_generic up to round-off; the break search re-checks candidates
  * exactly (find_breaks), so the measure only has to be a bound within its slack. */
-static inline __attribute__((always_inline)) void
-row_full(step_state *restrict st, size_t i0, size_t i1, const long *off, const bool frac,
-         const bool pre, const bool elastic, const bool damp, double *restrict wd)
+static inline __attribute__((always_inline)) node_out
+node_full(const pass_k cv, size_t i, const double *restrict ux, const double *restrict uy,
+          const double *restrict ee, const bool frac, const bool elastic)
 {
-    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
-    const double *restrict ux = st->ux, *restrict uy = st->uy;
-    double *restrict px = st->uxp, *restrict py = st->uyp;
-    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
-    const double *restrict ee = st->e;
-    float *restrict lam = st->lam;
-    const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
-    const double zeta = st->zeta, i6a = 1.0 / (6.0 * st->lat->a);
-    const double c0 = kd + kt, c1 = 0.25 * kd + kt, c2 = 0.75 * kd + kt, c3 = LATTICE_SIN60 * 0.5 * kd;
-#pragma omp simd
-    for (size_t i = i0; i < i1; i++) {
-        const double uxi = ux[i], uyi = uy[i];
-        const double a0x = ux[i + o0] - uxi, a0y = uy[i + o0] - uyi;
-        const double a1x = ux[i + o1] - uxi, a1y = uy[i + o1] - uyi;
-        const double a2x = ux[i + o2] - uxi, a2y = uy[i + o2] - uyi;
-        const double b0x = ux[i + o3] - uxi, b0y = uy[i + o3] - uyi;
-        const double b1x = ux[i + o4] - uxi, b1y = uy[i + o4] - uyi;
-        const double b2x = ux[i + o5] - uxi, b2y = uy[i + o5] - uyi;
-        const double s0x = a0x + b0x, s0y = a0y + b0y;
-        const double s1x = a1x + b1x, s1y = a1y + b1y;
-        const double s2x = a2x + b2x, s2y = a2y + b2y;
-        const double fx = c0 * s0x + c1 * (s1x + s2x) + c3 * (s1y - s2y);
-        const double fy = kt * s0y + c2 * (s1y + s2y) + c3 * (s1x - s2x);
-        if (frac) {
-            const double d0x = a0x - b0x, d0y = a0y - b0y;
-            const double d1x = a1x - b1x, d1y = a1y - b1y;
-            const double d2x = a2x - b2x, d2y = a2y - b2y;
-            const double P = d0x + 0.5 * (d1x - d2x), Q = LATTICE_SIN60 * (d1y + d2y);
-            const double R = LATTICE_SIN60 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y));
-            double l = ((P + Q) + hypot_up(P - Q, R)) * i6a;
-            if (elastic)
-                l -= ee[i];
-            const float lf = (float)l;
-            lam[i] = lf;
-        }
-        /* Full nodes are never driven (the drive holds the hole edge, whose bonds into the
-         * hole are removed), so every one counts in the damping work. */
-        verlet_node(fx, fy, uxi, uyi, pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i],
-                    dt2, idt, zeta, pre, damp, 1.0, &wd[i - i0]);
+    const pass_k *c = &cv;
+    node_out o;
+    const double uxi = ux[i], uyi = uy[i];
+    const double a0x = ux[i + c->o0] - uxi, a0y = uy[i + c->o0] - uyi;
+    const double a1x = ux[i + c->o1] - uxi, a1y = uy[i + c->o1] - uyi;
+    const double a2x = ux[i + c->o2] - uxi, a2y = uy[i + c->o2] - uyi;
+    const double b0x = ux[i + c->o3] - uxi, b0y = uy[i + c->o3] - uyi;
+    const double b1x = ux[i + c->o4] - uxi, b1y = uy[i + c->o4] - uyi;
+    const double b2x = ux[i + c->o5] - uxi, b2y = uy[i + c->o5] - uyi;
+    const double s0x = a0x + b0x, s0y = a0y + b0y;
+    const double s1x = a1x + b1x, s1y = a1y + b1y;
+    const double s2x = a2x + b2x, s2y = a2y + b2y;
+    o.fx = c->c0 * s0x + c->c1 * (s1x + s2x) + c->c3 * (s1y - s2y);
+    o.fy = c->kt * s0y + c->c2 * (s1y + s2y) + c->c3 * (s1x - s2x);
+    o.lam = 0.0f;
+    if (frac) {
+        const double d0x = a0x - b0x, d0y = a0y - b0y;
+        const double d1x = a1x - b1x, d1y = a1y - b1y;
+        const double d2x = a2x - b2x, d2y = a2y - b2y;
+        const double P = d0x + 0.5 * (d1x - d2x), Q = LATTICE_SIN60 * (d1y + d2y);
+        const double R = LATTICE_SIN60 * (d1x + d2x) + (d0y + 0.5 * (d1y - d2y));
+        double l = ((P + Q) + hypot_up(P - Q, R)) * c->i6a;
+        if (elastic)
+            l -= ee[i];
+        o.lam = (float)l;
     }
+    return o;
 }
 
-/* Pass 1 over the nodes [i0, i1) of row k with any mask: the flags are compile-time
- * constants at every call site, so each combination of effects becomes its own loop with
- * nothing of the others in it.  Neighbour loads are unconditional (the arrays are padded)
- * and masked by selects, so the loop has no control flow and vectorises; a select gives the
- * same bits as the branch it replaces. */
-static inline __attribute__((always_inline)) void
-row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, const bool frac,
-            const bool pre, const bool elastic, const bool damp, double *restrict wd)
+/* Node i with any mask m: neighbour loads are unconditional (the arrays are padded) and
+ * masked by selects, so a loop of these has no control flow and vectorises; a select gives
+ * the same bits as the branch it replaces. */
+static inline __attribute__((always_inline)) node_out
+node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux,
+             const double *restrict uy, const double *restrict ee, const bool frac, const bool elastic)
 {
-    const lattice_t *lat = st->lat;
-    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
-    const double *restrict ux = st->ux, *restrict uy = st->uy;
-    double *restrict px = st->uxp, *restrict py = st->uyp;
-    const uint8_t *restrict mask = lat->mask;
-    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
-    const double *restrict ee = st->e;
-    const uint8_t *restrict flag = lat->flag;
-    float *restrict lam = st->lam;
-    const double kd = st->kn - st->kt, kt = st->kt, dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt;
-    const double zeta = st->zeta, ia = 1.0 / lat->a;
-#pragma omp simd
-    for (size_t i = i0; i < i1; i++) {
-        const unsigned m = mask[i];
-        const double uxi = ux[i], uyi = uy[i];
-        double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0, sxx = 0, syy = 0, sxy = 0;
+    const pass_k *c = &cv;
+    node_out o;
+    const double kd = c->kd, kt = c->kt;
+    const double uxi = ux[i], uyi = uy[i];
+    double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0, sxx = 0, syy = 0, sxy = 0;
 #define BOND(d, o, rx, ry)                                                                 \
     {                                                                                      \
         const bool b = (m >> d) & 1u;                                                      \
@@ -325,31 +320,77 @@ row_generic(step_state *restrict st, size_t i0, size_t i1, const long *off, cons
             sxx += w * ((rx) * (rx)), syy += w * ((ry) * (ry)), sxy += w * ((rx) * (ry));  \
         }                                                                                  \
     }
-        BOND(0, o0, 1.0, 0.0)
-        BOND(1, o1, 0.5, LATTICE_SIN60)
-        BOND(2, o2, -0.5, LATTICE_SIN60)
-        BOND(3, o3, -1.0, 0.0)
-        BOND(4, o4, -0.5, -LATTICE_SIN60)
-        BOND(5, o5, 0.5, -LATTICE_SIN60)
+    BOND(0, c->o0, 1.0, 0.0)
+    BOND(1, c->o1, 0.5, LATTICE_SIN60)
+    BOND(2, c->o2, -0.5, LATTICE_SIN60)
+    BOND(3, c->o3, -1.0, 0.0)
+    BOND(4, c->o4, -0.5, -LATTICE_SIN60)
+    BOND(5, c->o5, 0.5, -LATTICE_SIN60)
 #undef BOND
-        if (frac) {
-            /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5). */
-            const double det = sxx * syy - sxy * sxy;
-            const bool spans = det > 1e-9;
-            const double id = spans ? ia / det : 0.0;
-            const double gxx = (hxx * syy - hxy * sxy) * id, gxy = (hxy * sxx - hxx * sxy) * id;
-            const double gyx = (hyx * syy - hyy * sxy) * id, gyy = (hyy * sxx - hyx * sxy) * id;
-            double exx = gxx, eyy = gyy;
-            const double exy = 0.5 * (gxy + gyx);
-            if (elastic)
-                exx -= ee[i], eyy -= ee[i];
-            const double c = 0.5 * (exx + eyy), dd = 0.5 * (exx - eyy);
-            const double l = c + hypot_up(dd, exy);
-            const float lf = spans ? (float)l : INFINITY;
-            lam[i] = lf;
+    o.fx = fx, o.fy = fy, o.lam = 0.0f;
+    if (frac) {
+        /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5). */
+        const double det = sxx * syy - sxy * sxy;
+        const bool spans = det > 1e-9;
+        const double id = spans ? c->ia / det : 0.0;
+        const double gxx = (hxx * syy - hxy * sxy) * id, gxy = (hxy * sxx - hxx * sxy) * id;
+        const double gyx = (hyx * syy - hyy * sxy) * id, gyy = (hyy * sxx - hyx * sxy) * id;
+        double exx = gxx, eyy = gyy;
+        const double exy = 0.5 * (gxy + gyx);
+        if (elastic)
+            exx -= ee[i], eyy -= ee[i];
+        const double cc = 0.5 * (exx + eyy), dd = 0.5 * (exx - eyy);
+        const double l = cc + hypot_up(dd, exy);
+        o.lam = spans ? (float)l : INFINITY;
+    }
+    return o;
+}
+
+/* The loop of pass 1 over the nodes [i0, i1) of a row, of one kind: FULL_RUN (every node
+ * full, node_full), ANY (node_generic) or MIXED (both per node, the one the node's mask
+ * calls for selected: a broken-up row in one vector loop instead of short runs and their
+ * scalar tails; the same bits as the two loops).  The flags are compile-time constants at
+ * every call site, so each combination of effects becomes its own loop with nothing of the
+ * others in it.  Full nodes are never driven (the drive holds the hole edge, whose bonds into
+ * the hole are removed), so for them the damping weight is 1 either way. */
+enum { FULL_RUN, ANY, MIXED };
+
+/* The generic and mixed loops read a node's mask and driven flag from one 64-bit word per
+ * node (row_pass widens them per row): with the byte arrays in the loop GCC would vectorise
+ * it by 64 nodes (the bytes of a 512-bit vector), longer than most stretches of a broken-up
+ * row, which would then run scalar. */
+#define MW_DRIVEN 256u
+
+static inline __attribute__((always_inline)) void
+row_nodes(step_state *restrict st, size_t i0, size_t i1, const long *off, const int kind,
+          const bool frac, const bool pre, const bool elastic, const bool damp, double *restrict wd,
+          const uint64_t *restrict mw)
+{
+    const pass_k c = pass_constants(st, off);
+    const double *restrict ux = st->ux, *restrict uy = st->uy;
+    double *restrict px = st->uxp, *restrict py = st->uyp;
+    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy;
+    const double *restrict ee = st->e;
+    float *restrict lam = st->lam;
+    const double dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt, zeta = st->zeta;
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        node_out o;
+        if (kind == FULL_RUN) {
+            o = node_full(c, i, ux, uy, ee, frac, elastic);
+        } else if (kind == ANY) {
+            o = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
+        } else {
+            const node_out f = node_full(c, i, ux, uy, ee, frac, elastic);
+            const node_out g = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
+            const bool full = mw[i - i0] == 63;
+            o.fx = full ? f.fx : g.fx, o.fy = full ? f.fy : g.fy, o.lam = full ? f.lam : g.lam;
         }
-        verlet_node(fx, fy, uxi, uyi, pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i],
-                    dt2, idt, zeta, pre, damp, (flag[i] & NODE_DRIVEN) ? 0.0 : 1.0, &wd[i - i0]);
+        if (frac)
+            lam[i] = o.lam;
+        const double w = kind == FULL_RUN ? 1.0 : (mw[i - i0] & MW_DRIVEN) ? 0.0 : 1.0;
+        verlet_node(o.fx, o.fy, ux[i], uy[i], pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i], dt2, idt,
+                    zeta, pre, damp, w, &wd[i - i0]);
     }
 }
 
@@ -378,8 +419,44 @@ size_t step_state_bytes(const step_state *st)
     return b;
 }
 
-/* One row of pass 1: runs of full nodes through row_full, the rest through row_generic.
- * The per-node damping work goes to the row scratch wd and is summed once per row. */
+/* Pass 1 over the stretch [i, j) of nodes of one kind; mw: the widened words of the
+ * stretch, filled here for the loops that read them. */
+static inline __attribute__((always_inline)) void
+row_stretch(step_state *restrict st, size_t i, size_t j, const long *off, int kind, const bool frac,
+            const bool pre, const bool elastic, const bool damp, double *restrict wd,
+            uint64_t *restrict mw)
+{
+    if (kind != FULL_RUN) {
+        const uint8_t *restrict mask = st->lat->mask, *restrict flag = st->lat->flag;
+        for (size_t q = i; q < j; q++)
+            mw[q - i] = mask[q] | ((flag[q] & NODE_DRIVEN) ? MW_DRIVEN : 0u);
+    }
+    if (kind == FULL_RUN)
+        row_nodes(st, i, j, off, FULL_RUN, frac, pre, elastic, damp, wd, mw);
+    else if (kind == ANY)
+        row_nodes(st, i, j, off, ANY, frac, pre, elastic, damp, wd, mw);
+    else
+        row_nodes(st, i, j, off, MIXED, frac, pre, elastic, damp, wd, mw);
+}
+
+/* The kind of the block of nodes [i, i + 8): FULL_RUN when all eight are full, ANY when
+ * none is, MIXED otherwise (SWAR: a byte of w ^ 0x3F.. is zero for a full node). */
+static inline int block_kind(const uint8_t *mask, size_t i)
+{
+    uint64_t w;
+    memcpy(&w, mask + i, 8);
+    const uint64_t x = w ^ 0x3F3F3F3F3F3F3F3Full;
+    if (!x)
+        return FULL_RUN;
+    const bool some_full = ((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) != 0;
+    return some_full ? MIXED : ANY;
+}
+
+/* One row of pass 1, in blocks of eight nodes from the row's start: consecutive blocks of
+ * one kind (block_kind) go through one loop, whose length is then a multiple of the vector
+ * width, however broken up the row is (only the row's last few nodes run scalar).  The
+ * per-node damping work goes to the row scratch wd and is summed once per row; the widened
+ * masks of the stretches (MW_DRIVEN) go to the second scratch array. */
 static inline __attribute__((always_inline)) void
 row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, const bool pre,
          const bool elastic, const bool damp)
@@ -387,26 +464,32 @@ row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, c
     const lattice_t *lat = st->lat;
     const long *off = lat->row_off[k];
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
-    for (size_t i = i0; i < i1;) {
-        size_t nf = mask_run(lat->mask, i, i1, true);
-        if (nf) {
-            row_full(st, i, i + nf, off, frac, pre, elastic, damp, wd + (i - i0));
-            i += nf;
+    uint64_t *restrict mw = (uint64_t *)(wd + st->wd_len);
+#define STRETCH(a, b, kind) row_stretch(st, a, b, off, kind, frac, pre, elastic, damp, wd + ((a) - i0), mw + ((a) - i0))
+    size_t g = i0; /* start of the stretch of blocks of one kind */
+    int gk = -1;   /* its kind */
+    size_t i = i0;
+    for (; i + 8 <= i1; i += 8) {
+        int bk = block_kind(lat->mask, i);
+        if (bk != gk) {
+            if (i > g)
+                STRETCH(g, i, gk);
+            g = i, gk = bk;
         }
-        if (i >= i1)
-            break;
-        size_t ng = mask_run(lat->mask, i, i1, false);
-        row_generic(st, i, i + ng, off, frac, pre, elastic, damp, wd + (i - i0));
-        i += ng;
     }
+    if (i > g)
+        STRETCH(g, i, gk);
+    if (i < i1)
+        STRETCH(i, i1, MIXED);
+#undef STRETCH
     st->row_acc[2 * (size_t)k] = damp ? sum8(wd, i1 - i0) : 0.0;
     if (frac) {
         /* The row's largest measure, from L1: lets the break search skip quiet rows. */
         const float *restrict lam = st->lam;
         float lmax = -INFINITY;
 #pragma omp simd reduction(max : lmax)
-        for (size_t i = i0; i < i1; i++)
-            lmax = lam[i] > lmax ? lam[i] : lmax;
+        for (size_t q = i0; q < i1; q++)
+            lmax = lam[q] > lmax ? lam[q] : lmax;
         st->row_lmax[k] = lmax;
     }
 }

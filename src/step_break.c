@@ -127,14 +127,17 @@ static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restr
     const long o0 = off[0], o1 = off[1], o2 = off[2];
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
     const float *restrict lam = st->lam;
-    /* A node is hot when some forward bond could pass the pair bound: the largest forward
-     * neighbour's measure (lam is allocated past n, zero there) decides, masks ignored. */
+    const uint8_t *restrict mask = lat->mask;
+    /* Bit d of hot[i - i0]: forward bond d is intact and passes the pair bound (lam is
+     * allocated past n, zero there), decided for every node in one vector loop, so that only
+     * the bonds to re-check exactly are visited. */
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
-        float a = lam[i + o0], b = lam[i + o1], d = lam[i + o2];
-        float m = a > b ? a : b;
-        m = m > d ? m : d;
-        hot[i - i0] = (double)lam[i] + (double)m >= thr;
+        const double l = (double)lam[i];
+        const unsigned m = mask[i];
+        hot[i - i0] = (uint8_t)((m & (l + (double)lam[i + o0] >= thr)) |
+                                (m & 2u & ((unsigned)(l + (double)lam[i + o1] >= thr) << 1)) |
+                                (m & 4u & ((unsigned)(l + (double)lam[i + o2] >= thr) << 2)));
     }
     for (size_t i = i0; i < i1; i++) {
         if (i + 8 <= i1) {
@@ -145,14 +148,11 @@ static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restr
                 continue;
             }
         }
-        if (!hot[i - i0])
+        const unsigned h = hot[i - i0];
+        if (!h)
             continue;
-        unsigned m = lat->mask[i];
         for (int d = 0; d < 3; d++) {
-            if (!(m >> d & 1))
-                continue;
-            size_t j = (size_t)((long)i + off[d]);
-            if ((double)lam[i] + (double)lam[j] < thr)
+            if (!(h >> d & 1))
                 continue;
             size_t b = 3 * i + (size_t)d;
             double s = field_bond_strain(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b);

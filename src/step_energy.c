@@ -15,7 +15,7 @@
 enum { E_SPRING, E_CROSS, E_LOADS, E_KIN, E_FACES, E_STORED, E_TERMS };
 
 /* Full nodes [i0, i1) (mask 63: never driven or removed): forward bonds and the pair-form
- * strain of row_full. */
+ * strain of node_full (step.c). */
 static inline __attribute__((always_inline)) void
 energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off, double *restrict w,
             size_t ws, const bool pre, const bool study)
