@@ -45,11 +45,18 @@ void prestress_cache_key(const scene_t *s, char key[17])
     snprintf(key, 17, "%016llx", (unsigned long long)fnv1a(t));
 }
 
-void prestress_free(prestress_t *ps)
+void prestress_free_fields(prestress_t *ps)
 {
     free(ps->ux), free(ps->uy), free(ps->T), free(ps->e);
     free(ps->sxx), free(ps->syy), free(ps->sxy);
     free(ps->smax), free(ps->smin), free(ps->angle);
+    ps->ux = ps->uy = ps->T = ps->e = ps->sxx = ps->syy = ps->sxy = NULL;
+    ps->smax = ps->smin = ps->angle = NULL;
+}
+
+void prestress_free(prestress_t *ps)
+{
+    prestress_free_fields(ps);
     memset(ps, 0, sizeof *ps);
 }
 

@@ -42,6 +42,10 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
                          const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
                          err_t *e);
 void prestress_free(prestress_t *ps);
+/* Frees the per-node fields (displacement, T, e, stresses) and keeps the rest (extremes,
+ * energies, solver statistics): what a run still reports once the dynamic stage holds its
+ * own copies. */
+void prestress_free_fields(prestress_t *ps);
 
 /* Writes static.h5 (positions, displacement, residual stress tensor and principal values,
  * eigenstrain, bonds with states, the scene and its derived constants as attributes, as

@@ -12,6 +12,7 @@
 #include "eigen.h"
 #include "field.h"
 #include "flaw.h"
+#include "memory.h"
 #include "par.h"
 #include "snap.h"
 #include "summary.h"
@@ -485,6 +486,9 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     err_code rc = step_init(&d.st, lat, s, &r->der.mp, r->ps.T, r->ps.e, r->ps.ux, r->ps.uy, e);
     if (rc)
         return rc;
+    /* The dynamic state holds its own copies: the static fields go (docs/performance.md,
+     * Memory per node); the summary needs only the static stage's numbers. */
+    prestress_free_fields(&r->ps);
     step_state *st = &d.st;
     d.nsteps = r->der.steps;
     r->t_end = s->dynamics.t_end;
@@ -664,6 +668,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (rc == ERR_INTERRUPTED)
         r->interrupted = true;
     r->seconds_static = clock_seconds() - t0;
+    r->peak_bytes_static = memory_peak_bytes();
     if (rc)
         goto done;
     /* A plate loaded by its edges and not struck breaks where the static state reaches the
@@ -716,9 +721,26 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (dynamic) {
         r->dynamic = true;
         rc = dynamic_stage(s, o, &lat, r, e);
+        r->peak_bytes_dynamic = memory_peak_bytes();
     }
 done:
     lattice_destroy(&lat);
+    return rc;
+}
+
+err_code run_write_memory(const run_result *r, const char *dir, err_t *e)
+{
+    size_t peak = memory_peak_bytes();
+    json_buf j;
+    json_init(&j);
+    json_obj_begin(&j, NULL);
+    json_int(&j, "peak_bytes_static", (long long)r->peak_bytes_static);
+    json_int(&j, "peak_bytes_dynamic", (long long)r->peak_bytes_dynamic);
+    json_int(&j, "peak_bytes", (long long)peak);
+    json_num(&j, "peak_bytes_per_node", r->nodes ? (double)peak / (double)r->nodes : 0.0);
+    json_obj_end(&j);
+    err_code rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "memory", j.s, e);
+    json_free(&j);
     return rc;
 }
 
@@ -790,6 +812,8 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
         rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "fracture", j.s, e);
         json_free(&j);
     }
+    if (!rc)
+        rc = run_write_memory(r, dir, e);
     if (rc || !r->dynamic)
         return rc;
     json_init(&j);

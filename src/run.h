@@ -112,6 +112,8 @@ typedef struct run_result {
     double budget_residual;  /* largest |residual| / U0 over the run */
     run_counts counts;
     bool interrupted;
+    size_t peak_bytes_static;  /* the process's peak resident memory after the static stage */
+    size_t peak_bytes_dynamic; /* and after the dynamic stage (0: not run) */
 } run_result;
 
 /* Runs the scene into opts->out_dir: static.h5 (unless output.static_h5 is false),
@@ -121,7 +123,12 @@ typedef struct run_result {
 err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e);
 void run_result_free(run_result *r);
 
-/* Writes the summary.json sections "static" and "dynamic" and the top-level keys. */
+/* Writes the summary.json sections "static", "dynamic" and "memory" and the top-level keys. */
 err_code run_write_summary(const scene_t *s, const run_result *r, const char *dir, err_t *e);
+
+/* Writes the summary.json section "memory": the peaks after the static and the dynamic
+ * stage, and the process's peak so far (`peak_bytes`, with the outputs written after the
+ * dynamic stage once called last) per node. */
+err_code run_write_memory(const run_result *r, const char *dir, err_t *e);
 
 #endif

@@ -1,5 +1,6 @@
 /* test_cli.c: the rupert command line: exit statuses, error messages, output folders,
  * the summary.json contract, and an interrupted run that keeps its outputs. */
+#include <math.h>
 #include <ctype.h>
 #include <math.h>
 #include <signal.h>
@@ -165,7 +166,8 @@ int main(int argc, char **argv)
         "dynamic.node_steps_per_second", "dynamic.stored_energy_initial_J_per_m",
         "dynamic.stored_energy_final_J_per_m", "dynamic.spring_energy_initial_J_per_m",
         "dynamic.spring_energy_final_J_per_m", "dynamic.energy_budget_residual",
-        "dynamic.stage_counts.bond_forces", "analysis.fragments", "analysis.fragments_excluded",
+        "dynamic.stage_counts.bond_forces", "memory.peak_bytes_static", "memory.peak_bytes_dynamic",
+        "memory.peak_bytes", "memory.peak_bytes_per_node", "analysis.fragments", "analysis.fragments_excluded",
         "analysis.primary_cracks", "analysis.t_last_break"};
     int missing = 0;
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
@@ -175,6 +177,12 @@ int main(int argc, char **argv)
         }
     }
     t_check(missing == 0, "summary.json holds every contract key as a number", "%d missing", missing);
+    double m_st = result_num(&js, "memory.peak_bytes_static"), m_dyn = result_num(&js, "memory.peak_bytes_dynamic");
+    double m_all = result_num(&js, "memory.peak_bytes"), m_node = result_num(&js, "memory.peak_bytes_per_node");
+    double nodes = result_num(&js, "nodes");
+    t_check(m_st > 0 && m_dyn >= m_st && m_all >= m_dyn && nodes > 0 && fabs(m_node - m_all / nodes) <= 1e-6 * m_node,
+            "summary.json's peak memory grows from stage to stage, and per node is the peak over the nodes",
+            "static %g, dynamic %g, whole %g bytes, %g per node, %g nodes", m_st, m_dyn, m_all, m_node, nodes);
     t_check(result_has(&js, "static.sigma_e_max_at_m") && result_str(&js, "static.solver"),
             "summary.json holds the stress positions and the solver name", "%s", "");
     /* Fits may be null when a short run leaves too few fragments; the keys are always there. */

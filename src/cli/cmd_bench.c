@@ -16,6 +16,7 @@
 #include "lattice.h"
 #include "prestress.h"
 #include "render.h"
+#include "result.h"
 #include "scene.h"
 #include "step.h"
 
@@ -57,13 +58,17 @@ static void print_load(void)
 
 static const char help[] =
     "usage: rupert bench static|step|render|griffith|strip [--scene FILE] [--set KEY=VALUE]... [--repeat N]\n"
-    "                    [--steps N] [--size WxH] [--preset X264_PRESET] [--quick]\n"
+    "                    [--steps N] [--size WxH] [--preset X264_PRESET] [--quick] [--whole]\n"
     "\n"
     "  static  the static stage of case 2 (417,094 nodes) to relative residual 1e-10:\n"
     "          seconds, iterations, peak memory (median of --repeat runs, default 3)\n"
     "  step    the dynamic stage of case 2 (prestress, drive and fracture on) for --steps\n"
     "          steps (default 200) with 1 and 2 threads: million node-steps per second,\n"
-    "          parallel efficiency, bytes per node\n"
+    "          parallel efficiency, bytes per node; --whole: then, in --repeat pairs per\n"
+    "          thread count, one such measurement and right after it the whole main job\n"
+    "          (rupert run scenes/case2.yaml: 800 steps with its breaking, frames and\n"
+    "          snapshots) in a child process: its dynamic stage's rate against the step's,\n"
+    "          the median of the pairs' ratios (target >= 0.85), and its peak bytes per node\n"
     "  render  a 1920x1080 frame (--size, e.g. 1280x720 as case 2 streams) of the case-2\n"
     "          plate with 100,000 broken bonds, fronts and labels: wall time and its parts,\n"
     "          the PNG frame file, and MP4 encoding of 120 frames (wall and CPU; --preset\n"
@@ -81,6 +86,98 @@ static const char help[] =
     "          spacings (--quick: c/a 10 and 20, 4 placements)\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
+
+/* One measurement of `bench step`: `steps` steps of a fresh dynamic stage after 5 warm-up
+ * steps on th threads, node-steps per second; *bytes_node gets the state's bytes per node. */
+static err_code step_rate(const scene_t *s, const material_props *mp, const prestress_t *ps, int th, int steps,
+                          double *rate, size_t *bytes_node, err_t *e)
+{
+    omp_set_num_threads(th);
+    lattice_t l2;
+    err_code rc = lattice_create(&l2, s, e);
+    if (rc)
+        return rc;
+    step_state st;
+    if ((rc = step_init(&st, &l2, s, mp, ps->T, ps->e, ps->ux, ps->uy, e))) {
+        lattice_destroy(&l2);
+        return rc;
+    }
+    series_rec rec;
+    size_t nb;
+    for (int q = 0; q < 5 && !rc; q++)
+        rc = step_advance(&st, false, &rec, &nb, e);
+    double t0 = clock_seconds();
+    for (int q = 0; q < steps && !rc; q++)
+        rc = step_advance(&st, q % 10 == 0, &rec, &nb, e);
+    *rate = (double)steps * (double)l2.n / (clock_seconds() - t0);
+    *bytes_node = step_state_bytes(&st) / l2.n;
+    step_free(&st);
+    lattice_destroy(&l2);
+    return rc;
+}
+
+/* `bench step --whole`: pairs of a `bench step` measurement and, right after it, the whole
+ * main job (the README's command, frames and snapshots on) in a child process on the same
+ * threads; the ratio of the run's dynamic-stage rate (summary.json) to the step's, per pair,
+ * so that other jobs on a shared machine load both halves of a pair alike. */
+static int bench_whole(const scene_t *s, const material_props *mp, const prestress_t *ps, const char *scene,
+                       int maxt, int repeat, int steps)
+{
+    char exe[1024], tmpl[] = "/tmp/rupert-bench-XXXXXX", job[1100];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0 || !mkdtemp(tmpl)) {
+        fprintf(stderr, "rupert: error[ERR_IO]: bench step --whole: cannot find the executable or make a "
+                        "temporary folder\n");
+        return 1;
+    }
+    exe[n] = 0;
+    snprintf(job, sizeof job, "%s/scenes/case2.yaml", RUPERT_SOURCE_DIR);
+    if (scene)
+        printf("  (--scene %s sets the step measurement; the whole run is the main job, %s)\n", scene, job);
+    int nrep = repeat > 16 ? 16 : repeat, status = 0;
+    printf("  whole run (%s, frames and snapshots on) against bench step (%d steps), in pairs:\n", job, steps);
+    for (int th = 1; th <= maxt && !status; th++) {
+        double ratio[16], whole_rate[16], step_r[16], bpn = 0;
+        for (int k = 0; k < nrep; k++) {
+            err_t e = {0};
+            size_t bytes;
+            if (step_rate(s, mp, ps, th, steps, &step_r[k], &bytes, &e)) {
+                cli_print_error(&e);
+                status = 1;
+                break;
+            }
+            char cmd[4096], dir[1100];
+            snprintf(dir, sizeof dir, "%s/run%d-%d", tmpl, th, k);
+            snprintf(cmd, sizeof cmd, "'%s' run '%s' --out '%s' --threads %d -q > /dev/null 2>&1", exe, job, dir, th);
+            result_t js = {0};
+            bool ran = system(cmd) == 0 && result_open(&js, dir, &e) == ERR_OK;
+            double v = result_num(&js, "dynamic.node_steps_per_second");
+            bpn = result_num(&js, "memory.peak_bytes_per_node");
+            result_close(&js);
+            if (!ran || !(v > 0) || isnan(bpn)) {
+                fprintf(stderr, "rupert: error[ERR_IO]: bench step --whole: the run into %s failed\n", dir);
+                status = 1;
+                break;
+            }
+            whole_rate[k] = v, ratio[k] = v / step_r[k];
+            printf("    %d thread%s, pair %d: bench step %.1f M, whole run %.1f M node-steps/s, ratio %.3f\n", th,
+                   th > 1 ? "s" : " ", k + 1, step_r[k] * 1e-6, v * 1e-6, ratio[k]);
+            fflush(stdout);
+        }
+        if (status)
+            break;
+        double r = median(ratio, nrep), w = median(whole_rate, nrep), b = median(step_r, nrep);
+        printf("  %d thread%s: whole run %.1f M against bench step %.1f M node-steps/s (medians of %d), median "
+               "ratio %.3f (target >= 0.85); the run's peak %.0f bytes/node\n",
+               th, th > 1 ? "s" : " ", w * 1e-6, b * 1e-6, nrep, r, bpn);
+    }
+    print_load();
+    char rm[1100];
+    snprintf(rm, sizeof rm, "rm -rf '%s'", tmpl);
+    if (system(rm) != 0)
+        fprintf(stderr, "rupert: warning: could not remove %s\n", tmpl);
+    return status;
+}
 
 /* The Griffith table (docs/model.md §5a): K over placements of the flaw centre in the
  * lattice cell, per direction and c/a at a fixed c/W; the slopes; the measured C; then the
@@ -197,7 +294,7 @@ int cmd_bench(int argc, char **argv)
     const char *what = NULL, *scene = NULL, *preset = NULL;
     const char *sets[64];
     int nsets = 0, repeat = 3, steps = 200, width = 1920, height = 1080;
-    bool quick = false;
+    bool quick = false, whole = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(help, stdout);
@@ -218,6 +315,8 @@ int cmd_bench(int argc, char **argv)
             }
         } else if (!strcmp(argv[i], "--quick")) {
             quick = true;
+        } else if (!strcmp(argv[i], "--whole")) {
+            whole = true;
         } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
             steps = atoi(argv[++i]);
         } else if (argv[i][0] != '-' && !what) {
@@ -323,29 +422,13 @@ int cmd_bench(int argc, char **argv)
     size_t bytes_node = 0;
     int maxt = omp_get_max_threads() >= 2 ? 2 : 1;
     for (int th = 1; th <= maxt; th++) {
-        omp_set_num_threads(th);
         double samples[16];
         int nrep = repeat > 16 ? 16 : repeat;
-        for (int k = 0; k < nrep; k++) {
-            lattice_t l2;
-            lattice_create(&l2, &s, &e);
-            step_state st;
-            if (step_init(&st, &l2, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e)) {
+        for (int k = 0; k < nrep; k++)
+            if (step_rate(&s, &mp, &ps, th, steps, &samples[k], &bytes_node, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
-            series_rec rec;
-            size_t nb;
-            for (int q = 0; q < 5; q++)
-                step_advance(&st, false, &rec, &nb, &e);
-            double t0 = clock_seconds();
-            for (int q = 0; q < steps; q++)
-                step_advance(&st, q % 10 == 0, &rec, &nb, &e);
-            samples[k] = (double)steps * (double)l2.n / (clock_seconds() - t0);
-            bytes_node = step_state_bytes(&st) / l2.n;
-            step_free(&st);
-            lattice_destroy(&l2);
-        }
         rate[th] = median(samples, nrep);
     }
     printf("bench step: %s, %zu nodes, %d steps after 5 warm-up, median of %d\n", s.name, lat.n, steps, repeat);
@@ -362,7 +445,8 @@ int cmd_bench(int argc, char **argv)
     printf("  state %zu bytes/node: dynamic arrays and the lattice (target <= 300); peak RSS %.1f MB\n"
            "  (static stage %.1f MB, which the benchmark keeps to build each run)\n", bytes_node,
            peak_rss_kb() / 1024.0, rss0 / 1024.0);
+    int rc = whole ? bench_whole(&s, &mp, &ps, scene, maxt, repeat, steps) : 0;
     prestress_free(&ps);
     lattice_destroy(&lat);
-    return 0;
+    return rc;
 }

@@ -453,6 +453,11 @@ int cmd_run(int argc, char **argv)
         }
         live_free(c.live);
     }
+    if (rc == ERR_OK || r.nodes > 0) { /* the peak memory with every output written */
+        err_t es = {0};
+        if (run_write_memory(&r, out, &es) && rc == ERR_OK)
+            rc = es.code, e = es;
+    }
     if (stop_flag && !r.interrupted && (rc == ERR_OK || r.nodes > 0)) {
         /* A signal after the dynamic stage: the summary says so, and so does the status. */
         err_t es = {0};
