@@ -5,7 +5,8 @@
 # one-rank run's snapshots, break log, series, static state, analysis and summary numbers
 # bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
 # on one; the comparison itself fails on a file with one bit
-# changed; a plate with too few rows for its ranks is refused with exit 2 before any work.
+# changed; a plate with too few rows for its ranks is refused with exit 2 before any work;
+# a bad scene on several ranks is refused once, not once per rank.
 set -u
 rupert=$1 mpiexec=$2 src=$3 work=$4/test_mpi
 scene=$src/scenes/verify/coarse-case2.yaml
@@ -83,5 +84,12 @@ OMP_NUM_THREADS=1 $mpi -np 5 "$rupert" run "$scene" --out "$work/refused" --no-f
 st=$?
 [ $st -eq 2 ] && grep -q "DECOMPOSE.*at most 4 ranks" "$work/refused.log" && [ ! -e "$work/refused" ]
 check $? "5 ranks on a plate of 8 rows: refused with exit 2 before any output (status $st)"
+# A bad scene on 3 ranks: exit 2, and the error said once (by rank 0), not once per rank.
+OMP_NUM_THREADS=1 $mpi -np 3 "$rupert" run "$src/tests/scenes_bad/unknown-key.yaml" \
+    --out "$work/bad" --no-frames --no-cache -q >"$work/bad.log" 2>&1
+st=$?
+n=$(grep -c "rupert: error" "$work/bad.log")
+[ $st -eq 2 ] && [ "$n" -eq 1 ] && [ ! -e "$work/bad" ]
+check $? "a bad scene on 3 ranks: exit 2, one error line (got $n, status $st), nothing written"
 [ $fails -eq 0 ] && echo "test_mpi: all passed" || echo "test_mpi: $fails failed"
 [ $fails -eq 0 ]

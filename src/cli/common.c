@@ -42,10 +42,18 @@ static const char *hint(err_code c)
 
 void cli_print_error(const err_t *e)
 {
+    /* Bad input (exit status 2) is found alike by every rank of an MPI run, so rank 0
+     * alone says it; an error at run time may be one rank's, which names itself. */
+    bool bad_input = err_exit_status(e->code) == 2;
+    if (par_size() > 1 && bad_input && !par_root())
+        return;
     report_clear();
     char buf[2048];
     err_format(e, buf, sizeof buf);
-    fprintf(stderr, "rupert: error [%s]: %s\n", err_name(e->code), buf);
+    if (par_size() > 1 && !bad_input)
+        fprintf(stderr, "rupert: rank %d: error [%s]: %s\n", par_rank(), err_name(e->code), buf);
+    else
+        fprintf(stderr, "rupert: error [%s]: %s\n", err_name(e->code), buf);
     const char *h = hint(e->code);
     if (h)
         fprintf(stderr, "rupert: hint: %s\n", h);
