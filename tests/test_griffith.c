@@ -8,6 +8,7 @@
 #include "boundary.h"
 #include "flaw.h"
 #include "griffith.h"
+#include "gripped_plate.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "run.h"
@@ -97,44 +98,27 @@ static void grips_and_tractions(void)
                     "boundary:\n  top: {uy: 3e-6}\n  bottom: {uy: -3e-6}\nstatic: {tol: 1e-11}\n";
     scene_t s;
     err_t e = {0};
-    if (!t_check(load(&s, y, &e), "a gripped scene loads", "%s", e.msg))
-        return;
     lattice_t lat;
     material_props mp;
-    material_derive(&s.material, &mp, &e);
-    if (lattice_create(&lat, &s, &e))
-        return;
     prestress_t ps;
-    if (!t_check(prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK, "the gripped static stage solves", "%s", e.msg)) {
-        lattice_destroy(&lat);
+    if (!t_gripped_static(y, "the gripped scene loads and solves", &s, &lat, &mp, &ps))
         return;
-    }
     double Ft = ps.reaction[BOUNDARY_TOP][1], Fb = ps.reaction[BOUNDARY_BOTTOM][1];
     t_rel(Fb, -Ft, 1e-8, "the bottom grip's reaction balances the top's");
     t_close(ps.reaction[BOUNDARY_TOP][0] / Ft, 0, 1e-8, "grips that leave ux free carry no shear");
-    /* Strain between the grips' rows; the modulus of a uniform uniaxial state in the network,
-     * whose energy is the classical one plus kappa det(grad u) (docs/model.md §3b):
-     * E_lat = (lambda + 2 mu) - (lambda + kappa)^2 / (lambda + 2 mu). */
-    double ymin = 1e9, ymax = -1e9;
-    for (size_t i = 0; i < lat.n; i++)
-        ymin = fmin(ymin, lat.y[i]), ymax = fmax(ymax, lat.y[i]);
-    double eyy = 6e-6 / (ymax - ymin);
-    double l2m = mp.lambda + 2 * mp.mu, lk = mp.lambda + mp.kappa;
-    double Elat = l2m - lk * lk / l2m;
+    /* Strain between the grips' rows, against the modulus of a uniform uniaxial state in the
+     * network (t_uniaxial_modulus). */
+    double eyy = 6e-6 / t_grip_gap(&lat), Elat = t_uniaxial_modulus(&mp);
     t_rel(Ft / s.plate.size / eyy, Elat, 0.02, "grip stress over strain is the network's uniaxial modulus (2%)");
     prestress_free(&ps);
     lattice_destroy(&lat);
 
     const char *yt = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"
                      "boundary:\n  top: {ty: 5e6}\n  bottom: {ty: -5e6}\n";
-    if (load(&s, yt, &e) && !lattice_create(&lat, &s, &e)) {
-        if (prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK) {
-            t_rel(ps.reaction[BOUNDARY_TOP][1], 5e6 * 0.006, 1e-9, "a traction edge carries t W");
-            t_check(ps.bond_strain_max > 0, "tractions strain the plate", "%g", ps.bond_strain_max);
-            prestress_free(&ps);
-        } else {
-            t_check(false, "the traction static stage solves", "%s", e.msg);
-        }
+    if (t_gripped_static(yt, "the traction static stage loads and solves", &s, &lat, &mp, &ps)) {
+        t_rel(ps.reaction[BOUNDARY_TOP][1], 5e6 * 0.006, 1e-9, "a traction edge carries t W");
+        t_check(ps.bond_strain_max > 0, "tractions strain the plate", "%g", ps.bond_strain_max);
+        prestress_free(&ps);
         lattice_destroy(&lat);
     }
     const char *yu = "plate: {shape: square, size: 0.006}\nlattice: {a: 1.0e-4}\n"

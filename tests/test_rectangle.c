@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gripped_plate.h"
 #include "lattice.h"
 #include "material.h"
 #include "prestress.h"
@@ -68,27 +69,14 @@ static void strip_in_tension(void)
     const char *y = "plate: {shape: rectangle, size: 0.016, height: 0.0039}\nlattice: {a: 1.0e-4}\n"
                     "boundary:\n  top: {uy: 2e-6}\n  bottom: {uy: -2e-6}\nstatic: {tol: 1e-11}\n";
     scene_t s;
-    err_t e = {0};
-    if (!t_check(load(&s, y, &e), "a gripped strip loads", "%s", e.msg))
-        return;
     lattice_t lat;
     material_props mp;
-    material_derive(&s.material, &mp, &e);
-    if (lattice_create(&lat, &s, &e))
-        return;
     prestress_t ps;
-    if (!t_check(prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK, "the gripped strip solves", "%s",
-                 e.msg)) {
-        lattice_destroy(&lat);
+    if (!t_gripped_static(y, "the gripped strip loads and solves", &s, &lat, &mp, &ps))
         return;
-    }
     double Ft = ps.reaction[0][1], Fb = ps.reaction[1][1];
     t_rel(Fb, -Ft, 1e-8, "the bottom grip's reaction balances the top's");
-    double ymin = 1, ymax = -1;
-    for (size_t i = 0; i < lat.n; i++)
-        ymin = fmin(ymin, lat.y[i]), ymax = fmax(ymax, lat.y[i]);
-    double eyy = 4e-6 / (ymax - ymin), l2m = mp.lambda + 2 * mp.mu, lk = mp.lambda + mp.kappa;
-    double Elat = l2m - lk * lk / l2m, M = Ft / 0.016 / eyy;
+    double eyy = 4e-6 / t_grip_gap(&lat), Elat = t_uniaxial_modulus(&mp), M = Ft / 0.016 / eyy;
     printf("strip 16 x 3.9 mm, %zu nodes: sigma / eps %.5g GPa, network's uniaxial modulus %.5g GPa\n", lat.n, M / 1e9,
            Elat / 1e9);
     t_rel(M, Elat, 0.01, "grip stress over strain (top force / L) is the network's uniaxial modulus (1%)");
@@ -118,14 +106,11 @@ static void strip_in_tension(void)
     /* Tractions on the short edges: each carries t H. */
     const char *yt = "plate: {shape: rectangle, size: 0.016, height: 0.0039}\nlattice: {a: 1.0e-4}\n"
                      "boundary:\n  left: {tx: -5e6}\n  right: {tx: 5e6}\n";
-    if (t_check(load(&s, yt, &e), "a strip pulled by tractions on its short edges loads", "%s", e.msg) &&
-        !lattice_create(&lat, &s, &e)) {
-        if (t_check(prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) == ERR_OK, "the traction strip solves", "%s",
-                    e.msg)) {
-            t_rel(ps.reaction[3][0], 5e6 * 0.0039, 1e-9, "the right edge carries t H");
-            t_rel(ps.reaction[2][0], -5e6 * 0.0039, 1e-9, "the left edge carries -t H");
-            prestress_free(&ps);
-        }
+    if (t_gripped_static(yt, "a strip pulled by tractions on its short edges loads and solves", &s, &lat, &mp,
+                         &ps)) {
+        t_rel(ps.reaction[3][0], 5e6 * 0.0039, 1e-9, "the right edge carries t H");
+        t_rel(ps.reaction[2][0], -5e6 * 0.0039, 1e-9, "the left edge carries -t H");
+        prestress_free(&ps);
         lattice_destroy(&lat);
     }
 }
