@@ -601,26 +601,10 @@ err_code step_advance(step_state *st, bool energy, series_rec *out, size_t *nbrk
     st->W_damp += m * d_damp;
 
     if (st->fracture) {
-        st->counts.break_check++;
         size_t nc = 0;
-        err_code rc = step_find_breaks(st, &nc, e);
+        err_code rc = step_breaks_of_step(st, &nc, e);
         if (rc)
             return rc;
-        if (nc > 0) {
-            if (nc > st->prev_cap) {
-                double *p2 = realloc(st->prev, 4 * nc * sizeof *p2);
-                if (!p2)
-                    return err_set(e, ERR_NOMEM, "cannot keep the ends of %zu breaking bonds", nc);
-                st->prev = p2, st->prev_cap = nc;
-            }
-            /* Every end's u_{n-1} first, while bonds and loads are those pass 1 used. */
-            for (size_t q = 0; q < nc; q++) {
-                size_t i, j;
-                lattice_bond_nodes(lat, st->cand[q], &i, &j);
-                step_node_prev(st, i, st->prev + 4 * q);
-                step_node_prev(st, j, st->prev + 4 * q + 2);
-            }
-        }
         double dt2 = st->dt * st->dt;
         for (size_t q = 0; q < nc; q++) {
             size_t b = st->cand[q], i, j;

@@ -238,3 +238,25 @@ void step_break_record(const step_state *st, size_t q, int64_t step, break_rec *
     lattice_to_plate(lat, 0.5 * (lat->x[i] + lat->x[j]), 0.5 * (lat->y[i] + lat->y[j]), &r->x, &r->y);
     r->strain = st->cand_strain[q];
 }
+
+err_code step_breaks_of_step(step_state *st, size_t *nc, err_t *e)
+{
+    st->counts.break_check++;
+    err_code rc = step_find_breaks(st, nc, e);
+    if (rc || *nc == 0)
+        return rc;
+    if (*nc > st->prev_cap) {
+        double *p2 = realloc(st->prev, 4 * *nc * sizeof *p2);
+        if (!p2)
+            return err_set(e, ERR_NOMEM, "cannot keep the ends of %zu breaking bonds", *nc);
+        st->prev = p2, st->prev_cap = *nc;
+    }
+    /* Every end's u_{n-1} first, while bonds and loads are those pass 1 used. */
+    for (size_t q = 0; q < *nc; q++) {
+        size_t i, j;
+        lattice_bond_nodes(st->lat, st->cand[q], &i, &j);
+        step_node_prev(st, i, st->prev + 4 * q);
+        step_node_prev(st, j, st->prev + 4 * q + 2);
+    }
+    return ERR_OK;
+}

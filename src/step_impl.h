@@ -48,6 +48,9 @@ void step_node_loads(const step_state *st, size_t i, double *fx, double *fy, dou
 void step_cut_bond(step_state *st, size_t b, uint8_t state, bool book, const double pi[2],
                    const double pj[2], double dfi[2], double dfj[2]);
 err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e);
+/* The step's breaks (step_find_breaks, counted as a break check), with u_{n-1} of both ends
+ * of break q kept in st->prev[4 q .. 4 q + 3] for the cut. */
+err_code step_breaks_of_step(step_state *st, size_t *nc, err_t *e);
 
 /* step.c: the bond force on node i at u_n with its current bonds; u_{n-1} of node i recovered
  * from u_n and the u_{n+1} that pass 1 wrote over it. */

@@ -128,22 +128,9 @@ err_code step_par_rest(step_state *st, bool energy, series_rec *out, size_t *nbr
     const size_t own_lo = st->rank_node0[st->rank];
     size_t nc = 0;
     if (st->fracture) {
-        st->counts.break_check++;
-        err_code rc = step_find_breaks(st, &nc, e);
+        err_code rc = step_breaks_of_step(st, &nc, e);
         if (rc)
             return rc;
-        if (nc > st->prev_cap) {
-            double *p2 = realloc(st->prev, 4 * nc * sizeof *p2);
-            if (!p2)
-                return err_set(e, ERR_NOMEM, "cannot keep the ends of %zu breaking bonds", nc);
-            st->prev = p2, st->prev_cap = nc;
-        }
-        for (size_t q = 0; q < nc; q++) {
-            size_t i, j;
-            lattice_bond_nodes(lat, st->cand[q], &i, &j);
-            step_node_prev(st, i, st->prev + 4 * q);
-            step_node_prev(st, j, st->prev + 4 * q + 2);
-        }
     }
     size_t nr = (size_t)(st->own1 - st->own0), w = PK_HEAD;
     if (!room(st, 0, PK_HEAD + nr + BREC * nc + 4 * st->nedge + st->ndrive))
