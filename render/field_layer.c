@@ -38,6 +38,7 @@ typedef struct field_map {
     float mapx, mapy;            /* t = value * mapx + mapy */
     uint32_t lut[256];           /* the colour map, 4 bytes per entry as img stores them */
     bool bulk;                   /* pass 1 (span_values) in use */
+    bool nearest;                /* render_grid.cells: the nearest node's value everywhere */
 } field_map;
 
 static inline const float *grid_row(const field_map *m, int k)
@@ -82,7 +83,7 @@ static float field_value(const field_map *m, const float *rk, const float *rk1, 
     float v0 = rk && (unsigned)t.i0 < cols ? rk[t.i0] : NAN;
     float v1 = r1 && (unsigned)(ii + 1) < cols ? r1[ii + 1] : NAN;
     float v2 = rk1 && (unsigned)t.i2 < cols ? rk1[t.i2] : NAN;
-    if (v0 == v0 && v1 == v1 && v2 == v2)
+    if (v0 == v0 && v1 == v1 && v2 == v2 && !m->nearest)
         return (float)(t.w0 * v0 + t.w1 * v1 + t.w2 * v2);
     /* the edge of the material: the nearest node's cell */
     return (t.w0 >= t.w1 && t.w0 >= t.w2) ? v0 : (t.w1 >= t.w2 ? v1 : v2);
@@ -314,11 +315,49 @@ void render_fill_field(render_ctx *r, const render_frame *f, const view *v, cons
     double scale = f->field.scale != 0 ? f->field.scale : 1;
     field_map m = {.val = f->field.values, .cols = g->cols, .rows = g->rows,
                    .mapx = (float)(1 / (scale * (l->hi - l->lo))),
-                   .mapy = (float)(-l->lo / (l->hi - l->lo)), .bulk = bulk_pays()};
+                   .mapy = (float)(-l->lo / (l->hi - l->lo)), .bulk = bulk_pays() && !g->cells,
+                   .nearest = g->cells};
     memcpy(m.lut, r->lut[l->cmap], sizeof m.lut);
     double cr = cos(g->angle), sr = sin(g->angle), mpp = v->mpp;
     double ia = 1 / g->a, ih = 1 / g->h;
     float val[FIELD_SPAN];
+    /* render_grid.cells: each texel's value into the pixel its node falls in, the peak where
+     * several do (largest magnitude, + over - on a tie); a pixel none falls in shows its
+     * nearest texel */
+    float *peak = NULL;
+    size_t pw = (size_t)(x1 - x0);
+    if (g->cells) {
+        size_t np = pw * (size_t)(yt - yb);
+        if (np > r->cappeak) {
+            float *p = realloc(r->peak, np * sizeof *p);
+            if (p)
+                r->peak = p, r->cappeak = np;
+        }
+        if (np <= r->cappeak)
+            peak = r->peak;
+    }
+    if (peak) {
+        for (size_t q = 0; q < pw * (size_t)(yt - yb); q++)
+            peak[q] = NAN;
+        for (int k = 0; k < g->rows; k++) {
+            const float *row = m.val + (size_t)k * (size_t)g->cols;
+            double yc = g->y0 + g->h * k, s = 0.5 * ((k + g->row0_parity) & 1);
+            for (int i = 0; i < g->cols; i++) {
+                float t = row[i];
+                if (t != t)
+                    continue;
+                double xc = g->x0 + g->a * (i + s);
+                double px = cr * xc - sr * yc, py = sr * xc + cr * yc;
+                double fx = (px - v->pix[0]) / mpp, fy = (py - v->pix[1]) / mpp;
+                if (!(fx >= x0 && fx < x1 && fy >= yb && fy < yt))
+                    continue;
+                float *d = peak + (size_t)((int)fy - yb) * pw + (size_t)((int)fx - x0);
+                float at = fabsf(t), ad = fabsf(*d);
+                if (*d != *d || at > ad || (at == ad && !signbit(t) && signbit(*d)))
+                    *d = t;
+            }
+        }
+    }
     for (int y = yb; y < yt; y++) {
         uint8_t *out = r->img + ((size_t)y * (size_t)r->w + (size_t)x0) * 4;
         const uint8_t *mrow = r->mask + (size_t)y * (size_t)r->w + (size_t)x0;
@@ -331,6 +370,11 @@ void render_fill_field(render_ctx *r, const render_frame *f, const view *v, cons
         for (s.j0 = 0; s.j0 < x1 - x0; s.j0 += FIELD_SPAN) {
             s.n = x1 - x0 - s.j0 < FIELD_SPAN ? x1 - x0 - s.j0 : FIELD_SPAN;
             span_values(&m, &s, val);
+            if (peak)
+                for (int j = 0; j < s.n; j++) {
+                    float p = peak[(size_t)(y - yb) * pw + (size_t)(s.j0 + j)];
+                    val[j] = p == p ? p : val[j];
+                }
             span_colour(&m, val, mask_on ? mrow + s.j0 : NULL, s.n, out + 4 * s.j0);
         }
     }

@@ -236,6 +236,7 @@ void render_destroy(render_ctx *r)
     free(r->segbuf);
     free(r->tbuf);
     free(r->slv);
+    free(r->peak);
     free(r);
 }
 
@@ -377,6 +378,16 @@ static void layout_view(const render_ctx *r, const render_frame *f, double x, do
     v->pix[0] = (float)(v->x0 - v->left * v->mpp);
     v->pix[1] = (float)(v->y0 - bottom_up * v->mpp);
     v->pix[2] = (float)v->mpp;
+}
+
+double render_view_mpp(int width, int height, bool strip, bool colorbar, double w_m, double h_m)
+{
+    int w = width > 0 ? width : 1280, h = height > 0 ? height : 720;
+    int fs = (int)lround(h / 40.0); /* render_create's font size */
+    fs = fs < 11 ? 11 : fs;
+    double m = 0.5 * fs, bar = colorbar ? 6.0 * fs : 0; /* colorbar_width's least */
+    double aw = fmax(w - (strip ? strip_width(w, h) : 0) - bar - 2 * m, 1), ah = fmax(h - 2 * m, 1);
+    return fmax(w_m / aw, h_m / ah); /* layout_view's */
 }
 
 static void scissor_view(const render_ctx *r, const view *v)

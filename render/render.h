@@ -69,6 +69,9 @@ typedef struct render_grid {
     double x0, y0;     /* computational-frame position of texel (0,0) were its row unshifted, m */
     int row0_parity;   /* parity of texture row 0 (0 or 1) */
     double angle;      /* rotation lattice -> plate, rad: plate = R(angle) * computational */
+    bool cells;        /* each pixel shows its nearest texel's value, not the interpolation:
+                          for a grid of about a texel per pixel whose texels reduce a finer
+                          lattice (a peak keeps its value); the field layer only */
 } render_grid;
 
 typedef enum render_cmap {
@@ -273,6 +276,13 @@ void render_destroy(render_ctx *r);
  * e.g. with render_image_alloc).  Reads the frame's arrays only during the call. */
 render_status render_draw(render_ctx *r, const render_frame *f, render_image *img,
                           render_error *e);
+
+/* The metres per pixel of a frame's view, for a plate-frame extent of w_m x h_m drawn at
+ * width x height pixels (0: 1280 x 720) with or without the strip chart and the colour bar,
+ * whose column is taken at its narrowest (6 font sizes; its labels may widen it): never more
+ * than what render_draw lays out, so a grid of this spacing is at least as fine as the
+ * frame's pixels. */
+double render_view_mpp(int width, int height, bool strip, bool colorbar, double w_m, double h_m);
 
 /* Size the renderer draws at. */
 void render_size(const render_ctx *r, int *width, int *height);

@@ -52,6 +52,8 @@ struct render_ctx {
     size_t captbuf;
     float *slv;                  /* a field on its symmetric-log axis */
     size_t capslv;
+    float *peak;                 /* render_grid.cells: the view's pixels, each its texels' peak */
+    size_t cappeak;
     double prof[RENDER_PROF_PARTS]; /* ms per part, summed over frames (render_profile) */
 };
 

@@ -135,10 +135,10 @@ CLONES static void smax_full(const lattice_t *lat, const long *off, size_t i0, s
 /* The maximum principal value alone (a frame's field), row by row: runs of nodes with six
  * bonds through smax_full, the others through field_node_strain. */
 static void smax_rows(const lattice_t *lat, double lam, double mu2, const double *ux,
-                      const double *uy, const double *e, float *smax)
+                      const double *uy, const double *e, float *smax, int k0, int k1)
 {
 #pragma omp parallel for schedule(static)
-    for (int k = 0; k < lat->nrows; k++) {
+    for (int k = k0; k < k1; k++) {
         const long *off = lat->row_off[k];
         size_t i1 = lat->row_start[k + 1];
         for (size_t i = lat->row_start[k]; i < i1;) {
@@ -159,13 +159,20 @@ static void smax_rows(const lattice_t *lat, double lam, double mu2, const double
 void field_compute(const lattice_t *lat, const material_props *mp, const double *ux,
                    const double *uy, const double *e, const field_out *o)
 {
+    field_compute_rows(lat, mp, ux, uy, e, o, 0, lat->nrows);
+}
+
+void field_compute_rows(const lattice_t *lat, const material_props *mp, const double *ux,
+                        const double *uy, const double *e, const field_out *o, int k0, int k1)
+{
     double lam = mp->lambda, mu2 = 2.0 * mp->mu;
     if (o->smax && !o->smin && !o->exx && !o->sxx && !o->no_strain) {
-        smax_rows(lat, lam, mu2, ux, uy, e, o->smax);
+        smax_rows(lat, lam, mu2, ux, uy, e, o->smax, k0, k1);
         return;
     }
+    size_t i0 = lat->row_start[k0], i1 = lat->row_start[k1];
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < lat->n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         double exx, eyy, exy;
         bool own = field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy);
         if (o->exx)

@@ -39,6 +39,10 @@ typedef struct field_out {
 } field_out;
 void field_compute(const lattice_t *lat, const material_props *mp, const double *ux,
                    const double *uy, const double *e, const field_out *out);
+/* The same at the nodes of rows [k0, k1) alone (an MPI rank's own rows, whose neighbours its
+ * halo holds); the other entries of the arrays are left as they were. */
+void field_compute_rows(const lattice_t *lat, const material_props *mp, const double *ux,
+                        const double *uy, const double *e, const field_out *out, int k0, int k1);
 
 /* Summary of the residual stress over active nodes: the largest maximum principal value
  * and where, the most compressive principal value and where (computational frame, m). */

@@ -177,6 +177,30 @@ void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size
     MPI_Waitall(nr, rq, MPI_STATUSES_IGNORE);
 }
 
+/* par_reduce_f32's combination, for MPI's callback (only the main thread calls MPI). */
+static void (*reduce_f32_fn)(const float *in, float *inout, size_t n);
+
+static void reduce_f32_op(void *in, void *inout, int *len, MPI_Datatype *type)
+{
+    (void)type;
+    reduce_f32_fn(in, inout, (size_t)*len);
+}
+
+void par_reduce_f32(float *a, size_t n, void (*combine)(const float *in, float *inout, size_t n))
+{
+    if (size_ < 2)
+        return;
+    MPI_Op op;
+    reduce_f32_fn = combine;
+    MPI_Op_create(reduce_f32_op, 0, &op); /* not commutative: MPI combines in rank order */
+    /* in pieces of at most 2^30 floats: MPI's counts are int */
+    for (size_t o = 0; o < n; o += (size_t)1 << 30) {
+        int c = (int)(n - o < ((size_t)1 << 30) ? n - o : (size_t)1 << 30);
+        MPI_Reduce(rank_ == 0 ? MPI_IN_PLACE : a + o, a + o, c, MPI_FLOAT, op, 0, MPI_COMM_WORLD);
+    }
+    MPI_Op_free(&op);
+}
+
 double par_seconds(void) { return joined ? MPI_Wtime() : clock_seconds(); }
 
 #else /* one rank, no MPI */
@@ -212,6 +236,7 @@ void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size
               const size_t send_up[2], const size_t recv_up[2])
 {
 }
+void par_reduce_f32(float *a, size_t n, void (*combine)(const float *in, float *inout, size_t n)) {}
 double par_seconds(void) { return clock_seconds(); }
 
 #endif

@@ -42,6 +42,12 @@ void par_allgather_inplace(double *a, const size_t *lo);
 /* Rank 0 receives every rank's block of a in place (lo as above). */
 void par_gather_inplace(double *a, const size_t *lo);
 
+/* Rank 0 receives in a the combination of every rank's n floats of a: combine(in, inout, n)
+ * merges in into inout element by element, and is applied in rank order (for a
+ * combination whose result does not depend on the order, as a selection, any split of the
+ * data over the ranks then gives the same bits).  The other ranks' a is unchanged. */
+void par_reduce_f32(float *a, size_t n, void (*combine)(const float *in, float *inout, size_t n));
+
 /* One halo exchange of array a: with the rank below (rank - 1) this rank sends
  * a[send_dn[0] .. send_dn[1]) and receives a[recv_dn[0] .. recv_dn[1]); with the rank above
  * the same with send_up and recv_up.  Empty ranges (and missing neighbours) send nothing.

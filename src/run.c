@@ -137,12 +137,21 @@ static err_code write_snapshot(dyn *d, err_t *e)
 
 static err_code emit_frame(dyn *d, err_t *e)
 {
-    step_gather(&d->st); /* every rank takes part; rank 0 alone has the frame hook */
-    if (!d->o->hooks.frame)
+    const run_hooks *h = &d->o->hooks;
+    const lattice_t *lat = d->st.lat;
+    int k0 = 0, k1 = lat->nrows;
+    if (h->frame_rows) /* each rank its own rows: no gather */
+        k0 = d->st.own0, k1 = d->st.own1;
+    else
+        step_gather(&d->st); /* every rank takes part; rank 0 alone has the frame hook */
+    if (!h->frame)
         return ERR_OK;
-    bool full = d->o->hooks.frame_smin;
-    stress_now(d, full);
+    bool full = h->frame_smin;
+    field_out fo = {.smax = d->smax, .smin = full ? d->smin : NULL, .angle = full ? d->ang : NULL};
+    field_compute_rows(lat, &d->r->der.mp, d->st.ux, d->st.uy, d->st.e, &fo, k0, k1);
+    d->r->counts.stress_field++;
     run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .smin = full ? d->smin : NULL,
+                    .row0 = k0, .row1 = k1,
                     .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf, .step = d->st.step,
                     .snapshot_step = d->last_snap, .t = (double)d->st.step * d->st.dt,
                     .tn = step_tn(&d->st, d->st.step)};

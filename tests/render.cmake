@@ -8,11 +8,13 @@ rupert_test(test_render_movie SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_mo
             LIBS rupert_render TIMEOUT 120 LABELS render)
 rupert_test(test_render_bonds SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_bonds.c
             LIBS rupert_view TIMEOUT 120 LABELS render)
+rupert_test(test_frames_view SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_frames_view.c
+            LIBS rupert_view TIMEOUT 120 LABELS render)
 rupert_test(test_render_strip SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_render_strip.c
             LIBS rupert_render TIMEOUT 120 LABELS render)
 target_include_directories(test_render_strip PRIVATE ${CMAKE_SOURCE_DIR}/render)
 if(RUPERT_SANITIZE)
-  set_tests_properties(test_render test_render_egl test_render_movie test_render_bonds test_render_strip PROPERTIES
+  set_tests_properties(test_render test_render_egl test_render_movie test_render_bonds test_frames_view test_render_strip PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
 # The colour range of a run's frames and panels (coarse case-2 runs through the command line).

@@ -6,7 +6,8 @@
 # bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
 # on one; the comparison itself fails on a file with one bit
 # changed; a plate with too few rows for its ranks is refused with exit 2 before any work;
-# 3 ranks draw the one-rank run's frames and movie byte for byte; a bad scene on several
+# 3 ranks draw the one-rank run's frames and movie byte for byte (a cell per node, cells of
+# the pixels, render.magnify); a bad scene on several
 # ranks is refused once, not once per rank.
 set -u
 rupert=$1 mpiexec=$2 src=$3 work=$4/test_mpi
@@ -85,24 +86,34 @@ OMP_NUM_THREADS=1 $mpi -np 5 "$rupert" run "$scene" --out "$work/refused" --no-f
 st=$?
 [ $st -eq 2 ] && grep -q "DECOMPOSE.*at most 4 ranks" "$work/refused.log" && [ ! -e "$work/refused" ]
 check $? "5 ranks on a plate of 8 rows: refused with exit 2 before any output (status $st)"
-# Frames: rank 0 draws them from the plate it gathers, so 3 ranks give the one-rank run's
-# frames and movie byte for byte.
-for d in frames1 frames3; do
-    np=${d#frames}
-    if [ "$np" = 1 ]; then pre=""; else pre="$mpi -np $np"; fi
-    # shellcheck disable=SC2086
-    OMP_NUM_THREADS=1 $pre "$rupert" run "$scene" --out "$work/$d" --no-cache -q >"$work/$d.log" 2>&1
-    check $? "the run with frames on $np rank(s) succeeds"
-done
-nf=0 same=0
-for f in "$work"/frames1/frames/*.png; do
-    [ -e "$f" ] || break
-    nf=$((nf + 1))
-    cmp -s "$f" "$work/frames3/frames/${f##*/}" && same=$((same + 1))
-done
-n3=$(ls "$work"/frames3/frames/*.png 2>/dev/null | wc -l)
-[ $nf -gt 0 ] && [ $same -eq $nf ] && [ "$n3" -eq $nf ] && cmp -s "$work/frames1/movie.mp4" "$work/frames3/movie.mp4"
-check $? "3 ranks: the one-rank run's $nf frames ($same identical, $n3 drawn) and movie byte for byte"
+# Frames: each rank reduces its rows to the frame grid and rank 0 combines them, so 3 ranks
+# give the one-rank run's frames and movie byte for byte: with a cell per node (the lattice
+# coarser than the pixels), and with cells of the pixels' size (a = 0.3 mm at 320 x 180,
+# 2.4 spacings a pixel); and so does render.magnify, whose displacements rank 0 gathers.
+frames_case() { # frames_case NAME WHAT ARGS...
+    name=$1 what=$2
+    shift 2
+    for np in 1 3; do
+        if [ "$np" = 1 ]; then pre=""; else pre="$mpi -np $np"; fi
+        # shellcheck disable=SC2086
+        OMP_NUM_THREADS=1 $pre "$rupert" run "$scene" --out "$work/$name$np" --no-cache -q "$@" \
+            >"$work/$name$np.log" 2>&1
+        check $? "the run with frames ($what) on $np rank(s) succeeds"
+    done
+    nf=0 same=0
+    for f in "$work/${name}1"/frames/*.png; do
+        [ -e "$f" ] || break
+        nf=$((nf + 1))
+        cmp -s "$f" "$work/${name}3/frames/${f##*/}" && same=$((same + 1))
+    done
+    n3=$(ls "$work/${name}3"/frames/*.png 2>/dev/null | wc -l)
+    [ $nf -gt 0 ] && [ $same -eq $nf ] && [ "$n3" -eq $nf ] &&
+        cmp -s "$work/${name}1/movie.mp4" "$work/${name}3/movie.mp4"
+    check $? "3 ranks ($what): the one-rank run's $nf frames ($same identical, $n3 drawn) and movie byte for byte"
+}
+frames_case frames "a cell per node"
+frames_case pixels "cells of the pixels" --set lattice.a=3e-4 --set render.width=320 --set render.height=180
+frames_case magnify "render.magnify" --set render.magnify=60
 # A bad scene on 3 ranks: exit 2, and the error said once (by rank 0), not once per rank.
 OMP_NUM_THREADS=1 $mpi -np 3 "$rupert" run "$src/tests/scenes_bad/unknown-key.yaml" \
     --out "$work/bad" --no-frames --no-cache -q >"$work/bad.log" 2>&1

@@ -35,10 +35,100 @@ err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e)
     g->y0 = lat->y[lat->row_start[0]];
     g->angle = lat->angle;
     fb->cells = (size_t)g->cols * (size_t)g->rows;
+    /* the plate-frame bounding box of the grid, as the renderer finds it (grid_bounds) */
+    double cx[2] = {g->x0, g->x0 + g->a * (g->cols - 1 + 0.5)}, cy[2] = {g->y0, g->y0 + g->h * (g->rows - 1)};
+    double c = cos(g->angle), sn = sin(g->angle);
+    fb->plate[0] = fb->plate[1] = INFINITY;
+    fb->plate[2] = fb->plate[3] = -INFINITY;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            double px = c * cx[i] - sn * cy[j], py = sn * cx[i] + c * cy[j];
+            fb->plate[0] = fmin(fb->plate[0], px), fb->plate[1] = fmin(fb->plate[1], py);
+            fb->plate[2] = fmax(fb->plate[2], px), fb->plate[3] = fmax(fb->plate[3], py);
+        }
     fb->values = malloc(fb->cells * sizeof(float));
     if (!fb->values)
         return err_set(e, ERR_NOMEM, "cannot allocate a frame grid of %zu cells", fb->cells);
     return ERR_OK;
+}
+
+err_code frames_init_view(frame_buf *fb, const lattice_t *lat, int width, int height,
+                          const double *window, bool colorbar, err_t *e)
+{
+    err_code rc = frames_init(fb, lat, e);
+    if (rc || window)
+        return rc;
+    double mpp = render_view_mpp(width, height, true, colorbar, fb->plate[2] - fb->plate[0],
+                                 fb->plate[3] - fb->plate[1]);
+    if (!(mpp >= FRAMES_COARSE_MIN * lat->a))
+        return ERR_OK;
+    /* A triangular grid of spacing mpp along the lattice's rows, over its nodes'
+     * computational-frame extent with a cell to spare each side. */
+    double xmin = INFINITY, xmax = -INFINITY;
+    for (int k = 0; k < lat->nrows; k++)
+        if (lat->row_start[k + 1] > lat->row_start[k]) {
+            xmin = fmin(xmin, lat->x[lat->row_start[k]]);
+            xmax = fmax(xmax, lat->x[lat->row_start[k + 1] - 1]);
+        }
+    double ymin = lat->y[lat->row_start[0]], ymax = lat->y[lat->row_start[lat->nrows] - 1];
+    render_grid *g = &fb->grid;
+    g->a = mpp;
+    g->h = mpp * sqrt(3.0) / 2;
+    g->row0_parity = 0;
+    g->cells = true;
+    g->x0 = xmin - mpp;
+    g->y0 = ymin;
+    g->cols = (int)floor((xmax - g->x0) / g->a) + 2;
+    g->rows = (int)floor((ymax - ymin) / g->h) + 2;
+    fb->coarse = true;
+    fb->cells = (size_t)g->cols * (size_t)g->rows;
+    free(fb->values);
+    if (!(fb->values = malloc(fb->cells * sizeof(float))))
+        return err_set(e, ERR_NOMEM, "cannot allocate a frame grid of %zu cells", fb->cells);
+    return ERR_OK;
+}
+
+/* frames_cell_of along one lattice row: its y's two candidate rows, once. */
+typedef struct cell_walk {
+    const frame_buf *fb;
+    int rc[2];
+    double ry[2], sh[2];
+} cell_walk;
+
+static void walk_row(const frame_buf *fb, double y, cell_walk *w)
+{
+    const render_grid *g = &fb->grid;
+    double ry = (y - g->y0) / g->h;
+    int k = (int)floor(ry);
+    w->fb = fb;
+    for (int q = 0; q < 2; q++) {
+        int r = k + q;
+        int rc = r < 0 ? 0 : r >= g->rows ? g->rows - 1 : r;
+        w->rc[q] = rc, w->ry[q] = ry - rc, w->sh[q] = 0.5 * ((rc + g->row0_parity) & 1);
+    }
+}
+
+static inline size_t walk_cell(const cell_walk *w, double x)
+{
+    const render_grid *g = &w->fb->grid;
+    size_t best = 0;
+    double bd = INFINITY;
+    for (int q = 0; q < 2; q++) {
+        double cx = (x - g->x0) / g->a - w->sh[q];
+        long c = lround(cx);
+        c = c < 0 ? 0 : c >= g->cols ? g->cols - 1 : c;
+        double dx = (cx - (double)c) * g->a, dy = w->ry[q] * g->h, d = dx * dx + dy * dy;
+        if (d < bd)
+            bd = d, best = (size_t)w->rc[q] * (size_t)g->cols + (size_t)c;
+    }
+    return best;
+}
+
+size_t frames_cell_of(const frame_buf *fb, double x, double y)
+{
+    cell_walk w;
+    walk_row(fb, y, &w);
+    return walk_cell(&w, x);
 }
 
 void frames_free(frame_buf *fb)
@@ -55,11 +145,42 @@ void frames_free(frame_buf *fb)
 }
 
 static void to_grid(const frame_buf *fb, const lattice_t *lat, const float *vf, const double *vd,
-                    float *out);
+                    float *out, int k0, int k1);
 
 void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *v)
 {
-    to_grid(fb, lat, v, NULL, fb->values);
+    frames_set_field_rows(fb, lat, v, 0, lat->nrows);
+}
+
+void frames_combine(const float *in, float *inout, size_t n)
+{
+    for (size_t c = 0; c < n; c++)
+        if (frames_peak_wins(in[c], inout[c]))
+            inout[c] = in[c];
+}
+
+void frames_set_field_rows(frame_buf *fb, const lattice_t *lat, const float *v, int k0, int k1)
+{
+    if (!fb->coarse) {
+        to_grid(fb, lat, v, NULL, fb->values, k0, k1);
+        return;
+    }
+    float *out = fb->values;
+    for (size_t c = 0; c < fb->cells; c++)
+        out[c] = NAN;
+    cell_walk w;
+    for (int k = k0; k < k1; k++) {
+        size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
+        if (i1 > i0)
+            walk_row(fb, lat->y[i0], &w);
+        for (size_t i = i0; i < i1; i++) {
+            if (lat->flag[i] & NODE_REMOVED)
+                continue;
+            size_t c = walk_cell(&w, lat->x[i]);
+            if (frames_peak_wins(v[i], out[c]))
+                out[c] = v[i];
+        }
+    }
 }
 
 err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
@@ -69,6 +190,17 @@ err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *l
         return err_set(e, ERR_NOMEM, "cannot allocate a fragment grid of %zu cells", fb->cells);
     for (size_t c = 0; c < fb->cells; c++)
         fb->frag[c] = RENDER_NO_FRAGMENT;
+    if (fb->coarse) {
+        for (size_t i = 0; i < lat->n; i++) {
+            long l = label[i];
+            if (l < 0 || !keep[l] || (lat->flag[i] & NODE_REMOVED))
+                continue;
+            size_t c = frames_cell_of(fb, lat->x[i], lat->y[i]);
+            if ((uint32_t)l < fb->frag[c])
+                fb->frag[c] = (uint32_t)l;
+        }
+        return ERR_OK;
+    }
     for (int k = 0; k < lat->nrows; k++) {
         size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
         for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++) {
@@ -100,13 +232,14 @@ err_code frames_label_fragments(frame_buf *fb, const lattice_t *lat, const uint8
     return rc;
 }
 
-/* Node values into a grid (fb's layout); removed nodes become NaN. */
+/* Node values of rows [k0, k1) into a grid of one cell per node (fb's layout); removed
+ * nodes and the other rows become NaN. */
 static void to_grid(const frame_buf *fb, const lattice_t *lat, const float *vf, const double *vd,
-                    float *out)
+                    float *out, int k0, int k1)
 {
     for (size_t c = 0; c < fb->cells; c++)
         out[c] = NAN;
-    for (int k = 0; k < lat->nrows; k++) {
+    for (int k = k0; k < k1; k++) {
         size_t base = (size_t)k * (size_t)fb->grid.cols + (size_t)(lat->row_c0[k] - fb->cmin);
         for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
             out[base + (i - lat->row_start[k])] =
@@ -121,8 +254,21 @@ err_code frames_set_displacement(frame_buf *fb, const lattice_t *lat, const doub
         return err_set(e, ERR_NOMEM, "cannot allocate a displacement grid of %zu cells", fb->cells);
     if (!fb->uy && !(fb->uy = malloc(fb->cells * sizeof *fb->uy)))
         return err_set(e, ERR_NOMEM, "cannot allocate a displacement grid of %zu cells", fb->cells);
-    to_grid(fb, lat, NULL, ux, fb->ux);
-    to_grid(fb, lat, NULL, uy, fb->uy);
+    if (!fb->coarse) {
+        to_grid(fb, lat, NULL, ux, fb->ux, 0, lat->nrows);
+        to_grid(fb, lat, NULL, uy, fb->uy, 0, lat->nrows);
+        return ERR_OK;
+    }
+    for (size_t c = 0; c < fb->cells; c++)
+        fb->ux[c] = fb->uy[c] = NAN;
+    for (size_t i = 0; i < lat->n; i++) {
+        if (lat->flag[i] & NODE_REMOVED)
+            continue;
+        size_t c = frames_cell_of(fb, lat->x[i], lat->y[i]);
+        float x = (float)ux[i], y = (float)uy[i], cx = fb->ux[c], cy = fb->uy[c];
+        if (cx != cx || x * x + y * y > cx * cx + cy * cy)
+            fb->ux[c] = x, fb->uy[c] = y;
+    }
     return ERR_OK;
 }
 
@@ -431,6 +577,8 @@ render_frame frames_frame(const frame_buf *fb, const scene_t *s, double rho_cr2,
     f.scale_bar_mm = (!s->render.on || s->render.scalebar) ? 0.0 : -1.0;
     if (s->render.on && s->render.window_on)
         memcpy(f.window, s->render.window, sizeof f.window);
+    if (fb->coarse) /* the view of the lattice's own grid */
+        memcpy(f.plate, fb->plate, sizeof f.plate);
     return f;
 }
 

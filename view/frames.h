@@ -34,6 +34,10 @@ typedef struct frame_buf {
     double range_max;              /* symlog: the range's end, displayed units */
     bool magnitude;                /* the field is a magnitude (u_mag, speed): the run's range
                                       is [0, range], not +-range (auto) */
+    bool coarse;                   /* the grid is coarser than the lattice (frames_init_view):
+                                      each cell holds the reduction of the nodes nearest it */
+    double plate[4];               /* the lattice's plate-frame bounding box (the view of a
+                                      coarse grid's frames, as of the lattice's own grid) */
 } frame_buf;
 
 /* The run's colour range (render.range auto and symlog) comes from the static state and the
@@ -83,12 +87,46 @@ void frames_magnitude(const double *x, const double *y, size_t n, float *out);
 
 /* The grid of a lattice: one texel per node, rows as stored. */
 err_code frames_init(frame_buf *fb, const lattice_t *lat, err_t *e);
+/* A lattice finer than this: at least FRAMES_COARSE_MIN nodes' spacings to a pixel. */
+#define FRAMES_COARSE_MIN 1.2
+/* The grid of a run's frames drawn at width x height pixels with the strip chart (and the
+ * colour bar, when every frame has it), of the whole plate (window NULL) or of a plate-frame
+ * window.  Where the whole plate's pixels are
+ * at least FRAMES_COARSE_MIN spacings wide, a triangular grid of the pixels' spacing
+ * (render_view_mpp), its cells as many as the pixels whatever the node count (fb->coarse);
+ * else, and for a window, frames_init's. */
+err_code frames_init_view(frame_buf *fb, const lattice_t *lat, int width, int height,
+                          const double *window, bool colorbar, err_t *e);
+/* The cell of a coarse grid a computational-frame point belongs to: the grid node nearest
+ * it (ties to the lower row, then column). */
+size_t frames_cell_of(const frame_buf *fb, double x, double y);
+/* How a coarse grid reduces a cell's nodes: the value of the largest magnitude, its sign
+ * kept (+ over - on equal magnitudes); NaN (no material) never wins.  The reduction of a
+ * set does not depend on the order it is taken in: cells reduced by any split of the nodes
+ * and combined in any order are bit for bit those of one pass. */
+static inline bool frames_peak_wins(float v, float cur)
+{
+    if (v != v)
+        return false;
+    if (cur != cur)
+        return true;
+    float av = v < 0 ? -v : v, ac = cur < 0 ? -cur : cur;
+    return av > ac || (av == ac && !__builtin_signbit(v) && __builtin_signbit(cur));
+}
 void frames_free(frame_buf *fb);
 
-/* Node values (Pa, or any unit) into the grid; removed nodes become NaN. */
+/* Node values (Pa, or any unit) into the grid; removed nodes become NaN; on a coarse grid
+ * each cell the peak (frames_peak_wins) of its nodes. */
 void frames_set_field(frame_buf *fb, const lattice_t *lat, const float *node_values);
+/* frames_peak_wins element by element: inout[c] becomes in[c] where that wins (ranks' grids
+ * into one, par_reduce_f32). */
+void frames_combine(const float *in, float *inout, size_t n);
+/* The same from the nodes of rows [k0, k1) alone (an MPI rank's), every other cell NaN:
+ * the ranks' grids combined by frames_peak_wins give frames_set_field's. */
+void frames_set_field_rows(frame_buf *fb, const lattice_t *lat, const float *node_values, int k0, int k1);
 /* Fragment ids into the grid (fb->frag, allocated here): each node's label, or
- * RENDER_NO_FRAGMENT for removed nodes and for fragments not kept (keep[label] false). */
+ * RENDER_NO_FRAGMENT for removed nodes and for fragments not kept (keep[label] false); on a
+ * coarse grid the smallest id of the cell's nodes. */
 err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *label,
                               const bool *keep, err_t *e);
 /* The analysis' fragments of a bond state (lat->bond when NULL) into fb->frag: each
@@ -98,7 +136,8 @@ err_code frames_set_fragments(frame_buf *fb, const lattice_t *lat, const long *l
 err_code frames_label_fragments(frame_buf *fb, const lattice_t *lat, const uint8_t *bond_state,
                                 double min_area, size_t *kept, err_t *e);
 /* Plate-frame displacements (m, per node) into fb->ux, fb->uy (allocated here), for the
- * displaced grid of render.magnify; removed nodes become NaN. */
+ * displaced grid of render.magnify; removed nodes become NaN; on a coarse grid the
+ * displacement of the cell's node that moved most. */
 err_code frames_set_displacement(frame_buf *fb, const lattice_t *lat, const double *ux,
                                  const double *uy, err_t *e);
 /* A bond's segment in the plate frame (reference positions). */

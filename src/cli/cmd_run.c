@@ -185,6 +185,8 @@ static int load_scene(const run_args *a, scene_t *s)
 /* Everything a run's hooks need: the frames, the output folder and what goes into it. */
 typedef struct run_ctx {
     live_frames *live;  /* the frame stream; NULL: none (not asked for, or not started) */
+    live_frames *rows;  /* without it, on an MPI rank with frames by rows: its share of the
+                           frames' field, so that every rank takes part in each frame */
     bool want_frames;   /* the scene and the options ask for them */
     render_backend backend;
     outdir od;
@@ -195,7 +197,8 @@ typedef struct run_ctx {
 static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
 {
     run_ctx *c = ctx;
-    return c->live ? live_frame(c->live, fr, e) : ERR_OK;
+    live_frames *lf = c->live ? c->live : c->rows;
+    return lf ? live_frame(lf, fr, e) : ERR_OK;
 }
 
 static bool on_frame_behind(void *ctx)
@@ -242,6 +245,8 @@ static err_code on_outputs(void *ctx, const scene_t *s, err_t *e)
         return rc;
     if (c->want_frames)
         c->live = live_start(s, c->out, c->backend, &stop_flag); /* NULL: the hooks do nothing */
+    if (c->want_frames && !c->live && par_size() > 1 && live_by_rows(s))
+        c->rows = live_start_rank(s); /* the other ranks send their rows all the same */
     return outdir_note(&c->od, true, e);
 }
 
@@ -344,9 +349,18 @@ int cmd_run(int argc, char **argv)
         run_opts o = {.out_dir = out, .cache_dir = a.no_cache ? NULL : cache, .static_only = a.static_only,
                       .restart_h5 = a.restart || a.cont ? rpath : NULL, .restart_step = rstep,
                       .restart_in_place = a.cont != NULL, .stop = &stop_flag};
+        if (c.want_frames && live_by_rows(&s)) { /* its rows of each frame's field, to rank 0 */
+            c.rows = live_start_rank(&s);
+            o.hooks.ctx = &c;
+            o.hooks.frame = on_frame;
+            o.hooks.frame_every = s.render.every;
+            o.hooks.frame_smin = !strcmp(s.render.field, "sigma_min");
+            o.hooks.frame_rows = true;
+        }
         run_result r;
         err_code rc = run_scene(&s, &o, &r, &e);
         run_result_free(&r);
+        live_free(c.rows);
         if (rc && rc != ERR_RANKS && rc != ERR_INTERRUPTED && err_exit_status(rc) != 2)
             cli_print_error(&e); /* rank 0 prints the errors all ranks share */
         return err_exit_status(rc);
@@ -375,6 +389,7 @@ int cmd_run(int argc, char **argv)
         o.hooks.frame_behind = on_frame_behind;
         o.hooks.frame_every = s.render.every;
         o.hooks.frame_smin = !strcmp(s.render.field, "sigma_min");
+        o.hooks.frame_rows = live_by_rows(&s);
     }
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);
@@ -453,6 +468,7 @@ int cmd_run(int argc, char **argv)
         }
         live_free(c.live);
     }
+    live_free(c.rows);
     if (rc == ERR_OK || r.nodes > 0) { /* the peak memory with every output written */
         err_t es = {0};
         if (run_write_memory(&r, out, &es) && rc == ERR_OK)

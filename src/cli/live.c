@@ -8,10 +8,12 @@
 #include <string.h>
 
 #include "cli.h"
+#include "clock.h"
 #include "derive.h"
 #include "frames.h"
 #include "lattice.h"
 #include "outfile.h"
+#include "par.h"
 #include "report.h"
 #include "speed_strip.h"
 #include "summary.h"
@@ -43,6 +45,7 @@ typedef struct live_frames {
     frames_field_kind kind; /* render.field: its scale, unit and label */
     bool fragment_field;    /* render.field fragment: relabelled every frame */
     bool bond_view;         /* render.bonds (with render.window) */
+    bool by_rows;           /* each MPI rank's rows reduced to the grid (live_by_rows) */
     int64_t labelled;       /* render.layers.fragments: the snapshot step of fb.frag (-1: none) */
     float *node;            /* the field per node */
     double *va, *vb, *vc, *vd; /* vectors per node: plate frame (va, vb), lattice frame (vc, vd) */
@@ -53,6 +56,7 @@ typedef struct live_frames {
     size_t n_held, cap_held;
     speed_strip strip;  /* the crack-tip speeds of the strip chart */
     double cr;
+    double engine_s;    /* the run's own thread in live_frame, s */
     bool failed;
     char msg[512];
 } live_frames;
@@ -173,24 +177,33 @@ static err_code hold(live_frames *c, const held_frame *now, err_t *e)
     return ERR_OK;
 }
 
-/* The node arrays of the first frame, from the run's own lattice. */
+/* The frame grid of the first frame, from the run's own lattice at the frames' pixels, and
+ * the node arrays the field and render.magnify need (the stresses need none). */
 static err_code live_begin(live_frames *c, const lattice_t *lat, err_t *e)
 {
-    err_code rc = frames_init(&c->fb, lat, e);
+    const scene_t *s = c->s;
+    bool bar = !c->fragment_field && !s->render.fragments; /* fragment frames have none */
+    err_code rc = frames_init_view(&c->fb, lat, s->render.width, s->render.height,
+                                   s->render.window_on ? s->render.window : NULL, bar, e);
     if (rc)
         return rc;
     c->fb.magnitude = c->kind.magnitude;
     size_t n = lat->n;
-    c->node = malloc(n * sizeof *c->node);
-    c->va = malloc(n * sizeof(double)), c->vb = malloc(n * sizeof(double));
-    c->vc = malloc(n * sizeof(double)), c->vd = malloc(n * sizeof(double));
-    if (!c->node || !c->va || !c->vb || !c->vc || !c->vd)
+    bool vectors = !c->kind.stress || s->render.magnify > 0;
+    if (!c->kind.stress)
+        c->node = malloc(n * sizeof *c->node);
+    if (vectors)
+        c->va = malloc(n * sizeof(double)), c->vb = malloc(n * sizeof(double));
+    if (c->kind.velocity)
+        c->vc = malloc(n * sizeof(double)), c->vd = malloc(n * sizeof(double));
+    if ((!c->kind.stress && !c->node) || (vectors && (!c->va || !c->vb)) || (c->kind.velocity && (!c->vc || !c->vd)))
         return err_set(e, ERR_NOMEM, "cannot allocate the frames' fields of %zu nodes", n);
     return ERR_OK;
 }
 
-/* Plate-frame vectors of the nodes into c->va, c->vb: the displacement u_n, or the velocity. */
-static void plate_vectors(live_frames *c, const step_state *st, bool velocity)
+/* Plate-frame vectors of the nodes i0 .. i1 into c->va, c->vb: the displacement u_n, or the
+ * velocity. */
+static void plate_vectors(live_frames *c, const step_state *st, bool velocity, size_t i0, size_t i1)
 {
     const lattice_t *lat = st->lat;
     const double *x = st->ux, *y = st->uy;
@@ -198,40 +211,60 @@ static void plate_vectors(live_frames *c, const step_state *st, bool velocity)
         step_velocity(st, c->vc, c->vd);
         x = c->vc, y = c->vd;
     }
-    for (size_t i = 0; i < lat->n; i++)
+    for (size_t i = i0; i < i1; i++)
         lattice_vec_to_plate(lat, x[i], y[i], &c->va[i], &c->vb[i]);
 }
 
+/* The frame's field into the grid from the rows the frame holds (a rank's own, or all), the
+ * ranks' grids reduced into rank 0's. */
+static void field_of_rows(live_frames *c, const run_frame *fr)
+{
+    const lattice_t *lat = fr->lat;
+    const float *v = fr->smax;
+    if (!strcmp(c->s->render.field, "sigma_min")) {
+        v = fr->smin;
+    } else if (!c->kind.stress) {
+        size_t i0 = lat->row_start[fr->row0], i1 = lat->row_start[fr->row1];
+        plate_vectors(c, fr->st, c->kind.velocity, i0, i1);
+        frames_magnitude(c->va + i0, c->vb + i0, i1 - i0, c->node + i0);
+        v = c->node;
+    }
+    frames_set_field_rows(&c->fb, lat, v, fr->row0, fr->row1);
+    if (c->by_rows && par_size() > 1)
+        par_reduce_f32(c->fb.values, c->fb.cells, frames_combine);
+}
+
+static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e);
+
 err_code live_frame(live_frames *c, const run_frame *fr, err_t *e)
+{
+    double t0 = clock_seconds();
+    err_code rc = frame_of(c, fr, e);
+    c->engine_s += clock_seconds() - t0;
+    return rc;
+}
+
+static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
 {
     const scene_t *s = c->s;
     const lattice_t *lat = fr->lat;
-    if (c->failed)
-        return ERR_OK;
     /* The frame grid comes from the run's own lattice, at its first frame. */
     err_code rc = ERR_OK;
-    if (!c->fb.values && !(rc = live_begin(c, lat, e)))
+    if (!c->fb.values && !(rc = live_begin(c, lat, e)) && c->rs)
         rc = frames_add_flaws(&c->fb, lat, s, e);
     if (rc)
         return rc;
+    field_of_rows(c, fr); /* render.field; every rank of an MPI run takes part */
+    if (!c->rs || c->failed) /* another rank than 0: its part is done */
+        return ERR_OK;
     rc = frames_add_breaks(&c->fb, lat, fr->new_breaks, fr->n_new_breaks, true, e);
     if (rc)
         return rc;
-    /* render.field */
-    const float *v = fr->smax;
-    if (!strcmp(s->render.field, "sigma_min")) {
-        v = fr->smin;
-    } else if (!c->kind.stress) {
-        plate_vectors(c, fr->st, c->kind.velocity);
-        frames_magnitude(c->va, c->vb, lat->n, c->node);
-        v = c->node;
-    }
-    frames_set_field(&c->fb, lat, v);
     held_frame now = {.values = c->fb.values, .breaking = c->fb.breaking, .n_breaking = c->fb.n_breaking,
                       .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
     /* render.magnify: the field on the grid displaced by magnify u */
     if (s->render.magnify > 0) {
-        plate_vectors(c, fr->st, false);
+        plate_vectors(c, fr->st, false, 0, lat->n);
         if ((rc = frames_set_displacement(&c->fb, lat, c->va, c->vb, e)))
             return rc;
         now.ux = c->fb.ux, now.uy = c->fb.uy;
@@ -284,17 +317,20 @@ bool live_behind(const live_frames *c)
     return !c->failed && render_stream_behind(c->rs);
 }
 
-live_frames *live_start(const scene_t *s, const char *out, render_backend backend,
-                        volatile sig_atomic_t *stop)
+bool live_by_rows(const scene_t *s)
+{
+    return !(s->render.magnify > 0);
+}
+
+/* The stream's settings of scene s, without the stream. */
+static live_frames *live_new(const scene_t *s)
 {
     live_frames *sc = calloc(1, sizeof *sc);
     if (!sc)
         return NULL;
     sc->s = s;
+    sc->by_rows = live_by_rows(s);
     sc->fragment_field = !strcmp(s->render.field, "fragment");
-    sc->bond_view = s->render.bonds_view && s->render.window_on;
-    sc->labelled = -1;
-    sc->pooling = frames_range_pooled(s) && !sc->fragment_field; /* fragment ids have no range */
     derived_t der;
     err_t e = {0};
     if (derive_scene(s, &der, &e)) {
@@ -302,6 +338,26 @@ live_frames *live_start(const scene_t *s, const char *out, render_backend backen
         return NULL;
     }
     sc->kind = frames_field_of(s->render.field, &der, s->lattice.a);
+    return sc;
+}
+
+live_frames *live_start_rank(const scene_t *s)
+{
+    return live_new(s);
+}
+
+live_frames *live_start(const scene_t *s, const char *out, render_backend backend,
+                        volatile sig_atomic_t *stop)
+{
+    live_frames *sc = live_new(s);
+    if (!sc)
+        return NULL;
+    sc->bond_view = s->render.bonds_view && s->render.window_on;
+    sc->labelled = -1;
+    sc->pooling = frames_range_pooled(s) && !sc->fragment_field; /* fragment ids have no range */
+    derived_t der;
+    err_t e = {0};
+    derive_scene(s, &der, &e); /* as live_new did */
     sc->cl = der.mp.cl, sc->cs = der.mp.cs, sc->cr = der.mp.cr;
     size_t len = strlen(out) + 32;
     char *pat = malloc(len), *mp4 = malloc(len);
@@ -373,10 +429,11 @@ err_code live_finish(live_frames *sc, const char *out, int64_t frame_lent, int64
     } else {
         double n = ss.frames ? ss.frames : 1;
         report_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
-                "encoding %.1f / %.1f, PNG %.1f / %.1f; the run waited %.0f ms on the frames and "
-                "stepped on one thread fewer for %lld of %lld steps)",
+                "encoding %.1f / %.1f, PNG %.1f / %.1f; the run's own thread spent %.0f ms on them besides the stresses, of which it "
+                "waited %.0f ms on the frames, and stepped on one thread fewer for %lld of %lld steps)",
                 ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
-                ss.png_ms / n, ss.png_cpu_ms / n, ss.submit_wait_ms, (long long)frame_lent, (long long)steps);
+                ss.png_ms / n, ss.png_cpu_ms / n, 1e3 * sc->engine_s, ss.submit_wait_ms, (long long)frame_lent,
+                (long long)steps);
     }
     if (ss.dropped)
         report_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
