@@ -83,6 +83,15 @@ double field_bond_strain(const lattice_t *lat, const double *ux, const double *u
     double a[3], c[3];
     bool si = field_node_strain(lat, ux, uy, i, &a[0], &a[1], &a[2]);
     bool sj = field_node_strain(lat, ux, uy, j, &c[0], &c[1], &c[2]);
+    return field_bond_strain_ends(lat, ux, uy, e, b, si, a, sj, c);
+}
+
+double field_bond_strain_ends(const lattice_t *lat, const double *ux, const double *uy, const double *e,
+                              size_t b, bool si, const double ai[3], bool sj, const double cj[3])
+{
+    size_t i, j;
+    lattice_bond_nodes(lat, b, &i, &j);
+    double a[3] = {ai[0], ai[1], ai[2]}, c[3] = {cj[0], cj[1], cj[2]};
     if (e) {
         a[0] -= e[i], a[1] -= e[i];
         c[0] -= e[j], c[1] -= e[j];

@@ -25,6 +25,10 @@ void field_principal(double sxx, double syy, double sxy, double *smax, double *s
  * subtracted at each end first (the elastic measure).  Returns the maximum principal value. */
 double field_bond_strain(const lattice_t *lat, const double *ux, const double *uy,
                          const double *e, size_t b);
+/* The same from its ends' strains as field_node_strain gives them (si, a at node i; sj, c
+ * at node j), for a caller that has them already: the same bits. */
+double field_bond_strain_ends(const lattice_t *lat, const double *ux, const double *uy, const double *e,
+                              size_t b, bool si, const double a[3], bool sj, const double c[3]);
 
 /* Whole fields (arrays of lat->n, caller-owned, any may be NULL; smin and angle go
  * together, and smax alone is the cheapest: what a frame shows, with sqrt for hypot, so

@@ -87,7 +87,7 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->row_acc = lattice_alloc((size_t)lat->nrows * 6, sizeof(double));
     st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
     st->wd_len = (maxrow + 7) / 8 * 8;
-    st->wd = lattice_alloc((size_t)st->max_threads * 6 * st->wd_len, sizeof(double));
+    st->wd = lattice_alloc((size_t)st->max_threads * WD_ARRAYS * st->wd_len, sizeof(double));
     st->cand_cap = 1024 * (size_t)st->max_threads;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
     st->cand_strain = malloc(st->cand_cap * sizeof *st->cand_strain);
@@ -410,7 +410,7 @@ size_t step_state_bytes(const step_state *st)
     if (st->fex)
         b += 2 * n * sizeof(double);                               /* crack-face part */
     b += (size_t)lat->nrows * (6 * sizeof(double) + sizeof(float)); /* row sums */
-    b += (size_t)st->max_threads * 6 * st->wd_len * sizeof(double); /* row scratch */
+    b += (size_t)st->max_threads * WD_ARRAYS * st->wd_len * sizeof(double); /* row scratch */
     b += st->cand_cap * (sizeof(size_t) + sizeof(double)) + st->prev_cap * 4 * sizeof(double);
     b += st->ndrive * (sizeof(size_t) + 6 * sizeof(double));       /* drive */
     b += st->nedge * (sizeof(size_t) + 2 + 10 * sizeof(double));   /* edge loads */

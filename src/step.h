@@ -98,7 +98,7 @@ typedef struct step_state {
     /* scratch, allocated once */
     double *row_acc;       /* nrows x 6 partial sums */
     float *row_lmax;       /* per row: largest breaking measure of pass 1 */
-    double *wd;            /* per thread, 6 x wd_len: a row's per-node damping work or energy terms */
+    double *wd;            /* per thread, WD_ARRAYS x wd_len: row scratch (step_impl.h) */
     size_t wd_len;
     double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
     size_t prev_cap;

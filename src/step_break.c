@@ -7,6 +7,7 @@
 #include <omp.h>
 #include <stdlib.h>
 
+#include "clones.h"
 #include "field.h"
 
 /* A deterministic per-bond scatter of eps_b in [-1, 1] (splitmix64 of bond id and seed):
@@ -118,27 +119,57 @@ static bool row_quiet(const step_state *st, int k, double thr)
     return a + (a > b ? a : b) < thr;
 }
 
-/* Candidates of row k into cb/cs (thread slice of capacity cap); returns the new count c. */
-static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restrict hot, size_t *cb,
-                         double *cs, size_t c, size_t cap)
+/* Bit d of hot[i - i0] for the nodes [i0, i1) of a row: forward bond d (offset o_d) is intact
+ * and passes the pair bound (lam is allocated past n, zero there).  One vector loop over the
+ * row, its own function so that it is cloned (clones.h) and runs packed in every clone. */
+CLONES __attribute__((noinline)) static void
+row_hot(const float *restrict lam, const uint8_t *restrict mask, size_t i0, size_t i1, long o0, long o1,
+        long o2, double thr, uint8_t *restrict hot)
 {
-    const lattice_t *lat = st->lat;
-    const long *off = lat->row_off[k];
-    const long o0 = off[0], o1 = off[1], o2 = off[2];
-    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
-    const float *restrict lam = st->lam;
-    const uint8_t *restrict mask = lat->mask;
-    /* Bit d of hot[i - i0]: forward bond d is intact and passes the pair bound (lam is
-     * allocated past n, zero there), decided for every node in one vector loop, so that only
-     * the bonds to re-check exactly are visited. */
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         const double l = (double)lam[i];
-        const unsigned m = mask[i];
-        hot[i - i0] = (uint8_t)((m & (l + (double)lam[i + o0] >= thr)) |
-                                (m & 2u & ((unsigned)(l + (double)lam[i + o1] >= thr) << 1)) |
-                                (m & 4u & ((unsigned)(l + (double)lam[i + o2] >= thr) << 2)));
+        const unsigned h = (unsigned)(l + (double)lam[i + o0] >= thr) |
+                           (unsigned)(l + (double)lam[i + o1] >= thr) << 1 |
+                           (unsigned)(l + (double)lam[i + o2] >= thr) << 2;
+        hot[i - i0] = (uint8_t)(h & mask[i]);
     }
+}
+
+/* The nodal strains of the search (field_node_strain at u_n, the bonds pass 1 used), each
+ * node's once a step however many of its bonds are re-checked: per thread, for rows of each
+ * parity, four arrays of ws doubles (exx, eyy, exy and a tag), node i of row r at slot
+ * i - row_start[r] of the arrays of parity r & 1.  The tag is i + 1 when node i's strain is
+ * there, -(i + 1) when it has none of its own, anything else when the slot holds another
+ * node's (or nothing): rows are searched in order, so the slots of row k and k + 1 never
+ * meet. */
+static void cached_strain(const step_state *st, double *restrict cache, size_t ws, size_t i, size_t slot,
+                          bool *spans, double s[3])
+{
+    double *restrict tag = cache + 3 * ws;
+    const double id = (double)(i + 1);
+    if (tag[slot] == id || tag[slot] == -id) {
+        *spans = tag[slot] > 0.0;
+    } else {
+        *spans = field_node_strain(st->lat, st->ux, st->uy, i, &cache[slot], &cache[ws + slot],
+                                   &cache[2 * ws + slot]);
+        tag[slot] = *spans ? id : -id;
+    }
+    s[0] = cache[slot], s[1] = cache[ws + slot], s[2] = cache[2 * ws + slot];
+}
+
+/* Candidates of row k into cb/cs (thread slice of capacity cap); returns the new count c.
+ * sc: the thread's strain caches (cached_strain), of each parity. */
+static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restrict hot, double *const sc[2],
+                         size_t *cb, double *cs, size_t c, size_t cap)
+{
+    const lattice_t *lat = st->lat;
+    const long *off = lat->row_off[k];
+    const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1], ws = st->wd_len;
+    const size_t n0 = k + 1 < lat->nrows ? lat->row_start[k + 1] : i1; /* row k + 1's start */
+    double *const here = sc[k & 1], *const next = sc[(k + 1) & 1];
+    /* Only the bonds to re-check exactly are visited. */
+    row_hot(st->lam, lat->mask, i0, i1, off[0], off[1], off[2], thr, hot);
     for (size_t i = i0; i < i1; i++) {
         if (i + 8 <= i1) {
             uint64_t w;
@@ -151,11 +182,21 @@ static size_t row_breaks(const step_state *st, int k, double thr, uint8_t *restr
         const unsigned h = hot[i - i0];
         if (!h)
             continue;
+        bool si;
+        double a[3];
+        cached_strain(st, here, ws, i, i - i0, &si, a);
         for (int d = 0; d < 3; d++) {
             if (!(h >> d & 1))
                 continue;
-            size_t b = 3 * i + (size_t)d;
-            double s = field_bond_strain(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b);
+            /* Forward bond d: to the same row (d = 0) or the next (d = 1, 2). */
+            const size_t b = 3 * i + (size_t)d, j = (size_t)((long)i + off[d]);
+            bool sj;
+            double q[3];
+            if (d == 0)
+                cached_strain(st, here, ws, j, j - i0, &sj, q);
+            else
+                cached_strain(st, next, ws, j, j - n0, &sj, q);
+            double s = field_bond_strain_ends(lat, st->ux, st->uy, st->elastic ? st->e : NULL, b, si, a, sj, q);
             if (s >= bond_threshold(st, b)) {
                 if (c < cap)
                     cb[c] = b, cs[c] = s;
@@ -179,13 +220,17 @@ err_code step_find_breaks(step_state *st, size_t *ncand, err_t *e)
     {
         int t = omp_get_thread_num(), T = omp_get_num_threads();
         int k0 = kb + (int)((long)nrows * t / T), k1 = kb + (int)((long)nrows * (t + 1) / T);
-        uint8_t *hot = (uint8_t *)(thread_wd(st, t));
+        double *wd = thread_wd(st, t);
+        uint8_t *hot = (uint8_t *)wd;
+        double *const sc[2] = {wd + st->wd_len, wd + 5 * st->wd_len};
+        for (int p = 0; p < 2; p++)
+            memset(sc[p] + 3 * st->wd_len, 0, st->wd_len * sizeof(double)); /* no tag matches */
         size_t *cb = st->cand + (size_t)t * cap;
         double *cs = st->cand_strain + (size_t)t * cap;
         size_t c = 0;
         for (int k = k0; k < k1; k++)
             if (!row_quiet(st, k, thr))
-                c = row_breaks(st, k, thr, hot, cb, cs, c, cap);
+                c = row_breaks(st, k, thr, hot, sc, cb, cs, c, cap);
         counts[t] = c;
     }
     size_t need = 0, total = 0;

@@ -25,8 +25,11 @@ static inline size_t mask_run(const uint8_t *mask, size_t i, size_t end, bool fu
     return j - i;
 }
 
-/* Thread t's row scratch: six arrays of wd_len doubles. */
-static inline double *thread_wd(const step_state *st, int t) { return st->wd + (size_t)t * 6 * st->wd_len; }
+/* Thread t's row scratch: WD_ARRAYS arrays of wd_len doubles (pass 1's damping work and
+ * widened masks, the energy sample's six terms, the break search's bond bits and nodal
+ * strains of two rows). */
+enum { WD_ARRAYS = 9 };
+static inline double *thread_wd(const step_state *st, int t) { return st->wd + (size_t)t * WD_ARRAYS * st->wd_len; }
 
 /* Sum of w[0 .. n) in a fixed order: eight interleaved partial sums, then those in order.
  * The order does not depend on the vector width, so every clone gives the same bits. */

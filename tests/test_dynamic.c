@@ -1,5 +1,5 @@
 /* test_dynamic.c: the dynamic stage: energy budget, stability, dt limit, crack faces,
- * thread determinism, mirror symmetry and stage counts, on coarse plates (seconds each). */
+ * thread determinism, mirror symmetry, stage counts and the break search, on coarse plates (seconds each). */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -7,6 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "field.h"
 #include "lattice.h"
 #include "prestress.h"
 #include "run.h"
@@ -490,9 +491,80 @@ static void counts(void)
     }
 }
 
+/* The break search against an independent scan: before every step of case 2's physics at
+ * a = 0.6 mm (total and elastic measure), every intact bond whose field_bond_strain at u_n
+ * reaches eps_b, in bond order; the step must break exactly those, with those strains to
+ * the bit. */
+static void search(void)
+{
+    const char *measure[2] = {"total", "elastic"};
+    for (int q = 0; q < 2; q++) {
+        char text[512];
+        snprintf(text, sizeof text,
+                 "plate: {shape: square, size: 0.06}\nlattice: {a: 6.0e-4}\n"
+                 "prestress: {eps0: 0.002, m: 5}\nimpact: {udot_r: 15}\n"
+                 "fracture: {eps_b: %s, measure: %s}\ndynamics: {t_end: 1.2}\n",
+                 q ? "0.00062" : "0.0023", measure[q]);
+        scene_t s;
+        if (load(&s, text))
+            return;
+        err_t e = {0};
+        material_props mp;
+        lattice_t lat;
+        prestress_t ps;
+        if (!plate_setup(&s, &mp, &lat, &ps))
+            return;
+        step_state st;
+        if (!t_check(step_init(&st, &lat, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e) == ERR_OK, "search: the plate steps",
+                     "%s", e.msg))
+            return;
+        size_t cap = 3 * lat.n, *want = malloc(cap * sizeof *want);
+        double *ws = malloc(cap * sizeof *ws);
+        long steps = 0, total = 0, bad = -1;
+        char why[160] = "";
+        while (step_tn(&st, st.step) < s.dynamics.t_end && bad < 0) {
+            size_t nw = 0;
+            for (size_t b = 0; b < 3 * lat.n; b++)
+                if (lat.bond[b] == BOND_INTACT) {
+                    double v = field_bond_strain(&lat, st.ux, st.uy, q ? st.e : NULL, b);
+                    if (v >= s.fracture.eps_b)
+                        want[nw] = b, ws[nw++] = v;
+                }
+            series_rec r;
+            size_t nb;
+            step_advance(&st, false, &r, &nb, &e);
+            if (nb != nw) {
+                bad = st.step;
+                snprintf(why, sizeof why, "%zu breaks, the scan %zu", nb, nw);
+            }
+            for (size_t k = 0; k < nb && bad < 0; k++) {
+                break_rec br;
+                step_break_record(&st, k, st.step, &br);
+                if ((size_t)br.bond != want[k] || br.strain != ws[k]) {
+                    bad = st.step;
+                    snprintf(why, sizeof why, "break %zu: bond %lld strain %.17g, the scan's %zu %.17g", k,
+                             (long long)br.bond, br.strain, want[k], ws[k]);
+                }
+            }
+            total += (long)nb;
+            steps++;
+        }
+        char name[160];
+        snprintf(name, sizeof name, "search, %s measure: each step breaks exactly the bonds an exact scan finds",
+                 measure[q]);
+        t_check(bad < 0 && total > 500, name, "%ld steps, %ld breaks; first difference at step %ld: %s", steps,
+                total, bad, bad < 0 ? "none" : why);
+        free(want), free(ws);
+        step_free(&st);
+        prestress_free(&ps);
+        lattice_destroy(&lat);
+    }
+}
+
 int main(int argc, char **argv)
 {
     static const t_case cases[] = {{"budget", budget},     {"stability", stability}, {"fragment", fragment},
-                                   {"threads", threads},   {"symmetry", symmetry},   {"counts", counts}};
+                                   {"threads", threads},   {"symmetry", symmetry},   {"counts", counts},
+                                   {"search", search}};
     return t_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
