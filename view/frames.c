@@ -88,11 +88,15 @@ err_code frames_init_view(frame_buf *fb, const lattice_t *lat, int width, int he
     return ERR_OK;
 }
 
-/* frames_cell_of along one lattice row: its y's two candidate rows, once. */
+/* frames_cell_of along one lattice row: its y's two candidate rows, once.  Distances are
+ * in cells: the column offset dx and the row offset dy (sqrt(3)/2 of a cell a row).  Cell
+ * indices fit 32 bits (at most 16384 x 16384 cells), which keeps the loop over a row's
+ * nodes in vectors. */
 typedef struct cell_walk {
-    const frame_buf *fb;
-    int rc[2];
-    double ry[2], sh[2];
+    double x0, ia;               /* the grid's column 0 and 1 / spacing */
+    int cols;
+    uint32_t base[2];            /* the candidate rows' first cells */
+    double sh[2], dy2[2];        /* their shifts, and their squared row offsets, cells^2 */
 } cell_walk;
 
 static void walk_row(const frame_buf *fb, double y, cell_walk *w)
@@ -100,28 +104,26 @@ static void walk_row(const frame_buf *fb, double y, cell_walk *w)
     const render_grid *g = &fb->grid;
     double ry = (y - g->y0) / g->h;
     int k = (int)floor(ry);
-    w->fb = fb;
+    w->x0 = g->x0, w->ia = 1 / g->a, w->cols = g->cols;
     for (int q = 0; q < 2; q++) {
         int r = k + q;
         int rc = r < 0 ? 0 : r >= g->rows ? g->rows - 1 : r;
-        w->rc[q] = rc, w->ry[q] = ry - rc, w->sh[q] = 0.5 * ((rc + g->row0_parity) & 1);
+        double dy = (ry - rc) * (g->h / g->a);
+        w->base[q] = (uint32_t)rc * (uint32_t)g->cols, w->sh[q] = 0.5 * ((rc + g->row0_parity) & 1);
+        w->dy2[q] = dy * dy;
     }
 }
 
-static inline size_t walk_cell(const cell_walk *w, double x)
+static inline uint32_t walk_cell(const cell_walk *w, double x)
 {
-    const render_grid *g = &w->fb->grid;
-    size_t best = 0;
-    double bd = INFINITY;
-    for (int q = 0; q < 2; q++) {
-        double cx = (x - g->x0) / g->a - w->sh[q];
-        long c = lround(cx);
-        c = c < 0 ? 0 : c >= g->cols ? g->cols - 1 : c;
-        double dx = (cx - (double)c) * g->a, dy = w->ry[q] * g->h, d = dx * dx + dy * dy;
-        if (d < bd)
-            bd = d, best = (size_t)w->rc[q] * (size_t)g->cols + (size_t)c;
-    }
-    return best;
+    double u = (x - w->x0) * w->ia;
+    double c0 = u - w->sh[0], c1 = u - w->sh[1];
+    int i0 = (int)(c0 + 0.5), i1 = (int)(c1 + 0.5); /* the nearest columns (c >= -0.5; below, 0 either way) */
+    i0 = i0 < 0 ? 0 : i0 >= w->cols ? w->cols - 1 : i0;
+    i1 = i1 < 0 ? 0 : i1 >= w->cols ? w->cols - 1 : i1;
+    double d0 = c0 - i0, d1 = c1 - i1;
+    d0 = d0 * d0 + w->dy2[0], d1 = d1 * d1 + w->dy2[1];
+    return d1 < d0 ? w->base[1] + (uint32_t)i1 : w->base[0] + (uint32_t)i0;
 }
 
 size_t frames_cell_of(const frame_buf *fb, double x, double y)
@@ -169,16 +171,23 @@ void frames_set_field_rows(frame_buf *fb, const lattice_t *lat, const float *v, 
     for (size_t c = 0; c < fb->cells; c++)
         out[c] = NAN;
     cell_walk w;
+    enum { CHUNK = 1024 };
+    uint32_t cell[CHUNK];
     for (int k = k0; k < k1; k++) {
         size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
         if (i1 > i0)
             walk_row(fb, lat->y[i0], &w);
-        for (size_t i = i0; i < i1; i++) {
-            if (lat->flag[i] & NODE_REMOVED)
-                continue;
-            size_t c = walk_cell(&w, lat->x[i]);
-            if (frames_peak_wins(v[i], out[c]))
-                out[c] = v[i];
+        for (size_t j0 = i0; j0 < i1; j0 += CHUNK) { /* the cells in bulk, then the peaks */
+            size_t n = i1 - j0 < CHUNK ? i1 - j0 : CHUNK;
+            const double *x = lat->x + j0;
+#pragma omp simd
+            for (size_t j = 0; j < n; j++)
+                cell[j] = walk_cell(&w, x[j]);
+            for (size_t j = 0; j < n; j++) {
+                size_t i = j0 + j, c = cell[j];
+                if (!(lat->flag[i] & NODE_REMOVED) && frames_peak_wins(v[i], out[c]))
+                    out[c] = v[i];
+            }
         }
     }
 }
