@@ -17,6 +17,18 @@ int par_cores(void)
     return sched_getaffinity(0, sizeof cs, &cs) == 0 ? CPU_COUNT(&cs) : 0;
 }
 
+void par_split_rows(const size_t *row_start, int nrows, int R, int *row0)
+{
+    size_t n = row_start[nrows];
+    int k = 0;
+    for (int r = 0; r <= R; r++) {
+        size_t target = (size_t)((double)n * r / R);
+        while (k < nrows && row_start[k] < target)
+            k++;
+        row0[r] = r == R ? nrows : k;
+    }
+}
+
 #ifdef RUPERT_MPI
 #include <mpi.h>
 
@@ -201,6 +213,33 @@ void par_reduce_f32(float *a, size_t n, void (*combine)(const float *in, float *
     MPI_Op_free(&op);
 }
 
+void par_exchange(double *const *arrs, int narr, const size_t *lo, const size_t (*need)[2])
+{
+    if (size_ < 2)
+        return;
+    int nmax = 4 * (size_ - 1) * narr, nr = 0;
+    MPI_Request *rq = malloc((size_t)(nmax > 0 ? nmax : 1) * sizeof *rq);
+    if (!rq)
+        par_abort(1);
+    const size_t mine0 = lo[rank_], mine1 = lo[rank_ + 1];
+    for (int k = 0; k < narr; k++)
+        for (int q = 0; q < size_; q++) {
+            if (q == rank_)
+                continue;
+            /* what q owns of my need, and what q needs of my block */
+            size_t r0 = need[rank_][0] > lo[q] ? need[rank_][0] : lo[q];
+            size_t r1 = need[rank_][1] < lo[q + 1] ? need[rank_][1] : lo[q + 1];
+            size_t s0 = need[q][0] > mine0 ? need[q][0] : mine0;
+            size_t s1 = need[q][1] < mine1 ? need[q][1] : mine1;
+            if (r1 > r0)
+                MPI_Irecv(arrs[k] + r0, (int)(r1 - r0), MPI_DOUBLE, q, k, MPI_COMM_WORLD, &rq[nr++]);
+            if (s1 > s0)
+                MPI_Isend(arrs[k] + s0, (int)(s1 - s0), MPI_DOUBLE, q, k, MPI_COMM_WORLD, &rq[nr++]);
+        }
+    MPI_Waitall(nr, rq, MPI_STATUSES_IGNORE);
+    free(rq);
+}
+
 double par_seconds(void) { return joined ? MPI_Wtime() : clock_seconds(); }
 
 #else /* one rank, no MPI */
@@ -231,6 +270,7 @@ bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size
 }
 
 void par_allgather_inplace(double *a, const size_t *lo) {}
+void par_exchange(double *const *arrs, int narr, const size_t *lo, const size_t (*need)[2]) {}
 void par_gather_inplace(double *a, const size_t *lo) {}
 void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
               const size_t send_up[2], const size_t recv_up[2])

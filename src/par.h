@@ -55,6 +55,18 @@ void par_reduce_f32(float *a, size_t n, void (*combine)(const float *in, float *
 void par_halo(double *const *arrs, int narr, const size_t send_dn[2], const size_t recv_dn[2],
               const size_t send_up[2], const size_t recv_up[2]);
 
+/* The rows of each rank: rank r's are [row0[r], row0[r + 1]), starting at the first row
+ * whose first node is at or past r n / R (about equal node counts).  row_start holds
+ * nrows + 1 offsets; row0 holds R + 1 entries. */
+void par_split_rows(const size_t *row_start, int nrows, int R, int *row0);
+
+/* The exchange of ranges of arrays that every rank holds whole: rank r owns the block
+ * a[lo[r] .. lo[r + 1]) (lo: par_size() + 1 offsets) and needs a[need[r][0] .. need[r][1]),
+ * which may reach into other ranks' blocks.  Each rank sends every other rank the part of
+ * its own block that that rank needs, and receives the parts of its need that others own.
+ * Each of the narr arrays of arrs is exchanged; the messages run at once (Isend/Irecv). */
+void par_exchange(double *const *arrs, int narr, const size_t *lo, const size_t (*need)[2]);
+
 /* The cores this process may run on (its affinity mask; 0 when unknown).  mpirun binds each
  * rank to one core by default when there are as many cores as ranks. */
 int par_cores(void);

@@ -10,6 +10,7 @@
 
 #include "boundary.h"
 #include "eigen.h"
+#include "par.h"
 #include "snap.h"
 
 static uint64_t fnv1a(const char *s)
@@ -66,8 +67,11 @@ static err_code cache_load(prestress_t *ps, const char *path, size_t n)
     size_t len = 0;
     if (access(path, R_OK) != 0 || snap_dataset_length(path, "ux", &len, &e) || len != n)
         return ERR_IO;
-    if (snap_read(path, "ux", SNAP_F64, ps->ux, n, &e) || snap_read(path, "uy", SNAP_F64, ps->uy, n, &e))
+    if (snap_read(path, "ux", SNAP_F64, ps->ux, n, &e) || snap_read(path, "uy", SNAP_F64, ps->uy, n, &e)) {
+        memset(ps->ux, 0, n * sizeof *ps->ux); /* the solve's initial guess stays zero */
+        memset(ps->uy, 0, n * sizeof *ps->uy);
         return ERR_IO;
+    }
     double it = 0, res = 0, sec = 0;
     snap_read_attr_f64(path, "iterations", &it, &e);
     snap_read_attr_f64(path, "relative_residual", &res, &e);
@@ -105,7 +109,7 @@ static void cache_store(const prestress_t *ps, const char *dir, const char *path
  * solutions are verification set-ups, seldom shared. */
 static err_code static_with_boundary(const scene_t *s, const lattice_t *lat, const material_props *mp,
                                      double kn, double kt, const volatile sig_atomic_t *stop,
-                                     prestress_t *ps, err_t *e)
+                                     bool split, prestress_t *ps, err_t *e)
 {
     size_t n = lat->n;
     boundary_t bnd;
@@ -124,8 +128,8 @@ static err_code static_with_boundary(const scene_t *s, const lattice_t *lat, con
         eigen_bond_loads(lat, s->material.rho, ps->T, bx, by);
     }
     solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter,
-                    .stop = stop};
-    if (bnd.grips) {
+                    .stop = stop, .split = split};
+    if (bnd.grips) { /* every rank solves the whole plate alone */
         rc = boundary_solve(&bnd, lat, kn, kt, bx, by, 1.0, ps->ux, ps->uy, &o, &ps->stats, e);
     } else {
         /* Tractions alone balance (scene_validate): the multigrid solver with them added. */
@@ -150,6 +154,14 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
                          const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
                          err_t *e)
 {
+    return prestress_solve_ranks(s, lat, mp, cache_dir, stop, false, ps, e);
+}
+
+err_code prestress_solve_ranks(const scene_t *s, const lattice_t *lat, const material_props *mp,
+                               const char *cache_dir, const volatile sig_atomic_t *stop, bool split,
+                               prestress_t *ps, err_t *e)
+{
+    split = split && par_size() > 1;
     memset(ps, 0, sizeof *ps);
     size_t n = lat->n;
     ps->n = n;
@@ -167,7 +179,7 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
     double kn, kt;
     material_bond_stiffness(mp, lat->a, &kn, &kt);
     if (s->boundary.on && s->boundary.ramp == 0) {
-        err_code rc = static_with_boundary(s, lat, mp, kn, kt, stop, ps, e);
+        err_code rc = static_with_boundary(s, lat, mp, kn, kt, stop, split, ps, e);
         if (rc) {
             prestress_free(ps);
             return rc;
@@ -179,7 +191,14 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
             char key[17];
             prestress_cache_key(s, key);
             snprintf(ps->cache_path, sizeof ps->cache_path, "%s/static-%s.h5", cache_dir, key);
-            if (cache_load(ps, ps->cache_path, n) == ERR_OK) {
+            /* Split: rank 0 looks, the others read what it found (or solve alone if
+             * they cannot, to the same bits). */
+            bool hit = (!split || par_root()) && cache_load(ps, ps->cache_path, n) == ERR_OK;
+            if (split && par_bcast_int(hit)) {
+                hit = par_root() || cache_load(ps, ps->cache_path, n) == ERR_OK;
+                split = false;
+            }
+            if (hit) {
                 ps->from_cache = true;
                 ps->stats.method = solve_method_name(s->statics.solver);
             }
@@ -194,14 +213,14 @@ err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_
             /* Equilibrium sum_j [K_ij u_ij - (T_i + T_j)/(3 a rho) r_ij] = 0 is A u = fc. */
             eigen_bond_loads(lat, s->material.rho, ps->T, bx, by);
             solve_opts o = {.kind = s->statics.solver, .tol = s->statics.tol, .max_iter = s->statics.max_iter,
-                            .stop = stop};
+                            .stop = stop, .split = split};
             err_code rc = solve_static(lat, kn, kt, bx, by, ps->ux, ps->uy, &o, &ps->stats, e);
             free(bx), free(by);
             if (rc) {
                 prestress_free(ps);
                 return rc;
             }
-            if (cache_dir)
+            if (cache_dir && (!split || par_root()))
                 cache_store(ps, cache_dir, ps->cache_path, n);
         }
     } else {

@@ -41,6 +41,13 @@ void prestress_cache_key(const scene_t *s, char key[17]);
 err_code prestress_solve(const scene_t *s, const lattice_t *lat, const material_props *mp,
                          const char *cache_dir, const volatile sig_atomic_t *stop, prestress_t *ps,
                          err_t *e);
+/* The same, with split: every rank of an MPI run calls it with the same arguments and the
+ * multigrid solve is split over their rows (solve_opts.split, docs/scaling.md).  With the
+ * cache, rank 0 looks it up and says whether it found the solution; then every rank reads
+ * it.  The answer is the one-rank answer bit for bit. */
+err_code prestress_solve_ranks(const scene_t *s, const lattice_t *lat, const material_props *mp,
+                               const char *cache_dir, const volatile sig_atomic_t *stop, bool split,
+                               prestress_t *ps, err_t *e);
 void prestress_free(prestress_t *ps);
 /* Frees the per-node fields (displacement, T, e, stresses) and keeps the rest (extremes,
  * energies, solver statistics): what a run still reports once the dynamic stage holds its

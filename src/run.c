@@ -665,13 +665,8 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     if (o->hooks.progress)
         o->hooks.progress(o->hooks.ctx, "static", 0, 1, 0, 0);
     double t0 = clock_seconds();
-    /* The static stage is not split over ranks: every rank solves the whole plate, rank 0
-     * first so that the others read its solution from the cache (docs/scaling.md). */
-    if (!par_root())
-        par_barrier();
-    rc = prestress_solve(s, &lat, &r->der.mp, o->cache_dir, o->stop, &r->ps, e);
-    if (par_root())
-        par_barrier();
+    /* The ranks share the one static solve, each on its rows (docs/scaling.md). */
+    rc = prestress_solve_ranks(s, &lat, &r->der.mp, o->cache_dir, o->stop, true, &r->ps, e);
     if (dynamic && par_size() > 1 && par_any(rc != ERR_OK) && !rc)
         rc = err_set(e, ERR_RANKS, "another rank's static stage failed");
     if (rc == ERR_INTERRUPTED)
@@ -800,6 +795,8 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_num(&j, "relative_residual", r->ps.stats.relative_residual);
     json_num(&j, "seconds", r->seconds_static);
     json_num(&j, "solver_seconds", r->ps.stats.seconds);
+    json_int(&j, "ranks", r->ps.stats.ranks);
+    json_int(&j, "levels_split", r->ps.stats.levels_split);
     json_bool(&j, "from_cache", r->ps.from_cache);
     json_num(&j, "stored_energy_J_per_m", r->ps.U);
     json_num(&j, "spring_energy_J_per_m", r->ps.U_spring);

@@ -1,11 +1,14 @@
 /* solve.c: conjugate gradients with a geometric multigrid preconditioner for the static stage. */
 #include "solve.h"
 
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "par.h"
 
 /* Every level stores its operator as a table of distinct 7-point stencils of 2x2 blocks and
  * one stencil id per node.  On the fine level the id is the intact-bond mask (64 stencils:
@@ -26,6 +29,7 @@
 #define CHEB_DEG 2     /* Chebyshev smoothing degree, before and after the coarse correction */
 #define CHEB_RATIO 5.0 /* smoothed part of the spectrum of D^-1 A: [lmax / ratio, lmax] */
 #define POWER_STEPS 12
+#define SPLIT_MIN_ROWS 4 /* a level stays split over the ranks while each has this many rows */
 
 typedef struct level {
     int nrows;
@@ -50,6 +54,19 @@ typedef struct level {
     double *zmode;       /* coarsest: orthonormal null modes, nz * 2n */
     int nz;
     uint8_t *on;         /* coarsest: 1 for a node coupled to others */
+    /* The split over the ranks (docs/scaling.md): on a split level each rank computes its
+     * own rows [k0, k1) and reads its neighbours' rows after an exchange; on a gathered
+     * level every rank computes every row. */
+    int split;
+    int k0, k1;          /* rows this rank computes */
+    int rk0, rk1;        /* rows of this level whose restriction this rank computes */
+    int gather_b;        /* first gathered level under a split one: its b is gathered */
+    int *row0;           /* ranks + 1: each rank's first row (split and gather_b levels) */
+    size_t *node0;       /* ranks + 1: each rank's first node */
+    size_t *rlo;         /* ranks + 1: row0 as offsets into part */
+    size_t (*need_apply)[2];    /* ranks: nodes an apply over each rank's rows reads */
+    size_t (*need_restrict)[2]; /* ranks: nodes the restriction to each rank's next-level rows reads */
+    size_t (*need_prolong)[2];  /* ranks: nodes the prolongation to each rank's finer rows reads */
 } level;
 
 typedef struct ctx {
@@ -66,6 +83,8 @@ typedef struct ctx {
     double *part3;         /* per-row partial sums of the projection */
     double nact;           /* nodes with at least one intact bond */
     size_t peak_extra;     /* largest transient set-up buffer, bytes */
+    int R, me;             /* ranks taking part (1: this rank alone), this rank */
+    size_t *rlo3;          /* ranks + 1: offsets of each rank's rows in part3 */
 } ctx;
 
 static const int dir_dk[6] = {0, 1, 1, 0, -1, -1};
@@ -163,27 +182,39 @@ static void level_apply(const ctx *c, const level *L, double *const x[2], double
 {
     const int par = L->n >= PAR_MIN, nt = c->nt;
     const double *bx = b ? b[0] : NULL, *by = b ? b[1] : NULL;
+    if (L->split)
+        par_exchange(x, 2, L->node0, L->need_apply);
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-    for (int k = 0; k < L->nrows; k++)
+    for (int k = L->k0; k < L->k1; k++)
         apply_row(L, k, x[0], x[1], bx, by, o[0], o[1]);
 }
 
-/* Sum over nodes of x . y, per row and then in row order (thread-count independent). */
+/* The sum of every row's partial part[k], in row order; on a split level each rank has
+ * formed its own rows' and receives the others'. */
+static double row_sum(const level *L, double *part)
+{
+    if (L->split)
+        par_allgather_inplace(part, L->rlo);
+    double s = 0.0;
+    for (int k = 0; k < L->nrows; k++)
+        s += part[k];
+    return s;
+}
+
+/* Sum over nodes of x . y, per row and then in row order (independent of the threads and
+ * of the ranks). */
 static double level_dot(const ctx *c, const level *L, double *const x[2], double *const y[2])
 {
     const int par = L->n >= PAR_MIN, nt = c->nt;
     double *part = L->part;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-    for (int k = 0; k < L->nrows; k++) {
+    for (int k = L->k0; k < L->k1; k++) {
         double s = 0.0;
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++)
             s += x[0][i] * y[0][i] + x[1][i] * y[1][i];
         part[k] = s;
     }
-    double s = 0.0;
-    for (int k = 0; k < L->nrows; k++)
-        s += part[k];
-    return s;
+    return row_sum(L, part);
 }
 
 /* ---- stencil tables --------------------------------------------------------------------- */
@@ -539,7 +570,7 @@ static void level_dinv(const ctx *c, const level *L, double *const t[2], double 
 {
     const int par = L->n >= PAR_MIN, nt = c->nt;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-    for (int k = 0; k < L->nrows; k++)
+    for (int k = L->k0; k < L->k1; k++)
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
             const double *m = L->dinv + 4 * (size_t)L->sid[i];
             double tx = t[0][i], ty = t[1][i];
@@ -568,7 +599,7 @@ static void estimate_lmax(const ctx *c, level *L)
         double nrm = sqrt(level_dot(c, L, L->d, L->d));
         if (!(nrm > 0))
             break;
-        for (size_t i = 0; i < L->n; i++)
+        for (size_t i = L->row_start[L->k0]; i < L->row_start[L->k1]; i++)
             L->x[0][i] = L->d[0][i] / nrm, L->x[1][i] = L->d[1][i] / nrm;
     }
     L->lmax = lam > 0 ? lam : 1.0;
@@ -601,7 +632,7 @@ static void chebyshev(const ctx *c, level *L, int zero)
         const int first_zero = step == 0 && zero;
         double *xx = L->x[0], *xy = L->x[1], *dx = L->d[0], *dy = L->d[1];
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-        for (int k = 0; k < L->nrows; k++)
+        for (int k = L->k0; k < L->k1; k++)
             for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
                 const double *m = L->dinv + 4 * (size_t)L->sid[i];
                 double rx = m[0] * tx[i] + m[1] * ty[i], ry = m[2] * tx[i] + m[3] * ty[i];
@@ -757,13 +788,15 @@ static void vcycle(const ctx *c, int l)
     level *C = (level *)&c->lv[l + 1];
     chebyshev(c, L, 1);
     level_apply(c, L, L->x, L->b, L->t);
+    if (L->split)
+        par_exchange(L->t, 2, L->node0, L->need_restrict);
     {
         const int par = C->n >= PAR_MIN, nt = c->nt;
         const double *tx = L->t[0], *ty = L->t[1];
         double *bx = C->b[0], *by = C->b[1];
         const int32_t *ch = C->child;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-        for (int k = 0; k < C->nrows; k++)
+        for (int k = C->rk0; k < C->rk1; k++)
             for (size_t P = C->row_start[k]; P < C->row_start[k + 1]; P++) {
                 const int32_t *q = ch + 7 * P;
                 double sx = 0.0, sy = 0.0;
@@ -776,14 +809,20 @@ static void vcycle(const ctx *c, int l)
                 bx[P] = sx, by[P] = sy;
             }
     }
+    if (C->gather_b) { /* the levels below are solved whole, alike on every rank */
+        par_allgather_inplace(C->b[0], C->node0);
+        par_allgather_inplace(C->b[1], C->node0);
+    }
     vcycle(c, l + 1);
+    if (C->split)
+        par_exchange(C->x, 2, C->node0, C->need_prolong);
     {
         const int par = L->n >= PAR_MIN, nt = c->nt;
         const double *cx = C->x[0], *cy = C->x[1];
         double *xx = L->x[0], *xy = L->x[1];
         const int32_t *pa = L->par;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-        for (int k = 0; k < L->nrows; k++)
+        for (int k = L->k0; k < L->k1; k++)
             for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
                 int32_t p0 = pa[2 * i], p1 = pa[2 * i + 1];
                 xx[i] += 0.5 * (cx[p0] + cx[p1]); /* exact when p0 == p1 */
@@ -808,7 +847,7 @@ static void project(const ctx *c, double *v[2])
     const double cx = c->cx, cy = c->cy;
     const int rot = c->rot_null;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-    for (int k = 0; k < L->nrows; k++) {
+    for (int k = L->k0; k < L->k1; k++) {
         double sx = 0.0, sy = 0.0, sr = 0.0;
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
             if (!act[i])
@@ -819,13 +858,15 @@ static void project(const ctx *c, double *v[2])
         }
         part[3 * k] = sx, part[3 * k + 1] = sy, part[3 * k + 2] = sr;
     }
+    if (L->split)
+        par_allgather_inplace(part, c->rlo3);
     double sx = 0.0, sy = 0.0, sr = 0.0;
     for (int k = 0; k < L->nrows; k++)
         sx += part[3 * k], sy += part[3 * k + 1], sr += part[3 * k + 2];
     const double mx = sx / c->nact, my = sy / c->nact;
     const double w = sr * c->rnorm * c->rnorm; /* component along the rotation, over its norm squared */
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-    for (int k = 0; k < L->nrows; k++)
+    for (int k = L->k0; k < L->k1; k++)
         for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
             if (!act[i]) {
                 v[0][i] = v[1][i] = 0.0;
@@ -863,6 +904,133 @@ const char *solve_method_name(solver_kind kind)
     return "unknown";
 }
 
+/* The nodes of L that rows [k0, k1) of L read through one offset table (apply), or the
+ * nodes of L that nodes [i0, i1) of another level read through an index table idx of
+ * stride w (restriction: children; prolongation: parents), as [lo, hi) within [0, n). */
+static void reach_apply(const level *L, int k0, int k1, size_t out[2])
+{
+    long lo = k0 < k1 ? (long)L->row_start[k0] : 0, hi = k0 < k1 ? (long)L->row_start[k1] : 0;
+    for (int k = k0; k < k1; k++) {
+        if (L->row_start[k + 1] == L->row_start[k])
+            continue;
+        for (int d = 0; d < 6; d++) {
+            long a = (long)L->row_start[k] + L->row_off[k][d];
+            long b = (long)L->row_start[k + 1] + L->row_off[k][d];
+            lo = a < lo ? a : lo, hi = b > hi ? b : hi;
+        }
+    }
+    lo = lo < 0 ? 0 : lo, hi = hi > (long)L->n ? (long)L->n : hi;
+    out[0] = (size_t)lo, out[1] = (size_t)(hi > lo ? hi : lo);
+}
+
+static void reach_index(const int32_t *idx, int w, size_t i0, size_t i1, size_t out[2])
+{
+    long lo = LONG_MAX, hi = LONG_MIN;
+    for (size_t i = i0; i < i1; i++)
+        for (int q = 0; q < w; q++) {
+            long v = idx[(size_t)w * i + (size_t)q];
+            if (v >= 0)
+                lo = v < lo ? v : lo, hi = v + 1 > hi ? v + 1 : hi;
+        }
+    out[0] = lo < hi ? (size_t)lo : 0, out[1] = lo < hi ? (size_t)hi : 0;
+}
+
+/* Each rank's rows of each level.  The fine rows are split as the dynamic stage splits
+ * them (par_split_rows); a coarse row goes to the rank of the fine row under it (row 2G of
+ * coarse row G), so a rank's coarse rows lie over its fine rows and its restriction and
+ * prolongation reach one row beyond them.  Going down, the rows per rank halve; the first
+ * level on which a rank would have fewer than SPLIT_MIN_ROWS rows, and every level below,
+ * is gathered: every rank holds it whole and solves it alike (so is the coarsest level of
+ * the multigrid hierarchy, which has its dense solve).  Without enough fine rows every rank
+ * solves the whole plate alone. */
+static err_code split_levels(ctx *c, int last_gathered)
+{
+    for (int l = 0; l < c->nlev; l++) {
+        level *L = &c->lv[l];
+        L->split = L->gather_b = 0;
+        L->k0 = L->rk0 = 0, L->k1 = L->rk1 = L->nrows;
+    }
+    const int R = c->R, me = c->me;
+    if (R < 2)
+        return ERR_OK;
+    for (int l = 0; l < c->nlev; l++) {
+        level *L = &c->lv[l];
+        if (l > 0 && !c->lv[l - 1].split)
+            break;
+        if (!(L->row0 = c_alloc(c, (size_t)R + 1, sizeof *L->row0)) ||
+            !(L->node0 = c_alloc(c, (size_t)R + 1, sizeof *L->node0)) ||
+            !(L->rlo = c_alloc(c, (size_t)R + 1, sizeof *L->rlo)))
+            return ERR_NOMEM;
+        if (l == 0) {
+            par_split_rows(L->row_start, L->nrows, R, L->row0);
+        } else {
+            const level *F = &c->lv[l - 1];
+            int r = 0;
+            L->row0[0] = 0;
+            for (int q = 1; q < R; q++) {
+                for (;;) {
+                    int kf = 2 * L->row_g[r < L->nrows ? r : L->nrows - 1] - F->row_g[0];
+                    kf = kf < 0 ? 0 : kf >= F->nrows ? F->nrows - 1 : kf;
+                    if (r >= L->nrows || kf >= F->row0[q])
+                        break;
+                    r++;
+                }
+                L->row0[q] = r;
+            }
+            L->row0[R] = L->nrows;
+        }
+        int least = L->nrows;
+        for (int q = 0; q < R; q++) {
+            L->node0[q] = L->row_start[L->row0[q]];
+            L->rlo[q] = (size_t)L->row0[q];
+            least = L->row0[q + 1] - L->row0[q] < least ? L->row0[q + 1] - L->row0[q] : least;
+        }
+        L->node0[R] = L->n, L->rlo[R] = (size_t)L->nrows;
+        L->split = least >= SPLIT_MIN_ROWS && !(last_gathered && l == c->nlev - 1);
+        if (l == 0 && !L->split)
+            return ERR_OK; /* too few rows: every rank solves the whole plate alone */
+        L->rk0 = L->row0[me], L->rk1 = L->row0[me + 1];
+        if (!L->split) {
+            L->gather_b = 1;
+            break;
+        }
+        L->k0 = L->rk0, L->k1 = L->rk1;
+    }
+    for (int l = 0; l < c->nlev && c->lv[l].split; l++) {
+        level *L = &c->lv[l];
+        L->need_apply = c_alloc(c, (size_t)R, sizeof *L->need_apply);
+        if (!L->need_apply)
+            return ERR_NOMEM;
+        for (int q = 0; q < R; q++)
+            reach_apply(L, L->row0[q], L->row0[q + 1], L->need_apply[q]);
+        if (l + 1 < c->nlev) {
+            const level *C = &c->lv[l + 1];
+            L->need_restrict = c_alloc(c, (size_t)R, sizeof *L->need_restrict);
+            if (!L->need_restrict)
+                return ERR_NOMEM;
+            for (int q = 0; q < R; q++)
+                reach_index(C->child, 7, C->row_start[C->row0[q]], C->row_start[C->row0[q + 1]],
+                            L->need_restrict[q]);
+        }
+        if (l > 0) {
+            const level *F = &c->lv[l - 1];
+            L->need_prolong = c_alloc(c, (size_t)R, sizeof *L->need_prolong);
+            if (!L->need_prolong)
+                return ERR_NOMEM;
+            for (int q = 0; q < R; q++)
+                reach_index(F->par, 2, F->node0[q], F->node0[q + 1], L->need_prolong[q]);
+        }
+    }
+    if (c->lv[0].split) {
+        if (!(c->rlo3 = c_alloc(c, (size_t)R + 1, sizeof *c->rlo3)))
+            return ERR_NOMEM;
+        for (int q = 0; q <= R; q++)
+            c->rlo3[q] = 3 * c->lv[0].rlo[q];
+    }
+    return ERR_OK;
+}
+
+/* The coarse levels, their vectors and the coarsest level's factor: no message. */
 static err_code build_hierarchy(ctx *c, err_t *e)
 {
     c->nlev = 1;
@@ -878,8 +1046,6 @@ static err_code build_hierarchy(ctx *c, err_t *e)
     for (int l = 1; l < c->nlev; l++)
         if (level_vectors(c, &c->lv[l], 1))
             return err_set(e, ERR_NOMEM, "cannot allocate the multigrid vectors");
-    for (int l = 0; l < c->nlev - 1; l++)
-        estimate_lmax(c, &c->lv[l]);
     level *B = &c->lv[c->nlev - 1];
     if (B->n <= DENSE_MAX) {
         B->packed = c_alloc(c, 2 * B->n, sizeof(double));
@@ -887,8 +1053,17 @@ static err_code build_hierarchy(ctx *c, err_t *e)
             return err_set(e, ERR_NOMEM, "cannot allocate the coarsest multigrid level");
         return coarsest_setup(c, B, c->nlev - 1, e);
     }
-    estimate_lmax(c, B);
     return ERR_OK;
+}
+
+/* The smoothers' spectral bounds, on the split levels together with the other ranks. */
+static void estimate_levels(ctx *c)
+{
+    level *B = &c->lv[c->nlev - 1];
+    for (int l = 0; l < c->nlev - 1; l++)
+        estimate_lmax(c, &c->lv[l]);
+    if (!B->dense)
+        estimate_lmax(c, B);
 }
 
 err_code solve_static(const lattice_t *lat, double kn, double kt, const double *bx,
@@ -912,6 +1087,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         return ERR_OK;
 
     ctx c = {0};
+    c.R = op.split ? par_size() : 1, c.me = op.split ? par_rank() : 0;
     c.nt = op.threads_hint > 0 ? op.threads_hint : omp_get_max_threads();
     c.kn = kn, c.kt = kt;
     c.rot_null = kt <= 1e-12 * kn;
@@ -925,6 +1101,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     L->nb = lat->mask;
     L->pad = max_offset(L);
     err_code rc = ERR_OK;
+    double ts = omp_get_wtime();
     uint32_t *sid = c_alloc(&c, L->n, sizeof *sid);
     L->st = c_alloc(&c, 64 * ST, sizeof(double));
     L->dinv = c_alloc(&c, 64 * 4, sizeof(double));
@@ -937,7 +1114,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     if (!sid || !L->st || !L->dinv || !c.part3 || !u[0] || !u[1] || !r[0] || !r[1] || !p[0] ||
         !p[1] || !q[0] || !q[1] || !b[0] || !b[1] || level_vectors(&c, L, 0)) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the static solver's work space (%zu nodes)", L->n);
-        goto done;
+        goto agree;
     }
     for (size_t i = 0; i < L->n; i++)
         sid[i] = lat->mask[i];
@@ -958,14 +1135,27 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         c.rnorm = s2 > 0 ? 1.0 / sqrt(s2) : 0.0;
     }
 
+    ts = omp_get_wtime();
     if (op.kind == SOLVER_PCG_MG) {
-        double ts = omp_get_wtime();
         rc = build_hierarchy(&c, e);
-        s.setup_seconds = omp_get_wtime() - ts;
         s.levels = c.nlev;
-        if (rc)
-            goto done;
+    } else {
+        c.nlev = 1;
     }
+    if (!rc && split_levels(&c, op.kind == SOLVER_PCG_MG))
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the static solver's decomposition");
+agree:
+    /* Every rank has allocated what it needs, or none goes on: the rest sends messages. */
+    if (c.R > 1 && par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "another rank could not set up the static solver");
+    if (rc)
+        goto done;
+    if (op.kind == SOLVER_PCG_MG)
+        estimate_levels(&c);
+    s.setup_seconds = omp_get_wtime() - ts;
+    for (int l = 0; l < c.nlev; l++)
+        s.levels_split += c.lv[l].split;
+    s.ranks = L->split ? c.R : 1;
 
     memcpy(b[0], bx, L->n * sizeof(double));
     memcpy(b[1], by, L->n * sizeof(double));
@@ -986,7 +1176,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     s.residual_initial = sqrt(rr) / bn;
     double rel = s.residual_initial;
     const int par = L->n >= PAR_MIN, nt = c.nt;
-    int it = 0, converged = rel <= op.tol, restarts = 0;
+    int it = 0, converged = rel <= op.tol, restarts = 0, stopped = 0;
     while (!converged && it < op.max_iter) {
         /* (re)start from the current residual */
         precondition(&c, op.kind, r, z);
@@ -994,7 +1184,10 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         memcpy(p[0], z[0], L->n * sizeof(double));
         memcpy(p[1], z[1], L->n * sizeof(double));
         while (it < op.max_iter) {
-            if (op.stop && *op.stop)
+            stopped = op.stop && *op.stop;
+            if (L->split) /* every rank stops at the same iteration */
+                stopped = par_any(stopped);
+            if (stopped)
                 break;
             level_apply(&c, L, p, NULL, q);
             double pq = level_dot(&c, L, p, q);
@@ -1003,7 +1196,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
             const double alpha = rz / pq;
             double *part = L->part;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-            for (int k = 0; k < L->nrows; k++) {
+            for (int k = L->k0; k < L->k1; k++) {
                 double sr = 0.0;
                 for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
                     u[0][i] += alpha * p[0][i], u[1][i] += alpha * p[1][i];
@@ -1012,9 +1205,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
                 }
                 part[k] = sr;
             }
-            rr = 0.0;
-            for (int k = 0; k < L->nrows; k++)
-                rr += part[k];
+            rr = row_sum(L, part);
             it++;
             if (sqrt(rr) <= op.tol * bn)
                 break;
@@ -1023,7 +1214,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
             const double beta = rz_new / rz;
             rz = rz_new;
 #pragma omp parallel for schedule(static) num_threads(nt) if (par)
-            for (int k = 0; k < L->nrows; k++)
+            for (int k = L->k0; k < L->k1; k++)
                 for (size_t i = L->row_start[k]; i < L->row_start[k + 1]; i++) {
                     p[0][i] = z[0][i] + beta * p[0][i];
                     p[1][i] = z[1][i] + beta * p[1][i];
@@ -1035,7 +1226,7 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         rr = level_dot(&c, L, r, r);
         rel = sqrt(rr) / bn;
         converged = rel <= op.tol;
-        if (!converged && (!(isfinite(rel)) || (op.stop && *op.stop)))
+        if (!converged && (!(isfinite(rel)) || stopped))
             break;
         if (!converged && it < op.max_iter && sqrt(rr) > 0.0) {
             /* stalled (breakdown) or drifted: restart, unless nothing moves any more */
@@ -1043,11 +1234,15 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
                 break;
         }
     }
+    if (L->split) { /* every rank returns the whole solution */
+        par_allgather_inplace(u[0], L->node0);
+        par_allgather_inplace(u[1], L->node0);
+    }
     memcpy(ux, u[0], L->n * sizeof(double));
     memcpy(uy, u[1], L->n * sizeof(double));
     s.iterations = it;
     s.relative_residual = rel;
-    if (!converged && op.stop && *op.stop)
+    if (!converged && stopped)
         rc = err_set(e, ERR_INTERRUPTED,
                      "interrupted in the static stage: solver %s at relative residual %.3g after %d "
                      "iterations (target %.3g); nothing of the static stage is kept",

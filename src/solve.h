@@ -22,7 +22,8 @@
  *  SOLVER_CG          plain conjugate gradients, the study's method.
  * The fine level is matrix-free (the row_off stencil).  Every loop runs over rows with a
  * static schedule and every sum is formed per row and added in row order, so the answer
- * is bit-identical for any thread count.
+ * is bit-identical for any thread count, and for any number of MPI ranks splitting the
+ * rows (solve_opts.split, docs/scaling.md).
  */
 #ifndef RUPERT_SOLVE_H
 #define RUPERT_SOLVE_H
@@ -41,6 +42,9 @@ typedef struct solve_opts {
     int max_iter;     /* iteration limit (0: 20000) */
     int threads_hint; /* OpenMP threads (0: the OpenMP default); never changes the answer */
     const volatile sig_atomic_t *stop; /* non-zero: stop at the next iteration (NULL: never) */
+    int split;        /* non-zero: every rank of an MPI run takes part in this one solve, each
+                       * on its rows (all must call with the same arguments); 0: this rank
+                       * solves the whole plate alone.  Never changes the answer. */
 } solve_opts;
 
 /* What a solve did. */
@@ -53,6 +57,8 @@ typedef struct solve_stats {
     double setup_seconds;     /* of which multigrid set-up, s */
     int levels;               /* multigrid levels, the fine one included (1 otherwise) */
     size_t bytes;             /* heap the solver allocated (all of it is live at the peak), bytes */
+    int ranks;                /* ranks the solve was split over (1: one rank solved it whole) */
+    int levels_split;         /* multigrid levels split over them; the ones below are gathered */
 } solve_stats;
 
 /* Solves A u = b for the intact network of lat with bond stiffnesses kn, kt (per unit

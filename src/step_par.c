@@ -30,13 +30,7 @@ err_code step_decompose(step_state *st, err_t *e)
     if (!st->rank_row0 || !st->rank_node0 || !st->rank_acc0 || !st->par_counts)
         return err_set(e, ERR_NOMEM, "cannot allocate the decomposition");
     /* Rank r's rows start at the first row whose first node is at or past r n / R. */
-    int k = 0;
-    for (int r = 0; r <= R; r++) {
-        size_t target = (size_t)((double)lat->n * r / R);
-        while (k < nrows && lat->row_start[k] < target)
-            k++;
-        st->rank_row0[r] = r == R ? nrows : k;
-    }
+    par_split_rows(lat->row_start, nrows, R, st->rank_row0);
     for (int r = 0; r < R; r++)
         if (st->rank_row0[r + 1] - st->rank_row0[r] < 2)
             return err_set(e, ERR_DECOMPOSE, "%d ranks leave rank %d fewer than two of the plate's %d rows; "

@@ -6,4 +6,13 @@ if(RUPERT_MPI AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT RUPERT_SANITIZE)
                    ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
   # Up to 4 ranks on the 2 cores: alone, so that the timed fault cases do not run beside it.
   set_tests_properties(test_mpi PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # The static solve split over 1 to 4 ranks against the one-rank solve, in one process.
+  rupert_test(test_solve_mpi SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_solve_mpi.c TIMEOUT 120)
+  foreach(np 2 3 4)
+    add_test(NAME test_solve_mpi_${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --bind-to none -np ${np} $<TARGET_FILE:test_solve_mpi>
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(test_solve_mpi_${np} PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
 endif()

@@ -1,6 +1,7 @@
 #!/bin/sh
 # test_mpi.sh RUPERT MPIEXEC SOURCE_DIR WORK_DIR: the coarse case 2 (7,600 breaks in 134
-# steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each, and the
+# steps) on 1, 2, 3 and 4 MPI ranks (oversubscribed) with 1 or 2 threads each, its static
+# solve split over them, and the
 # gripped strip with its running flaw on 3 ranks, give the
 # one-rank run's snapshots, break log, series, static state, analysis and summary numbers
 # bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
@@ -39,12 +40,22 @@ for rt in 1x1 1x2 2x1 2x2 3x1 4x1; do
     check $? "$r rank(s) x $t thread(s): the serial run's results bit for bit"
     grep -q "\"ranks\": $r," "$work/mpi$rt/summary.json" && grep -q "\"threads\": $t," "$work/mpi$rt/summary.json"
     check $? "$r rank(s) x $t thread(s): summary.json says ranks $r, threads $t"
+    # the static solve was split over the ranks (the coarse case 2 has rows enough for 4)
+    /usr/bin/python3 -c "import json, sys; st = json.load(open(sys.argv[1]))['static']
+sys.exit(not (st['ranks'] == $r and (st['levels_split'] >= 1) == ($r > 1) and not st['from_cache']))" \
+        "$work/mpi$rt/summary.json"
+    check $? "$r rank(s) x $t thread(s): the static solve split over the $r rank(s)"
 done
 # The static stage through the cache: rank 0 solves and stores, the other ranks read it.
 OMP_NUM_THREADS=1 $mpi -np 2 "$rupert" run "$scene" --out "$work/cached" --no-frames -q >"$work/cached.log" 2>&1
 check $? "2 ranks with the static cache: the run succeeds"
 $cmp "$work/serial" "$work/cached" from_cache
 check $? "2 ranks with the static cache: the serial run's results bit for bit"
+# Again: now every rank reads the solution that the first run stored.
+OMP_NUM_THREADS=1 $mpi -np 3 "$rupert" run "$scene" --out "$work/cached2" --no-frames -q >"$work/cached2.log" 2>&1
+check $? "3 ranks reading the static cache: the run succeeds"
+grep -q '"from_cache": true' "$work/cached2/summary.json" && $cmp "$work/serial" "$work/cached2" from_cache
+check $? "3 ranks reading the static cache: the serial run's results bit for bit"
 # Grips and a running flaw (a boundary section, no impact): the strip on 3 ranks.
 strip="$src/scenes/verify/strip.yaml"
 for d in strip1 strip3; do
