@@ -374,6 +374,15 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
  * buffer holds the drawing back): the stream falls behind its caller and needs a core
  * before the caller has to wait on it. */
 bool render_stream_behind(render_stream *s);
+/* From now on the frames submitted are held in the queue undrawn, until
+ * render_stream_release: for a colour range that later frames settle, each frame copied
+ * once.  A held frame never waits for room (the queue grows for it; the frames before it
+ * drain as usual), and held frames do not make the stream behind (they cannot be drawn).
+ * render_stream_finish while holding draws them as they came. */
+void render_stream_hold(render_stream *s);
+/* Gives every held frame the field limits of fd (limits, vmin, vmax, symlog, show_range;
+ * the rest of each frame as it was submitted) and lets them be drawn, in order. */
+void render_stream_release(render_stream *s, const render_field *fd);
 /* Renders what is queued, closes the movie, joins the thread, fills stats (may be NULL) and
  * frees the stream.  Returns the first error of the thread, if any. */
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

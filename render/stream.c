@@ -77,6 +77,9 @@ struct render_stream {
     render_status status;    /* first error of the thread */
     render_error err;
     render_stream_stats stats;
+    bool holding;            /* render_stream_hold: the frames submitted since wait undrawn */
+    int nheld;               /* ... the last nheld of the queue */
+    size_t held_bytes;       /* ... and their bytes */
     void *spare[NSPARE];     /* free job blocks (under lock) */
     size_t spare_size[NSPARE];
     size_t submitted_broken; /* broken segments of the frame submitted last */
@@ -396,7 +399,10 @@ bool render_stream_behind(render_stream *s)
     if (!s)
         return false;
     pthread_mutex_lock(&s->lock);
-    bool behind = 2 * s->count > s->cap || 2 * s->bytes > s->max_bytes;
+    /* held frames cannot be drawn yet: a core lent for them would wait */
+    int count = s->count - s->nheld;
+    size_t bytes = s->bytes - s->held_bytes;
+    bool behind = 2 * count > s->cap || 2 * bytes > s->max_bytes;
     pthread_mutex_unlock(&s->lock);
     return behind;
 }
@@ -461,12 +467,12 @@ static void *stream_main(void *arg)
     broken_list broken = {0};
     for (;;) {
         pthread_mutex_lock(&s->lock);
-        bool idle = s->count == 0 && !s->closing;
+        bool idle = s->count == s->nheld && !s->closing; /* nothing it may draw */
         pthread_mutex_unlock(&s->lock);
         if (idle && writing && writer_help(&w))
             continue;
         pthread_mutex_lock(&s->lock);
-        while (s->count == 0 && !s->closing)
+        while (s->count == s->nheld && !s->closing)
             pthread_cond_wait(&s->not_empty, &s->lock);
         if (s->count == 0) {
             pthread_mutex_unlock(&s->lock);
@@ -474,6 +480,8 @@ static void *stream_main(void *arg)
         }
         job j = s->q[s->head];
         s->head = (s->head + 1) % s->cap;
+        if (s->count == s->nheld) /* closing while holding: drawn as they came */
+            s->nheld--, s->held_bytes -= j.size;
         s->count--;
         s->bytes -= j.size;
         bool failed = s->failed, stopped = s->o.stop && *s->o.stop;
@@ -639,8 +647,23 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
         return st;
     double t0 = render_now_ms();
     pthread_mutex_lock(&s->lock);
-    while ((s->count == s->cap || (s->count > 0 && s->bytes + j.size > s->max_bytes)) && !s->failed)
+    /* a held frame never waits (the frames before it drain, and it would be kept anyway);
+     * the queue grows for it */
+    while (!s->holding && (s->count == s->cap || (s->count > 0 && s->bytes + j.size > s->max_bytes)) &&
+           !s->failed)
         pthread_cond_wait(&s->not_full, &s->lock);
+    if (s->count == s->cap && !s->failed) {
+        job *q = malloc(2 * (size_t)s->cap * sizeof *q);
+        if (!q) {
+            pthread_mutex_unlock(&s->lock);
+            give_block(s, j.mem, j.size);
+            return render_fail(e, RENDER_NOMEM, "render stream: out of memory holding %d frames", s->count);
+        }
+        for (int k = 0; k < s->count; k++)
+            q[k] = s->q[(s->head + k) % s->cap];
+        free(s->q);
+        s->q = q, s->head = 0, s->cap *= 2;
+    }
     if (s->failed) {
         st = s->status;
         if (e)
@@ -652,11 +675,38 @@ render_status render_stream_submit(render_stream *s, const render_frame *f, rend
     s->q[(s->head + s->count) % s->cap] = j;
     s->count++;
     s->bytes += j.size;
+    if (s->holding)
+        s->nheld++, s->held_bytes += j.size;
     s->submitted_broken = f->n_broken;
     s->stats.submit_wait_ms += render_now_ms() - t0;
     pthread_cond_signal(&s->not_empty);
     pthread_mutex_unlock(&s->lock);
     return RENDER_OK;
+}
+
+void render_stream_hold(render_stream *s)
+{
+    if (!s)
+        return;
+    pthread_mutex_lock(&s->lock);
+    s->holding = true;
+    pthread_mutex_unlock(&s->lock);
+}
+
+void render_stream_release(render_stream *s, const render_field *fd)
+{
+    if (!s)
+        return;
+    pthread_mutex_lock(&s->lock);
+    for (int k = s->count - s->nheld; k < s->count; k++) {
+        render_field *f = &s->q[(s->head + k) % s->cap].f.field;
+        f->limits = fd->limits, f->vmin = fd->vmin, f->vmax = fd->vmax;
+        f->symlog = fd->symlog, f->show_range = fd->show_range;
+    }
+    s->holding = false;
+    s->nheld = 0, s->held_bytes = 0;
+    pthread_cond_signal(&s->not_empty);
+    pthread_mutex_unlock(&s->lock);
 }
 
 render_status render_stream_finish(render_stream *s, render_stream_stats *stats,

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 static uint64_t checksum(const void *p, size_t n)
 {
@@ -306,6 +307,93 @@ static void test_stream_kept(void)
             "%d of %d; %s", same, NF, e.msg);
 }
 
+/* Frames held (render_stream_hold) until their range is known: none is drawn before the
+ * release, not even with a queue of one frame and no room, and the stream is not behind for
+ * them; each is drawn once released with the limits given then, the frames before and
+ * after as submitted, all in order. */
+static void test_stream_hold(void)
+{
+    enum { NF = 9, H0 = 2, H1 = 7, W = 96, H = 64 };
+    render_error e = {0};
+    render_stream *s = NULL;
+    render_stream_options o = {.render = {.width = W, .height = H}, .queue = 1, .queue_mb = 1e-6,
+                               .png_pattern = "render_hold_%03d.png"};
+    if (!t_check(render_stream_start(&s, &o, &e) == RENDER_OK, "a stream that holds frames starts", "%s", e.msg))
+        return;
+    render_field fixed = {.limits = RENDER_LIMITS_FIXED, .vmin = -0.5e8, .vmax = 2e8, .show_range = true};
+    scene sc;
+    scene_make(&sc, 0);
+    bool submitted = true, behind = false, early = false;
+    for (int k = 0; k < NF; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        sc.f.field.limits = RENDER_LIMITS_ROBUST; /* what the run's frames have before the range */
+        if (k == H0)
+            render_stream_hold(s);
+        submitted &= render_stream_submit(s, &sc.f, &e) == RENDER_OK;
+        if (k == H1 - 1) {
+            struct timespec ts = {0, 200000000}; /* time to draw, were it allowed */
+            nanosleep(&ts, NULL);
+            for (int q = H0; q < H1; q++) {
+                char p[64];
+                snprintf(p, sizeof p, "render_hold_%03d.png", q);
+                FILE *fp = fopen(p, "rb");
+                early |= fp != NULL;
+                if (fp)
+                    fclose(fp);
+            }
+            render_stream_release(s, &fixed);
+        }
+    }
+    render_stream_stats stats;
+    render_status st = render_stream_finish(s, &stats, &e);
+    t_check(submitted && st == RENDER_OK && stats.frames == NF, "held frames are all drawn once released",
+            "%d frames; %s", stats.frames, e.msg);
+    t_check(!early, "no held frame is drawn before the release", "-");
+    /* behind: a stream holding from its start, with room for one frame, is not behind for
+     * the frames it holds */
+    render_stream *sb = NULL;
+    render_stream_options ob = o;
+    ob.png_pattern = NULL; /* draws only */
+    if (render_stream_start(&sb, &ob, &e) == RENDER_OK) {
+        render_stream_hold(sb);
+        for (int k = 0; k < 4; k++) {
+            submitted &= render_stream_submit(sb, &sc.f, &e) == RENDER_OK;
+            behind |= render_stream_behind(sb);
+        }
+        render_stream_release(sb, &fixed);
+        render_stream_finish(sb, NULL, &e);
+    }
+    t_check(submitted && !behind, "a stream is not behind for frames it holds", "-");
+    render_ctx *r = NULL;
+    render_image img = {0};
+    bool drawn = render_create(&r, &o.render, &e) == RENDER_OK && render_image_alloc(&img, W, H, &e) == RENDER_OK;
+    int same = 0;
+    for (int k = 0; k < NF && drawn; k++) {
+        scene_free(&sc);
+        scene_make(&sc, 0.25 * k);
+        sc.f.field.limits = RENDER_LIMITS_ROBUST;
+        if (k >= H0 && k < H1) {
+            sc.f.field.limits = fixed.limits, sc.f.field.vmin = fixed.vmin, sc.f.field.vmax = fixed.vmax;
+            sc.f.field.show_range = fixed.show_range;
+        }
+        drawn = render_draw(r, &sc.f, &img, &e) == RENDER_OK;
+        char p[64];
+        snprintf(p, sizeof p, "render_hold_%03d.png", k);
+        render_image pi;
+        if (drawn && image_read_png(p, &pi, NULL) == RENDER_OK) {
+            same += memcmp(pi.rgb, img.rgb, (size_t)W * H * 3) == 0;
+            render_image_free(&pi);
+        }
+        remove(p);
+    }
+    render_image_free(&img);
+    render_destroy(r);
+    scene_free(&sc);
+    t_check(drawn && same == NF, "each frame is drawn in order, the held ones with the limits of the release",
+            "%d of %d; %s", same, NF, e.msg);
+}
+
 /* The H.264 profile ffprobe reads from a movie ("" when it cannot). */
 static void profile_of(const char *path, char *out, size_t cap)
 {
@@ -371,5 +459,6 @@ int main(int argc, char **argv)
     test_stream(RENDER_BACKEND_EGL);
     test_stream_tight();
     test_stream_kept();
+    test_stream_hold();
     return t_done();
 }

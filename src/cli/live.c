@@ -18,9 +18,8 @@
 #include "speed_strip.h"
 #include "summary.h"
 
-/* What one frame shows besides the run's settings: in the buffers (fb) for the current
- * frame, or in copies of them for a frame held back until the colour range is known. */
-typedef struct held_frame {
+/* What one frame shows besides the run's settings, in the buffers (fb). */
+typedef struct frame_parts {
     float *values;              /* the field, grid layout */
     float *ux, *uy;             /* render.magnify: the displacements, grid layout; else NULL */
     uint32_t *frag;             /* fragment ids, grid layout; NULL: none shown */
@@ -32,10 +31,9 @@ typedef struct held_frame {
     size_t n_labels;
     double t, tn;
     render_strip strip;         /* the strip chart as it was at the frame's time */
-    void *strip_mem;
     render_track *tracks;       /* and the tips' tracks (render.layers.tips) */
     size_t n_tracks;
-} held_frame;
+} frame_parts;
 
 typedef struct live_frames {
     const scene_t *s;
@@ -50,10 +48,9 @@ typedef struct live_frames {
     float *node;            /* the field per node */
     double *va, *vb, *vc, *vd; /* vectors per node: plate frame (va, vb), lattice frame (vc, vd) */
     size_t sent_broken; /* broken bonds of the last frame submitted */
-    bool pooling;       /* render.range auto or symlog, the range not yet known */
+    bool pooling;       /* render.range auto or symlog, the range not yet known: the stream
+                           holds the frames (render_stream_hold) */
     render_range_sample smp;
-    held_frame *held;
-    size_t n_held, cap_held;
     speed_strip strip;  /* the crack-tip speeds of the strip chart */
     double cr;
     double engine_s;    /* the run's own thread in live_frame, s */
@@ -61,14 +58,8 @@ typedef struct live_frames {
     char msg[512];
 } live_frames;
 
-static void free_held(held_frame *h)
-{
-    free(h->values), free(h->ux), free(h->uy), free(h->frag), free(h->breaking);
-    free(h->bonds), free(h->labels), free(h->strip_mem), free(h->tracks);
-}
-
 /* Submits a frame of the run's settings with what h holds. */
-static void submit(live_frames *c, const held_frame *h)
+static void submit(live_frames *c, const frame_parts *h)
 {
     render_frame f = frames_frame(&c->fb, c->s, c->kind.scale, c->cl, c->cs, h->t, h->tn);
     f.field.values = h->values;
@@ -100,7 +91,7 @@ static void submit(live_frames *c, const held_frame *h)
     }
 }
 
-/* The range from the pooled sample, then the held frames in order. */
+/* The range from the pooled sample, into the held frames, which the stream then draws. */
 static void release_held(live_frames *c)
 {
     if (!c->pooling)
@@ -108,73 +99,8 @@ static void release_held(live_frames *c)
     c->pooling = false;
     frames_set_range(&c->fb, &c->smp);
     render_range_free(&c->smp);
-    for (size_t k = 0; k < c->n_held; k++) {
-        submit(c, &c->held[k]);
-        free_held(&c->held[k]);
-    }
-    free(c->held);
-    c->held = NULL;
-    c->n_held = c->cap_held = 0;
-}
-
-/* A copy of n bytes at p (NULL when p is NULL); *ok becomes false when it cannot be made. */
-static void *dup_bytes(const void *p, size_t n, bool *ok)
-{
-    if (!p)
-        return NULL;
-    void *q = malloc(n ? n : 1);
-    if (!q)
-        *ok = false;
-    else if (n)
-        memcpy(q, p, n);
-    return q;
-}
-
-/* Keeps a copy of the current frame (now, in the buffers) and its strip chart, and adds its
- * field to the range's sample. */
-static err_code hold(live_frames *c, const held_frame *now, err_t *e)
-{
-    render_error re = {0};
-    if (render_range_add(&c->smp, now->values, c->fb.cells, c->kind.scale, &re) != RENDER_OK)
-        return err_set(e, ERR_NOMEM, "colour range: %s", re.msg);
-    if (c->n_held == c->cap_held) {
-        size_t cap = c->cap_held ? 2 * c->cap_held : 32;
-        held_frame *p = realloc(c->held, cap * sizeof *p);
-        if (!p)
-            return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
-        c->held = p, c->cap_held = cap;
-    }
-    size_t cells = c->fb.cells;
-    bool ok = true;
-    held_frame h = *now;
-    h.values = dup_bytes(now->values, cells * sizeof(float), &ok);
-    h.ux = dup_bytes(now->ux, cells * sizeof(float), &ok);
-    h.uy = dup_bytes(now->uy, cells * sizeof(float), &ok);
-    h.frag = dup_bytes(now->frag, cells * sizeof(uint32_t), &ok);
-    h.breaking = dup_bytes(now->breaking, now->n_breaking * sizeof(render_segment), &ok); /* NULL before
-                                                                                            the first break */
-    h.bonds = dup_bytes(now->bonds, now->n_bonds * sizeof(render_bond), &ok);
-    h.labels = dup_bytes(now->labels, now->n_labels * sizeof(render_label), &ok);
-    h.tracks = dup_bytes(now->tracks, now->n_tracks * sizeof(render_track), &ok);
-    const render_strip *strip = &now->strip;
-    size_t nt = (size_t)strip->ntraces, np = nt ? strip->start[nt] : 0;
-    h.strip_mem = malloc((nt + 1) * sizeof(uint32_t) + 2 * np * sizeof(float) + 3 * nt + 1);
-    if (!ok || !h.strip_mem) {
-        free_held(&h);
-        return err_set(e, ERR_NOMEM, "cannot hold frames until the colour range is known");
-    }
-    uint32_t *st = h.strip_mem;
-    float *tn = (float *)(st + nt + 1), *v = tn + np;
-    uint8_t *rgb = (uint8_t *)(v + np);
-    if (nt) {
-        memcpy(st, strip->start, (nt + 1) * sizeof *st);
-        memcpy(tn, strip->tn, np * sizeof *tn);
-        memcpy(v, strip->v, np * sizeof *v);
-        memcpy(rgb, strip->rgb, 3 * nt);
-    }
-    h.strip.start = st, h.strip.tn = tn, h.strip.v = v, h.strip.rgb = rgb;
-    c->held[c->n_held++] = h;
-    return ERR_OK;
+    render_frame f = frames_frame(&c->fb, c->s, c->kind.scale, c->cl, c->cs, 0, 0); /* its limits */
+    render_stream_release(c->rs, &f.field);
 }
 
 /* The frame grid of the first frame, from the run's own lattice at the frames' pixels, and
@@ -260,7 +186,7 @@ static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
     rc = frames_add_breaks(&c->fb, lat, fr->new_breaks, fr->n_new_breaks, true, e);
     if (rc)
         return rc;
-    held_frame now = {.values = c->fb.values, .breaking = c->fb.breaking, .n_breaking = c->fb.n_breaking,
+    frame_parts now = {.values = c->fb.values, .breaking = c->fb.breaking, .n_breaking = c->fb.n_breaking,
                       .n_broken = c->fb.n_broken, .t = fr->t, .tn = fr->tn};
     /* render.magnify: the field on the grid displaced by magnify u */
     if (s->render.magnify > 0) {
@@ -300,13 +226,13 @@ static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
         now.strip.key_vmax = FRAMES_TRACKS_VMAX;
     }
     if (c->pooling) { /* the static state and the early frames set the movie's range */
-        if ((rc = hold(c, &now, e)))
-            return rc;
-        if (fr->tn >= FRAMES_RANGE_TN - 1e-9)
-            release_held(c);
-        return ERR_OK;
+        render_error re = {0};
+        if (render_range_add(&c->smp, now.values, c->fb.cells, c->kind.scale, &re) != RENDER_OK)
+            return err_set(e, ERR_NOMEM, "colour range: %s", re.msg);
     }
-    submit(c, &now);
+    submit(c, &now); /* held by the stream while pooling */
+    if (c->pooling && fr->tn >= FRAMES_RANGE_TN - 1e-9)
+        release_held(c);
     return ERR_OK;
 }
 
@@ -380,6 +306,8 @@ live_frames *live_start(const scene_t *s, const char *out, render_backend backen
         if (render_stream_start(&sc->rs, &so, &re) != RENDER_OK) {
             fprintf(stderr, "rupert: warning: no frames: the renderer did not start: %s\n", re.msg);
             ok = false;
+        } else if (sc->pooling) {
+            render_stream_hold(sc->rs); /* until the range is known */
         }
     }
     free(pat), free(mp4);
