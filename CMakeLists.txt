@@ -43,11 +43,11 @@ list(REMOVE_ITEM RUPERT_ENGINE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.c)
 add_library(rupert_engine STATIC ${RUPERT_ENGINE_SOURCES})
 # field.c reads no errno after sqrt: without the errno branch its frame loop vectorises.
 set_source_files_properties(src/field.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-# step.c's pass-1 loops select between the bonds a node has and the fully bonded formula;
-# with trapping math GCC keeps the arithmetic of a select's arm behind a branch (it might
-# raise a flag) and the loop scalar.  No flag is read, and no value changes (no
-# reassociation, contraction or finite-math assumption comes with it).
-set_source_files_properties(src/step.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# step.c's pass-1 loops and step_energy.c's generic loop select between the bonds a node
+# has and none; with trapping math GCC keeps the arithmetic of a select's arm behind a
+# branch (it might raise a flag) and the loop scalar.  No flag is read, and no value changes
+# (no reassociation, contraction or finite-math assumption comes with it).
+set_source_files_properties(src/step.c src/step_energy.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # The version, one place: `rupert --version` and the files' rupert_version attribute.
 target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")

@@ -346,14 +346,13 @@ node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux,
     return o;
 }
 
-/* The loop of pass 1 over the nodes [i0, i1) of a row, of one kind: FULL_RUN (every node
- * full, node_full), ANY (node_generic) or MIXED (both per node, the one the node's mask
+/* The loop of pass 1 over the nodes [i0, i1) of a row, of one kind: BLOCK_FULL (every node
+ * full, node_full), BLOCK_ANY (node_generic) or BLOCK_MIXED (both per node, the one the node's mask
  * calls for selected: a broken-up row in one vector loop instead of short runs and their
  * scalar tails; the same bits as the two loops).  The flags are compile-time constants at
  * every call site, so each combination of effects becomes its own loop with nothing of the
  * others in it.  Full nodes are never driven (the drive holds the hole edge, whose bonds into
  * the hole are removed), so for them the damping weight is 1 either way. */
-enum { FULL_RUN, ANY, MIXED };
 
 /* The generic and mixed loops read a node's mask and driven flag from one 64-bit word per
  * node (row_pass widens them per row): with the byte arrays in the loop GCC would vectorise
@@ -376,9 +375,9 @@ row_nodes(step_state *restrict st, size_t i0, size_t i1, const long *off, const 
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         node_out o;
-        if (kind == FULL_RUN) {
+        if (kind == BLOCK_FULL) {
             o = node_full(c, i, ux, uy, ee, frac, elastic);
-        } else if (kind == ANY) {
+        } else if (kind == BLOCK_ANY) {
             o = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
         } else {
             const node_out f = node_full(c, i, ux, uy, ee, frac, elastic);
@@ -388,7 +387,7 @@ row_nodes(step_state *restrict st, size_t i0, size_t i1, const long *off, const 
         }
         if (frac)
             lam[i] = o.lam;
-        const double w = kind == FULL_RUN ? 1.0 : (mw[i - i0] & MW_DRIVEN) ? 0.0 : 1.0;
+        const double w = kind == BLOCK_FULL ? 1.0 : (mw[i - i0] & MW_DRIVEN) ? 0.0 : 1.0;
         verlet_node(o.fx, o.fy, ux[i], uy[i], pre ? fcx[i] : 0.0, pre ? fcy[i] : 0.0, &px[i], &py[i], dt2, idt,
                     zeta, pre, damp, w, &wd[i - i0]);
     }
@@ -426,30 +425,17 @@ row_stretch(step_state *restrict st, size_t i, size_t j, const long *off, int ki
             const bool pre, const bool elastic, const bool damp, double *restrict wd,
             uint64_t *restrict mw)
 {
-    if (kind != FULL_RUN) {
+    if (kind != BLOCK_FULL) {
         const uint8_t *restrict mask = st->lat->mask, *restrict flag = st->lat->flag;
         for (size_t q = i; q < j; q++)
             mw[q - i] = mask[q] | ((flag[q] & NODE_DRIVEN) ? MW_DRIVEN : 0u);
     }
-    if (kind == FULL_RUN)
-        row_nodes(st, i, j, off, FULL_RUN, frac, pre, elastic, damp, wd, mw);
-    else if (kind == ANY)
-        row_nodes(st, i, j, off, ANY, frac, pre, elastic, damp, wd, mw);
+    if (kind == BLOCK_FULL)
+        row_nodes(st, i, j, off, BLOCK_FULL, frac, pre, elastic, damp, wd, mw);
+    else if (kind == BLOCK_ANY)
+        row_nodes(st, i, j, off, BLOCK_ANY, frac, pre, elastic, damp, wd, mw);
     else
-        row_nodes(st, i, j, off, MIXED, frac, pre, elastic, damp, wd, mw);
-}
-
-/* The kind of the block of nodes [i, i + 8): FULL_RUN when all eight are full, ANY when
- * none is, MIXED otherwise (SWAR: a byte of w ^ 0x3F.. is zero for a full node). */
-static inline int block_kind(const uint8_t *mask, size_t i)
-{
-    uint64_t w;
-    memcpy(&w, mask + i, 8);
-    const uint64_t x = w ^ 0x3F3F3F3F3F3F3F3Full;
-    if (!x)
-        return FULL_RUN;
-    const bool some_full = ((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) != 0;
-    return some_full ? MIXED : ANY;
+        row_nodes(st, i, j, off, BLOCK_MIXED, frac, pre, elastic, damp, wd, mw);
 }
 
 /* One row of pass 1, in blocks of eight nodes from the row's start: consecutive blocks of
@@ -480,7 +466,7 @@ row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, c
     if (i > g)
         STRETCH(g, i, gk);
     if (i < i1)
-        STRETCH(i, i1, MIXED);
+        STRETCH(i, i1, BLOCK_MIXED);
 #undef STRETCH
     st->row_acc[2 * (size_t)k] = damp ? sum8(wd, i1 - i0) : 0.0;
     if (frac) {

@@ -67,64 +67,141 @@ energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off
     }
 }
 
-/* Any node, one at a time: the bonds its mask has, the least-squares strain of field.c. */
-static void energy_node(const step_state *st, size_t i, const long *off, double *w, size_t ws, size_t r)
+/* The widened word of a node in the generic loop: its mask, and its driven or removed flag
+ * (as in pass 1: the byte arrays in the loop would make GCC vectorise it by 64 nodes). */
+#define EW_IDLE 256u
+
+/* Nodes [i0, i1) of any mask, mw[i - i0] their widened words: the forward bonds the mask
+ * has, the kinetic and load terms of nodes neither driven nor removed, and the least-squares
+ * strain of field_node_strain (H over the bonds, then S^-1 of the mask from
+ * lattice_lsq_table).  The arithmetic of field.c node by node with a select for each bond,
+ * so that the loop vectorises and gives the same bits: a missing bond adds a zero, and each
+ * sum starts at +0 and so is never -0, for which x + 0 would not be x.  With keep (a mixed
+ * stretch, energy_full run over it first), full nodes keep what energy_full wrote. */
+static inline __attribute__((always_inline)) void
+energy_any(const step_state *restrict st, size_t i0, size_t i1, const long *off, double *restrict w, size_t ws,
+           const uint64_t *restrict mw, const bool pre, const bool study, const bool keep)
 {
-    const lattice_t *lat = st->lat;
-    const double *ux = st->ux, *uy = st->uy, *px = st->uxp, *py = st->uyp;
-    const double idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt;
-    double sp = 0, cr = 0, ld = 0, kin = 0, wf = 0, u = 0;
-    unsigned mk = lat->mask[i];
-    for (int d = 0; d < 3; d++) {
-        if (!(mk >> d & 1))
-            continue;
-        size_t j = (size_t)((long)i + off[d]);
-        double rx = lattice_dir_x[d], ry = lattice_dir_y[d];
-        double dx = ux[j] - ux[i], dy = uy[j] - uy[i];
-        double qx = px[j] - px[i], qy = py[j] - py[i];
-        double dn = kd * (dx * rx + dy * ry);
-        double Fx = dn * rx + kt * dx, Fy = dn * ry + kt * dy;
-        sp += Fx * dx + Fy * dy;
-        cr += Fx * qx + Fy * qy;
+    const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
+    const double *restrict ux = st->ux, *restrict uy = st->uy, *restrict px = st->uxp, *restrict py = st->uyp;
+    const double *restrict fcx = st->fcx, *restrict fcy = st->fcy, *restrict fex = st->fex,
+                 *restrict fey = st->fey, *restrict ee = st->e;
+    const double idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt, ia = 1.0 / st->lat->a;
+    const double lm = st->mp.lambda, mu = st->mp.mu;
+    const lattice_lsq *restrict tab = lattice_lsq_table;
+    uint64_t spans = 0; /* bit m: mask m spans the plane (a bit, not the table's bool: no byte gathers) */
+    for (unsigned q = 0; q < 64; q++)
+        spans |= (uint64_t)tab[q].spans << q;
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        const size_t r = i - i0;
+        const unsigned m = (unsigned)(mw[r] & 63u);
+        const bool idle = (mw[r] & EW_IDLE) != 0;
+        const double uxi = ux[i], uyi = uy[i], pxi = px[i], pyi = py[i];
+        double sp = 0, cr = 0, H0 = 0, H1 = 0, H2 = 0, H3 = 0;
+#define FWD(d, o, rx, ry)                                                                  \
+    {                                                                                      \
+        const bool b = (m >> d) & 1u;                                                      \
+        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
+        const double qx = b ? px[i + o] - pxi : 0.0, qy = b ? py[i + o] - pyi : 0.0;       \
+        const double dn = kd * (dx * (rx) + dy * (ry));                                    \
+        const double Fx = dn * (rx) + kt * dx, Fy = dn * (ry) + kt * dy;                   \
+        sp += Fx * dx + Fy * dy;                                                           \
+        cr += Fx * qx + Fy * qy;                                                           \
     }
-    if (!(lat->flag[i] & (NODE_DRIVEN | NODE_REMOVED))) {
-        double vx = (ux[i] - px[i]) * idt, vy = (uy[i] - py[i]) * idt;
-        kin = vx * vx + vy * vy;
-        if (st->fcx) {
-            double mx = 0.5 * (ux[i] + px[i]), my = 0.5 * (uy[i] + py[i]);
-            double fx = st->fcx[i], fy = st->fcy[i];
-            if (st->fex) {
-                fx -= st->fex[i], fy -= st->fey[i];
-                wf = st->fex[i] * mx + st->fey[i] * my;
+#define STRAIN(d, o, rx, ry)                                                               \
+    {                                                                                      \
+        const bool b = (m >> d) & 1u;                                                      \
+        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
+        H0 += dx * (rx), H1 += dx * (ry), H2 += dy * (rx), H3 += dy * (ry);                \
+    }
+        FWD(0, o0, 1.0, 0.0)
+        FWD(1, o1, 0.5, LATTICE_SIN60)
+        FWD(2, o2, -0.5, LATTICE_SIN60)
+        STRAIN(0, o0, 1.0, 0.0)
+        STRAIN(1, o1, 0.5, LATTICE_SIN60)
+        STRAIN(2, o2, -0.5, LATTICE_SIN60)
+        STRAIN(3, o3, -1.0, 0.0)
+        STRAIN(4, o4, -0.5, -LATTICE_SIN60)
+        STRAIN(5, o5, 0.5, -LATTICE_SIN60)
+#undef FWD
+#undef STRAIN
+        const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
+        const double kin = idle ? 0.0 : vx * vx + vy * vy;
+        double ld = 0.0, wf = 0.0, ei = 0.0;
+        if (pre) {
+            const double mx = 0.5 * (uxi + pxi), my = 0.5 * (uyi + pyi);
+            double fx = fcx[i], fy = fcy[i], f = 0.0;
+            if (study) {
+                fx -= fex[i], fy -= fey[i];
+                f = fex[i] * mx + fey[i] * my;
             }
-            ld = -(fx * mx + fy * my);
+            const double l = -(fx * mx + fy * my);
+            ld = idle ? 0.0 : l, wf = idle ? 0.0 : f;
+            ei = ee[i];
         }
+        const double txx = tab[m].mxx, txy = tab[m].mxy, tyy = tab[m].myy;
+        const double gxy = (H0 * txy + H1 * tyy) * ia, gyx = (H2 * txx + H3 * txy) * ia;
+        const double exx = (H0 * txx + H1 * txy) * ia, eyy = (H2 * txy + H3 * tyy) * ia;
+        const double exy = 0.5 * (gxy + gyx);
+        const double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
+        const double u = 0.5 * (lm * tr * tr + 2.0 * mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
+        const bool full = keep && m == 63u;
+#define PUT(q, v) w[(q) * ws + r] = full ? w[(q) * ws + r] : (v)
+        PUT(E_SPRING, sp);
+        PUT(E_CROSS, cr);
+        PUT(E_LOADS, ld);
+        PUT(E_KIN, kin);
+        PUT(E_FACES, wf);
+        PUT(E_STORED, (spans >> m & 1u) ? u : 0.0);
+#undef PUT
     }
-    double exx, eyy, exy;
-    if (field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy)) {
-        double ei = st->e ? st->e[i] : 0.0;
-        double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
-        u = 0.5 * (st->mp.lambda * tr * tr + 2.0 * st->mp.mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
-    }
-    w[E_SPRING * ws + r] = sp, w[E_CROSS * ws + r] = cr, w[E_LOADS * ws + r] = ld;
-    w[E_KIN * ws + r] = kin, w[E_FACES * ws + r] = wf, w[E_STORED * ws + r] = u;
 }
 
+/* The stretch [i, j) of blocks of one kind (block_kind): full blocks through energy_full,
+ * the others through energy_any, mixed ones through both (energy_any keeping the full
+ * nodes' terms); mw: scratch for the stretch's widened words. */
+static inline __attribute__((always_inline)) void
+energy_stretch(const step_state *restrict st, size_t i, size_t j, int kind, const long *off, double *restrict w,
+               size_t ws, uint64_t *restrict mw, const bool pre, const bool study)
+{
+    if (kind != BLOCK_FULL) {
+        const uint8_t *restrict mask = st->lat->mask, *restrict flag = st->lat->flag;
+        for (size_t q = i; q < j; q++)
+            mw[q - i] = mask[q] | ((flag[q] & (NODE_DRIVEN | NODE_REMOVED)) ? EW_IDLE : 0u);
+    }
+    if (kind != BLOCK_ANY)
+        energy_full(st, i, j, off, w, ws, pre, study);
+    if (kind == BLOCK_ANY)
+        energy_any(st, i, j, off, w, ws, mw, pre, study, false);
+    else if (kind == BLOCK_MIXED)
+        energy_any(st, i, j, off, w, ws, mw, pre, study, true);
+}
+
+/* One row in blocks of eight nodes, as pass 1 (step.c: row_pass), then its six sums. */
 static inline __attribute__((always_inline)) void
 energy_row(step_state *restrict st, int k, double *restrict w, const bool pre, const bool study)
 {
     const lattice_t *lat = st->lat;
     const long *off = lat->row_off[k];
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1], ws = st->wd_len;
-    for (size_t i = i0; i < i1;) {
-        size_t nf = mask_run(lat->mask, i, i1, true);
-        if (nf) {
-            energy_full(st, i, i + nf, off, w + (i - i0), ws, pre, study);
-            i += nf;
+    uint64_t *restrict mw = (uint64_t *)(w + E_TERMS * ws);
+#define STRETCH(a, b, kind) energy_stretch(st, a, b, kind, off, w + ((a) - i0), ws, mw, pre, study)
+    size_t g = i0, i = i0;
+    int gk = -1;
+    for (; i + 8 <= i1; i += 8) {
+        int bk = block_kind(lat->mask, i);
+        if (bk != gk) {
+            if (i > g)
+                STRETCH(g, i, gk);
+            g = i, gk = bk;
         }
-        for (; i < i1 && lat->mask[i] != 63; i++)
-            energy_node(st, i, off, w, ws, i - i0);
     }
+    if (i > g)
+        STRETCH(g, i, gk);
+    if (i < i1)
+        STRETCH(i, i1, BLOCK_MIXED);
+#undef STRETCH
     double *a = st->row_acc + E_TERMS * (size_t)k;
     for (int q = 0; q < E_TERMS; q++)
         a[q] = sum8(w + (size_t)q * ws, i1 - i0);

@@ -9,20 +9,20 @@
 
 #include "step.h"
 
-/* Length of the run of nodes from i (< end) whose mask is (full) or is not (!full) 63.
- * Full runs span most of a row: they are scanned eight masks at a time. */
-static inline size_t mask_run(const uint8_t *mask, size_t i, size_t end, bool full)
+/* The kind of the block of nodes [i, i + 8): BLOCK_FULL when all eight are full (mask 63),
+ * BLOCK_ANY when none is, BLOCK_MIXED otherwise (SWAR: a byte of w ^ 0x3F.. is zero for a
+ * full node).  Pass 1 and the energy sample run a row in blocks of eight from its start,
+ * consecutive blocks of one kind as one loop. */
+enum { BLOCK_FULL, BLOCK_ANY, BLOCK_MIXED };
+static inline int block_kind(const uint8_t *mask, size_t i)
 {
-    size_t j = i;
-    if (full)
-        for (uint64_t w; j + 8 <= end; j += 8) {
-            memcpy(&w, mask + j, 8);
-            if (w != 0x3F3F3F3F3F3F3F3Full)
-                break;
-        }
-    while (j < end && (mask[j] == 63) == full)
-        j++;
-    return j - i;
+    uint64_t w;
+    memcpy(&w, mask + i, 8);
+    const uint64_t x = w ^ 0x3F3F3F3F3F3F3F3Full;
+    if (!x)
+        return BLOCK_FULL;
+    const bool some_full = ((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) != 0;
+    return some_full ? BLOCK_MIXED : BLOCK_ANY;
 }
 
 /* Thread t's row scratch: WD_ARRAYS arrays of wd_len doubles (pass 1's damping work and
