@@ -87,6 +87,8 @@ err_code step_init(step_state *st, lattice_t *lat, const scene_t *s, const mater
     st->row_acc = lattice_alloc((size_t)lat->nrows * 6, sizeof(double));
     st->row_lmax = lattice_alloc((size_t)lat->nrows, sizeof(float));
     st->wd_len = (maxrow + 7) / 8 * 8;
+    for (unsigned q = 0; q < 64; q++)
+        st->lsq_spans |= (uint64_t)lattice_lsq_table[q].spans << q;
     st->wd = lattice_alloc((size_t)st->max_threads * WD_ARRAYS * st->wd_len, sizeof(double));
     st->cand_cap = 1024 * (size_t)st->max_threads;
     st->cand = malloc(st->cand_cap * sizeof *st->cand);
@@ -296,28 +298,32 @@ node_full(const pass_k cv, size_t i, const double *restrict ux, const double *re
 
 /* Node i with any mask m: neighbour loads are unconditional (the arrays are padded) and
  * masked by selects, so a loop of these has no control flow and vectorises; a select gives
- * the same bits as the branch it replaces. */
+ * the same bits as the branch it replaces.  Along the rows (ry = 0) the terms in ry are
+ * left out: each is a zero, which changes no bit of the force (a sum x + 0 is x unless x
+ * is -0, and the force sums start at +0, so they never are; a product of a zero is a zero).
+ * The measure is only a bound (node_full), so S is made from the mask's bond counts per
+ * direction rather than summed bond by bond. */
 static inline __attribute__((always_inline)) node_out
-node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux,
-             const double *restrict uy, const double *restrict ee, const bool frac, const bool elastic)
+node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux, const double *restrict uy,
+             const double *restrict ee, const bool frac, const bool elastic)
 {
     const pass_k *c = &cv;
     node_out o;
     const double kd = c->kd, kt = c->kt;
     const double uxi = ux[i], uyi = uy[i];
-    double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0, sxx = 0, syy = 0, sxy = 0;
+    double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0;
 #define BOND(d, o, rx, ry)                                                                 \
     {                                                                                      \
         const bool b = (m >> d) & 1u;                                                      \
         const double ujx = ux[i + o] - uxi, ujy = uy[i + o] - uyi;                         \
         const double dx = b ? ujx : 0.0, dy = b ? ujy : 0.0;                               \
-        const double dn = kd * (dx * (rx) + dy * (ry));                                    \
+        const double dn = kd * ((ry) != 0.0 ? dx * (rx) + dy * (ry) : dx * (rx));          \
         fx += dn * (rx) + kt * dx;                                                         \
-        fy += dn * (ry) + kt * dy;                                                         \
+        fy += (ry) != 0.0 ? dn * (ry) + kt * dy : kt * dy;                                 \
         if (frac) {                                                                        \
-            hxx += dx * (rx), hxy += dx * (ry), hyx += dy * (rx), hyy += dy * (ry);        \
-            const double w = b ? 1.0 : 0.0;                                                \
-            sxx += w * ((rx) * (rx)), syy += w * ((ry) * (ry)), sxy += w * ((rx) * (ry));  \
+            hxx += dx * (rx), hyx += dy * (rx);                                            \
+            if ((ry) != 0.0)                                                               \
+                hxy += dx * (ry), hyy += dy * (ry);                                        \
         }                                                                                  \
     }
     BOND(0, c->o0, 1.0, 0.0)
@@ -329,7 +335,12 @@ node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux,
 #undef BOND
     o.fx = fx, o.fy = fy, o.lam = 0.0f;
     if (frac) {
-        /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5). */
+        /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5).
+         * Opposite bonds have the same r r, so S is a sum over the three directions of
+         * n_d r_d r_d, n_d the count of bonds d and d + 3 the node has. */
+        const double n0 = (double)((m & 1u) + (m >> 3 & 1u)), n1 = (double)((m >> 1 & 1u) + (m >> 4 & 1u));
+        const double n2 = (double)((m >> 2 & 1u) + (m >> 5 & 1u));
+        const double sxx = n0 + 0.25 * (n1 + n2), syy = 0.75 * (n1 + n2), sxy = 0.5 * LATTICE_SIN60 * (n1 - n2);
         const double det = sxx * syy - sxy * sxy;
         const bool spans = det > 1e-9;
         const double id = spans ? c->ia / det : 0.0;
@@ -380,10 +391,11 @@ row_nodes(step_state *restrict st, size_t i0, size_t i1, const long *off, const 
         } else if (kind == BLOCK_ANY) {
             o = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
         } else {
-            const node_out f = node_full(c, i, ux, uy, ee, frac, elastic);
+            /* The force of the node's form; the generic measure, a bound for full nodes too. */
+            const node_out f = node_full(c, i, ux, uy, ee, false, false);
             const node_out g = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
             const bool full = mw[i - i0] == 63;
-            o.fx = full ? f.fx : g.fx, o.fy = full ? f.fy : g.fy, o.lam = full ? f.lam : g.lam;
+            o.fx = full ? f.fx : g.fx, o.fy = full ? f.fy : g.fy, o.lam = g.lam;
         }
         if (frac)
             lam[i] = o.lam;

@@ -100,6 +100,7 @@ typedef struct step_state {
     float *row_lmax;       /* per row: largest breaking measure of pass 1 */
     double *wd;            /* per thread, WD_ARRAYS x wd_len: row scratch (step_impl.h) */
     size_t wd_len;
+    uint64_t lsq_spans;    /* bit m: lattice_lsq_table[m].spans (the generic loops read a bit, not a byte) */
     double *prev;          /* u_{n-1} of the ends of breaking bonds, 4 per bond */
     size_t prev_cap;
     int nthreads, max_threads; /* threads of the next steps; the most the scratch holds */

@@ -89,9 +89,7 @@ energy_any(const step_state *restrict st, size_t i0, size_t i1, const long *off,
     const double idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt, ia = 1.0 / st->lat->a;
     const double lm = st->mp.lambda, mu = st->mp.mu;
     const lattice_lsq *restrict tab = lattice_lsq_table;
-    uint64_t spans = 0; /* bit m: mask m spans the plane (a bit, not the table's bool: no byte gathers) */
-    for (unsigned q = 0; q < 64; q++)
-        spans |= (uint64_t)tab[q].spans << q;
+    const uint64_t spans = st->lsq_spans;
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         const size_t r = i - i0;
