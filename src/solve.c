@@ -67,6 +67,8 @@ typedef struct level {
     size_t (*need_apply)[2];    /* ranks: nodes an apply over each rank's rows reads */
     size_t (*need_restrict)[2]; /* ranks: nodes the restriction to each rank's next-level rows reads */
     size_t (*need_prolong)[2];  /* ranks: nodes the prolongation to each rank's finer rows reads */
+    size_t vlo, vhi;     /* the nodes this rank's vectors of the level hold: its rows and the
+                          * neighbours' nodes it reads ([0, n) on a gathered level) */
 } level;
 
 typedef struct ctx {
@@ -119,11 +121,13 @@ static void c_free_all(ctx *c)
     c->nblocks = c->capblocks = 0;
 }
 
-/* A vector of n doubles with pad zero doubles on either side; returns the interior. */
+/* A vector of the level's nodes [vlo, vhi) with pad zero doubles on either side, indexed
+ * by node: returns the address of node 0 (of node vlo, less vlo).  On one rank and on a
+ * gathered level it holds every node. */
 static double *c_vec(ctx *c, const level *L)
 {
-    double *p = c_alloc(c, L->n + 2 * (size_t)L->pad, sizeof(double));
-    return p ? p + L->pad : NULL;
+    double *p = c_alloc(c, L->vhi - L->vlo + 2 * (size_t)L->pad, sizeof(double));
+    return p ? p + L->pad - L->vlo : NULL;
 }
 
 /* ---- the stencil kernel ------------------------------------------------------------- */
@@ -585,7 +589,7 @@ static void level_dinv(const ctx *c, const level *L, double *const t[2], double 
  * Chebyshev sweep still damps up to about 1.25 times that. */
 static void estimate_lmax(const ctx *c, level *L)
 {
-    for (size_t i = 0; i < L->n; i++) {
+    for (size_t i = L->vlo; i < L->vhi; i++) {
         L->x[0][i] = (double)(splitmix(2 * i) >> 11) * 0x1.0p-53 - 0.5;
         L->x[1][i] = (double)(splitmix(2 * i + 1) >> 11) * 0x1.0p-53 - 0.5;
     }
@@ -888,8 +892,8 @@ static void precondition(const ctx *c, solver_kind kind, double *r[2], double *z
     } else if (kind == SOLVER_PCG_JACOBI) {
         level_dinv(c, L, r, z);
     } else {
-        memcpy(z[0], r[0], L->n * sizeof(double));
-        memcpy(z[1], r[1], L->n * sizeof(double));
+        memcpy(z[0] + L->vlo, r[0] + L->vlo, (L->vhi - L->vlo) * sizeof(double));
+        memcpy(z[1] + L->vlo, r[1] + L->vlo, (L->vhi - L->vlo) * sizeof(double));
     }
     project(c, z);
 }
@@ -949,6 +953,7 @@ static err_code split_levels(ctx *c, int last_gathered)
         level *L = &c->lv[l];
         L->split = L->gather_b = 0;
         L->k0 = L->rk0 = 0, L->k1 = L->rk1 = L->nrows;
+        L->vlo = 0, L->vhi = L->n;
     }
     const int R = c->R, me = c->me;
     if (R < 2)
@@ -1021,6 +1026,17 @@ static err_code split_levels(ctx *c, int last_gathered)
                 reach_index(F->par, 2, F->node0[q], F->node0[q + 1], L->need_prolong[q]);
         }
     }
+    for (int l = 0; l < c->nlev && c->lv[l].split; l++) { /* what this rank's vectors hold */
+        level *L = &c->lv[l];
+        size_t lo = L->node0[me], hi = L->node0[me + 1];
+        size_t(*nd[3])[2] = {L->need_apply, L->need_restrict, L->need_prolong};
+        for (int k = 0; k < 3; k++)
+            if (nd[k] && nd[k][me][1] > nd[k][me][0]) {
+                lo = nd[k][me][0] < lo ? nd[k][me][0] : lo;
+                hi = nd[k][me][1] > hi ? nd[k][me][1] : hi;
+            }
+        L->vlo = lo, L->vhi = hi;
+    }
     if (c->lv[0].split) {
         if (!(c->rlo3 = c_alloc(c, (size_t)R + 1, sizeof *c->rlo3)))
             return ERR_NOMEM;
@@ -1043,9 +1059,6 @@ static err_code build_hierarchy(ctx *c, err_t *e)
         if (C->n * 10 > F->n * 7) /* coarsening stalled */
             break;
     }
-    for (int l = 1; l < c->nlev; l++)
-        if (level_vectors(c, &c->lv[l], 1))
-            return err_set(e, ERR_NOMEM, "cannot allocate the multigrid vectors");
     level *B = &c->lv[c->nlev - 1];
     if (B->n <= DENSE_MAX) {
         B->packed = c_alloc(c, 2 * B->n, sizeof(double));
@@ -1106,13 +1119,8 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     L->st = c_alloc(&c, 64 * ST, sizeof(double));
     L->dinv = c_alloc(&c, 64 * 4, sizeof(double));
     c.part3 = c_alloc(&c, 3 * (size_t)L->nrows + 3, sizeof(double));
-    double *u[2], *r[2], *p[2], *q[2], *b[2];
-    for (int k = 0; k < 2; k++) {
-        u[k] = c_vec(&c, L), r[k] = c_vec(&c, L), p[k] = c_vec(&c, L);
-        q[k] = c_vec(&c, L), b[k] = c_vec(&c, L);
-    }
-    if (!sid || !L->st || !L->dinv || !c.part3 || !u[0] || !u[1] || !r[0] || !r[1] || !p[0] ||
-        !p[1] || !q[0] || !q[1] || !b[0] || !b[1] || level_vectors(&c, L, 0)) {
+    double *u[2] = {0}, *r[2] = {0}, *p[2] = {0}, *q[2] = {0}, *b[2] = {0};
+    if (!sid || !L->st || !L->dinv || !c.part3) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the static solver's work space (%zu nodes)", L->n);
         goto agree;
     }
@@ -1120,7 +1128,6 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
         sid[i] = lat->mask[i];
     L->sid = sid;
     fine_stencils(&c, L);
-    L->b[0] = r[0], L->b[1] = r[1]; /* the V-cycle's fine right-hand side is the residual */
 
     { /* active nodes; centroid and norm of the rotation mode (-(y - cy), x - cx) */
         double sx = 0, sy = 0, s2 = 0, na = 0;
@@ -1144,6 +1151,18 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
     }
     if (!rc && split_levels(&c, op.kind == SOLVER_PCG_MG))
         rc = err_set(e, ERR_NOMEM, "cannot allocate the static solver's decomposition");
+    /* the vectors, once it is known which nodes each rank's hold */
+    for (int k = 0; !rc && k < 2; k++) {
+        u[k] = c_vec(&c, L), r[k] = c_vec(&c, L), p[k] = c_vec(&c, L);
+        q[k] = c_vec(&c, L), b[k] = c_vec(&c, L);
+        if (!u[k] || !r[k] || !p[k] || !q[k] || !b[k])
+            rc = err_set(e, ERR_NOMEM, "cannot allocate the static solver's work space (%zu nodes)", L->n);
+    }
+    for (int l = 0; !rc && l < c.nlev; l++)
+        if (level_vectors(&c, &c.lv[l], l > 0))
+            rc = err_set(e, ERR_NOMEM, "cannot allocate the multigrid vectors");
+    if (!rc)
+        L->b[0] = r[0], L->b[1] = r[1]; /* the V-cycle's fine right-hand side is the residual */
 agree:
     /* Every rank has allocated what it needs, or none goes on: the rest sends messages. */
     if (c.R > 1 && par_any(rc != ERR_OK) && !rc)
@@ -1157,11 +1176,12 @@ agree:
         s.levels_split += c.lv[l].split;
     s.ranks = L->split ? c.R : 1;
 
-    memcpy(b[0], bx, L->n * sizeof(double));
-    memcpy(b[1], by, L->n * sizeof(double));
+    const size_t vlo = L->vlo, vn = L->vhi - L->vlo;
+    memcpy(b[0] + vlo, bx + vlo, vn * sizeof(double));
+    memcpy(b[1] + vlo, by + vlo, vn * sizeof(double));
     project(&c, b);
-    memcpy(u[0], ux, L->n * sizeof(double));
-    memcpy(u[1], uy, L->n * sizeof(double));
+    memcpy(u[0] + vlo, ux + vlo, vn * sizeof(double));
+    memcpy(u[1] + vlo, uy + vlo, vn * sizeof(double));
     project(&c, u);
     double *z[2] = {L->x[0], L->x[1]};
     const double bn = sqrt(level_dot(&c, L, b, b));
@@ -1181,8 +1201,8 @@ agree:
         /* (re)start from the current residual */
         precondition(&c, op.kind, r, z);
         double rz = level_dot(&c, L, r, z);
-        memcpy(p[0], z[0], L->n * sizeof(double));
-        memcpy(p[1], z[1], L->n * sizeof(double));
+        memcpy(p[0] + vlo, z[0] + vlo, vn * sizeof(double));
+        memcpy(p[1] + vlo, z[1] + vlo, vn * sizeof(double));
         while (it < op.max_iter) {
             stopped = op.stop && *op.stop;
             if (L->split) /* every rank stops at the same iteration */
@@ -1234,12 +1254,15 @@ agree:
                 break;
         }
     }
-    if (L->split) { /* every rank returns the whole solution */
-        par_allgather_inplace(u[0], L->node0);
-        par_allgather_inplace(u[1], L->node0);
+    {
+        const size_t i0 = L->row_start[L->k0], i1 = L->row_start[L->k1];
+        memcpy(ux + i0, u[0] + i0, (i1 - i0) * sizeof(double));
+        memcpy(uy + i0, u[1] + i0, (i1 - i0) * sizeof(double));
     }
-    memcpy(ux, u[0], L->n * sizeof(double));
-    memcpy(uy, u[1], L->n * sizeof(double));
+    if (L->split) { /* every rank returns the whole solution */
+        par_allgather_inplace(ux, L->node0);
+        par_allgather_inplace(uy, L->node0);
+    }
     s.iterations = it;
     s.relative_residual = rel;
     if (!converged && stopped)

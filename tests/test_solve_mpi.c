@@ -3,7 +3,8 @@
  * for bit: multigrid on a disk, on a holed square with k_t = 0 (the rotation is a null
  * mode), on a square with two flaws cut and its lattice rotated, with 1 and 2 threads a
  * rank; the block-Jacobi and plain CG iterates after a fixed count; a plate too small to
- * split.  On several ranks it also checks that the solve was split (docs/scaling.md). */
+ * split.  On several ranks it also checks that the solve was split (docs/scaling.md) and
+ * that a rank's solver heap shrinks with its share of the vectors. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -114,6 +115,14 @@ static void compare(const char *what, problem *pb, solver_kind kind, int max_ite
                      : kind == SOLVER_PCG_MG ? "split over the ranks, its coarsest levels gathered"
                                              : "split over the ranks");
             check_all(expect_split ? split : whole, name, "%g ranks, %g levels split", s2.ranks, s2.levels_split);
+            if (expect_split) {
+                /* a rank's solver vectors hold its rows and halos, not the whole plate */
+                snprintf(name, sizeof name, "%s, %s, %d ranks: the solver's heap a rank below the one-rank heap "
+                         "by its share of the vectors", what, s1.method, par_size());
+                double ratio = (double)s2.bytes / (double)s1.bytes;
+                check_all(ratio < 1.0 - 0.4 * (1.0 - 1.0 / par_size()), name, "%.3f of %.0f bytes", ratio,
+                          (double)s1.bytes);
+            }
         }
     }
     free(u1[0]), free(u1[1]), free(u2[0]), free(u2[1]);
