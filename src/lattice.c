@@ -11,7 +11,9 @@ const double lattice_dir_y[6] = {0.0, LATTICE_SIN60, LATTICE_SIN60, 0.0, -LATTIC
 
 lattice_lsq lattice_lsq_table[64];
 
-void lattice_init_tables(void)
+/* The tables are filled once, by the first caller; later calls (from any thread, e.g. the
+ * Griffith placements built in parallel) only read them. */
+static void fill_tables(void)
 {
     for (int m = 0; m < 64; m++) {
         double sxx = 0, syy = 0, sxy = 0;
@@ -31,6 +33,23 @@ void lattice_init_tables(void)
         } else {
             t->mxx = t->myy = t->mxy = 0.0;
         }
+    }
+}
+
+void lattice_init_tables(void)
+{
+    static int done;
+    int d;
+#pragma omp atomic read seq_cst
+    d = done;
+    if (d)
+        return;
+#pragma omp critical(lattice_tables)
+    {
+        if (!done)
+            fill_tables();
+#pragma omp atomic write seq_cst
+        done = 1;
     }
 }
 

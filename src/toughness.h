@@ -18,10 +18,11 @@
  * mean of two nodes' least-squares strain tensors, maximum principal value).  docs/model.md
  * §5a derives it (bond-energy count, and what the strain averaging changes) and gives the
  * value measured by the Griffith test (src/griffith.c, `rupert bench griffith`): for glass
- * (plane strain) at c/W = 0.1, the mean of (K / K_Ic)^2 times the C used, over flaws at 0, 15
- * and 30 degrees to the rows, 8 placements of the flaw in the lattice cell (4 at c/a = 80)
- * and c/a = 20, 40 and 80.  The bond-energy count is 0.5485, 5.375 times smaller. */
-#define TOUGHNESS_C 2.948
+ * (plane strain) at c/W = 0.1, the mean of (K / K_Ic)^2 times the C used, K per crack tip,
+ * over flaws at 0, 15 and 30 degrees to the rows, 16 placements of the flaw in the lattice
+ * cell off the rows (8 at c/a = 80; 4 and 2 along them) and c/a = 20, 40 and 80.  The
+ * bond-energy count is 0.5485, 5.550 times smaller. */
+#define TOUGHNESS_C 3.044
 
 /* How a scene gave its threshold. */
 typedef enum { TOUGH_EPS_B = 0, TOUGH_G_C = 1, TOUGH_K_IC = 2 } tough_input;

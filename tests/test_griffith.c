@@ -1,6 +1,7 @@
 /* test_griffith.c: initial flaws, grips and tractions, and the Griffith verification of the
  * toughness threshold (docs/model.md §4a, §5a), at coarse sizes. */
 #include <math.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -134,10 +135,9 @@ static void grips_and_tractions(void)
 }
 
 /* The Griffith set-up at a coarse size: at c/a = 20 and c/W = 0.1, for flaws at 0, 15 and 30
- * degrees to the rows, K = sigma_c sqrt(pi c) F(c/W), averaged over placements of the flaw
- * centre in the lattice cell (2 along the rows, 4 off them), within 5% of K_Ic; the log-log slope of sigma_c against c from
- * c/a = 20 to 40 at a fixed c/W (so F cancels) -1/2 within 0.05; and the same K at half the
- * spacing for the same plate in spacings (eps_b ~ a^-1/2). */
+ * degrees to the rows, K = sigma_c sqrt(pi c) F(c/W) averaged over placements of the flaw
+ * centre in the lattice cell (2 along the rows, 4 off them): per tip within 5% of K_Ic, the
+ * plate breaking at its weaker tip, and along the rows the two tips alike. */
 static void griffith_coarse(void)
 {
     static const double angle[] = {0, 15, 30};
@@ -150,40 +150,100 @@ static void griffith_coarse(void)
         int np = q ? 4 : 2; /* along the rows K does not depend on the placement (to 1e-4) */
         if (!t_check(griffith_run_placements(&g, np, &m, r, &e) == ERR_OK, "the Griffith plate solves", "%s", e.msg))
             return;
-        printf("%2g deg, W/a 200, c/a 20: K/K_Ic", angle[q]);
+        printf("%2g deg, W/a 200, c/a 20: K/K_Ic per tip", angle[q]);
         for (int k = 0; k < np; k++)
-            printf(" %.4f", r[k].K_ratio);
-        printf(", mean %.4f, %.1f s\n", m.K_ratio, m.seconds);
-        if (!q)
-            t_rel(r[1].K_ratio, r[0].K_ratio, 1e-3, "along the rows K is the same for two placements of the flaw");
-        bool tips = true;
-        for (int k = 0; k < np; k++)
+            printf(" %.4f %.4f", r[k].K_tip[0], r[k].K_tip[1]);
+        printf("; mean per tip %.4f, per flaw %.4f, %.1f s\n", m.Kt_ratio, m.K_ratio, m.seconds);
+        bool tips = true, weaker = true;
+        for (int k = 0; k < np; k++) {
             tips = tips && fabs(r[k].tip_share - 1.0) < 1e-12;
-        t_check(tips, "the plate's largest bond strain is at the flaw's tips", "%g", r[0].tip_share);
+            weaker = weaker && r[k].K_ratio == fmin(r[k].K_tip[0], r[k].K_tip[1]);
+        }
+        t_check(tips, "the plate's largest bond strain is at the flaw's tips", "%g", m.tip_share_min);
+        t_check(weaker, "the flaw breaks at its weaker tip", "%.6f %.6f %.6f", r[0].K_ratio, r[0].K_tip[0],
+                r[0].K_tip[1]);
+        if (!q) {
+            t_rel(r[1].K_ratio, r[0].K_ratio, 1e-3, "along the rows K is the same for two placements of the flaw");
+            t_rel(r[0].K_tip[1], r[0].K_tip[0], 1e-3, "along the rows the flaw's two tips give the same K");
+        }
         char name[160];
-        snprintf(name, sizeof name, "%g degrees to the rows: K over %d placements within 5%% of K_Ic at c/a = 20",
-                 angle[q], np);
-        t_rel(m.K_ratio, 1.0, 0.05, name);
+        snprintf(name, sizeof name, "%g degrees to the rows: K per tip over %d placements within 5%% of K_Ic at "
+                 "c/a = 20", angle[q], np);
+        t_rel(m.Kt_ratio, 1.0, 0.05, name);
     }
-    griffith_case g20 = {.W = 100 * 2e-4, .a = 2e-4, .c_over_a = 20, .K_Ic = 0.75e6, .tol = 1e-9}, g40 = g20;
-    g40.W = 200 * 2e-4, g40.c_over_a = 40;
-    griffith_result r20, r40, rh;
-    if (griffith_run(&g20, &r20, &e) == ERR_OK && griffith_run(&g40, &r40, &e) == ERR_OK) {
-        double slope = log(r40.sigma_c / r20.sigma_c) / log(2.0);
-        printf("c/W 0.2, c/a 20 and 40: sigma_c %.4f and %.4f MPa; slope %.4f\n", r20.sigma_c * 1e-6,
-               r40.sigma_c * 1e-6, slope);
-        t_close(slope, -0.5, 0.05, "sigma_c falls as c^-1/2 from c/a = 20 to 40 at c/W = 0.2 (within 0.05)");
-    } else {
-        t_check(false, "the slope's plates solve", "%s", e.msg);
-    }
-    griffith_case gh = g20;
-    gh.a = 1e-4, gh.W = 100 * 1e-4;
-    if (griffith_run(&gh, &rh, &e) == ERR_OK)
-        t_rel(rh.K, r20.K, 1e-6, "the same plate in spacings at half the spacing gives the same K");
 }
 
-/* The table's arithmetic against closed forms: the log-log slope of an exact power law, and
- * Feddersen's F = sqrt(sec(pi c / W)) at c/W = 0 and 1/3 (sec(pi/3) = 2). */
+/* Along the rows at c/W = 0.2 (one placement each): sigma_c falls as c^-1/2 from c/a = 20 to
+ * 40 within 0.05 (F cancels at fixed c/W), and K rises with c/a as K_inf + B sqrt(a/c), so the
+ * successive differences over c/a = 10, 20, 40 shrink by 1/sqrt 2 (1/2 for a correction in
+ * a/c, a flaw acting longer than its cut). */
+static void griffith_c_over_a(void)
+{
+    static const double ca[] = {10, 20, 40};
+    griffith_mean m[3];
+    err_t e = {0};
+    for (int j = 0; j < 3; j++) {
+        griffith_case g = {.W = 5 * ca[j] * 2e-4, .a = 2e-4, .c_over_a = ca[j], .K_Ic = 0.75e6, .tol = 1e-9};
+        if (!t_check(griffith_run_placements(&g, 1, &m[j], NULL, &e) == ERR_OK, "the c/a series solves", "%s", e.msg))
+            return;
+    }
+    double slope = log(m[2].sigma_c / m[1].sigma_c) / log(2.0);
+    double ratio = (m[2].K_ratio - m[1].K_ratio) / (m[1].K_ratio - m[0].K_ratio), Kinf, B, res;
+    griffith_fit_sqrt(ca, (double[]){m[0].K_ratio, m[1].K_ratio, m[2].K_ratio}, 3, &Kinf, &B, &res);
+    printf("c/W 0.2, c/a 10, 20, 40: K/K_Ic %.4f %.4f %.4f; slope (20-40) %.4f; difference ratio %.3f; K_inf %.4f, "
+           "B %.4f\n", m[0].K_ratio, m[1].K_ratio, m[2].K_ratio, slope, ratio, Kinf, B);
+    t_close(slope, -0.5, 0.05, "sigma_c falls as c^-1/2 from c/a = 20 to 40 at c/W = 0.2 (within 0.05)");
+    t_close(ratio, sqrt(0.5), 0.1, "K's steps over c/a 10, 20, 40 shrink by 1/sqrt 2 (a sqrt(a/c) correction)");
+}
+
+/* The same plate in spacings (same c/a, c/W, placement) at a = 0.2, 0.141 and 0.1 mm gives the
+ * same K (eps_b ~ a^-1/2 and the static state is the same in spacings), along the rows and
+ * at 30 degrees.  The placement must not put a flaw's end on a bond's crossing of its line,
+ * where rounding at one spacing and not another decides whether that bond is cut. */
+static void griffith_spacing(void)
+{
+    static const double sp[] = {2e-4, 1.41421356e-4, 1e-4};
+    err_t e = {0};
+    for (int q = 0; q < 2; q++) {
+        double K[3];
+        for (int k = 0; k < 3; k++) {
+            griffith_case g = {.W = 100 * sp[k], .a = sp[k], .c_over_a = 20, .angle_deg = q ? 30 : 0,
+                               .K_Ic = 0.75e6, .tol = 1e-9};
+            griffith_mean m;
+            if (!t_check(griffith_run_placements(&g, 1, &m, NULL, &e) == ERR_OK, "the spacing plates solve", "%s",
+                         e.msg))
+                return;
+            K[k] = m.K_ratio;
+        }
+        printf("%g deg, c/a 20, c/W 0.2: K/K_Ic %.7f %.7f %.7f at a = 0.2, 0.141, 0.1 mm\n", q ? 30.0 : 0.0, K[0],
+               K[1], K[2]);
+        char name[160];
+        snprintf(name, sizeof name, "%s: the same plate in spacings at a = 0.141 and 0.1 mm gives the K of 0.2 mm",
+                 q ? "30 degrees" : "along the rows");
+        t_check(fabs(K[1] / K[0] - 1) < 1e-6 && fabs(K[2] / K[0] - 1) < 1e-6, name, "%.7f %.7f %.7f", K[0], K[1],
+                K[2]);
+    }
+}
+
+/* The placements run in parallel: the means are the same bits on 1 and 2 threads. */
+static void griffith_threads(void)
+{
+    griffith_case g = {.W = 100 * 2e-4, .a = 2e-4, .c_over_a = 10, .angle_deg = 15, .K_Ic = 0.75e6, .tol = 1e-7};
+    griffith_mean m[2];
+    err_t e = {0};
+    for (int k = 0; k < 2; k++) {
+        omp_set_num_threads(k + 1);
+        if (!t_check(griffith_run_placements(&g, 4, &m[k], NULL, &e) == ERR_OK, "the placements solve", "%s", e.msg))
+            return;
+    }
+    t_check(m[0].Kt_ratio == m[1].Kt_ratio && m[0].K_ratio == m[1].K_ratio && m[0].K_min == m[1].K_min &&
+                m[0].Kt_max == m[1].Kt_max && m[0].sigma_t == m[1].sigma_t,
+            "the placements' means are bit-identical on 1 and 2 threads", "%.17g %.17g", m[0].Kt_ratio, m[1].Kt_ratio);
+}
+
+/* The table's arithmetic against closed forms: the log-log slope of an exact power law, the
+ * fit K_inf + B sqrt(a/c) of exact data, Feddersen's F = sqrt(sec(pi c / W)) at c/W = 0 and
+ * 1/3 (sec(pi/3) = 2), and the placements inside the cell, distinct, none at s = 0 or 1/2. */
 static void slope_and_F(void)
 {
     double c[4] = {1e-3, 2e-3, 4e-3, 8e-3}, sg[4];
@@ -193,6 +253,25 @@ static void slope_and_F(void)
     for (int i = 0; i < 4; i++)
         sg[i] = 2.0 * pow(c[i], -0.3);
     t_close(griffith_slope(c, sg, 4), -0.3, 1e-12, "the slope of sigma = A c^-0.3 is -0.3");
+    double ca[4] = {10, 20, 40, 80}, K[4], Kinf, B, res;
+    for (int i = 0; i < 4; i++)
+        K[i] = 1.08 - 0.34 * sqrt(1 / ca[i]);
+    griffith_fit_sqrt(ca, K, 4, &Kinf, &B, &res);
+    t_check(fabs(Kinf - 1.08) < 1e-12 && fabs(B + 0.34) < 1e-12 && res < 1e-12,
+            "the fit of K = 1.08 - 0.34 sqrt(a/c) gives K_inf 1.08, B -0.34", "%.15g %.15g %g", Kinf, B, res);
+    bool inside = true, distinct = true;
+    for (int n = 1; n <= 16; n++)
+        for (int k = 0; k < n; k++) {
+            double s1, t1;
+            griffith_placement(k, n, &s1, &t1);
+            inside = inside && s1 > 0 && s1 < 1 && s1 != 0.5 && t1 > 0 && t1 < 1;
+            for (int j = 0; j < k; j++) {
+                double s2, t2;
+                griffith_placement(j, n, &s2, &t2);
+                distinct = distinct && (s1 != s2 || t1 != t2);
+            }
+        }
+    t_check(inside && distinct, "placements lie inside the cell, off s = 0 and 1/2, and differ", "n 1 to 16");
     t_close(griffith_F(0), 1.0, 1e-15, "F(0) = 1");
     t_close(griffith_F(1.0 / 3), sqrt(2.0), 1e-12, "F(1/3) = sqrt 2");
 }
@@ -242,7 +321,10 @@ int main(int argc, char **argv)
                                    {"flaw_cut_counts", flaw_cut_counts},
                                    {"grips_and_tractions", grips_and_tractions},
                                    {"griffith_coarse", griffith_coarse},
+                                   {"griffith_c_over_a", griffith_c_over_a},
+                                   {"griffith_spacing", griffith_spacing},
+                                   {"griffith_threads", griffith_threads},
                                    {"flaws_not_in_break_log", flaws_not_in_break_log},
                                    {"slope_and_F", slope_and_F}};
-    return t_main(argc, argv, cases, 6);
+    return t_main(argc, argv, cases, 9);
 }

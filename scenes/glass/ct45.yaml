@@ -7,4 +7,4 @@ scene:
 prestress:
   eps0: 0.001463
 lattice:
-  a: 1.41421356e-4      # 0.141 mm: the threshold must exceed the static elastic strain, which needs a <= 0.157 mm
+  a: 1.41421356e-4      # 0.141 mm: the threshold must exceed the static elastic strain, which needs a <= 0.155 mm

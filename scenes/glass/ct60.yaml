@@ -7,4 +7,4 @@ scene:
 prestress:
   eps0: 0.001951
 lattice:
-  a: 7.0710678e-5      # 0.071 mm: the threshold must exceed the static elastic strain, which needs a <= 0.0884 mm
+  a: 7.0710678e-5      # 0.071 mm: the threshold must exceed the static elastic strain, which needs a <= 0.0873 mm

@@ -80,9 +80,10 @@ static const char help[] =
     "  griffith the Griffith table (docs/model.md 5a): a square glass plate of width 10 c\n"
     "          with a centre flaw of half-length c, K_Ic 0.75 MPa sqrt(m), gripped top and\n"
     "          bottom, c/a = 10, 20, 40, 80, flaws at 0, 15 and 30 degrees to the rows, each\n"
-    "          K the mean over 8 placements of the flaw in the lattice cell (4 at c/a 80),\n"
-    "          with its spread;\n"
-    "          slopes of sigma_c against c, the measured C; then K against c/W, and at three\n"
+    "          K the mean over 16 placements of the flaw in the lattice cell (8 at c/a 80;\n"
+    "          along the rows 4 and 2), run in parallel, per tip and per flaw, with its\n"
+    "          spread; the fit K_inf + B sqrt(a/c) per direction; slopes of sigma_c against\n"
+    "          c, the measured C; then K against c/W, and at three\n"
     "          spacings (--quick: c/a 10 and 20, 4 placements)\n"
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
@@ -180,24 +181,23 @@ static int bench_whole(const scene_t *s, const material_props *mp, const prestre
 }
 
 /* The Griffith table (docs/model.md §5a): K over placements of the flaw centre in the
- * lattice cell, per direction and c/a at a fixed c/W; the slopes; the measured C; then the
- * width correction's error against c/W, and the spacing's absence at fixed c/a and c/W. */
+ * lattice cell, per direction and c/a at a fixed c/W, per tip and per flaw; the fit of the
+ * tip's near-field correction K_inf + B sqrt(a/c); the slopes; the measured C; then the width
+ * correction's error against c/W, and the spacing's absence at fixed c/a and c/W. */
 static int bench_griffith(bool quick)
 {
     static const double ca[] = {10, 20, 40, 80}, angle[] = {0, 15, 30};
     enum { NC = 4, NA = 3 };
     const double a = 1e-4, K_Ic = 0.75e6, cW = 0.1;
-    int nc = quick ? 2 : NC, np = quick ? 4 : 8;
+    int nc = quick ? 2 : NC, np = quick ? 4 : 16, np80 = 8;
     static griffith_mean m[NA][NC];
     double t0 = clock_seconds();
     material_props mp;
-    material_t glass;
     {
         scene_t s;
         scene_defaults(&s);
-        glass = s.material;
         err_t e = {0};
-        if (material_derive(&glass, &mp, &e)) {
+        if (material_derive(&s.material, &mp, &e)) {
             cli_print_error(&e);
             return 1;
         }
@@ -205,49 +205,64 @@ static int bench_griffith(bool quick)
     printf("bench griffith: glass, K_Ic %.2f MPa sqrt(m), C = %.4f in the threshold; a square plate of width "
            "W = c / %.2g with a centre flaw of half-length c,\ngrips uy = +-d on top and bottom; K = sigma_c "
            "sqrt(pi c) F, F = sqrt(sec(pi c / W)) = %.4f (Feddersen; Tada, Paris and Irwin 2000);\neach K the "
-           "mean over %d placements of the flaw centre in the lattice cell (4 at c/a = 80; min and max beside it)\n\n",
-           K_Ic * 1e-6, TOUGHNESS_C, cW, griffith_F(cW), np);
-    printf("| angle to rows | c/a | W/a | nodes | sigma_c (MPa, a = %.2g mm) | K / K_Ic | min | max | "
-           "spread | s |\n|---|---|---|---|---|---|---|---|---|---|\n", a * 1e3);
+           "mean over %d placements of the flaw centre in the lattice cell%s: per tip (each tip alone, 2 per "
+           "placement) and per flaw (the weaker tip, the plate's strength); min and max beside them\n\n",
+           K_Ic * 1e-6, TOUGHNESS_C, cW, griffith_F(cW), np,
+           quick ? "" : " off the rows (8 at c/a = 80; along the rows 4 and 2, where K does not depend on it)");
+    printf("| angle to rows | c/a | W/a | nodes | placements | sigma_c per tip (MPa, a = %.2g mm) | K / K_Ic per tip "
+           "| min | max | K / K_Ic per flaw | min | max | tip share | s (summed) |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", a * 1e3);
     for (int q = 0; q < NA; q++)
         for (int j = 0; j < nc; j++) {
             griffith_case g = {.W = ca[j] * a / cW, .a = a, .c_over_a = ca[j], .angle_deg = angle[q],
                                .K_Ic = K_Ic, .tol = 1e-7};
             err_t e = {0};
             griffith_mean *x = &m[q][j];
-            /* 8 placements (quick: 4), 4 at c/a = 80 (740,000 nodes each) */
-            if (griffith_run_placements(&g, ca[j] >= 80 ? 4 : np, x, NULL, &e)) {
+            /* Off the rows 16 placements (8 at c/a 80, 740,000 nodes a solve); along the rows
+             * K does not depend on the placement (spread below 2e-4 over 16), so 4 (2). */
+            int n = ca[j] >= 80 ? np80 : np;
+            if (angle[q] == 0 && !quick)
+                n = ca[j] >= 80 ? 2 : 4;
+            if (griffith_run_placements(&g, n, x, NULL, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
-            printf("| %g | %g | %.0f | %zu | %.4f | %.4f | %.4f | %.4f | %.3f | %.1f |\n", angle[q], ca[j],
-                   g.W / a, x->nodes, x->sigma_c * 1e-6, x->K_ratio, x->K_min, x->K_max,
-                   (x->K_max - x->K_min) / x->K_ratio, x->seconds);
+            printf("| %g | %g | %.0f | %zu | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.6f | %.1f |\n",
+                   angle[q], ca[j], g.W / a, x->nodes, n, x->sigma_t * 1e-6, x->Kt_ratio, x->Kt_min, x->Kt_max,
+                   x->K_ratio, x->K_min, x->K_max, x->tip_share_min, x->seconds);
             fflush(stdout);
         }
-    printf("\nlog-log slope of the mean sigma_c against c (least squares; want -0.5 +- 0.05), and the largest "
-           "|K/K_Ic - 1| of the means for c/a >= 20 (want <= 0.05):\n");
-    double sumK2 = 0, worst = 0;
+    printf("\nper direction, per tip and per flaw: the fit K / K_Ic = K_inf + B sqrt(a/c) over c/a 10-%g (largest "
+           "residual); the log-log slope of the mean sigma_c against c (least squares; want -0.5 +- 0.05); the "
+           "largest |K/K_Ic - 1| of the means for c/a >= 20 (want <= 0.05):\n", ca[nc - 1]);
+    double sumK2[2] = {0, 0}, worst[2] = {0, 0};
     int cnt = 0;
-    for (int q = 0; q < NA; q++) {
-        double c[NC], sg[NC], dev = 0, k2 = 0;
-        int n20 = 0;
-        for (int j = 0; j < nc; j++) {
-            c[j] = m[q][j].c, sg[j] = m[q][j].sigma_c;
-            if (ca[j] >= 20)
-                dev = fmax(dev, fabs(m[q][j].K_ratio - 1)), k2 += m[q][j].K_ratio * m[q][j].K_ratio, n20++;
+    for (int w = 0; w < 2; w++)
+        for (int q = 0; q < NA; q++) {
+            double c[NC], sg[NC], K[NC], dev = 0, k2 = 0, Kinf, B, res;
+            int n20 = 0;
+            for (int j = 0; j < nc; j++) {
+                c[j] = m[q][j].c, sg[j] = w ? m[q][j].sigma_c : m[q][j].sigma_t;
+                K[j] = w ? m[q][j].K_ratio : m[q][j].Kt_ratio;
+                if (ca[j] >= 20)
+                    dev = fmax(dev, fabs(K[j] - 1)), k2 += K[j] * K[j], n20++;
+            }
+            sumK2[w] += k2, worst[w] = fmax(worst[w], dev), cnt += w ? 0 : n20;
+            griffith_fit_sqrt(ca, K, nc, &Kinf, &B, &res);
+            printf("  %s, %2g deg: K_inf %.4f, B %.4f (residual %.4f); slope %.4f (c/a 10-%g)", w ? "flaw" : "tip ",
+                   angle[q], Kinf, B, res, griffith_slope(c, sg, nc), ca[nc - 1]);
+            if (nc > 2)
+                printf(", %.4f (c/a 20-%g)", griffith_slope(c + 1, sg + 1, nc - 1), ca[nc - 1]);
+            printf("; rms K/K_Ic at c/a >= 20 %.4f; max |K/K_Ic - 1| %.4f %s\n", sqrt(k2 / n20), dev,
+                   dev <= 0.05 ? "(within 5%)" : "(NOT within 5%)");
         }
-        sumK2 += k2, cnt += n20, worst = fmax(worst, dev);
-        printf("  %2g deg: slope %.4f (c/a 10-%g)", angle[q], griffith_slope(c, sg, nc), ca[nc - 1]);
-        if (nc > 2)
-            printf(", %.4f (c/a 20-%g)", griffith_slope(c + 1, sg + 1, nc - 1), ca[nc - 1]);
-        printf("; mean K/K_Ic at c/a >= 20 %.4f; max |K/K_Ic - 1| %.4f %s\n", sqrt(k2 / n20), dev,
-               dev <= 0.05 ? "(within 5%)" : "(NOT within 5%)");
+    double Cb = toughness_C_bond_count(&mp);
+    for (int w = 0; w < 2; w++) {
+        double Cm = TOUGHNESS_C * sumK2[w] / cnt;
+        printf("measured C = C x mean (K/K_Ic)^2 %s over the %d directions, placements and c/a >= 20: %.4f "
+               "(%.3f times the bond-energy count %.4f); largest |K/K_Ic - 1| %.4f\n",
+               w ? "per flaw" : "per tip", NA, Cm, Cm / Cb, Cb, worst[w]);
     }
-    double Cm = TOUGHNESS_C * sumK2 / cnt, Cb = toughness_C_bond_count(&mp);
-    printf("measured C = C x mean (K/K_Ic)^2 over the %d directions, placements and c/a >= 20: %.4f "
-           "(%.3f times the bond-energy count %.4f); largest |K/K_Ic - 1| %.4f\n",
-           NA, Cm, Cm / Cb, Cb, worst);
 
     /* The width correction: the same flaw (0 degrees, c/a = 20) in plates of c/W = 0.05 to
      * 0.4; a flaw along the rows gives the same K wherever its centre lies in the cell. */
@@ -257,14 +272,15 @@ static int bench_griffith(bool quick)
     double K05 = 0;
     for (int j = 0; j < (quick ? 2 : 4); j++) {
         griffith_case g = {.W = 20 * a / cws[j], .a = a, .c_over_a = 20, .K_Ic = K_Ic, .tol = 1e-7};
-        griffith_result r;
+        griffith_mean r;
         err_t e = {0};
-        if (griffith_run(&g, &r, &e)) {
+        if (griffith_run_placements(&g, 1, &r, NULL, &e)) {
             cli_print_error(&e);
             return 1;
         }
-        K05 = j ? K05 : r.K;
-        printf("| %.2g | %.0f | %.4f | %.4f | %.4f |\n", cws[j], g.W / a, r.F, r.K_ratio, r.K / K05);
+        K05 = j ? K05 : r.K_ratio;
+        printf("| %.2g | %.0f | %.4f | %.4f | %.4f |\n", cws[j], g.W / a, griffith_F(cws[j]), r.K_ratio,
+               r.K_ratio / K05);
         fflush(stdout);
     }
     /* The spacing: the same c/a and c/W at three spacings. */
@@ -275,9 +291,9 @@ static int bench_griffith(bool quick)
         for (int k = 0; k < 3; k++) {
             griffith_case g = {.W = 200 * sp[k], .a = sp[k], .c_over_a = 20, .angle_deg = q ? 30 : 0,
                                .K_Ic = K_Ic, .tol = 1e-7};
-            griffith_result r;
+            griffith_mean r;
             err_t e = {0};
-            if (griffith_run(&g, &r, &e)) {
+            if (griffith_run_placements(&g, 1, &r, NULL, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
@@ -285,7 +301,6 @@ static int bench_griffith(bool quick)
             fflush(stdout);
         }
     printf("\n%.0f s\n", clock_seconds() - t0);
-    (void)glass;
     return 0;
 }
 
