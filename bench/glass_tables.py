@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """glass_tables.py: the tables of docs/validation.md from the sweeps of bench/glass.sh.
 usage: bench/glass_tables.py OUT_DIR
-Crack speeds: the median of the single-bond speeds (analysis v_over_cr_median), the median of
+Crack speeds: the median of the consecutive-bond speeds (analysis bond_v_over_cr_median), the
+median of the crack tips' least-squares speeds (analysis v_over_cr_median), the median of
 the 10-bond window speeds of the traced chains (analysis/fig8_speed_window_chain*.csv), and the
 median over primary cracks at least 5 mm long of each crack's mean speed, its length over the
 time from its first to its last bond (analysis/crack_chains.csv)."""
@@ -51,7 +52,8 @@ for ct in (30, 45, 60):
                          b=an["b_per_mm2"] if an["b_per_mm2"] is not None else math.nan,
                          nc=[float(r[k]) for k in ("Nc_0.25", "Nc_0.45", "Nc_0.75")],
                          prim=an["primary_cracks"], br=an["branches"], broken=d["dynamic"]["bonds_broken"],
-                         v1=an["v_over_cr_median"] if an["v_over_cr_median"] is not None else math.nan,
+                         v1=an["bond_v_over_cr_median"] if an.get("bond_v_over_cr_median") is not None else math.nan,
+                         vt=an["v_over_cr_median"] if an.get("v_over_cr_median") is not None else math.nan,
                          vw=w, vp=pm, npm=npm, cr=d["c_r"]))
 
 for faces in ("free", "study"):
@@ -60,15 +62,15 @@ for faces in ("free", "study"):
         continue
     print(f"#### crack faces {faces}\n")
     print("| CT (MPa) | a (mm) | eps_b | E' eps_b (MPa) | U0 (J/m) | nodes | wall (s) | fragments | A_mean (mm²) | "
-          "b (1/mm²) | N_c(0.25) | N_c(0.45) | N_c(0.75) | primary | branches | broken bonds | v/c_r single | "
-          "v/c_r window | primary mean v/c_r (n) | primary mean v (m/s) |")
-    print("|" + "---|" * 20)
+          "b (1/mm²) | N_c(0.25) | N_c(0.45) | N_c(0.75) | primary | branches | broken bonds | v/c_r bonds | "
+          "v/c_r tips | v/c_r window | primary mean v/c_r (n) | primary mean v (m/s) |")
+    print("|" + "---|" * 21)
     for r in sorted(sel, key=lambda r: (r["ct"], -r["a"])):
         print("| " + " | ".join([f(r["CT"], "%.1f"), f(r["a"], "%.2g"), f(r["eps_b"], "%.5f"), f(r["strength"], "%.1f"),
                                  f(r["U0"], "%.3g"), f(r["nodes"], "%d"), f(r["wall"], "%.0f"), f(r["frag"], "%d"),
                                  f(r["A"], "%.3g"), f(r["b"], "%.3g")] + [f(x, "%.0f") for x in r["nc"]] +
                                 [f(r["prim"], "%d"), f(r["br"], "%d"), f(r["broken"], "%d"), f(r["v1"], "%.3f"),
-                                 f(r["vw"], "%.3f"), f(r["vp"], "%.3f") + " (%d)" % r["npm"],
+                                 f(r["vt"], "%.3f"), f(r["vw"], "%.3f"), f(r["vp"], "%.3f") + " (%d)" % r["npm"],
                                  f(r["vp"] * r["cr"], "%.0f")]) + " |")
     print()
     # Each scene runs at its coarsest usable spacing and a finer one: the slopes go over the
