@@ -39,7 +39,12 @@ static void strip(void)
     t_check(mid.vf > 0 && mid.vf < mid.cr && hi.vf > 0 && hi.vf < hi.cr,
             "the crack front's speed over the middle half of the ligament is below c_r", "v_front/c_r %.3f at 1.2, %.3f at 2",
             mid.vf / mid.cr, hi.vf / hi.cr);
-    t_check(hi.v > mid.v, "the crack runs faster at G/G_c = 2 than at 1.2", "%.0f against %.0f m/s", hi.v, mid.v);
+    /* Faster at the higher G: the front's speed over the middle half of the ligament, the
+     * steady one. At this size the main tip branches after about 11 spacings of travel, so its
+     * speed rests on one or two spacings (standard error up to 0.16 c_r) and its order between
+     * the two cases is noise. */
+    t_check(hi.vf > mid.vf, "the crack front runs faster at G/G_c = 2 than at 1.2", "%.0f against %.0f m/s "
+            "(main tip %.0f +- %.0f against %.0f +- %.0f)", hi.vf, mid.vf, hi.v, hi.v_err, mid.v, mid.v_err);
     /* The energy the running crack releases per unit length, from the budget, against G. */
     const strip_result *rs[2] = {&mid, &hi};
     for (int q = 0; q < 2; q++) {
