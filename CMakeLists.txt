@@ -34,7 +34,17 @@ endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+# HDF5: an MPI build takes Debian's OpenMPI build of it (libhdf5-openmpi-dev), whose MPI-IO
+# driver lets every rank write its own rows of a snapshot (docs/scaling.md, Outputs); the
+# serial build keeps the serial library.  Both are installed side by side.
+# (Two prefixes: pkg-config's found libraries are cached under the prefix.)
+if(RUPERT_MPI)
+  pkg_check_modules(HDF5_OPENMPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+  set(RUPERT_HDF5 PkgConfig::HDF5_OPENMPI)
+else()
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+  set(RUPERT_HDF5 PkgConfig::HDF5)
+endif()
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
 # The engine: knows nothing of GL, video or plotting.
@@ -51,7 +61,7 @@ set_source_files_properties(src/step.c src/step_energy.c PROPERTIES COMPILE_OPTI
 target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # The version, one place: `rupert --version` and the files' rupert_version attribute.
 target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C PkgConfig::HDF5 PkgConfig::YAML m)
+target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C ${RUPERT_HDF5} PkgConfig::YAML m)
 if(RUPERT_MPI)
   target_link_libraries(rupert_engine PUBLIC MPI::MPI_C)
   target_compile_definitions(rupert_engine PUBLIC RUPERT_MPI=1)

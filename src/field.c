@@ -179,28 +179,48 @@ void field_compute_rows(const lattice_t *lat, const material_props *mp, const do
         smax_rows(lat, lam, mu2, ux, uy, e, o->smax, k0, k1);
         return;
     }
+    /* The general form, node by node, into the arrays from node i0 on. */
     size_t i0 = lat->row_start[k0], i1 = lat->row_start[k1];
+    field_out at = *o;
+    double **d[] = {&at.exx, &at.eyy, &at.exy, &at.sxx, &at.syy, &at.sxy};
+    float **f[] = {&at.smax, &at.smin, &at.angle};
+    for (size_t q = 0; q < sizeof d / sizeof *d; q++)
+        if (*d[q])
+            *d[q] += i0;
+    for (size_t q = 0; q < sizeof f / sizeof *f; q++)
+        if (*f[q])
+            *f[q] += i0;
+    if (at.no_strain)
+        at.no_strain += i0;
+    field_compute_range(lat, mp, ux, uy, e, i0, i1, &at);
+}
+
+void field_compute_range(const lattice_t *lat, const material_props *mp, const double *ux,
+                         const double *uy, const double *e, size_t i0, size_t i1, const field_out *o)
+{
+    double lam = mp->lambda, mu2 = 2.0 * mp->mu;
 #pragma omp parallel for schedule(static)
     for (size_t i = i0; i < i1; i++) {
+        size_t k = i - i0;
         double exx, eyy, exy;
         bool own = field_node_strain(lat, ux, uy, i, &exx, &eyy, &exy);
         if (o->exx)
-            o->exx[i] = exx, o->eyy[i] = eyy, o->exy[i] = exy;
+            o->exx[k] = exx, o->eyy[k] = eyy, o->exy[k] = exy;
         if (o->no_strain)
-            o->no_strain[i] = !own;
+            o->no_strain[k] = !own;
         double sxx = 0.0, syy = 0.0, sxy = 0.0;
         if (own)
             stress_of(exx, eyy, exy, e ? e[i] : 0.0, lam, mu2, &sxx, &syy, &sxy);
         if (o->sxx)
-            o->sxx[i] = sxx, o->syy[i] = syy, o->sxy[i] = sxy;
+            o->sxx[k] = sxx, o->syy[k] = syy, o->sxy[k] = sxy;
         if (o->smin) {
             double smax, smin, ang;
             field_principal(sxx, syy, sxy, &smax, &smin, &ang);
-            o->smax[i] = (float)smax;
-            o->smin[i] = (float)smin;
-            o->angle[i] = (float)(ang + lat->angle); /* to the plate frame */
+            o->smax[k] = (float)smax;
+            o->smin[k] = (float)smin;
+            o->angle[k] = (float)(ang + lat->angle); /* to the plate frame */
         } else if (o->smax) {
-            o->smax[i] = (float)field_max_principal(sxx, syy, sxy);
+            o->smax[k] = (float)field_max_principal(sxx, syy, sxy);
         }
     }
 }

@@ -47,6 +47,12 @@ void field_compute(const lattice_t *lat, const material_props *mp, const double 
  * halo holds); the other entries of the arrays are left as they were. */
 void field_compute_rows(const lattice_t *lat, const material_props *mp, const double *ux,
                         const double *uy, const double *e, const field_out *out, int k0, int k1);
+/* field_compute's full form (smax alone too: not the frames' cheaper one) over nodes
+ * [i0, i1) only, into arrays of i1 - i0 indexed from i0 (out->smax[0] is node i0's): a slab
+ * of a snapshot.  It reads u at the nodes' neighbours, one row either side. */
+void field_compute_range(const lattice_t *lat, const material_props *mp, const double *ux,
+                         const double *uy, const double *e, size_t i0, size_t i1,
+                         const field_out *out);
 
 /* Summary of the residual stress over active nodes: the largest maximum principal value
  * and where, the most compressive principal value and where (computational frame, m). */

@@ -46,8 +46,7 @@ typedef struct dyn {
     int64_t n0;                 /* the step's first index n */
     double now;                 /* wall clock after the step, s */
     bool stopping;              /* the stop event fired */
-    float *smax, *smin, *ang;   /* stress at snapshot/frame times */
-    double *tmp[4];
+    float *smax, *smin, *ang;   /* stress at frame times (the frames' hook only) */
     break_rec *bbuf;            /* breaks not yet in the file */
     size_t nbbuf, cap_bbuf;
     break_rec *fbuf;            /* breaks since the last frame */
@@ -58,6 +57,7 @@ typedef struct dyn {
     double last_flush, last_progress;
     double seconds_output;      /* in the output events, gathers left out */
     int64_t last_snap;          /* step of the latest snapshot (-1: none yet) */
+    char path[1100];            /* run.h5 */
 } dyn;
 
 static err_code flush_tables(dyn *d, err_t *e)
@@ -77,61 +77,13 @@ static err_code flush_tables(dyn *d, err_t *e)
     return rc;
 }
 
-/* The residual stress at u_n: the principal values and angle for a snapshot, the largest
- * principal value alone for a frame. */
-static void stress_now(dyn *d, bool full)
-{
-    const lattice_t *lat = d->st.lat;
-    field_out fo = {.smax = d->smax, .smin = full ? d->smin : NULL, .angle = full ? d->ang : NULL};
-    field_compute(lat, &d->r->der.mp, d->st.ux, d->st.uy, d->st.e, &fo);
-    d->r->counts.stress_field++;
-}
-
+/* Every rank writes its own rows (step_snapshot); rank 0 then flushes the tables. */
 static err_code write_snapshot(dyn *d, err_t *e)
 {
-    step_state *st = &d->st;
-    const lattice_t *lat = st->lat;
-    size_t n = lat->n;
-    char g[64], p[128];
-    snprintf(g, sizeof g, "snapshots/%06lld", (long long)st->step);
-    step_gather(st); /* rank 0 of an MPI run holds the whole plate; the others are done */
-    if (!par_root())
-        return ERR_OK;
-    stress_now(d, true);
-    double *ux = d->tmp[0], *uy = d->tmp[1], *vx = d->tmp[2], *vy = d->tmp[3];
-    step_velocity(st, vx, vy);
-    for (size_t i = 0; i < n; i++) {
-        lattice_vec_to_plate(lat, st->ux[i], st->uy[i], &ux[i], &uy[i]);
-        double a = vx[i], b = vy[i];
-        lattice_vec_to_plate(lat, a, b, &vx[i], &vy[i]);
-    }
-    err_code rc = ERR_OK;
-#define W(name, type, ptr, cnt)                                                            \
-    if (!rc) {                                                                             \
-        snprintf(p, sizeof p, "%s/%s", g, name);                                           \
-        rc = snap_write(d->f, p, type, ptr, cnt, false, e);                                \
-    }
-    W("ux", SNAP_F64, ux, n)
-    W("uy", SNAP_F64, uy, n)
-    W("vx", SNAP_F64, vx, n)
-    W("vy", SNAP_F64, vy, n)
-    W("sigma_max", SNAP_F32, d->smax, n)
-    W("sigma_min", SNAP_F32, d->smin, n)
-    W("sigma_angle", SNAP_F32, d->ang, n)
-    W("bond_state", SNAP_U8, lat->bond, 3 * n)
-#undef W
-    if (!rc) rc = snap_group_attr_i64(d->f, g, "step", st->step, e);
-    if (!rc) rc = snap_group_attr_f64(d->f, g, "t", (double)st->step * st->dt, e);
-    if (!rc) rc = snap_group_attr_f64(d->f, g, "tn", step_tn(st, st->step), e);
-    if (!rc) rc = snap_group_attr_f64(d->f, g, "V0", d->V0, e);
-    if (!rc) rc = step_save(st, d->f, g, e);
-    if (rc) {
-        /* Half a snapshot is no restart point: it goes, and the file keeps the others. */
-        err_t e2 = {0};
-        snap_remove(d->f, g, &e2);
-        return rc;
-    }
-    rc = flush_tables(d, e);
+    d->r->counts.stress_field++;
+    err_code rc = step_snapshot(&d->st, &d->r->der.mp, d->f, d->path, d->V0, e);
+    if (!rc && d->f)
+        rc = flush_tables(d, e);
     return rc;
 }
 
@@ -504,19 +456,20 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     size_t n = lat->n;
     d.bbuf = malloc(d.cap_bbuf * sizeof *d.bbuf);
     d.sbuf = malloc(64 * sizeof *d.sbuf);
-    d.smax = malloc(n * sizeof(float)), d.smin = malloc(n * sizeof(float)), d.ang = malloc(n * sizeof(float));
-    for (int k = 0; k < 4; k++)
-        d.tmp[k] = malloc(n * sizeof(double));
-    if (!d.bbuf || !d.sbuf || !d.smax || !d.smin || !d.ang || !d.tmp[0] || !d.tmp[1] || !d.tmp[2] || !d.tmp[3]) {
+    /* Snapshots need no plate-sized buffer (step_snapshot writes slabs); frames do. */
+    bool frames = o->hooks.frame != NULL, full = frames && o->hooks.frame_smin;
+    d.smax = frames ? malloc(n * sizeof(float)) : NULL;
+    d.smin = full ? malloc(n * sizeof(float)) : NULL, d.ang = full ? malloc(n * sizeof(float)) : NULL;
+    if (!d.bbuf || !d.sbuf || (frames && !d.smax) || (full && (!d.smin || !d.ang))) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate output buffers");
         goto done;
     }
     r->U0 = r->ps.U;
     r->Us0 = r->ps.U_spring;
     d.V0 = st->H0;
-    char path[1100];
-    snprintf(path, sizeof path, "%s/run.h5", o->out_dir);
-    bool root = par_root(); /* rank 0 alone writes run.h5 */
+    char *path = d.path;
+    snprintf(path, sizeof d.path, "%s/run.h5", o->out_dir);
+    bool root = par_root(); /* rank 0 holds run.h5 open; every rank writes its rows of a snapshot */
     do { /* an error here leaves the block; the ranks agree on it below */
         if (o->restart_in_place) {
             /* The restart point is read (the file closed again) before the file opens to be
@@ -634,8 +587,6 @@ done:
     r->broken = st->broken;
     free(d.bbuf), free(d.fbuf), free(d.sbuf), free(d.snap_steps);
     free(d.smax), free(d.smin), free(d.ang);
-    for (int k = 0; k < 4; k++)
-        free(d.tmp[k]);
     step_free(st);
     return rc;
 }

@@ -2,6 +2,7 @@
 #define _GNU_SOURCE /* fallocate */
 #include "snap.h"
 #include "outfile.h"
+#include "par.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -15,10 +16,17 @@
 #include <unistd.h>
 
 #define TABLE_CHUNK 4096   /* rows per chunk of /breaks and /series: appends touch one chunk */
-#define FIELD_CHUNK 16384  /* elements per chunk of a compressed field (128 KB of float64) */
+#define FIELD_CHUNK SNAP_FIELD_CHUNK /* elements per chunk of a compressed field (128 KB of float64) */
+
+/* An MPI build with HDF5's OpenMPI build: a snapshot's session opens the file on every rank
+ * through the MPI-IO driver (snap_par_begin). */
+#if defined(RUPERT_MPI) && defined(H5_HAVE_PARALLEL)
+#define SNAP_MPIO 1
+#endif
 
 struct snap_file {
     hid_t fid;
+    hid_t dxpl;           /* data transfer: H5P_DEFAULT, or collective MPI-IO in a session */
     hid_t breaks, series; /* open tables, or H5I_INVALID_HID until first used */
     int fd;               /* the file's descriptor (HDF5's own), -1 when unknown */
     long long reserved;   /* bytes of disk held for the file from offset 0 */
@@ -189,6 +197,7 @@ static err_code file_new(snap_file **f, const char *path, hid_t fid, err_t *e)
         return err_set(e, ERR_NOMEM, "cannot allocate the HDF5 file record for %s", path);
     }
     s->fid = fid;
+    s->dxpl = H5P_DEFAULT;
     s->breaks = s->series = H5I_INVALID_HID;
     snprintf(s->path, sizeof s->path, "%s", path);
     s->fd = -1;
@@ -543,6 +552,22 @@ static err_code obj_attr_strs(snap_file *f, hid_t loc, const char *where, const 
 
 /* --- datasets ---------------------------------------------------------------------------- */
 
+/* The layout of a compressed field: chunks of FIELD_CHUNK elements, each byte-shuffled (the
+ * high bytes of neighbouring values, which agree, come together) and deflated at level 1,
+ * the fastest.  Written whole, never filled first. */
+static hid_t field_dcpl(size_t n)
+{
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
+    if (n > 0) {
+        hsize_t chunk[1] = {(hsize_t)(n < FIELD_CHUNK ? n : FIELD_CHUNK)};
+        H5Pset_chunk(dcpl, 1, chunk);
+        H5Pset_shuffle(dcpl);
+        H5Pset_deflate(dcpl, 1);
+    }
+    return dcpl;
+}
+
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
                     bool compress, err_t *e)
 {
@@ -558,15 +583,9 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
     hid_t sp = H5Screate_simple(1, dims, NULL);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hid_t dcpl = compress ? field_dcpl(n) : H5Pcreate(H5P_DATASET_CREATE);
     /* The whole array is written at once: filling it first would write it twice. */
     H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
-    if (compress && n > 0) {
-        hsize_t chunk[1] = {(hsize_t)(n < FIELD_CHUNK ? n : FIELD_CHUNK)};
-        H5Pset_chunk(dcpl, 1, chunk);
-        H5Pset_shuffle(dcpl);
-        H5Pset_deflate(dcpl, 1);
-    }
     err_code rc = ERR_OK;
     hid_t d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT);
     if (d < 0)
@@ -583,6 +602,207 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
     H5Pclose(lcpl);
     H5Sclose(sp);
     return rc;
+}
+
+/* --- snapshot fields, written in parts: each rank its own nodes ------------------------- */
+
+struct snap_field {
+    snap_file *f;
+    hid_t d;
+    snap_type t;
+    size_t n;
+    char path[256];
+};
+
+err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n, snap_field **out,
+                           err_t *e)
+{
+    h5_quiet();
+    *out = NULL;
+    const char *p = path[0] == '/' ? path + 1 : path;
+    err_code rc = reserve(f, (long long)n * (long long)H5Tget_size(file_type(t)), path, e);
+    if (rc)
+        return rc;
+    snap_field *d = calloc(1, sizeof *d);
+    if (!d)
+        return err_set(e, ERR_NOMEM, "%s: cannot allocate the record of /%s", f->path, p);
+    d->f = f, d->t = t, d->n = n, d->d = H5I_INVALID_HID;
+    snprintf(d->path, sizeof d->path, "%s", p);
+    /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
+    if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot replace dataset /%s", f->path, p);
+    hsize_t dims[1] = {(hsize_t)n};
+    hid_t sp = H5Screate_simple(1, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t dcpl = field_dcpl(n);
+    if (!rc && (d->d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT)) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot create dataset /%s of %zu elements", f->path, p, n);
+    if (!rc) {
+        const char *u = snap_unit(p);
+        rc = obj_attr_strs(f, d->d, p, "units", &u, 1, e);
+    }
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    if (rc) {
+        snap_field_close(d);
+        return rc;
+    }
+    *out = d;
+    return ERR_OK;
+}
+
+err_code snap_field_write(snap_field *d, size_t lo, size_t count, const void *data, err_t *e)
+{
+    h5_quiet();
+    if (d->n == 0)
+        return ERR_OK;
+    if (lo > d->n || count > d->n - lo)
+        return err_set(e, ERR_HDF5, "%s: elements %zu to %zu are outside /%s of %zu", d->f->path, lo,
+                       lo + count, d->path, d->n);
+    hid_t fs = H5Dget_space(d->d);
+    hsize_t start[1] = {(hsize_t)lo}, cnt[1] = {(hsize_t)(count ? count : 1)};
+    hid_t ms = H5Screate_simple(1, cnt, NULL);
+    if (count) {
+        H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL);
+    } else { /* this rank's part of a collective write: nothing */
+        H5Sselect_none(fs);
+        H5Sselect_none(ms);
+    }
+    err_code rc = ERR_OK;
+    if (H5Dwrite(d->d, mem_type(d->t), ms, fs, d->f->dxpl, data) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write elements %zu to %zu of /%s", d->f->path, lo, lo + count,
+                     d->path);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc;
+}
+
+void snap_field_close(snap_field *d)
+{
+    if (!d)
+        return;
+    if (d->d >= 0)
+        H5Dclose(d->d);
+    free(d);
+}
+
+#ifdef SNAP_MPIO
+/* Closes rank 0's own handle of the file (its tables first), for the ranks' session. */
+static err_code detach(snap_file *f, err_t *e)
+{
+    err_code rc = ERR_OK;
+    if (f->breaks >= 0)
+        H5Dclose(f->breaks);
+    if (f->series >= 0)
+        H5Dclose(f->series);
+    f->breaks = f->series = H5I_INVALID_HID;
+    if (H5Fclose(f->fid) < 0)
+        rc = h5_fail(e, ERR_HDF5, "cannot close %s for the ranks' snapshot", f->path);
+    f->fid = H5I_INVALID_HID;
+    f->fd = -1;
+    return rc;
+}
+
+/* Opens it again on rank 0 alone, as snap_open_rw does; the disk held stays held. */
+static err_code reattach(snap_file *f, err_t *e)
+{
+    hid_t fid = H5Fopen(f->path, H5F_ACC_RDWR, H5P_DEFAULT);
+    if (fid < 0)
+        return h5_fail(e, ERR_IO, "cannot open %s again after the ranks' snapshot", f->path);
+    f->fid = fid;
+    int *fdp = NULL;
+    struct stat sb;
+    if (H5Fget_vfd_handle(fid, H5P_DEFAULT, (void **)&fdp) >= 0 && fdp && fstat(*fdp, &sb) == 0) {
+        f->fd = *fdp;
+        if ((long long)sb.st_size > f->reserved)
+            f->reserved = (long long)sb.st_size;
+    }
+    H5Eclear2(H5E_DEFAULT);
+    return ERR_OK;
+}
+
+#endif
+
+err_code snap_par_begin(snap_file *f, const char *path, long long bytes, snap_file **pf, err_t *e)
+{
+    *pf = f;
+    if (par_size() < 2)
+        return ERR_OK;
+#ifdef SNAP_MPIO
+    h5_quiet();
+    err_code rc = ERR_OK;
+    if (par_root() && !(rc = reserve(f, bytes, "a snapshot", e)))
+        rc = detach(f, e);
+    if (par_any(rc != ERR_OK)) {
+        if (!rc)
+            return err_set(e, ERR_RANKS, "rank 0 could not open %s for a snapshot", path);
+        if (par_root() && f->fid < 0) {
+            err_t e2 = {0};
+            reattach(f, &e2);
+        }
+        return rc;
+    }
+    snap_file *s = calloc(1, sizeof *s);
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL);
+    hid_t fid = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    if (fid < 0)
+        rc = h5_fail(e, ERR_IO, "cannot open %s on every rank (MPI-IO) for a snapshot", path);
+    else if (!s)
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the HDF5 file record for %s", path);
+    if (par_any(rc != ERR_OK)) {
+        if (!rc)
+            rc = err_set(e, ERR_RANKS, "another rank could not open %s for a snapshot", path);
+        if (fid >= 0)
+            H5Fclose(fid);
+        free(s);
+        if (par_root()) {
+            err_t e2 = {0};
+            reattach(f, &e2);
+        }
+        return rc;
+    }
+    s->fid = fid;
+    s->breaks = s->series = H5I_INVALID_HID;
+    s->fd = -1; /* rank 0 held the disk for the whole snapshot before */
+    snprintf(s->path, sizeof s->path, "%s", path);
+    s->dxpl = H5Pcreate(H5P_DATASET_XFER);
+    H5Pset_dxpl_mpio(s->dxpl, H5FD_MPIO_COLLECTIVE);
+    *pf = s;
+    return ERR_OK;
+#else
+    (void)bytes;
+    return err_set(e, ERR_HDF5, "%s: %d ranks, but this build's HDF5 has no MPI-IO driver", path, par_size());
+#endif
+}
+
+err_code snap_par_end(snap_file *f, snap_file *pf, err_t *e)
+{
+    if (!pf || pf == f)
+        return ERR_OK;
+#ifdef SNAP_MPIO
+    h5_quiet();
+    err_code rc = ERR_OK;
+    if (pf->dxpl != H5P_DEFAULT)
+        H5Pclose(pf->dxpl);
+    if (H5Fclose(pf->fid) < 0)
+        rc = h5_fail(e, ERR_HDF5, "cannot close %s after a snapshot", pf->path);
+    free(pf);
+    if (par_root()) {
+        err_t e2 = {0};
+        err_code r2 = reattach(f, rc ? &e2 : e);
+        if (!rc)
+            rc = r2;
+    }
+    if (par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "another rank could not close its snapshot");
+    return rc;
+#else
+    return err_set(e, ERR_HDF5, "%s: a ranks' session in a build whose HDF5 has no MPI-IO driver", pf->path);
+#endif
 }
 
 /* An [n, 2] virtual dataset at path over the 1-D datasets xsrc and ysrc of the same file

@@ -109,6 +109,31 @@ err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, 
  * true; otherwise stored contiguous for speed. */
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
                     bool compress, err_t *e);
+/* A snapshot's fields, written in parts (each rank of an MPI run its own nodes, each part a
+ * slab of rows): chunks of SNAP_FIELD_CHUNK elements, shuffled and deflated (level 1), the
+ * layout snap_write gives with compress.  On a file of a ranks' session (snap_par_begin)
+ * every call is collective: every rank makes it, with the same path, type and length, and
+ * as many snap_field_write calls as the others (count 0 for none). */
+#define SNAP_FIELD_CHUNK 16384
+typedef struct snap_field snap_field; /* an open field; opaque */
+/* Creates dataset path of n elements (replacing one there), with its units attribute. */
+err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n, snap_field **d,
+                           err_t *e);
+/* Writes its elements [lo, lo + count) from data (count elements of its type). */
+err_code snap_field_write(snap_field *d, size_t lo, size_t count, const void *data, err_t *e);
+/* Closes it (collective too); NULL is a no-op. */
+void snap_field_close(snap_field *d);
+
+/* A session in which every rank of an MPI run has the file open, to write its own rows of a
+ * snapshot: rank 0 holds `bytes` of disk for it (as every write does, snap_flush), closes
+ * its own handle f (flushing its tables) and every rank opens path through HDF5's MPI-IO
+ * driver into *pf, with collective transfers.  Collective; f is rank 0's handle (NULL on
+ * the others, which have none).  On one rank *pf is f and nothing else happens.  An error
+ * on any rank fails every rank (ERR_RANKS on the others), and f stays open. */
+err_code snap_par_begin(snap_file *f, const char *path, long long bytes, snap_file **pf, err_t *e);
+/* Ends it: closes *pf on every rank, and rank 0 opens f again.  Collective. */
+err_code snap_par_end(snap_file *f, snap_file *pf, err_t *e);
+
 /* An [n, 2] view at path ("lattice/xy") over the 1-D float64 datasets xsrc and ysrc of the
  * same file ("/lattice/x", "/lattice/y"), as a virtual dataset (no byte stored twice): the
  * point geometry ParaView's Xdmf3 readers need (they crash on XDMF's two-array X_Y form).

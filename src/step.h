@@ -183,7 +183,20 @@ void step_velocity(const step_state *st, double *vx, double *vy);
 /* Total mechanical energy check helpers for tests: momentum of the free nodes (kg m/s per m). */
 void step_momentum(const step_state *st, const uint8_t *select, double *px, double *py);
 
-/* Writes / reads the complete state (restart point) as datasets and attributes of group. */
+/* The nodes this rank owns, [*lo, *hi): all of them on one rank. */
+void step_own_nodes(const step_state *st, size_t *lo, size_t *hi);
+
+/* Writes the snapshot of step st->step into run.h5 at path (docs/output.md): the fields
+ * ux, uy, vx, vy, sigma_max, sigma_min, sigma_angle (plate frame, stresses at u_n from mp),
+ * bond_state, the attributes step, t, tn, V0 and the restart point (step_save).  Every
+ * rank of an MPI run calls it and writes its own nodes, in slabs of rows, through HDF5's
+ * MPI-IO driver (snap_par_begin); f is rank 0's handle of the file, NULL on the others.
+ * A snapshot that fails is removed, and the file keeps the others. */
+err_code step_snapshot(const step_state *st, const material_props *mp, snap_file *f, const char *path,
+                       double V0, err_t *e);
+
+/* Writes / reads the complete state (restart point) as datasets and attributes of group;
+ * writing is collective in a ranks' session of the file, each rank its own nodes. */
 err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e);
 err_code step_load(step_state *st, const char *h5path, int64_t step, err_t *e);
 

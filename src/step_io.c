@@ -43,18 +43,26 @@ static int state_arrays(step_state *st, state_array arr[STATE_ARRAYS])
 
 /* The restart point: everything step_advance reads, in the computational frame, so that a
  * continued run is bit-identical to an uninterrupted one.  The arrays outside state/ are
- * the snapshot's own fields, already written. */
+ * the snapshot's own fields, already written.  Each rank writes its own nodes (node i's
+ * entries of a 3n array are its bonds 3 i .. 3 i + 2), compressed as the snapshot's
+ * fields are: exact, since deflate loses nothing. */
 err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e)
 {
     char p[256];
     err_code rc = ERR_OK;
     state_array arr[STATE_ARRAYS];
     int na = state_arrays((step_state *)st, arr);
+    size_t lo, hi;
+    step_own_nodes(st, &lo, &hi);
     for (int k = 0; k < na && !rc; k++) {
         if (strncmp(arr[k].name, "state/", 6) != 0)
             continue;
         snprintf(p, sizeof p, "%s/%s", group, arr[k].name);
-        rc = snap_write(f, p, arr[k].type, arr[k].ptr, arr[k].count, false, e);
+        size_t per = arr[k].count / (st->n ? st->n : 1), size = arr[k].type == SNAP_U8 ? 1 : 8;
+        snap_field *d = NULL;
+        if (!(rc = snap_field_create(f, p, arr[k].type, arr[k].count, &d, e)))
+            rc = snap_field_write(d, per * lo, per * (hi - lo), (const char *)arr[k].ptr + per * lo * size, e);
+        snap_field_close(d);
     }
     snprintf(p, sizeof p, "%s/state", group);
     if (!rc) rc = snap_group_attr_i64(f, p, "step", st->step, e);

@@ -16,3 +16,15 @@ if(RUPERT_MPI AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT RUPERT_SANITIZE)
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
 endif()
+# A snapshot written by every rank for its own rows, with no gather (docs/scaling.md, Outputs).
+if(RUPERT_MPI)
+  add_executable(test_snap_ranks ${CMAKE_CURRENT_SOURCE_DIR}/test_snap_ranks.c ${CMAKE_CURRENT_SOURCE_DIR}/testlib.c)
+  target_include_directories(test_snap_ranks PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_snap_ranks PRIVATE rupert_engine)
+  target_compile_definitions(test_snap_ranks PRIVATE
+    RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RUPERT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME test_snap_ranks
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/snap_ranks.sh $<TARGET_FILE:test_snap_ranks> ${MPIEXEC_EXECUTABLE}
+                   ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(test_snap_ranks PROPERTIES TIMEOUT 120)
+endif()

@@ -94,6 +94,12 @@ def compare(fname, path, obj, doc, n):
             u = d.attrs.get("units")
             if u is None or (u.decode() if isinstance(u, bytes) else u) != row["unit"]:
                 fail("%s/%s: units attribute %r, the docs say %r" % (tag, k, u, row["unit"]))
+            # "Storage and speed": every dataset of a snapshot is chunked, shuffled, deflated.
+            if path.startswith("/snapshots/") and d.size > 0:
+                checked += 1
+                if d.chunks is None or not d.shuffle or d.compression != "gzip":
+                    fail("%s/%s: chunks %s, shuffle %s, compression %s; the docs say chunked, "
+                         "shuffled and deflated" % (tag, k, d.chunks, d.shuffle, d.compression))
     elif isinstance(obj, h5py.Dataset) and obj.dtype.names is not None:
         want = doc.get("member", {})
         names = obj.dtype.names

@@ -4,7 +4,8 @@
 # solve split over them, and the
 # gripped strip with its running flaw on 3 ranks, give the
 # one-rank run's snapshots, break log, series, static state, analysis and summary numbers
-# bit for bit (tests/mpi_compare.py); a restart point written by 2 ranks continues on 3 as
+# bit for bit (tests/mpi_compare.py), with the schema of docs/output.md (a file 3 ranks
+# wrote collectively, each its own rows, reads as a serial run's); a restart point written by 2 ranks continues on 3 as
 # on one; the comparison itself fails on a file with one bit
 # changed; a plate with too few rows for its ranks is refused with exit 2 before any work;
 # 3 ranks draw the one-rank run's frames and movie byte for byte (a cell per node, cells of
@@ -46,6 +47,12 @@ sys.exit(not (st['ranks'] == $r and (st['levels_split'] >= 1) == ($r > 1) and no
         "$work/mpi$rt/summary.json"
     check $? "$r rank(s) x $t thread(s): the static solve split over the $r rank(s)"
 done
+# The schema of a serial run: every documented dataset, type, unit and attribute, and the
+# snapshots' chunked, compressed layout (tests/output_schema.py), in a file 3 ranks wrote.
+/usr/bin/python3 "$src/tests/output_schema.py" "$src/docs/output.md" "$work/mpi3x1" >"$work/schema3.log" 2>&1
+st=$?
+[ $st -eq 0 ] || tail -5 "$work/schema3.log"
+check $st "3 ranks: run.h5 has the documented schema and layout of a one-rank run"
 # The static stage through the cache: rank 0 solves and stores, the other ranks read it.
 OMP_NUM_THREADS=1 $mpi -np 2 "$rupert" run "$scene" --out "$work/cached" --no-frames -q >"$work/cached.log" 2>&1
 check $? "2 ranks with the static cache: the run succeeds"

@@ -1,0 +1,146 @@
+/* step_snap.c: a snapshot of the dynamic state (docs/output.md, /snapshots/NNNNNN), written
+ * by every rank of an MPI run for its own nodes, in slabs of rows, with no gather of the
+ * plate (docs/scaling.md, Outputs); on one rank the same slabs, over the whole plate. */
+#include "step_impl.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "field.h"
+#include "par.h"
+#include "snap.h"
+
+/* Nodes of a slab: four chunks.  Slabs start at multiples of SLAB (or at the rank's first
+ * node), so that a rank's slabs fill whole chunks and each chunk is compressed once. */
+enum { SLAB = 4 * SNAP_FIELD_CHUNK };
+
+void step_own_nodes(const step_state *st, size_t *lo, size_t *hi)
+{
+    *lo = st->nranks > 1 ? st->rank_node0[st->rank] : 0;
+    *hi = st->nranks > 1 ? st->rank_node0[st->rank + 1] : st->n;
+}
+
+/* The slabs of nodes [lo, hi): their count, and the k-th as [*a, *b) (empty past the last). */
+static size_t slabs(size_t lo, size_t hi)
+{
+    return hi > lo ? (hi - 1) / SLAB - lo / SLAB + 1 : 0;
+}
+
+static void slab(size_t lo, size_t hi, size_t k, size_t *a, size_t *b)
+{
+    size_t s = (lo / SLAB + k) * SLAB;
+    *a = s > lo ? s : lo;
+    *b = s + SLAB < hi ? s + SLAB : hi;
+    if (k >= slabs(lo, hi))
+        *a = *b = hi;
+}
+
+/* The node fields of a snapshot, in the plate frame, slab by slab. */
+enum { F_UX, F_UY, F_VX, F_VY, F_SMAX, F_SMIN, F_ANG, NFIELD };
+static const struct {
+    const char *name;
+    snap_type type;
+} fields[NFIELD] = {
+    [F_UX] = {"ux", SNAP_F64},         [F_UY] = {"uy", SNAP_F64},
+    [F_VX] = {"vx", SNAP_F64},         [F_VY] = {"vy", SNAP_F64},
+    [F_SMAX] = {"sigma_max", SNAP_F32}, [F_SMIN] = {"sigma_min", SNAP_F32},
+    [F_ANG] = {"sigma_angle", SNAP_F32},
+};
+
+/* One slab's fields: u and v rotated to the plate frame, the principal stresses at u_n. */
+typedef struct slab_buf {
+    double *ux, *uy, *vx, *vy;
+    float *smax, *smin, *ang;
+} slab_buf;
+
+static void slab_fill(const step_state *st, const material_props *mp, size_t a, size_t b, const slab_buf *s)
+{
+    const lattice_t *lat = st->lat;
+    const double idt = 1.0 / st->dt;
+#pragma omp parallel for schedule(static)
+    for (size_t i = a; i < b; i++) {
+        size_t k = i - a;
+        double vx = (st->ux[i] - st->uxp[i]) * idt, vy = (st->uy[i] - st->uyp[i]) * idt;
+        lattice_vec_to_plate(lat, st->ux[i], st->uy[i], &s->ux[k], &s->uy[k]);
+        lattice_vec_to_plate(lat, vx, vy, &s->vx[k], &s->vy[k]);
+    }
+    field_out fo = {.smax = s->smax, .smin = s->smin, .angle = s->ang};
+    field_compute_range(lat, mp, st->ux, st->uy, st->e, a, b, &fo);
+}
+
+/* The fields and the bond states: created by every rank, each writing its own nodes. */
+static err_code write_fields(const step_state *st, const material_props *mp, snap_file *f, const char *g,
+                             const slab_buf *s, err_t *e)
+{
+    const size_t n = st->n;
+    size_t lo, hi;
+    step_own_nodes(st, &lo, &hi);
+    /* As many collective writes on every rank: the most slabs of any rank. */
+    size_t nslab = slabs(lo, hi);
+    for (int r = 0; r < st->nranks && st->nranks > 1; r++) {
+        size_t k = slabs(st->rank_node0[r], st->rank_node0[r + 1]);
+        nslab = k > nslab ? k : nslab;
+    }
+    snap_field *d[NFIELD + 1] = {0};
+    char p[160];
+    err_code rc = ERR_OK;
+    for (int k = 0; k < NFIELD && !rc; k++) {
+        snprintf(p, sizeof p, "%s/%s", g, fields[k].name);
+        rc = snap_field_create(f, p, fields[k].type, n, &d[k], e);
+    }
+    for (size_t q = 0; q < nslab && !rc; q++) {
+        size_t a, b;
+        slab(lo, hi, q, &a, &b);
+        slab_fill(st, mp, a, b, s);
+        const void *src[NFIELD] = {s->ux, s->uy, s->vx, s->vy, s->smax, s->smin, s->ang};
+        for (int k = 0; k < NFIELD && !rc; k++)
+            rc = snap_field_write(d[k], a, b - a, src[k], e);
+    }
+    snprintf(p, sizeof p, "%s/bond_state", g);
+    if (!rc && !(rc = snap_field_create(f, p, SNAP_U8, 3 * n, &d[NFIELD], e)))
+        rc = snap_field_write(d[NFIELD], 3 * lo, 3 * (hi - lo), st->lat->bond + 3 * lo, e);
+    for (int k = 0; k <= NFIELD; k++)
+        snap_field_close(d[k]);
+    return rc;
+}
+
+err_code step_snapshot(const step_state *st, const material_props *mp, snap_file *f, const char *path,
+                       double V0, err_t *e)
+{
+    char g[64];
+    snprintf(g, sizeof g, "snapshots/%06lld", (long long)st->step);
+    /* The slab's buffers, on every rank before any collective call. */
+    size_t m = st->n < SLAB ? (st->n ? st->n : 1) : SLAB;
+    double *buf = malloc(m * (4 * sizeof(double) + 3 * sizeof(float)));
+    if (par_any(!buf)) {
+        free(buf);
+        return buf ? err_set(e, ERR_RANKS, "another rank could not allocate its snapshot's buffers")
+                   : err_set(e, ERR_NOMEM, "cannot allocate the buffers of a snapshot slab");
+    }
+    slab_buf s = {.ux = buf, .uy = buf + m, .vx = buf + 2 * m, .vy = buf + 3 * m};
+    s.smax = (float *)(buf + 4 * m), s.smin = s.smax + m, s.ang = s.smin + m;
+    /* Its size before compression: 4 + 6 float64 and 3 float32 per node, 3 bond states. */
+    long long bytes = (long long)st->n * (10 * 8 + 3 * 4 + 3);
+    snap_file *pf = NULL;
+    err_code rc = snap_par_begin(f, path, bytes, &pf, e);
+    if (rc) {
+        free(buf);
+        return rc;
+    }
+    rc = write_fields(st, mp, pf, g, &s, e);
+    if (!rc) rc = snap_group_attr_i64(pf, g, "step", st->step, e);
+    if (!rc) rc = snap_group_attr_f64(pf, g, "t", (double)st->step * st->dt, e);
+    if (!rc) rc = snap_group_attr_f64(pf, g, "tn", step_tn(st, st->step), e);
+    if (!rc) rc = snap_group_attr_f64(pf, g, "V0", V0, e);
+    if (!rc) rc = step_save(st, pf, g, e);
+    free(buf);
+    if (par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "another rank could not write its part of snapshot %s", g);
+    err_t e2 = {0};
+    err_code r2 = snap_par_end(f, pf, rc ? &e2 : e);
+    if (!rc)
+        rc = r2;
+    if (rc && f) /* half a snapshot is no restart point: it goes, and the file keeps the others */
+        snap_remove(f, g, &e2);
+    return rc;
+}
