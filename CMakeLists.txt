@@ -46,6 +46,7 @@ else()
   set(RUPERT_HDF5 PkgConfig::HDF5)
 endif()
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # The engine: knows nothing of GL, video or plotting.
 file(GLOB RUPERT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
@@ -61,7 +62,7 @@ set_source_files_properties(src/step.c src/step_energy.c PROPERTIES COMPILE_OPTI
 target_include_directories(rupert_engine PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # The version, one place: `rupert --version` and the files' rupert_version attribute.
 target_compile_definitions(rupert_engine PUBLIC RUPERT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C ${RUPERT_HDF5} PkgConfig::YAML m)
+target_link_libraries(rupert_engine PUBLIC OpenMP::OpenMP_C ${RUPERT_HDF5} PkgConfig::YAML PkgConfig::LIBDEFLATE m)
 if(RUPERT_MPI)
   target_link_libraries(rupert_engine PUBLIC MPI::MPI_C)
   target_compile_definitions(rupert_engine PUBLIC RUPERT_MPI=1)

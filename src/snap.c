@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <hdf5.h>
+#include <libdeflate.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -610,9 +611,70 @@ struct snap_field {
     snap_file *f;
     hid_t d;
     snap_type t;
-    size_t n;
+    size_t n, chunk; /* elements, and elements a chunk */
     char path[256];
 };
+
+/* Shuffles and deflates the chunks of [lo, lo + count) on every thread and hands them to
+ * HDF5 whole (H5Dwrite_chunk), in a file open on one rank: what HDF5's shuffle and deflate
+ * filters would store, a zlib stream that they read back, but made by libdeflate (about
+ * three times as fast as zlib at level 1) and on all threads at once.  lo is the first
+ * element of a chunk and the range ends at a chunk's end or the dataset's; the last chunk
+ * is padded with zeros to its full size, as HDF5 pads an edge chunk. */
+static err_code write_chunks(snap_field *d, size_t lo, size_t count, const unsigned char *data, err_t *e)
+{
+    enum { BATCH = 16 };
+    const size_t es = H5Tget_size(mem_type(d->t)), C = d->chunk, bytes = C * es;
+    const size_t nch = (count + C - 1) / C;
+    struct libdeflate_compressor *z0 = libdeflate_alloc_compressor(1);
+    size_t bound = z0 ? libdeflate_zlib_compress_bound(z0, bytes) : 0;
+    libdeflate_free_compressor(z0);
+    unsigned char *out = bound ? malloc(BATCH * bound) : NULL;
+    size_t size[BATCH];
+    if (!out)
+        return err_set(e, ERR_NOMEM, "%s: cannot allocate the compressed chunks of /%s", d->f->path, d->path);
+    err_code rc = ERR_OK;
+    for (size_t b0 = 0; b0 < nch && !rc; b0 += BATCH) {
+        size_t nb = nch - b0 < BATCH ? nch - b0 : BATCH;
+        int bad = 0;
+#pragma omp parallel reduction(| : bad)
+        {
+            struct libdeflate_compressor *z = libdeflate_alloc_compressor(1);
+            unsigned char *sh = malloc(bytes);
+            bad |= !z || !sh;
+#pragma omp for schedule(static)
+            for (size_t q = 0; q < nb; q++) {
+                if (!z || !sh)
+                    continue;
+                size_t first = (b0 + q) * C, m = count - first < C ? count - first : C;
+                const unsigned char *src = data + first * es;
+                /* Byte j of element i goes to j C + i: HDF5's shuffle. */
+                for (size_t j = 0; j < es; j++) {
+                    unsigned char *dst = sh + j * C;
+                    for (size_t i = 0; i < m; i++)
+                        dst[i] = src[i * es + j];
+                    memset(dst + m, 0, C - m);
+                }
+                size[q] = libdeflate_zlib_compress(z, sh, bytes, out + q * bound, bound);
+                bad |= size[q] == 0;
+            }
+            free(sh);
+            libdeflate_free_compressor(z);
+        }
+        if (bad) {
+            rc = err_set(e, ERR_NOMEM, "%s: cannot compress the chunks of /%s", d->f->path, d->path);
+            break;
+        }
+        for (size_t q = 0; q < nb && !rc; q++) {
+            hsize_t off[1] = {(hsize_t)(lo + (b0 + q) * C)};
+            if (H5Dwrite_chunk(d->d, H5P_DEFAULT, 0, off, size[q], out + q * bound) < 0)
+                rc = h5_fail(e, ERR_HDF5, "%s: cannot write chunk %zu of /%s", d->f->path, (size_t)off[0] / C,
+                             d->path);
+        }
+    }
+    free(out);
+    return rc;
+}
 
 err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n, snap_field **out,
                            err_t *e)
@@ -627,6 +689,7 @@ err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n
     if (!d)
         return err_set(e, ERR_NOMEM, "%s: cannot allocate the record of /%s", f->path, p);
     d->f = f, d->t = t, d->n = n, d->d = H5I_INVALID_HID;
+    d->chunk = n < FIELD_CHUNK ? n : FIELD_CHUNK;
     snprintf(d->path, sizeof d->path, "%s", p);
     /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
     if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
@@ -661,6 +724,10 @@ err_code snap_field_write(snap_field *d, size_t lo, size_t count, const void *da
     if (lo > d->n || count > d->n - lo)
         return err_set(e, ERR_HDF5, "%s: elements %zu to %zu are outside /%s of %zu", d->f->path, lo,
                        lo + count, d->path, d->n);
+    /* Whole chunks in a file of one rank: compressed on every thread. */
+    if (d->f->dxpl == H5P_DEFAULT && count > 0 && lo % d->chunk == 0 &&
+        ((lo + count) % d->chunk == 0 || lo + count == d->n))
+        return write_chunks(d, lo, count, data, e);
     hid_t fs = H5Dget_space(d->d);
     hsize_t start[1] = {(hsize_t)lo}, cnt[1] = {(hsize_t)(count ? count : 1)};
     hid_t ms = H5Screate_simple(1, cnt, NULL);

@@ -111,7 +111,9 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
                     bool compress, err_t *e);
 /* A snapshot's fields, written in parts (each rank of an MPI run its own nodes, each part a
  * slab of rows): chunks of SNAP_FIELD_CHUNK elements, shuffled and deflated (level 1), the
- * layout snap_write gives with compress.  On a file of a ranks' session (snap_par_begin)
+ * layout snap_write gives with compress.  In a file of one rank, a part of whole chunks
+ * (from a chunk's start to a chunk's end or the dataset's) is compressed on every thread
+ * and written chunk by chunk; any other part goes through HDF5's filters.  On a file of a ranks' session (snap_par_begin)
  * every call is collective: every rank makes it, with the same path, type and length, and
  * as many snap_field_write calls as the others (count 0 for none). */
 #define SNAP_FIELD_CHUNK 16384
