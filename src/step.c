@@ -463,23 +463,9 @@ row_pass(step_state *restrict st, int k, double *restrict wd, const bool frac, c
     const long *off = lat->row_off[k];
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1];
     uint64_t *restrict mw = (uint64_t *)(wd + st->wd_len);
-#define STRETCH(a, b, kind) row_stretch(st, a, b, off, kind, frac, pre, elastic, damp, wd + ((a) - i0), mw + ((a) - i0))
-    size_t g = i0; /* start of the stretch of blocks of one kind */
-    int gk = -1;   /* its kind */
-    size_t i = i0;
-    for (; i + 8 <= i1; i += 8) {
-        int bk = block_kind(lat->mask, i);
-        if (bk != gk) {
-            if (i > g)
-                STRETCH(g, i, gk);
-            g = i, gk = bk;
-        }
-    }
-    if (i > g)
-        STRETCH(g, i, gk);
-    if (i < i1)
-        STRETCH(i, i1, BLOCK_MIXED);
-#undef STRETCH
+    block_runs r = block_runs_of(i0, i1);
+    while (block_runs_next(&r, lat->mask))
+        row_stretch(st, r.a, r.b, off, r.kind, frac, pre, elastic, damp, wd + (r.a - i0), mw + (r.a - i0));
     st->row_acc[2 * (size_t)k] = damp ? sum8(wd, i1 - i0) : 0.0;
     if (frac) {
         /* The row's largest measure, from L1: lets the break search skip quiet rows. */

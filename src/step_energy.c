@@ -184,22 +184,9 @@ energy_row(step_state *restrict st, int k, double *restrict w, const bool pre, c
     const long *off = lat->row_off[k];
     const size_t i0 = lat->row_start[k], i1 = lat->row_start[k + 1], ws = st->wd_len;
     uint64_t *restrict mw = (uint64_t *)(w + E_TERMS * ws);
-#define STRETCH(a, b, kind) energy_stretch(st, a, b, kind, off, w + ((a) - i0), ws, mw, pre, study)
-    size_t g = i0, i = i0;
-    int gk = -1;
-    for (; i + 8 <= i1; i += 8) {
-        int bk = block_kind(lat->mask, i);
-        if (bk != gk) {
-            if (i > g)
-                STRETCH(g, i, gk);
-            g = i, gk = bk;
-        }
-    }
-    if (i > g)
-        STRETCH(g, i, gk);
-    if (i < i1)
-        STRETCH(i, i1, BLOCK_MIXED);
-#undef STRETCH
+    block_runs r = block_runs_of(i0, i1);
+    while (block_runs_next(&r, lat->mask))
+        energy_stretch(st, r.a, r.b, r.kind, off, w + (r.a - i0), ws, mw, pre, study);
     double *a = st->row_acc + E_TERMS * (size_t)k;
     for (int q = 0; q < E_TERMS; q++)
         a[q] = sum8(w + (size_t)q * ws, i1 - i0);

@@ -25,6 +25,41 @@ static inline int block_kind(const uint8_t *mask, size_t i)
     return some_full ? BLOCK_MIXED : BLOCK_ANY;
 }
 
+/* The stretches of a row [i0, i1): runs of consecutive blocks of eight of one kind, then
+ * the row's last few nodes as BLOCK_MIXED.  Usage:
+ *     block_runs r = block_runs_of(i0, i1);
+ *     while (block_runs_next(&r, mask)) work(r.a, r.b, r.kind); */
+typedef struct block_runs {
+    size_t a, b; /* the stretch [a, b) */
+    int kind;    /* its block kind */
+    size_t i, i1;
+} block_runs;
+static inline block_runs block_runs_of(size_t i0, size_t i1) { return (block_runs){.a = i0, .b = i0, .kind = -1, .i = i0, .i1 = i1}; }
+static inline bool block_runs_next(block_runs *r, const uint8_t *mask)
+{
+    size_t g = r->b;
+    int gk = -1;
+    for (; r->i + 8 <= r->i1; r->i += 8) {
+        int bk = block_kind(mask, r->i);
+        if (gk < 0)
+            gk = bk;
+        else if (bk != gk) {
+            r->a = g, r->b = r->i, r->kind = gk;
+            return true;
+        }
+    }
+    if (r->i > g) {
+        r->a = g, r->b = r->i, r->kind = gk;
+        return true;
+    }
+    if (r->i < r->i1) {
+        r->a = r->i, r->b = r->i1, r->kind = BLOCK_MIXED;
+        r->i = r->i1;
+        return true;
+    }
+    return false;
+}
+
 /* Thread t's row scratch: WD_ARRAYS arrays of wd_len doubles (pass 1's damping work and
  * widened masks, the energy sample's six terms, the break search's bond bits and nodal
  * strains of two rows). */
