@@ -330,7 +330,10 @@ static void rotation(void)
     free(t.text);
 }
 
-/* Ctrl-C during a run: the run stops cleanly, its row is written, and the sweep stops. */
+/* Ctrl-C during a run: the run stops cleanly, its row is written, and the sweep stops.  The
+ * runs read the crack faces as free, whose energy budget stays at round-off however long they
+ * run: under the study's reading a run this long fails by itself at 2 t c_r / L = 19
+ * (docs/energy.md, "Long runs"), which a fast machine reached before the signal. */
 static void interrupted(void)
 {
     const char *dir = "sweep_intr";
@@ -339,7 +342,7 @@ static void interrupted(void)
     pid_t pid = fork();
     if (pid == 0) {
         execl(BIN, BIN, "sweep", t_src("scenes/verify/coarse-case2.yaml"), "--vary", "fracture.seed=1,2,3", "--set",
-              "lattice.a=3e-4", "--set", "dynamics.t_end=50", "--metric", "broken_bonds", "--out", dir, "--quiet",
+              "lattice.a=3e-4", "--set", "dynamics.t_end=100", "--set", "fracture.crack_faces=free", "--metric", "broken_bonds", "--out", dir, "--quiet",
               (char *)NULL);
         _exit(127);
     }
