@@ -569,14 +569,17 @@ static hid_t field_dcpl(size_t n)
     return dcpl;
 }
 
-err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
-                    bool compress, err_t *e)
+/* Dataset path (a leading '/' or not) of n elements of type t, replacing one a restarted run wrote
+ * before, with its units attribute: chunked and compressed (field_dcpl) or contiguous.  The
+ * disk it needs at its uncompressed size is reserved first. */
+static err_code dataset_create(snap_file *f, const char *path, snap_type t, size_t n, bool compress, hid_t *d,
+                               err_t *e)
 {
-    h5_quiet();
+    *d = H5I_INVALID_HID;
     const char *p = path[0] == '/' ? path + 1 : path;
-    err_code rc0 = reserve(f, (long long)n * (long long)H5Tget_size(file_type(t)), path, e);
-    if (rc0)
-        return rc0;
+    err_code rc = reserve(f, (long long)n * (long long)H5Tget_size(file_type(t)), path, e);
+    if (rc)
+        return rc;
     /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
     if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
         return h5_fail(e, ERR_HDF5, "%s: cannot replace dataset /%s", f->path, p);
@@ -585,23 +588,31 @@ err_code snap_write(snap_file *f, const char *path, snap_type t, const void *dat
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t dcpl = compress ? field_dcpl(n) : H5Pcreate(H5P_DATASET_CREATE);
-    /* The whole array is written at once: filling it first would write it twice. */
+    /* The data is written whole or in parts that cover it: filling it first would write it twice. */
     H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
-    err_code rc = ERR_OK;
-    hid_t d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT);
-    if (d < 0)
+    if ((*d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT)) < 0)
         rc = h5_fail(e, ERR_HDF5, "%s: cannot create dataset /%s of %zu elements", f->path, p, n);
-    else if (n > 0 && H5Dwrite(d, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-        rc = h5_fail(e, ERR_HDF5, "%s: cannot write dataset /%s", f->path, p);
-    if (!rc) {
+    else {
         const char *u = snap_unit(p);
-        rc = obj_attr_strs(f, d, p, "units", &u, 1, e);
+        rc = obj_attr_strs(f, *d, p, "units", &u, 1, e);
     }
-    if (d >= 0)
-        H5Dclose(d);
     H5Pclose(dcpl);
     H5Pclose(lcpl);
     H5Sclose(sp);
+    return rc;
+}
+
+err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
+                    bool compress, err_t *e)
+{
+    h5_quiet();
+    const char *p = path[0] == '/' ? path + 1 : path;
+    hid_t d;
+    err_code rc = dataset_create(f, path, t, n, compress, &d, e);
+    if (!rc && n > 0 && H5Dwrite(d, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+        rc = h5_fail(e, ERR_HDF5, "%s: cannot write dataset /%s", f->path, p);
+    if (d >= 0)
+        H5Dclose(d);
     return rc;
 }
 
@@ -682,32 +693,13 @@ err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n
     h5_quiet();
     *out = NULL;
     const char *p = path[0] == '/' ? path + 1 : path;
-    err_code rc = reserve(f, (long long)n * (long long)H5Tget_size(file_type(t)), path, e);
-    if (rc)
-        return rc;
     snap_field *d = calloc(1, sizeof *d);
     if (!d)
         return err_set(e, ERR_NOMEM, "%s: cannot allocate the record of /%s", f->path, p);
-    d->f = f, d->t = t, d->n = n, d->d = H5I_INVALID_HID;
+    d->f = f, d->t = t, d->n = n;
     d->chunk = n < FIELD_CHUNK ? n : FIELD_CHUNK;
     snprintf(d->path, sizeof d->path, "%s", p);
-    /* A rewrite (a restarted run writing a snapshot again) replaces the dataset. */
-    if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
-        rc = h5_fail(e, ERR_HDF5, "%s: cannot replace dataset /%s", f->path, p);
-    hsize_t dims[1] = {(hsize_t)n};
-    hid_t sp = H5Screate_simple(1, dims, NULL);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t dcpl = field_dcpl(n);
-    if (!rc && (d->d = H5Dcreate2(f->fid, p, file_type(t), sp, lcpl, dcpl, H5P_DEFAULT)) < 0)
-        rc = h5_fail(e, ERR_HDF5, "%s: cannot create dataset /%s of %zu elements", f->path, p, n);
-    if (!rc) {
-        const char *u = snap_unit(p);
-        rc = obj_attr_strs(f, d->d, p, "units", &u, 1, e);
-    }
-    H5Pclose(dcpl);
-    H5Pclose(lcpl);
-    H5Sclose(sp);
+    err_code rc = dataset_create(f, path, t, n, true, &d->d, e);
     if (rc) {
         snap_field_close(d);
         return rc;
