@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "material.h"
+#include "testlib.h"
 
 scene_t t_plate(plate_shape shape, double size, double a)
 {
@@ -30,6 +31,15 @@ void t_holed_plate(lattice_t *lat, double size, double a, double hole_r)
     scene_t s = t_plate(PLATE_SQUARE, size, a);
     lattice_create(lat, &s, NULL);
     t_drill(lat, hole_r);
+}
+
+void t_random_damage(lattice_t *lat)
+{
+    t_holed_plate(lat, 4e-3, 0.1e-3, 0.5e-3);
+    t_seed(12345);
+    for (size_t b = 0; b < 3 * lat->n; b++)
+        if (lat->bond[b] == BOND_INTACT && t_rand_uniform() < 0.55)
+            lattice_cut_bond(lat, b, BOND_BROKEN);
 }
 
 /* Where segment P Q (a bond) crosses segment A B (the cut): the parameter along A B, or -1. */

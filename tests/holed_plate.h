@@ -17,6 +17,11 @@ void t_drill(lattice_t *lat, double r);
 /* The network of a square t_plate of side size, drilled to hole_r (no hole when 0).
  * Destroy with lattice_destroy. */
 void t_holed_plate(lattice_t *lat, double size, double a, double hole_r);
+/* The randomly damaged plate of the fragment tests: a square t_plate of side 4 mm at
+ * a = 0.1 mm, drilled to 0.5 mm, with 55 % of its intact bonds cut (BOND_BROKEN), drawn by
+ * t_rand_uniform from seed 12345: many fragments of every shape, a node to hundreds.
+ * Destroy with lattice_destroy. */
+void t_random_damage(lattice_t *lat);
 
 /* A bond the cut crosses, and where. */
 typedef struct t_hit {

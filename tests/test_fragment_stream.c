@@ -206,14 +206,8 @@ static void test_patterns(void)
         lattice_destroy(&lat);
     }
     {
-        scene_t s = t_plate(PLATE_SQUARE, 4e-3, 0.1e-3);
         lattice_t lat;
-        lattice_create(&lat, &s, NULL);
-        t_drill(&lat, 0.5e-3);
-        t_seed(12345);
-        for (size_t b = 0; b < 3 * lat.n; b++)
-            if (lat.bond[b] == BOND_INTACT && t_rand_uniform() < 0.55)
-                lattice_cut_bond(&lat, b, BOND_BROKEN);
+        t_random_damage(&lat);
         size_t c = compare("random damage", &lat, 5, &prov);
         t_check(c > 50, "stream: random damage gives many fragments", "%zu", c);
         lattice_destroy(&lat);
