@@ -1284,6 +1284,37 @@ err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t 
     return rc;
 }
 
+err_code snap_read_breaks_part(const char *h5path, size_t lo, size_t count, break_rec *buf, err_t *e)
+{
+    h5_quiet();
+    hid_t fid, d;
+    size_t len;
+    err_code rc = file_dset_open(h5path, "breaks", &fid, &d, &len, e);
+    if (rc)
+        return rc;
+    memset(buf, 0, count * sizeof *buf); /* a member the file lacks stays zero */
+    if (lo > len || count > len - lo) {
+        rc = err_set(e, ERR_IO, "%s: /breaks has %zu rows, fewer than the %zu from %zu asked for", h5path,
+                     len, count, lo);
+    } else if (count) {
+        hid_t t = break_type(), fs = H5Dget_space(d);
+        hsize_t start[1] = {lo}, cnt[1] = {count};
+        hid_t ms = H5Screate_simple(1, cnt, NULL);
+        if (fs < 0 || ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
+            H5Dread(d, t, ms, fs, H5P_DEFAULT, buf) < 0)
+            rc = h5_fail(e, ERR_IO, "%s: cannot read rows %zu to %zu of table /breaks", h5path, lo,
+                         lo + count);
+        if (ms >= 0)
+            H5Sclose(ms);
+        if (fs >= 0)
+            H5Sclose(fs);
+        H5Tclose(t);
+    }
+    H5Dclose(d);
+    H5Fclose(fid);
+    return rc;
+}
+
 err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e)
 {
     h5_quiet();

@@ -183,6 +183,9 @@ err_code snap_drop_snapshots_after(snap_file *f, int64_t step, err_t *e);
 
 /* Reading back a run folder's run.h5 (or static.h5).  Arrays are malloc'ed, caller frees. */
 err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t *e);
+/* Rows [lo, lo + count) of /breaks into buf (caller owned, count rows); the length is
+ * snap_dataset_length(h5path, "breaks"). */
+err_code snap_read_breaks_part(const char *h5path, size_t lo, size_t count, break_rec *buf, err_t *e);
 err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e);
 err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e);
 /* Reads dataset `name` ("ux", "sigma_max", "bond_state", ...) of the snapshot at `step`
