@@ -86,7 +86,7 @@ err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e)
     bond_rows br = {.lat = &in->lat, .h5 = path};
     if ((rc = fragment_stream_removed(&in->lat, read_rows, &br, &in->lat.removed, &in->lat.nremoved, e)))
         goto fail;
-    if ((rc = snap_read_breaks(path, &in->breaks, &in->nbreaks, e)))
+    if ((rc = snap_dataset_length(path, "breaks", &in->nbreaks, e)))
         goto fail;
     if ((rc = snap_read_series(path, &in->series, &in->nseries, e)))
         goto fail;
@@ -97,6 +97,60 @@ fail:
 }
 
 /* ---- running ---------------------------------------------------------------------------- */
+
+err_code analysis_read_breaks(const analysis_input *in, size_t lo, size_t count, break_rec *buf, err_t *e)
+{
+    if (in->breaks) {
+        memcpy(buf, in->breaks + lo, count * sizeof *buf);
+        return ERR_OK;
+    }
+    return snap_read_breaks_part(in->h5, lo, count, buf, e);
+}
+
+static err_code read_breaks(void *ctx, size_t lo, size_t count, break_rec *buf, err_t *e)
+{
+    return analysis_read_breaks(ctx, lo, count, buf, e);
+}
+
+/* Feeds the tracker the first nb records of the log, a slab at a time, each cut at a step's
+ * start so that no step is split between two calls (tips_add); a step longer than the slab
+ * widens it. */
+static err_code tips_from_log(tips_t *t, const analysis_input *in, size_t nb, size_t slab, err_t *e)
+{
+    size_t cap = slab, have = 0, lo = 0; /* buf holds records lo .. lo + have - 1 */
+    break_rec *buf = malloc(cap * sizeof *buf);
+    if (!buf)
+        return err_set(e, ERR_NOMEM, "cannot allocate a slab of %zu break records", cap);
+    err_code rc = ERR_OK;
+    while (lo < nb) {
+        size_t want = nb - lo - have < cap - have ? nb - lo - have : cap - have;
+        if ((rc = read_breaks((void *)in, lo + have, want, buf + have, e)))
+            break;
+        have += want;
+        size_t cut = have;
+        if (lo + have < nb) { /* the last step may go on in the next slab */
+            while (cut > 0 && buf[cut - 1].step == buf[have - 1].step)
+                cut--;
+            if (cut == 0) {
+                break_rec *p = realloc(buf, 2 * cap * sizeof *p);
+                if (!p) {
+                    rc = err_set(e, ERR_NOMEM, "cannot allocate a slab of %zu break records", 2 * cap);
+                    break;
+                }
+                buf = p;
+                cap *= 2;
+                continue;
+            }
+        }
+        if ((rc = tips_add(t, &in->lat, buf, cut, e)))
+            break;
+        memmove(buf, buf + cut, (have - cut) * sizeof *buf);
+        lo += cut;
+        have -= cut;
+    }
+    free(buf);
+    return rc;
+}
 
 void analysis_free(analysis_t *a)
 {
@@ -230,14 +284,16 @@ static err_code speed_stats(analysis_t *a, double cr, err_t *e)
 
 /* The crack tips of the breaks up to the analysed time, the speeds of the farthest primary
  * tracks, and statistics over every primary track at least micro_max long. */
-static err_code tip_stats(analysis_t *a, const analysis_input *in, size_t nb, double micro_max, err_t *e)
+static err_code tip_stats(analysis_t *a, const analysis_input *in, size_t nb, size_t slab, double micro_max,
+                          err_t *e)
 {
     tips_opts to = {.min_length = micro_max};
     err_code rc = tips_create(&a->tips, &in->lat, in->dt, in->cr, in->lat.size, &to, e);
     if (!rc)
-        rc = tips_add(&a->tips, &in->lat, in->breaks, nb, e);
+        rc = tips_from_log(&a->tips, in, nb, slab, e);
     if (rc)
         return rc;
+    tips_finish(&a->tips); /* the tracks are all that is used from here on */
     a->ntip = tips_select(&a->tips, true, ANALYSIS_MAX_TIPS, a->tip);
     for (size_t k = 0; k < a->ntip; k++)
         if ((rc = tips_speeds(&a->tips, (size_t)a->tip[k], &a->tip_sp[k], &a->n_tip_sp[k], e)))
@@ -335,13 +391,33 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     double L = fmin(lat->size, lat->height); /* the N_c radii reach the nearer edge */
     err_code rc;
 
+    /* the break log, read a slab at a time */
+    size_t slab = d.break_slab ? d.break_slab : ANALYSIS_BREAK_SLAB;
+    break_rec *buf = malloc(slab * sizeof *buf);
+    if (!buf)
+        return err_set(e, ERR_NOMEM, "cannot allocate a slab of %zu break records", slab);
     /* the breaks up to the analysed time (the log is in break order) */
     size_t nb = in->nbreaks;
-    if (d.have_at)
-        while (nb > 0 && in->breaks[nb - 1].tn > d.at)
-            nb--;
+    while (d.have_at && nb > 0) {
+        size_t cnt = nb < slab ? nb : slab;
+        if ((rc = read_breaks((void *)in, nb - cnt, cnt, buf, e))) {
+            free(buf);
+            return rc;
+        }
+        while (cnt > 0 && buf[cnt - 1].tn > d.at)
+            cnt--, nb--;
+        if (cnt > 0)
+            break;
+    }
     a->nbreaks = nb;
-    a->t_last_break = nb ? in->breaks[nb - 1].tn : NAN;
+    a->t_last_break = NAN;
+    if (nb) {
+        if ((rc = read_breaks((void *)in, nb - 1, 1, buf, e))) {
+            free(buf);
+            return rc;
+        }
+        a->t_last_break = buf[0].tn;
+    }
     if (d.have_at)
         a->tn = d.at;
     else
@@ -349,7 +425,6 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
                             : (nb ? a->t_last_break : 0);
 
     size_t n3 = 3 * lat->n;
-    int64_t *bonds = malloc((nb ? nb : 1) * sizeof *bonds);
     int64_t *broken = malloc((nb ? nb : 1) * sizeof *broken);
     a->hist_tn = malloc((nb + 1) * sizeof *a->hist_tn);
     a->hist_all = malloc((nb + 1) * sizeof *a->hist_all);
@@ -361,37 +436,37 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     query *q = NULL;
     size_t *qnode = NULL;
     long *qlab = NULL, *li = NULL;
-    if (!bonds || !broken || !a->hist_tn || !a->hist_all || !a->hist_retained || !a->r || !a->nc || !a->nc_all) {
+    if (!broken || !a->hist_tn || !a->hist_all || !a->hist_retained || !a->r || !a->nc || !a->nc_all) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the analysis of %zu breaks", nb);
         goto fail;
     }
-    size_t nbroken = 0;
-    for (size_t k = 0; k < nb; k++) {
-        bonds[k] = in->breaks[k].bond;
-        if (bonds[k] >= 0 && (size_t)bonds[k] < n3)
-            broken[nbroken++] = bonds[k];
-    }
-    qsort(broken, nbroken, sizeof *broken, cmp_i64);
-
-    /* the nodes whose fragments are wanted: both ends of each break (for the counts through
-     * time), and the pattern's pixels */
+    /* the broken bonds, and the nodes whose fragments are wanted: both ends of each break
+     * (for the counts through time), and the pattern's pixels */
     if (!d.no_pattern)
         pattern_size(lat, &a->pat_w, &a->pat_h);
-    size_t npix = (size_t)a->pat_w * (size_t)a->pat_h, nq = 0;
+    size_t npix = (size_t)a->pat_w * (size_t)a->pat_h, nq = 0, nbroken = 0;
     q = malloc((2 * nb + npix + 1) * sizeof *q);
     if (!q) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate %zu node queries", 2 * nb + npix);
         goto fail;
     }
-    for (size_t k = 0; k < nb; k++) {
-        int64_t bk = bonds[k];
-        if (bk < 0 || (size_t)bk >= n3)
-            continue;
-        size_t i, j;
-        lattice_bond_nodes(lat, (size_t)bk, &i, &j);
-        q[nq++] = (query){i, 2 * k};
-        q[nq++] = (query){j, 2 * k + 1};
+    for (size_t lo = 0; lo < nb; lo += slab) {
+        size_t cnt = nb - lo < slab ? nb - lo : slab;
+        if ((rc = read_breaks((void *)in, lo, cnt, buf, e)))
+            goto fail;
+        for (size_t r = 0; r < cnt; r++) {
+            size_t k = lo + r;
+            int64_t bk = buf[r].bond;
+            if (bk < 0 || (size_t)bk >= n3)
+                continue;
+            broken[nbroken++] = bk;
+            size_t i, j;
+            lattice_bond_nodes(lat, (size_t)bk, &i, &j);
+            q[nq++] = (query){i, 2 * k};
+            q[nq++] = (query){j, 2 * k + 1};
+        }
     }
+    qsort(broken, nbroken, sizeof *broken, cmp_i64);
     if (npix) {
         double c = cos(lat->angle), sn = sin(lat->angle), L0 = lat->size, H0 = lat->height;
         for (int py = 0; py < a->pat_h; py++)
@@ -455,8 +530,13 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     }
     a->nhist = nb + 1;
     a->hist_tn[0] = 0.0;
-    for (size_t k = 0; k < nb; k++)
-        a->hist_tn[k + 1] = in->breaks[k].tn;
+    for (size_t lo = 0; lo < nb; lo += slab) {
+        size_t cnt = nb - lo < slab ? nb - lo : slab;
+        if ((rc = read_breaks((void *)in, lo, cnt, buf, e)))
+            goto fail;
+        for (size_t r = 0; r < cnt; r++)
+            a->hist_tn[lo + r + 1] = buf[r].tn;
+    }
     if ((rc = fragment_history_merge(&a->frag, li, li + nb, nb, lat->node_area, a->A_min, a->hist_all,
                                      a->hist_retained, e)))
         goto fail;
@@ -464,10 +544,39 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     li = NULL;
     free(broken);
     broken = NULL;
+    /* the counts change at few of the breaks: keep the first row, each change, the last */
+    {
+        size_t nh = 0;
+        for (size_t k = 0; k < a->nhist; k++)
+            if (k == 0 || k + 1 == a->nhist || a->hist_all[k] != a->hist_all[k - 1] ||
+                a->hist_retained[k] != a->hist_retained[k - 1]) {
+                a->hist_tn[nh] = a->hist_tn[k];
+                a->hist_all[nh] = a->hist_all[k];
+                a->hist_retained[nh] = a->hist_retained[k];
+                nh++;
+            }
+        a->nhist = nh;
+        double *p0 = realloc(a->hist_tn, nh * sizeof *p0);
+        if (p0)
+            a->hist_tn = p0;
+        size_t *p1 = realloc(a->hist_all, nh * sizeof *p1);
+        if (p1)
+            a->hist_all = p1;
+        size_t *p2 = realloc(a->hist_retained, nh * sizeof *p2);
+        if (p2)
+            a->hist_retained = p2;
+    }
+
+    free(buf); /* the tracker and the trace read with slabs of their own */
+    buf = NULL;
+    /* crack tips, before the chains, so that the tracker's table of owners is freed before
+     * the net is built */
+    if ((rc = tip_stats(a, in, nb, slab, d.micro_max, e)))
+        goto fail;
 
     /* cracks */
     crack_opts co = {.micro_max = d.micro_max};
-    if ((rc = crack_trace(lat, in->breaks, nb, &co, &a->net, e)))
+    if ((rc = crack_trace_read(lat, read_breaks, (void *)in, nb, slab, &co, &a->net, e)))
         goto fail;
     if (d.have_chain) {
         long c = crack_nearest_chain(&a->net, d.chain_x, d.chain_y);
@@ -483,8 +592,6 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
             goto fail;
     if ((rc = speed_stats(a, in->cr, e)))
         goto fail;
-    if ((rc = tip_stats(a, in, nb, d.micro_max, e)))
-        goto fail;
     if (d.have_window) {
         memcpy(a->window, d.window, sizeof a->window);
         a->seq_chain = a->nsel ? a->sel[0] : -1;
@@ -498,10 +605,9 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     }
     if ((rc = crack_sequence(&a->net, a->seq_chain, a->window, &a->seq, &a->nseq, e)))
         goto fail;
-    free(bonds);
     return ERR_OK;
 fail:
-    free(bonds);
+    free(buf);
     free(broken);
     free(q);
     free(qnode);
@@ -859,12 +965,9 @@ err_code analysis_write(const analysis_t *a, const analysis_input *in, const cha
             goto done;
     }
     {
-        /* the counts change at few of the breaks: keep the first row, each change, the last */
-        size_t nh = 0;
-        for (size_t k = 0; k < a->nhist; k++)
-            if (k == 0 || k + 1 == a->nhist || a->hist_all[k] != a->hist_all[k - 1] ||
-                a->hist_retained[k] != a->hist_retained[k - 1])
-                idx[nh++] = k;
+        size_t nh = a->nhist;
+        for (size_t k = 0; k < nh; k++)
+            idx[k] = k;
         cx.idx = idx;
         static const char *cols[] = {"tn", "fragments", "fragments_retained"};
         if ((rc = emit(out_dir, h5, &xy_rows, "fragments_vs_time", nh, 3, cols, row_hist, &cx, e)))

@@ -37,6 +37,7 @@ typedef struct analysis_opts {
     bool have_window;         /* sequence window x0, y0, x1, y1, plate frame, m (else one */
     double window[4];         /* 2 mm box on the first chain, around its first negative speed) */
     bool no_pattern;          /* skip the labels of the fragment pattern's pixels (no figures) */
+    size_t break_slab;        /* break records read at once (0: 65,536) */
 } analysis_opts;
 
 /* Everything a run supplies.  Loaded by analysis_load, or built by hand (tests).  The bond
@@ -50,19 +51,25 @@ typedef struct analysis_input {
     uint8_t *state0;          /* 3 n bond states after the hole excision, before any break, or
                                  NULL: lattice/bond_state0 of h5 */
     char h5[1100];            /* run.h5 (analysis_load) */
-    break_rec *breaks;        /* in break order */
-    size_t nbreaks;
+    break_rec *breaks;        /* in break order, or NULL: /breaks of h5, read in slabs */
+    size_t nbreaks;           /* records of the log */
     series_rec *series;
     size_t nseries;
     double cr;                /* Rayleigh speed, m/s */
     double dt;                /* time step, s */
 } analysis_input;
 
-/* Reads RUN_DIR/run.h5 (scene, the lattice's rows, the removed nodes, breaks, series; the
- * bond states are read again row by row by analysis_run).  A run interrupted part way is
+/* Reads RUN_DIR/run.h5 (scene, the lattice's rows, the removed nodes, the length of the
+ * break log, series; the bond states are read again row by row and the break log in slabs
+ * by analysis_run).  A run interrupted part way is
  * fine: whatever the log holds is analysed.  Free with analysis_input_free. */
 err_code analysis_load(const char *run_dir, analysis_input *in, err_t *e);
 void analysis_input_free(analysis_input *in);
+/* Records [lo, lo + count) of the input's break log into buf (count records): from
+ * in->breaks when it is set, else from /breaks of in->h5. */
+err_code analysis_read_breaks(const analysis_input *in, size_t lo, size_t count, break_rec *buf, err_t *e);
+/* Break records read at once (4.7 MB). */
+#define ANALYSIS_BREAK_SLAB 65536
 
 /* Results of one run.  Owns every array; free with analysis_free. */
 typedef struct analysis_t {
@@ -81,7 +88,8 @@ typedef struct analysis_t {
     fragment_fit fit;         /* on the retained areas */
     bool fit_ok;
 
-    size_t nhist;             /* fragment counts after each break: nbreaks + 1 points */
+    size_t nhist;             /* fragment counts through time: at 0, after each break that
+                                 changes a count, and after the last break */
     double *hist_tn;
     size_t *hist_all, *hist_retained;
 

@@ -37,28 +37,21 @@ long crack_find_bond(const crack_net *net, int64_t bond)
     return lo < net->n && net->bond[lo] == bond ? (long)lo : -1;
 }
 
-typedef struct brk {
-    int64_t bond;
-    size_t rec; /* index of its first record */
-} brk;
-
-static int cmp_brk(const void *a, const void *b)
+static int cmp_i64(const void *a, const void *b)
 {
-    const brk *x = a, *y = b;
-    if (x->bond != y->bond)
-        return (x->bond > y->bond) - (x->bond < y->bond);
-    return (x->rec > y->rec) - (x->rec < y->rec);
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
 }
 
 /* Work space of the trace, freed in one place.  Bond indices are 32-bit (the trace refuses
- * more than INT32_MAX broken bonds), so that the work space is 48 B a broken bond. */
+ * more than INT32_MAX broken bonds), and arrays are reused once their phase is over, so
+ * that the work space is 24 B a broken bond. */
 typedef struct work {
-    int32_t *adj;     /* 4 per bond: adjacent bonds (sharing a triangle), -1 */
-    int32_t *parent;  /* BFS tree parent, -1 at a start */
-    int32_t *depth;   /* hops from the start */
+    int32_t *parent;  /* BFS tree parent, -1 at a start; then best */
+    int32_t *depth;   /* hops from the start; then height */
+    int32_t *height;  /* longest downward path, hops (= depth's array) */
+    int32_t *best;    /* child on the longest downward path, -1 (= parent's array) */
     int32_t *queue;   /* BFS order */
-    int32_t *height;  /* longest downward path, hops */
-    int32_t *best;    /* child on the longest downward path, -1 */
     uint32_t *cstart; /* children CSR */
     int32_t *kids;
     int32_t *stack;
@@ -66,15 +59,27 @@ typedef struct work {
 
 static void work_free(work *w)
 {
-    free(w->adj);
     free(w->parent);
     free(w->depth);
     free(w->queue);
-    free(w->height);
-    free(w->best);
     free(w->cstart);
     free(w->kids);
     free(w->stack);
+}
+
+/* The broken bonds sharing a triangle with bond m (i -> j in direction k): the bonds of i in
+ * directions k +- 1 and of j in directions k + 2, k + 4 (r_(k+1) - r_k = r_(k+2)), as
+ * indices into the net, -1 where the bond is absent or intact. */
+static void adjacent(const lattice_t *lat, const crack_net *net, size_t m, long out[4])
+{
+    size_t i, j;
+    lattice_bond_nodes(lat, (size_t)net->bond[m], &i, &j);
+    int k = (int)(net->bond[m] % 3);
+    const int dn[4] = {(k + 1) % 6, (k + 5) % 6, (k + 2) % 6, (k + 4) % 6};
+    for (int q = 0; q < 4; q++) {
+        long b = lattice_bond_id(lat, q < 2 ? i : j, dn[q]);
+        out[q] = b >= 0 ? crack_find_bond(net, b) : -1;
+    }
 }
 
 /* Is b preferred to c as the main continuation: deeper subtree, then earlier break, then
@@ -120,11 +125,11 @@ static err_code push_micro(crack_net *net, size_t *cap, crack_micro mb, err_t *e
 static size_t mark_subtree(crack_net *net, work *w, size_t r, long id, long ch)
 {
     size_t top = 0, cnt = 0;
-    w->stack[top++] = r;
+    w->stack[top++] = (int32_t)r;
     while (top) {
-        size_t m = w->stack[--top];
-        net->micro[m] = id;
-        net->chain[m] = ch;
+        size_t m = (size_t)w->stack[--top];
+        net->micro[m] = (int32_t)id;
+        net->chain[m] = (int32_t)ch;
         cnt++;
         for (size_t q = w->cstart[m]; q < w->cstart[m + 1]; q++)
             w->stack[top++] = w->kids[q];
@@ -140,42 +145,101 @@ typedef struct pending {
     bool arm;
 } pending;
 
+typedef struct pend_stack {
+    pending *v;
+    size_t n, cap;
+} pend_stack;
+
+static err_code pend_push(pend_stack *p, pending x, err_t *e)
+{
+    if (p->n == p->cap) {
+        size_t nc = p->cap ? 2 * p->cap : 256;
+        pending *q = realloc(p->v, nc * sizeof *q);
+        if (!q)
+            return err_set(e, ERR_NOMEM, "cannot grow the chains waiting to be traced");
+        p->v = q;
+        p->cap = nc;
+    }
+    p->v[p->n++] = x;
+    return ERR_OK;
+}
+
+/* The records of an array, for crack_trace. */
+static err_code read_array(void *ctx, size_t lo, size_t count, break_rec *buf, err_t *e)
+{
+    (void)e;
+    memcpy(buf, (const break_rec *)ctx + lo, count * sizeof *buf);
+    return ERR_OK;
+}
+
 err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, const crack_opts *o,
                      crack_net *net, err_t *e)
+{
+    return crack_trace_read(lat, read_array, (void *)br, nbr, 0, o, net, e);
+}
+
+/* Per broken bond of the net: bond, step, t, tn, x, y, s (8 B each), chain, micro, cluster,
+ * order (4 B each), at_hole. */
+#define NET_BYTES_PER_BOND (7 * 8 + 4 * 4 + 1)
+
+err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, size_t nbr, size_t slab,
+                          const crack_opts *o, crack_net *net, err_t *e)
 {
     memset(net, 0, sizeof *net);
     net->a = lat->a;
     double micro_max = o && o->micro_max > 0 ? o->micro_max : 10.0 * lat->a;
     work w;
     memset(&w, 0, sizeof w);
-    pending *pend = NULL;
+    pend_stack pend = {0};
+    size_t ncl = 0, cl_cap = 0;
+    size_t *cl_first = NULL; /* earliest bond of each cluster */
+    uint8_t *cl_hole = NULL;
     err_code rc = ERR_OK;
+    if (slab == 0)
+        slab = 65536;
+    if (slab > nbr)
+        slab = nbr ? nbr : 1;
+    size_t held = 0;
 
-    /* distinct broken bonds, ascending id, each with its first record */
-    brk *bk = malloc((nbr ? nbr : 1) * sizeof *bk);
-    if (!bk)
-        return err_set(e, ERR_NOMEM, "cannot allocate %zu break records", nbr);
-    size_t nb = 0;
-    for (size_t r = 0; r < nbr; r++) {
-        if (br[r].bond < 0 || (size_t)br[r].bond >= 3 * lat->n) {
-            free(bk);
-            return err_set(e, ERR_INTERNAL, "break record %zu names bond %lld, outside the lattice",
-                           r, (long long)br[r].bond);
-        }
-        bk[nb++] = (brk){br[r].bond, r};
+    /* first pass: the distinct broken bonds, ascending id */
+    break_rec *buf = malloc(slab * sizeof *buf);
+    net->bond = malloc((nbr ? nbr : 1) * sizeof *net->bond);
+    if (!buf || !net->bond) {
+        free(buf);
+        free(net->bond);
+        net->bond = NULL;
+        return err_set(e, ERR_NOMEM, "cannot allocate the %zu break records of the crack trace", nbr);
     }
-    qsort(bk, nb, sizeof *bk, cmp_brk);
+    net->bytes_peak = slab * sizeof *buf + (nbr ? nbr : 1) * sizeof *net->bond;
+    for (size_t lo = 0; lo < nbr; lo += slab) {
+        size_t cnt = nbr - lo < slab ? nbr - lo : slab;
+        if ((rc = read(ctx, lo, cnt, buf, e)))
+            goto done;
+        for (size_t q = 0; q < cnt; q++) {
+            if (buf[q].bond < 0 || (size_t)buf[q].bond >= 3 * lat->n) {
+                rc = err_set(e, ERR_INTERNAL, "break record %zu names bond %lld, outside the lattice",
+                             lo + q, (long long)buf[q].bond);
+                goto done;
+            }
+            net->bond[lo + q] = buf[q].bond;
+        }
+    }
+    qsort(net->bond, nbr, sizeof *net->bond, cmp_i64);
     size_t n = 0;
-    for (size_t k = 0; k < nb; k++)
-        if (n == 0 || bk[k].bond != bk[n - 1].bond)
-            bk[n++] = bk[k];
+    for (size_t k = 0; k < nbr; k++)
+        if (n == 0 || net->bond[k] != net->bond[n - 1])
+            net->bond[n++] = net->bond[k];
     net->n = n;
     if (n > (size_t)INT32_MAX) {
-        free(bk);
-        return err_set(e, ERR_INTERNAL, "%zu broken bonds: the crack trace takes at most %d", n, INT32_MAX);
+        rc = err_set(e, ERR_INTERNAL, "%zu broken bonds: the crack trace takes at most %d", n, INT32_MAX);
+        goto done;
     }
     size_t m1 = n ? n : 1;
-    net->bond = malloc(m1 * sizeof *net->bond);
+    {
+        int64_t *p = realloc(net->bond, m1 * sizeof *p);
+        if (p)
+            net->bond = p;
+    }
     net->step = malloc(m1 * sizeof *net->step);
     net->t = malloc(m1 * sizeof *net->t);
     net->tn = malloc(m1 * sizeof *net->tn);
@@ -185,33 +249,37 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
     net->chain = malloc(m1 * sizeof *net->chain);
     net->micro = malloc(m1 * sizeof *net->micro);
     net->cluster = malloc(m1 * sizeof *net->cluster);
-    net->at_hole = malloc(m1);
+    net->at_hole = calloc(m1, 1);
     net->order = malloc(m1 * sizeof *net->order);
-    w.adj = malloc(4 * m1 * sizeof *w.adj);
-    w.parent = malloc(m1 * sizeof *w.parent);
-    w.depth = malloc(m1 * sizeof *w.depth);
-    w.queue = malloc(m1 * sizeof *w.queue);
-    w.height = malloc(m1 * sizeof *w.height);
-    w.best = malloc(m1 * sizeof *w.best);
-    w.cstart = calloc(m1 + 1, sizeof *w.cstart);
-    w.kids = malloc(m1 * sizeof *w.kids);
-    w.stack = malloc(m1 * sizeof *w.stack);
-    pend = malloc(m1 * sizeof *pend);
-    if (!net->bond || !net->step || !net->t || !net->tn || !net->x || !net->y || !net->s ||
-        !net->chain || !net->micro || !net->cluster || !net->at_hole || !net->order || !w.adj ||
-        !w.parent || !w.depth || !w.queue || !w.height || !w.best || !w.cstart || !w.kids ||
-        !w.stack || !pend) {
+    if (!net->step || !net->t || !net->tn || !net->x || !net->y || !net->s || !net->chain ||
+        !net->micro || !net->cluster || !net->at_hole || !net->order) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the crack tracing of %zu bonds", n);
         goto done;
     }
+    held = m1 * NET_BYTES_PER_BOND;
+    if (held + slab * sizeof *buf > net->bytes_peak)
+        net->bytes_peak = held + slab * sizeof *buf;
+
+    /* second pass: each bond's first record (at_hole marks the bonds filled so far) */
+    for (size_t lo = 0; lo < nbr; lo += slab) {
+        size_t cnt = nbr - lo < slab ? nbr - lo : slab;
+        if ((rc = read(ctx, lo, cnt, buf, e)))
+            goto done;
+        for (size_t q = 0; q < cnt; q++) {
+            long m = crack_find_bond(net, buf[q].bond);
+            if (m < 0 || net->at_hole[m])
+                continue;
+            net->at_hole[m] = 1;
+            net->step[m] = buf[q].step;
+            net->t[m] = buf[q].t;
+            net->tn[m] = buf[q].tn;
+        }
+    }
+    free(buf);
+    buf = NULL;
     for (size_t m = 0; m < n; m++) {
-        const break_rec *r = &br[bk[m].rec];
-        net->bond[m] = bk[m].bond;
-        net->step[m] = r->step;
-        net->t[m] = r->t;
-        net->tn[m] = r->tn;
         size_t i, j;
-        lattice_bond_nodes(lat, (size_t)bk[m].bond, &i, &j);
+        lattice_bond_nodes(lat, (size_t)net->bond[m], &i, &j);
         double xi, yi, xj, yj;
         lattice_node_xy(lat, i, &xi, &yi);
         lattice_node_xy(lat, j, &xj, &yj);
@@ -220,72 +288,59 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
         net->chain[m] = net->micro[m] = net->cluster[m] = -1;
         net->s[m] = 0.0;
     }
-    /* the two triangles of bond (i -> j in direction k): the bonds of i in directions k +- 1
-     * and of j in directions k + 2, k + 4 (r_(k+1) - r_k = r_(k+2)) */
-    for (size_t m = 0; m < n; m++) {
-        size_t i, j;
-        lattice_bond_nodes(lat, (size_t)net->bond[m], &i, &j);
-        int k = (int)(net->bond[m] % 3);
-        const int dn[4] = {(k + 1) % 6, (k + 5) % 6, (k + 2) % 6, (k + 4) % 6};
-        for (int q = 0; q < 4; q++) {
-            long b = lattice_bond_id(lat, q < 2 ? i : j, dn[q]);
-            w.adj[4 * m + (size_t)q] = b >= 0 ? crack_find_bond(net, b) : -1;
-        }
+
+    w.parent = malloc(m1 * sizeof *w.parent);
+    w.depth = malloc(m1 * sizeof *w.depth);
+    w.queue = malloc(m1 * sizeof *w.queue);
+    w.cstart = calloc(m1 + 1, sizeof *w.cstart);
+    w.kids = malloc(m1 * sizeof *w.kids);
+    w.stack = malloc(m1 * sizeof *w.stack);
+    if (!w.parent || !w.depth || !w.queue || !w.cstart || !w.kids || !w.stack) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the crack tracing of %zu bonds", n);
+        goto done;
     }
+    held += 5 * m1 * sizeof(int32_t) + (m1 + 1) * sizeof(uint32_t);
 
     /* clusters, and whether each reaches the hole; the earliest break of each */
-    size_t ncl = 0;
-    size_t *cl_first = NULL; /* earliest bond of each cluster */
-    uint8_t *cl_hole = NULL;
-    {
-        size_t cap = 64;
-        cl_first = malloc(cap * sizeof *cl_first);
-        cl_hole = malloc(cap);
-        if (!cl_first || !cl_hole) {
-            free(cl_first);
-            free(cl_hole);
-            rc = err_set(e, ERR_NOMEM, "cannot allocate clusters");
-            goto done;
+    for (size_t m = 0; m < n; m++) {
+        if (net->cluster[m] >= 0)
+            continue;
+        if (ncl == cl_cap) {
+            size_t cap = cl_cap ? 2 * cl_cap : 64;
+            size_t *p1 = realloc(cl_first, cap * sizeof *cl_first);
+            if (p1)
+                cl_first = p1;
+            uint8_t *p2 = p1 ? realloc(cl_hole, cap) : NULL;
+            if (p2)
+                cl_hole = p2;
+            if (!p1 || !p2) {
+                rc = err_set(e, ERR_NOMEM, "cannot grow clusters");
+                goto done;
+            }
+            cl_cap = cap;
         }
-        for (size_t m = 0; m < n; m++) {
-            if (net->cluster[m] >= 0)
-                continue;
-            if (ncl == cap) {
-                cap *= 2;
-                size_t *p1 = realloc(cl_first, cap * sizeof *cl_first);
-                uint8_t *p2 = p1 ? realloc(cl_hole, cap) : NULL;
-                if (p1)
-                    cl_first = p1;
-                if (p2)
-                    cl_hole = p2;
-                if (!p1 || !p2) {
-                    free(cl_first);
-                    free(cl_hole);
-                    rc = err_set(e, ERR_NOMEM, "cannot grow clusters");
-                    goto done;
+        size_t top = 0, best = m;
+        bool hole = false;
+        w.stack[top++] = (int32_t)m;
+        net->cluster[m] = (int32_t)ncl;
+        while (top) {
+            size_t u = (size_t)w.stack[--top];
+            hole |= net->at_hole[u];
+            if (net->t[u] < net->t[best] || (net->t[u] == net->t[best] && u < best))
+                best = u;
+            long adj[4];
+            adjacent(lat, net, u, adj);
+            for (int q = 0; q < 4; q++) {
+                long v = adj[q];
+                if (v >= 0 && net->cluster[v] < 0) {
+                    net->cluster[v] = (int32_t)ncl;
+                    w.stack[top++] = (int32_t)v;
                 }
             }
-            size_t top = 0, best = m;
-            bool hole = false;
-            w.stack[top++] = m;
-            net->cluster[m] = (long)ncl;
-            while (top) {
-                size_t u = w.stack[--top];
-                hole |= net->at_hole[u];
-                if (net->t[u] < net->t[best] || (net->t[u] == net->t[best] && u < best))
-                    best = u;
-                for (int q = 0; q < 4; q++) {
-                    long v = w.adj[4 * u + (size_t)q];
-                    if (v >= 0 && net->cluster[v] < 0) {
-                        net->cluster[v] = (long)ncl;
-                        w.stack[top++] = (size_t)v;
-                    }
-                }
-            }
-            cl_first[ncl] = best;
-            cl_hole[ncl] = hole;
-            ncl++;
         }
+        cl_first[ncl] = best;
+        cl_hole[ncl] = hole;
+        ncl++;
     }
     net->nclusters = ncl;
 
@@ -300,25 +355,27 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
         long c = net->cluster[m];
         if (cl_hole[c] ? net->at_hole[m] : cl_first[c] == m) {
             w.depth[m] = 0;
-            w.queue[qt++] = m;
+            w.queue[qt++] = (int32_t)m;
         }
     }
     size_t nstart = qt;
     while (qh < qt) {
-        size_t u = w.queue[qh++];
+        size_t u = (size_t)w.queue[qh++];
+        long adj[4];
+        adjacent(lat, net, u, adj);
         for (int q = 0; q < 4; q++) {
-            long v = w.adj[4 * u + (size_t)q];
+            long v = adj[q];
             if (v >= 0 && w.depth[v] < 0) {
                 w.depth[v] = w.depth[u] + 1;
-                w.parent[v] = (long)u;
-                w.queue[qt++] = (size_t)v;
+                w.parent[v] = (int32_t)u;
+                w.queue[qt++] = (int32_t)v;
             }
         }
     }
     for (size_t m = 0; m < n; m++)
         net->s[m] = 0.5 * lat->a * (double)w.depth[m];
 
-    /* children in BFS order, heights bottom-up */
+    /* children in BFS order */
     for (size_t m = 0; m < n; m++)
         if (w.parent[m] >= 0)
             w.cstart[w.parent[m] + 1]++;
@@ -327,80 +384,88 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
     {
         int32_t *fill = w.stack; /* reused as the CSR cursor */
         for (size_t m = 0; m < n; m++)
-            fill[m] = w.cstart[m];
+            fill[m] = (int32_t)w.cstart[m];
         for (size_t q = 0; q < qt; q++) {
-            size_t v = w.queue[q];
+            size_t v = (size_t)w.queue[q];
             if (w.parent[v] >= 0)
-                w.kids[fill[w.parent[v]]++] = v;
+                w.kids[fill[w.parent[v]]++] = (int32_t)v;
         }
     }
+    /* heights bottom-up, in the arrays of depth and parent, which are done with */
+    w.height = w.depth;
+    w.best = w.parent;
     for (size_t m = 0; m < n; m++) {
         w.height[m] = 0;
         w.best[m] = -1;
     }
     for (size_t q = qt; q-- > 0;) {
-        size_t v = w.queue[q];
+        size_t v = (size_t)w.queue[q];
         for (size_t c = w.cstart[v]; c < w.cstart[v + 1]; c++) {
-            size_t k = w.kids[c];
+            size_t k = (size_t)w.kids[c];
             if (w.best[v] < 0 || better_child(net, &w, k, (size_t)w.best[v]))
-                w.best[v] = (long)k;
+                w.best[v] = (int32_t)k;
         }
         if (w.best[v] >= 0)
             w.height[v] = w.height[w.best[v]] + 1;
     }
 
     /* longest-path decomposition */
-    size_t chain_cap = 0, micro_cap = 0, norder = 0, npend = 0;
+    size_t chain_cap = 0, micro_cap = 0, norder = 0;
     for (size_t q = nstart; q-- > 0;) /* popped in start order */
-        pend[npend++] = (pending){w.queue[q], -1, -1, false};
-    while (npend) {
-        pending p = pend[--npend];
+        if ((rc = pend_push(&pend, (pending){w.queue[q], -1, -1, false}, e)))
+            goto done;
+    while (pend.n) {
+        pending p = pend.v[--pend.n];
         long ci = (long)net->nchains;
         crack_chain ch = {.first = norder, .parent = p.parent, .attach = p.attach,
                           .cluster = net->cluster[p.start], .arm = p.arm};
-        size_t top_pend = npend;
+        size_t top_pend = pend.n;
         for (long u = (long)p.start; u >= 0; u = w.best[u]) {
-            net->order[norder++] = (size_t)u;
-            net->chain[u] = ci;
+            net->order[norder++] = (uint32_t)u;
+            net->chain[u] = (int32_t)ci;
             for (size_t c = w.cstart[u]; c < w.cstart[u + 1]; c++) {
-                size_t k = w.kids[c];
+                size_t k = (size_t)w.kids[c];
                 if ((long)k == w.best[u])
                     continue;
                 double len = 0.5 * lat->a * (double)(w.height[k] + 1);
                 if (len >= micro_max * (1.0 - 1e-9)) {
                     /* the second arm out of a bulk start is the same crack, not a branch */
                     bool arm = p.parent < 0 && u == (long)p.start && !cl_hole[net->cluster[u]];
-                    pend[npend++] = (pending){k, arm ? -1 : ci, (long)u, arm};
+                    if ((rc = pend_push(&pend, (pending){(int32_t)k, arm ? -1 : (int32_t)ci, (int32_t)u, arm}, e)))
+                        goto done;
                 } else {
                     crack_micro mb = {.chain = ci, .attach = (long)u, .length = len,
                                       .x = net->x[k], .y = net->y[k]};
                     mb.bonds = mark_subtree(net, &w, k, (long)net->nmicro, ci);
                     if ((rc = push_micro(net, &micro_cap, mb, e)))
-                        goto done_cl;
+                        goto done;
                 }
             }
         }
         /* trace the branches of this chain in the order they leave it */
-        for (size_t a0 = top_pend, a1 = npend; a1 > a0 + 1; a0++, a1--) {
-            pending tmp = pend[a0];
-            pend[a0] = pend[a1 - 1];
-            pend[a1 - 1] = tmp;
+        for (size_t a0 = top_pend, a1 = pend.n; a1 > a0 + 1; a0++, a1--) {
+            pending tmp = pend.v[a0];
+            pend.v[a0] = pend.v[a1 - 1];
+            pend.v[a1 - 1] = tmp;
         }
         ch.count = norder - ch.first;
         ch.length = 0.5 * lat->a * (double)ch.count;
         ch.primary = cl_hole[ch.cluster] && p.parent < 0 && !p.arm && net->at_hole[p.start] &&
                      ch.length >= micro_max * (1.0 - 1e-9);
         if ((rc = push_chain(net, &chain_cap, ch, e)))
-            goto done_cl;
+            goto done;
         net->primary += ch.primary;
         net->branches += ch.parent >= 0;
     }
-done_cl:
+    held += cl_cap * (sizeof *cl_first + 1) + pend.cap * sizeof *pend.v + chain_cap * sizeof(crack_chain) +
+            micro_cap * sizeof(crack_micro);
+    if (held > net->bytes_peak)
+        net->bytes_peak = held;
+done:
+    free(buf);
     free(cl_first);
     free(cl_hole);
-done:
-    free(bk);
-    free(pend);
+    free(pend.v);
     work_free(&w);
     if (rc)
         crack_free(net);
@@ -459,7 +524,7 @@ err_code crack_speeds(const crack_net *net, size_t c, double cr, int window, cra
     if (c >= net->nchains)
         return err_set(e, ERR_INTERNAL, "chain %zu does not exist (%zu chains)", c, net->nchains);
     const crack_chain *ch = &net->chains[c];
-    const size_t *o = net->order + ch->first;
+    const uint32_t *o = net->order + ch->first;
     size_t cnt = ch->count;
     if (cnt < 2)
         return ERR_OK;

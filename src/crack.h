@@ -60,18 +60,20 @@ typedef struct crack_net {
     double *t, *tn;    /* break time, s, and 2 t c_r / L */
     double *x, *y;     /* midpoint, plate frame, m */
     double *s;         /* arc length from its cluster's start, m */
-    long *chain;       /* chain holding it (for a micro-branch bond: the chain it hangs from) */
-    long *micro;       /* micro-branch holding it, or -1 */
-    long *cluster;     /* cluster index */
+    int32_t *chain;    /* chain holding it (for a micro-branch bond: the chain it hangs from) */
+    int32_t *micro;    /* micro-branch holding it, or -1 */
+    int32_t *cluster;  /* cluster index */
     uint8_t *at_hole;  /* 1 where an end node is next to a removed node */
     size_t nclusters;
     size_t nchains;
     crack_chain *chains;
-    size_t *order;     /* chain bond lists, concatenated (indices m) */
+    uint32_t *order;   /* chain bond lists, concatenated (indices m) */
     size_t nmicro;
     crack_micro *micros;
     size_t primary;    /* chains with primary set */
     size_t branches;   /* branch points: chains with parent >= 0 */
+    size_t bytes_peak; /* the most bytes crack_trace held at once (its slab of the log, the
+                          net's arrays and its work space) */
 } crack_net;
 
 /* Traces the cracks of the breaks br[0..nbr-1] (bond ids of lat; a bond listed twice counts
@@ -79,6 +81,16 @@ typedef struct crack_net {
  * from the lattice.  lat supplies adjacency and the removed nodes (NODE_REMOVED). */
 err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, const crack_opts *o,
                      crack_net *net, err_t *e);
+
+/* Reads records [lo, lo + count) of a break log into buf (count records). */
+typedef err_code (*crack_read_fn)(void *ctx, size_t lo, size_t count, break_rec *buf, err_t *e);
+
+/* The same trace, of a log of nbr records read in slabs of at most `slab` records (0: 65,536)
+ * by read, twice in log order: the log is never held whole.  What the trace keeps is per
+ * broken bond: 73 B a bond in the net, 24 B of work space while it is traced (4 B indices:
+ * at most INT32_MAX broken bonds), and 8 B a record while the first pass sorts the ids. */
+err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, size_t nbr, size_t slab,
+                          const crack_opts *o, crack_net *net, err_t *e);
 void crack_free(crack_net *net);
 
 /* Index m of a bond id in the net, or -1 when it is not broken. */

@@ -163,6 +163,21 @@ void tips_free(tips_t *t)
     memset(t, 0, sizeof *t);
 }
 
+void tips_finish(tips_t *t)
+{
+    free(t->okey);
+    free(t->oval);
+    free(t->batch);
+    free(t->head);
+    free(t->next);
+    free(t->prev);
+    free(t->cell);
+    t->okey = NULL, t->oval = NULL, t->batch = NULL, t->head = NULL;
+    t->next = t->prev = t->cell = NULL;
+    t->ocap = t->on = t->capbatch = 0;
+    t->finished = true;
+}
+
 double tips_window(const tips_t *t)
 {
     return 2.0 * t->half * t->dt;
@@ -378,6 +393,8 @@ static err_code take_step(tips_t *t, const lattice_t *lat, const break_rec *br, 
 
 err_code tips_add(tips_t *t, const lattice_t *lat, const break_rec *br, size_t n, err_t *e)
 {
+    if (t->finished)
+        return err_set(e, ERR_INTERNAL, "tips_add after tips_finish");
     size_t q = 0;
     while (q < n) {
         size_t q1 = q + 1;

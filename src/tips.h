@@ -93,6 +93,7 @@ typedef struct tips_t {
     int32_t *head;               /* first track whose tip is in each cell, -1 */
     int32_t *next, *prev;        /* per track: the list of its cell; capacity cap */
     int32_t *cell;               /* per track: its cell */
+    bool finished;               /* tips_finish: the tracks only */
 } tips_t;
 
 /* A tracker for a lattice (NODE_REMOVED marking the hole), time step dt (s), Rayleigh speed
@@ -104,6 +105,11 @@ void tips_free(tips_t *t);
 /* Takes the breaks br[0..n-1], in log order (steps ascending), holding whole steps: a step
  * is never split between two calls.  A bond already broken is ignored. */
 err_code tips_add(tips_t *t, const lattice_t *lat, const break_rec *br, size_t n, err_t *e);
+
+/* Frees what only placing breaks needs (the owners of the broken bonds, the tip grid, the
+ * step's scratch), keeping the tracks: tips_speeds and tips_select still work, tips_add
+ * refuses.  The owners are the tracker's one table per broken bond. */
+void tips_finish(tips_t *t);
 
 /* One speed: at step `step`, normalised time tn (2 t c_r / L), v / c_r, its standard error u / c_r, and
  * the window it was fitted over, in units of 2 t c_r / L. */

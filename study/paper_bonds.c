@@ -244,16 +244,31 @@ static err_code bond_movie(const char *run_dir, const analysis_t *a, const analy
     qsort(c.wb, c.nwb, sizeof *c.wb, cmp_bond);
     int64_t s0 = INT64_MAX, s1 = -1;
     int label = 0;
-    for (size_t q = 0; q < in->nbreaks; q++) {
-        wbond *w = find_wb(&c, in->breaks[q].bond);
-        if (!w || w->step != INT64_MAX)
-            continue;
-        /* the log is in break order, so labels follow it */
-        w->step = in->breaks[q].step;
-        w->label = ++label;
-        s0 = w->step < s0 ? w->step : s0;
-        s1 = w->step > s1 ? w->step : s1;
+    break_rec *buf = malloc(ANALYSIS_BREAK_SLAB * sizeof *buf);
+    if (!buf) {
+        free(c.wb);
+        return err_set(e, ERR_NOMEM, "cannot allocate a slab of break records");
     }
+    for (size_t lo = 0; lo < in->nbreaks; lo += ANALYSIS_BREAK_SLAB) {
+        size_t cnt = in->nbreaks - lo < ANALYSIS_BREAK_SLAB ? in->nbreaks - lo : ANALYSIS_BREAK_SLAB;
+        err_code rc = analysis_read_breaks(in, lo, cnt, buf, e);
+        if (rc) {
+            free(buf);
+            free(c.wb);
+            return rc;
+        }
+        for (size_t q = 0; q < cnt; q++) {
+            wbond *w = find_wb(&c, buf[q].bond);
+            if (!w || w->step != INT64_MAX)
+                continue;
+            /* the log is in break order, so labels follow it */
+            w->step = buf[q].step;
+            w->label = ++label;
+            s0 = w->step < s0 ? w->step : s0;
+            s1 = w->step > s1 ? w->step : s1;
+        }
+    }
+    free(buf);
     res->bonds = c.nwb;
     res->broken = (size_t)label;
     if (label == 0) {

@@ -279,14 +279,27 @@ static err_code panel_fig5(paper *p, err_t *e)
     size_t pick[FRAMES_STRIP_MAX];
     double target[FRAMES_STRIP_MAX];
     int want = frames_strip_pick(s, si, ns, pick, target);
-    for (int k = 0; k < want; k++) {
+    size_t broken[FRAMES_STRIP_MAX] = {0};
+    break_rec *buf = malloc(ANALYSIS_BREAK_SLAB * sizeof *buf);
+    rc = buf ? ERR_OK : err_set(e, ERR_NOMEM, "cannot allocate a slab of break records");
+    for (size_t lo = 0; !rc && lo < in->nbreaks; lo += ANALYSIS_BREAK_SLAB) {
+        size_t cnt = in->nbreaks - lo < ANALYSIS_BREAK_SLAB ? in->nbreaks - lo : ANALYSIS_BREAK_SLAB;
+        if ((rc = analysis_read_breaks(in, lo, cnt, buf, e)))
+            break;
+        for (int k = 0; k < want; k++)
+            for (size_t q = 0; q < cnt; q++)
+                broken[k] += buf[q].step < si[pick[k]].step;
+    }
+    free(buf);
+    for (int k = 0; !rc && k < want; k++) {
         size_t best = pick[k];
-        size_t broken = 0;
-        for (size_t q = 0; q < in->nbreaks; q++)
-            broken += in->breaks[q].step < si[best].step;
-        fprintf(f, "%.6g,%.6f,%lld,%zu\n", target[k], si[best].tn, (long long)si[best].step, broken);
+        fprintf(f, "%.6g,%.6f,%lld,%zu\n", target[k], si[best].tn, (long long)si[best].step, broken[k]);
     }
     free(si);
+    if (rc) {
+        fclose(f);
+        return rc;
+    }
     return close_csv(p, f, name, e);
 }
 

@@ -14,6 +14,57 @@
 static const char scene_text[] = "scene:\n  name: interrupted\nplate:\n  shape: square\n  size: 4.0e-3\n"
                                  "lattice:\n  a: 1.0e-4\n";
 
+/* The analysis of the first nb records of br (in memory) and of in's file, read 1, 2 and 5
+ * records at a time (steps of three breaks cut across slabs), is the analysis of the log read
+ * whole, to the bit: the crack net, the counts through time, the tip tracks and speeds. */
+static void check_slabs(const analysis_input *in, break_rec *br, size_t nb)
+{
+    analysis_input m = *in; /* the same lattice and scene, the log in memory */
+    m.breaks = br;
+    m.nbreaks = nb;
+    const analysis_input *src[2] = {&m, in};
+    for (int w = 0; w < 2; w++) {
+        analysis_opts o = {.min_fragment_area = 1e-9, .micro_max = 0.3e-3, .no_pattern = true,
+                           .break_slab = src[w]->nbreaks};
+        analysis_t ref;
+        err_t e;
+        err_code rc = analysis_run(src[w], &o, &ref, &e);
+        t_check(rc == ERR_OK && ref.net.n == src[w]->nbreaks && ref.tips.ntracks > 0,
+                "slabs: the whole log analyses", "%s", rc ? e.msg : "ok");
+        if (rc)
+            continue;
+        const size_t slabs[3] = {1, 2, 5};
+        for (int s = 0; s < 3; s++) {
+            o.break_slab = slabs[s];
+            analysis_t a;
+            rc = analysis_run(src[w], &o, &a, &e);
+            bool same = rc == ERR_OK && a.net.n == ref.net.n && a.net.nchains == ref.net.nchains &&
+                        !memcmp(a.net.s, ref.net.s, a.net.n * sizeof *a.net.s) &&
+                        !memcmp(a.net.chain, ref.net.chain, a.net.n * sizeof *a.net.chain) &&
+                        !memcmp(a.net.t, ref.net.t, a.net.n * sizeof *a.net.t) && a.nhist == ref.nhist &&
+                        !memcmp(a.hist_tn, ref.hist_tn, a.nhist * sizeof *a.hist_tn) &&
+                        !memcmp(a.hist_all, ref.hist_all, a.nhist * sizeof *a.hist_all) &&
+                        a.tips.ntracks == ref.tips.ntracks && a.tip_points == ref.tip_points &&
+                        a.ntip == ref.ntip && !memcmp(&a.tip_median, &ref.tip_median, sizeof a.tip_median) &&
+                        !memcmp(&a.t_last_break, &ref.t_last_break, sizeof a.t_last_break);
+            for (size_t k = 0; same && k < a.tips.ntracks; k++) {
+                const tip_track *p = &a.tips.tr[k], *q = &ref.tips.tr[k];
+                same = p->nadv == q->nadv && p->parent == q->parent && p->bonds == q->bonds &&
+                       !memcmp(p->ad, q->ad, p->nadv * sizeof *p->ad) &&
+                       !memcmp(p->astep, q->astep, p->nadv * sizeof *p->astep);
+            }
+            for (size_t k = 0; same && k < a.ntip; k++)
+                same = a.n_tip_sp[k] == ref.n_tip_sp[k] &&
+                       !memcmp(a.tip_sp[k], ref.tip_sp[k], a.n_tip_sp[k] * sizeof *a.tip_sp[k]);
+            t_check(same, "slabs: the log read a slab at a time gives the whole log's analysis to the bit",
+                    "%s, slab %zu: %s", w ? "file" : "memory", slabs[s], rc ? e.msg : "ok");
+            if (!rc)
+                analysis_free(&a);
+        }
+        analysis_free(&ref);
+    }
+}
+
 int main(void)
 {
     char dir[512], path[600];
@@ -93,6 +144,13 @@ int main(void)
             result_close(&js);
             analysis_free(&a);
         }
+        /* the whole crack, three breaks a step */
+        for (size_t k = 0; k < nb; k++) {
+            br[k].step = 2 * (int64_t)(k / 3);
+            br[k].t = (double)br[k].step * 1e-8;
+            br[k].tn = br[k].t * 1e3;
+        }
+        check_slabs(&in, br, nb);
         analysis_input_free(&in);
     }
     lattice_destroy(&lat);

@@ -239,10 +239,129 @@ static void test_bulk(void)
     lattice_destroy(&lat);
 }
 
+/* A reader of a log in memory that checks it is asked for at most `slab` records at once. */
+typedef struct slab_reader {
+    const break_rec *br;
+    size_t slab, most, read;
+} slab_reader;
+
+static err_code read_slab(void *ctx, size_t lo, size_t count, break_rec *buf, err_t *e)
+{
+    slab_reader *r = ctx;
+    (void)e;
+    if (count > r->most)
+        r->most = count;
+    r->read += count;
+    memcpy(buf, r->br + lo, count * sizeof *buf);
+    return ERR_OK;
+}
+
+static bool same_chains(const crack_net *a, const crack_net *b)
+{
+    for (size_t c = 0; c < a->nchains; c++) {
+        const crack_chain *p = &a->chains[c], *q = &b->chains[c];
+        if (p->first != q->first || p->count != q->count || p->parent != q->parent || p->attach != q->attach ||
+            p->cluster != q->cluster || p->primary != q->primary || p->arm != q->arm ||
+            memcmp(&p->length, &q->length, sizeof p->length))
+            return false;
+        if (memcmp(a->order + p->first, b->order + q->first, p->count * sizeof *a->order))
+            return false;
+    }
+    for (size_t c = 0; c < a->nmicro; c++) {
+        const crack_micro *p = &a->micros[c], *q = &b->micros[c];
+        if (p->chain != q->chain || p->attach != q->attach || p->bonds != q->bonds ||
+            memcmp(&p->length, &q->length, sizeof p->length) || memcmp(&p->x, &q->x, sizeof p->x) ||
+            memcmp(&p->y, &q->y, sizeof p->y))
+            return false;
+    }
+    return true;
+}
+
+static bool same_net(const crack_net *a, const crack_net *b)
+{
+    size_t n = a->n;
+    if (n != b->n || a->nchains != b->nchains || a->nmicro != b->nmicro || a->nclusters != b->nclusters ||
+        a->primary != b->primary || a->branches != b->branches)
+        return false;
+    return !memcmp(a->bond, b->bond, n * sizeof *a->bond) && !memcmp(a->step, b->step, n * sizeof *a->step) &&
+           !memcmp(a->t, b->t, n * sizeof *a->t) && !memcmp(a->tn, b->tn, n * sizeof *a->tn) &&
+           !memcmp(a->x, b->x, n * sizeof *a->x) && !memcmp(a->y, b->y, n * sizeof *a->y) &&
+           !memcmp(a->s, b->s, n * sizeof *a->s) && !memcmp(a->chain, b->chain, n * sizeof *a->chain) &&
+           !memcmp(a->micro, b->micro, n * sizeof *a->micro) &&
+           !memcmp(a->cluster, b->cluster, n * sizeof *a->cluster) && !memcmp(a->at_hole, b->at_hole, n) &&
+           same_chains(a, b);
+}
+
+/* The trace of a log read in slabs: the randomly damaged plate's broken bonds broken in a
+ * random order, four a step, a few of them logged twice; read 1, 7 and 64 records at a time
+ * it is the trace of the whole log to the bit, it never asks for more than a slab, and it
+ * holds at most 130 B per broken bond beside its slab and 8 B a record (97 B and the
+ * chains' records; holding the log whole would add 72 B a record). */
+static void test_slabs(void)
+{
+    lattice_t lat;
+    t_random_damage(&lat);
+    size_t nb = 0;
+    for (size_t b = 0; b < 3 * lat.n; b++)
+        nb += lat.bond[b] == BOND_BROKEN;
+    size_t extra = 40, nbr = nb + extra;
+    break_rec *br = calloc(nbr, sizeof *br);
+    double *key = malloc(nb * sizeof *key);
+    size_t k = 0;
+    t_seed(777);
+    for (size_t b = 0; b < 3 * lat.n; b++)
+        if (lat.bond[b] == BOND_BROKEN) {
+            key[k] = t_rand_uniform();
+            br[k++].bond = (int64_t)b;
+        }
+    for (size_t p = 1; p < nb; p++) /* insertion sort by the random keys: a random order */
+        for (size_t q = p; q > 0 && key[q - 1] > key[q]; q--) {
+            double tk = key[q];
+            key[q] = key[q - 1], key[q - 1] = tk;
+            break_rec tr = br[q];
+            br[q] = br[q - 1], br[q - 1] = tr;
+        }
+    for (size_t q = 0; q < extra; q++) /* logged again later: the first record counts */
+        br[nb + q].bond = br[(q * 37) % nb].bond;
+    for (size_t q = 0; q < nbr; q++) {
+        br[q].step = (int64_t)(q / 4);
+        br[q].t = (double)br[q].step * DT;
+        br[q].tn = 2.0 * br[q].t;
+        lat.bond[br[q].bond] = BOND_INTACT; /* the trace takes the breaks from the log */
+    }
+    crack_net whole;
+    err_t e;
+    err_code rc = crack_trace(&lat, br, nbr, NULL, &whole, &e);
+    t_check(rc == ERR_OK && whole.n == nb && whole.nclusters > 20 && whole.nchains > 20,
+            "slabs: the random log traces (many clusters and chains)", "%zu bonds, %zu clusters, %zu chains",
+            whole.n, whole.nclusters, whole.nchains);
+    const size_t slabs[3] = {1, 7, 64};
+    for (int s = 0; s < 3; s++) {
+        slab_reader r = {br, slabs[s], 0, 0};
+        crack_net net;
+        rc = crack_trace_read(&lat, read_slab, &r, nbr, slabs[s], NULL, &net, &e);
+        size_t bound = slabs[s] * sizeof(break_rec) + 8 * nbr + 130 * net.n;
+        t_check(rc == ERR_OK && same_net(&net, &whole),
+                "slabs: the trace read in slabs is the whole log's to the bit", "slab %zu", slabs[s]);
+        t_check(r.most <= slabs[s] && r.read == 2 * nbr,
+                "slabs: the trace reads the log twice, never more than a slab at once",
+                "slab %zu: at most %zu at once, %zu read", slabs[s], r.most, r.read);
+        t_check(net.bytes_peak <= bound, "slabs: the trace holds <= 130 B per broken bond, 8 B a record and a slab",
+                "%zu B held, bound %zu (%.1f B a bond)", net.bytes_peak, bound,
+                (double)net.bytes_peak / (double)net.n);
+        crack_free(&net);
+    }
+    crack_free(&whole);
+    free(key);
+    free(br);
+    lattice_destroy(&lat);
+}
+
 int main(void)
 {
     test_straight();
     test_branching();
     test_bulk();
+    test_slabs();
     return t_done();
 }
