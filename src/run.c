@@ -16,6 +16,7 @@
 #include "par.h"
 #include "snap.h"
 #include "summary.h"
+#include "writer.h"
 #include "xdmf.h"
 
 void run_result_free(run_result *r) { prestress_free(&r->ps); }
@@ -28,6 +29,9 @@ typedef struct dyn {
     run_result *r;
     step_state st;
     snap_file *f;
+    writer *w;                  /* run.h5's writer thread on one rank (NULL: the loop writes) */
+    writer_stats ws;
+    bool lend_writer;           /* the loop's threads take every core: one fewer while it writes */
     int64_t nsteps;
     int64_t *snap_steps;        /* the snapshot event's listed steps, sorted, unique */
     size_t nsnap;
@@ -60,28 +64,42 @@ typedef struct dyn {
     char path[1100];            /* run.h5 */
 } dyn;
 
+/* Rows into run.h5: through the writer thread while it runs, else straight. */
+static err_code put_breaks(dyn *d, const break_rec *r, size_t n, err_t *e)
+{
+    return d->w ? writer_breaks(d->w, r, n, e) : snap_append_breaks(d->f, r, n, e);
+}
+
+static err_code put_series(dyn *d, const series_rec *r, size_t n, err_t *e)
+{
+    return d->w ? writer_series(d->w, r, n, e) : snap_append_series(d->f, r, n, e);
+}
+
 static err_code flush_tables(dyn *d, err_t *e)
 {
     if (!d->f) /* another rank than 0 of an MPI run: rank 0 writes */
         return ERR_OK;
     err_code rc = ERR_OK;
     if (d->nbbuf)
-        rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
+        rc = put_breaks(d, d->bbuf, d->nbbuf, e);
     d->nbbuf = 0;
     if (!rc && d->nsbuf)
-        rc = snap_append_series(d->f, d->sbuf, d->nsbuf, e);
+        rc = put_series(d, d->sbuf, d->nsbuf, e);
     d->nsbuf = 0;
     if (!rc)
-        rc = snap_flush(d->f, e);
+        rc = d->w ? writer_flush(d->w, e) : snap_flush(d->f, e);
     d->last_flush = clock_seconds();
     return rc;
 }
 
-/* Every rank writes its own rows (step_snapshot); rank 0 then flushes the tables. */
+/* On one rank the writer thread writes a copy of the state (writer.h) while the loop steps
+ * on; on several every rank writes its own rows (step_snapshot).  Rank 0 then flushes the
+ * tables. */
 static err_code write_snapshot(dyn *d, err_t *e)
 {
     d->r->counts.stress_field++;
-    err_code rc = step_snapshot(&d->st, &d->r->der.mp, d->f, d->path, d->V0, e);
+    err_code rc = d->w ? writer_snapshot(d->w, &d->st, d->V0, e)
+                       : step_snapshot(&d->st, &d->r->der.mp, d->f, d->path, d->V0, e);
     if (!rc && d->f)
         rc = flush_tables(d, e);
     return rc;
@@ -128,7 +146,9 @@ static void share_cores(dyn *d)
     int most = d->st.max_threads;
     bool lend = h->frame_behind && most > 1 && h->frame_behind(h->ctx);
     d->r->counts.frame_lent += lend;
-    use_threads(&d->st, lend ? most - 1 : most);
+    bool lend_w = !lend && most > 1 && d->w && d->lend_writer && writer_busy(d->w);
+    d->r->counts.writer_lent += lend_w;
+    use_threads(&d->st, lend || lend_w ? most - 1 : most);
 }
 
 static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
@@ -137,7 +157,7 @@ static err_code keep_breaks(dyn *d, size_t nb, int64_t step, err_t *e)
         return ERR_OK;
     for (size_t q = 0; q < nb; q++) {
         if (d->nbbuf == d->cap_bbuf) {
-            err_code rc = snap_append_breaks(d->f, d->bbuf, d->nbbuf, e);
+            err_code rc = put_breaks(d, d->bbuf, d->nbbuf, e);
             if (rc)
                 return rc;
             d->nbbuf = 0;
@@ -297,7 +317,7 @@ static err_code ev_series(dyn *d, err_t *e)
         return bad;
     d->sbuf[d->nsbuf++] = *rec;
     if (d->nsbuf == 64) {
-        err_code rc = snap_append_series(d->f, d->sbuf, d->nsbuf, e);
+        err_code rc = put_series(d, d->sbuf, d->nsbuf, e);
         if (rc)
             return rc;
         d->nsbuf = 0;
@@ -506,6 +526,14 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     } while (0);
     if ((rc = agree(&d, rc, e)) || (rc = schedule_snapshots(&d, e)))
         goto done;
+    /* One rank: run.h5's writes go to a thread of their own from here (writer.h), with the
+     * cores the loop leaves, or one (and the loop lends it one of its own while it writes). */
+    if (d.f && par_size() == 1) {
+        int most = st->max_threads, cores = par_cores();
+        d.lend_writer = most >= cores;
+        if ((rc = writer_start(&d.w, d.f, path, &r->der.mp, cores > most ? cores - most : 1, e)))
+            goto done;
+    }
     double t0 = clock_seconds();
     d.last_flush = d.last_progress = d.now = t0;
     for (int k = 0; k < RUN_NEVENTS; k++)
@@ -513,6 +541,8 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     int64_t first = st->step;
     while (st->step < d.nsteps && !d.stopping) {
         int64_t n0 = st->step;
+        if (d.w && (rc = writer_status(d.w, e))) /* a write failed: the run stops as it would in it */
+            goto done;
         share_cores(&d);
         bool before = due(&d, RUN_EV_SNAPSHOT, n0) || due(&d, RUN_EV_FRAME, n0); /* the same on every rank */
         rc = run_events(&d, false, n0, e);
@@ -538,6 +568,14 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
                 goto done;
             r->counts.event[k]++;
         }
+    /* The stage ends with its last snapshot on disk: the writer's queue drained. */
+    if (d.w) {
+        double tw = clock_seconds();
+        rc = writer_drain(d.w, e);
+        d.seconds_output += clock_seconds() - tw;
+        if (rc)
+            goto done;
+    }
     r->seconds_dynamic = clock_seconds() - t0;
     r->seconds_halo = st->par_seconds_halo;
     r->seconds_gather = st->par_seconds_gather;
@@ -577,6 +615,15 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
         rc = err_set(e, ERR_INTERRUPTED, "interrupted at step %lld of %lld; outputs hold everything up to it",
                      (long long)st->step, (long long)d.nsteps);
 done:
+    if (d.w) { /* everything queued is written, also after a failure (the file as the loop left it) */
+        writer_stop(d.w, &d.ws);
+        d.w = NULL;
+    }
+    r->seconds_writer = d.ws.seconds_busy;
+    r->seconds_output_wait = d.ws.seconds_wait;
+    r->output_waits = d.ws.waits;
+    r->seconds_snapshot_copy = d.ws.seconds_copy;
+    r->snapshot_copy_bytes = d.ws.copy_bytes;
     if (st->max_threads > 0) /* back from share_cores */
         use_threads(st, st->max_threads);
     if (d.f) {
@@ -794,6 +841,11 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
     json_num(&j, "seconds_halo", r->seconds_halo);
     json_num(&j, "seconds_gather", r->seconds_gather);
     json_num(&j, "seconds_output", r->seconds_output);
+    json_num(&j, "seconds_output_wait", r->seconds_output_wait);
+    json_int(&j, "output_waits", r->output_waits);
+    json_num(&j, "seconds_writer", r->seconds_writer);
+    json_num(&j, "seconds_snapshot_copy", r->seconds_snapshot_copy);
+    json_num(&j, "snapshot_copy_bytes_per_node", r->nodes ? (double)r->snapshot_copy_bytes / (double)r->nodes : 0.0);
     json_num(&j, "halo_bytes_per_step", r->halo_bytes_per_step);
     json_num(&j, "stored_energy_initial_J_per_m", r->U0);
     json_num(&j, "stored_energy_final_J_per_m", r->U1);
@@ -812,6 +864,7 @@ err_code run_write_summary(const scene_t *s, const run_result *r, const char *di
         if (run_event_name(k))
             json_int(&j, run_event_name(k), r->counts.event[k]);
     json_int(&j, "frame_lent_steps", r->counts.frame_lent);
+    json_int(&j, "writer_lent_steps", r->counts.writer_lent);
     json_obj_end(&j);
     json_obj_end(&j);
     rc = j.failed ? err_set(e, ERR_NOMEM, "summary") : summary_put(dir, "dynamic", j.s, e);

@@ -94,6 +94,7 @@ typedef struct run_counts {
     int64_t stress_field;
     int64_t event[RUN_NEVENTS]; /* times each event ran */
     int64_t frame_lent; /* steps on one thread fewer, while the frames fell behind */
+    int64_t writer_lent; /* steps on one thread fewer, while run.h5's writer wrote (writer.h) */
 } run_counts;
 
 typedef struct run_result {
@@ -110,6 +111,12 @@ typedef struct run_result {
      * the steps' records and of the plate for the outputs, writing outputs (snapshots, series,
      * break log, frames); and the halo bytes all ranks send per step. */
     double seconds_halo, seconds_gather, seconds_output, halo_bytes_per_step;
+    /* On one rank, run.h5's writer thread (writer.h): of seconds_output the time the loop
+     * waited for it (and how often), the writer's own time, the loop's time copying states
+     * for it, and the bytes of one copy. */
+    double seconds_output_wait, seconds_writer, seconds_snapshot_copy;
+    int64_t output_waits;
+    size_t snapshot_copy_bytes;
     double node_steps_per_second;
     double U0, U1, Us0, Us1; /* stored and spring energy at the start and the end, J/m */
     double budget_residual;  /* largest |residual| / U0 over the run */

@@ -10,6 +10,7 @@
 #include <hdf5.h>
 #include <libdeflate.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,6 +39,26 @@ struct snap_file {
 /* Metadata a write may add besides its data (object headers, B-tree nodes, heaps, the
  * free-space aggregators' blocks), reserved with every write. */
 #define RESERVE_SLACK (512LL << 10)
+
+/* --- one thread in HDF5 at a time -------------------------------------------------------- */
+
+/* Debian's OpenMPI build of HDF5 is not thread-safe (H5is_library_threadsafe is false; the
+ * serial build is), and a run calls it from more than one thread: run.h5's writer thread
+ * (writer.h) beside the main thread's static.h5, restart reads and analysis.  So every
+ * function of this file that enters HDF5 holds one process-wide lock for its whole call
+ * (SNAP_LOCK; recursive, since they call each other): no two threads are ever inside HDF5
+ * at once, in any file.  The deflate filter below runs inside HDF5's calls, under it. */
+static pthread_mutex_t h5_mutex = PTHREAD_RECURSIVE_MUTEX_INITIALIZER_NP;
+static void h5_unlock(int *held)
+{
+    (void)held;
+    /* Nothing left on this thread's error stack (a probe such as H5Lexists on a missing
+     * path leaves records there): the thread-safe build keeps one stack a thread and frees
+     * no records of a thread that ends, the writer thread's. */
+    H5Eclear2(H5E_DEFAULT);
+    pthread_mutex_unlock(&h5_mutex);
+}
+#define SNAP_LOCK int snap_lock_ __attribute__((cleanup(h5_unlock), unused)) = pthread_mutex_lock(&h5_mutex)
 
 /* --- errors ------------------------------------------------------------------------------ */
 
@@ -84,8 +105,7 @@ static err_code h5_fail(err_t *e, err_code code, const char *fmt, ...)
 /* --- the deflate filter ------------------------------------------------------------------ */
 
 /* The element size of the dataset being written (its shuffled chunks' plane count), 0 when
- * unknown: set around each write, read by the deflate filter below.  Only the main thread
- * calls HDF5. */
+ * unknown: set around each write, read by the deflate filter below, under the lock. */
 static size_t filter_planes;
 
 /* HDF5's deflate filter (H5Z_FILTER_DEFLATE), done by libdeflate: forward, a chunk's stream
@@ -352,6 +372,7 @@ static void release(const char *path, long long reserved)
  * and ParaView's and older h5py's bundled HDF5 read it. */
 err_code snap_create(snap_file **f, const char *path, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     *f = NULL;
     hid_t fid = H5Fcreate(path, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
@@ -369,6 +390,7 @@ err_code snap_create(snap_file **f, const char *path, err_t *e)
 
 err_code snap_open_rw(snap_file **f, const char *path, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     *f = NULL;
     hid_t fid = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
@@ -379,6 +401,7 @@ err_code snap_open_rw(snap_file **f, const char *path, err_t *e)
 
 err_code snap_flush(snap_file *f, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     err_code rc = reserve(f, 0, "a flush", e);
     if (rc)
@@ -390,6 +413,7 @@ err_code snap_flush(snap_file *f, err_t *e)
 
 err_code snap_close(snap_file *f, err_t *e)
 {
+    SNAP_LOCK;
     if (!f)
         return ERR_OK;
     h5_quiet();
@@ -409,6 +433,7 @@ err_code snap_close(snap_file *f, err_t *e)
 
 err_code snap_remove(snap_file *f, const char *path, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     const char *p = path[0] == '/' ? path + 1 : path;
     if (path_exists(f->fid, p) && H5Ldelete(f->fid, p, H5P_DEFAULT) < 0)
@@ -452,21 +477,25 @@ static err_code group_attr(snap_file *f, const char *group, const char *name, hi
 
 err_code snap_attr_f64(snap_file *f, const char *name, double v, err_t *e)
 {
+    SNAP_LOCK;
     return group_attr(f, "", name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, e);
 }
 
 err_code snap_attr_i64(snap_file *f, const char *name, int64_t v, err_t *e)
 {
+    SNAP_LOCK;
     return group_attr(f, "", name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, e);
 }
 
 err_code snap_group_attr_f64(snap_file *f, const char *group, const char *name, double v, err_t *e)
 {
+    SNAP_LOCK;
     return group_attr(f, group, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, e);
 }
 
 err_code snap_group_attr_i64(snap_file *f, const char *group, const char *name, int64_t v, err_t *e)
 {
+    SNAP_LOCK;
     return group_attr(f, group, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, e);
 }
 
@@ -486,6 +515,7 @@ static err_code group_attr_str(snap_file *f, const char *group, const char *name
 
 err_code snap_attr_str(snap_file *f, const char *name, const char *v, err_t *e)
 {
+    SNAP_LOCK;
     return group_attr_str(f, "", name, v, e);
 }
 
@@ -550,6 +580,7 @@ static int scene_attr(void *ctx, const scene_value *v)
 err_code snap_write_scene(snap_file *f, const scene_t *s, const derived_t *d, const char *yaml,
                           err_t *e)
 {
+    SNAP_LOCK;
     err_code rc;
     if ((rc = snap_attr_str(f, "scene_yaml", yaml ? yaml : "", e)) ||
         (rc = snap_attr_str(f, "rupert_version", RUPERT_VERSION, e)) ||
@@ -684,6 +715,7 @@ static err_code dataset_create(snap_file *f, const char *path, snap_type t, size
 err_code snap_write(snap_file *f, const char *path, snap_type t, const void *data, size_t n,
                     bool compress, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     const char *p = path[0] == '/' ? path + 1 : path;
     hid_t d;
@@ -776,6 +808,7 @@ static err_code write_chunks(snap_field *d, size_t lo, size_t count, const unsig
 err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n, snap_field **out,
                            err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     *out = NULL;
     const char *p = path[0] == '/' ? path + 1 : path;
@@ -796,6 +829,7 @@ err_code snap_field_create(snap_file *f, const char *path, snap_type t, size_t n
 
 err_code snap_field_write(snap_field *d, size_t lo, size_t count, const void *data, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     if (d->n == 0)
         return ERR_OK;
@@ -831,6 +865,7 @@ err_code snap_field_write(snap_field *d, size_t lo, size_t count, const void *da
 
 void snap_field_close(snap_field *d)
 {
+    SNAP_LOCK;
     if (!d)
         return;
     if (d->d >= 0)
@@ -877,6 +912,7 @@ static err_code reattach(snap_file *f, err_t *e)
 
 err_code snap_par_begin(snap_file *f, const char *path, long long bytes, snap_file **pf, err_t *e)
 {
+    SNAP_LOCK;
     *pf = f;
     if (par_size() < 2)
         return ERR_OK;
@@ -934,6 +970,7 @@ err_code snap_par_begin(snap_file *f, const char *path, long long bytes, snap_fi
 
 err_code snap_par_end(snap_file *f, snap_file *pf, err_t *e)
 {
+    SNAP_LOCK;
     if (!pf || pf == f)
         return ERR_OK;
 #ifdef SNAP_MPIO
@@ -964,11 +1001,13 @@ err_code snap_par_end(snap_file *f, snap_file *pf, err_t *e)
 
 err_code snap_reserve(snap_file *f, long long bytes, const char *what, err_t *e)
 {
+    SNAP_LOCK;
     return f->dxpl != H5P_DEFAULT && f->fd >= 0 ? reserve(f, bytes, what, e) : ERR_OK;
 }
 
 err_code snap_agree(snap_file *f, err_code rc, err_t *e)
 {
+    SNAP_LOCK;
     if (f->dxpl == H5P_DEFAULT || par_size() < 2)
         return rc;
     if (par_any(rc != ERR_OK) && !rc)
@@ -981,6 +1020,7 @@ err_code snap_agree(snap_file *f, err_code rc, err_t *e)
 err_code snap_write_xy_view(snap_file *f, const char *path, const char *xsrc, const char *ysrc, size_t n,
                             err_t *e)
 {
+    SNAP_LOCK;
     if (n == 0)
         return ERR_OK;
     h5_quiet();
@@ -1013,6 +1053,7 @@ static const char *shape_name(plate_shape s) { return scene_shape_name(s); }
 
 err_code snap_write_lattice(snap_file *f, const lattice_t *lat, err_t *e)
 {
+    SNAP_LOCK;
     /* One buffer of 3 n 8-byte values, filled and written array by array: the lattice's
      * transient cost is 24 B a node, not the 72 of every array at once. */
     size_t n = lat->n, m = n ? n : 1;
@@ -1122,6 +1163,7 @@ static err_code table_append(snap_file *f, const char *name, hid_t *d, hid_t typ
 /* n = 0 creates the empty table, so a run with no breaks still has its /breaks. */
 err_code snap_append_breaks(snap_file *f, const break_rec *r, size_t n, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = break_type();
     err_code rc = table_append(f, "breaks", &f->breaks, t, r, n, e);
@@ -1131,6 +1173,7 @@ err_code snap_append_breaks(snap_file *f, const break_rec *r, size_t n, err_t *e
 
 err_code snap_append_series(snap_file *f, const series_rec *r, size_t n, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = series_type();
     err_code rc = table_append(f, "series", &f->series, t, r, n, e);
@@ -1182,6 +1225,7 @@ static err_code table_truncate(snap_file *f, const char *name, hid_t *d, hid_t t
 
 err_code snap_truncate_breaks(snap_file *f, int64_t step, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = break_type();
     err_code rc = table_truncate(f, "breaks", &f->breaks, t, step, e);
@@ -1191,6 +1235,7 @@ err_code snap_truncate_breaks(snap_file *f, int64_t step, err_t *e)
 
 err_code snap_truncate_series(snap_file *f, int64_t step, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = series_type();
     err_code rc = table_truncate(f, "series", &f->series, t, step, e);
@@ -1275,6 +1320,7 @@ static err_code read_table(const char *path, const char *name, hid_t type, size_
 
 err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = break_type();
     void *p;
@@ -1317,6 +1363,7 @@ err_code snap_read_breaks_part(const char *h5path, size_t lo, size_t count, brea
 
 err_code snap_read_series(const char *h5path, series_rec **out, size_t *n, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t t = series_type();
     void *p;
@@ -1376,6 +1423,7 @@ static err_code list_names(hid_t g, const char *path, const char *group, name_li
 
 err_code snap_drop_snapshots_after(snap_file *f, int64_t step, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     if (!path_exists(f->fid, "snapshots"))
         return ERR_OK;
@@ -1458,6 +1506,7 @@ static err_code list_snaps(hid_t fid, const char *path, snap_info **out, size_t 
 
 err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid;
     *out = NULL;
     *n = 0;
@@ -1472,6 +1521,7 @@ err_code snap_list(const char *h5path, snap_info **out, size_t *n, err_t *e)
 err_code snap_read_field(const char *h5path, int64_t step, const char *name, void *buf,
                          size_t count, err_t *e)
 {
+    SNAP_LOCK;
     char dset[512];
     snprintf(dset, sizeof dset, "snapshots/%06lld/%s", (long long)step, name);
     hid_t fid, d;
@@ -1497,6 +1547,7 @@ err_code snap_read_field(const char *h5path, int64_t step, const char *name, voi
 
 err_code snap_dataset_length(const char *h5path, const char *dset, size_t *n, err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid, d;
     err_code rc = file_dset_open(h5path, dset, &fid, &d, n, e);
     if (rc)
@@ -1509,6 +1560,7 @@ err_code snap_dataset_length(const char *h5path, const char *dset, size_t *n, er
 err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf, size_t n,
                    err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid, d;
     size_t len;
     err_code rc = file_dset_open(h5path, dset, &fid, &d, &len, e);
@@ -1527,6 +1579,7 @@ err_code snap_read(const char *h5path, const char *dset, snap_type t, void *buf,
 err_code snap_read_part(const char *h5path, const char *dset, snap_type t, void *buf, size_t lo,
                         size_t count, err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid, d;
     size_t len;
     err_code rc = file_dset_open(h5path, dset, &fid, &d, &len, e);
@@ -1556,6 +1609,7 @@ err_code snap_read_part(const char *h5path, const char *dset, snap_type t, void 
 err_code snap_read_group_attr_f64(const char *h5path, const char *group, const char *name, double *v,
                                   err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid;
     err_code rc = open_ro(h5path, &fid, e);
     if (rc)
@@ -1579,6 +1633,7 @@ err_code snap_read_group_attr_f64(const char *h5path, const char *group, const c
 
 err_code snap_read_attr_f64(const char *h5path, const char *name, double *v, err_t *e)
 {
+    SNAP_LOCK;
     return snap_read_group_attr_f64(h5path, NULL, name, v, e);
 }
 
@@ -1633,6 +1688,7 @@ static err_code attr_read_str(hid_t loc, const char *path, const char *name, cha
 
 err_code snap_read_scene_text(const char *h5path, char **text, err_t *e)
 {
+    SNAP_LOCK;
     hid_t fid;
     *text = NULL;
     err_code rc = open_ro(h5path, &fid, e);
@@ -1645,6 +1701,7 @@ err_code snap_read_scene_text(const char *h5path, char **text, err_t *e)
 
 err_code snap_read_scene(const char *h5path, scene_t *s, err_t *e)
 {
+    SNAP_LOCK;
     char *text = NULL;
     err_code rc = snap_read_scene_text(h5path, &text, e);
     if (rc)
@@ -1676,6 +1733,7 @@ void snap_apply_bond_state(lattice_t *lat, const uint8_t *bond_state)
 err_code snap_group_list(const char *h5path, const char *group, snap_entry **out, size_t *n,
                          err_t *e)
 {
+    SNAP_LOCK;
     *out = NULL;
     *n = 0;
     hid_t fid;

@@ -210,6 +210,24 @@ void step_own_nodes(const step_state *st, size_t *lo, size_t *hi);
 err_code step_snapshot(const step_state *st, const material_props *mp, snap_file *f, const char *path,
                        double V0, err_t *e);
 
+/* What a snapshot of a state reads, copied, so that another thread writes it while the
+ * state steps on (run.h5's writer, writer.h): a step_state whose arrays u_n, u_{n-1}, the
+ * constant loads (fcx, fcy, fex, fey, those the state has) and whose lattice's bond states
+ * and masks are copies of the nodes [0, n), the rest (scalars, the lattice's tables, the
+ * eigenstrain, which do not change while it steps) shared with the state.  One rank only.
+ * step_snapshot takes &fz->st as it takes the state. */
+typedef struct step_frozen {
+    step_state st;
+    lattice_t lat;
+    void *buf;  /* the copies, reused from one snapshot to the next */
+    size_t cap; /* bytes of buf */
+} step_frozen;
+/* Bytes of the copy of st: 4 float64 a node for u_n and u_{n-1}, 2 or 4 more for the loads,
+ * 3 bond states and a mask byte. */
+size_t step_frozen_bytes(const step_state *st);
+err_code step_freeze(const step_state *st, step_frozen *fz, err_t *e);
+void step_frozen_free(step_frozen *fz);
+
 /* Writes / reads the complete state (restart point) as datasets and attributes of group;
  * writing is collective in a ranks' session of the file, each rank its own nodes. */
 err_code step_save(const step_state *st, snap_file *f, const char *group, err_t *e);

@@ -174,3 +174,55 @@ err_code step_snapshot(const step_state *st, const material_props *mp, snap_file
         snap_remove(f, g, &e2);
     return rc;
 }
+
+/* --- a frozen copy for another thread (step.h) ------------------------------------------ */
+
+/* Each copy starts on a 64-byte boundary. */
+static size_t round64(size_t b) { return (b + 63) & ~(size_t)63; }
+
+size_t step_frozen_bytes(const step_state *st)
+{
+    size_t n = st->n, d = round64(n * sizeof(double));
+    int loads = (st->fcx ? 2 : 0) + (st->fex ? 2 : 0);
+    return (size_t)(4 + loads) * d + round64(3 * n) + round64(n);
+}
+
+err_code step_freeze(const step_state *st, step_frozen *fz, err_t *e)
+{
+    if (st->nranks > 1)
+        return err_set(e, ERR_INTERNAL, "a frozen snapshot is for one rank; %d ranks write their own rows", st->nranks);
+    size_t n = st->n, bytes = step_frozen_bytes(st), d = round64(n * sizeof(double));
+    if (bytes > fz->cap) {
+        free(fz->buf);
+        fz->cap = 0;
+        if (!(fz->buf = malloc(bytes)))
+            return err_set(e, ERR_NOMEM, "cannot allocate %.1f MB for the copy of a snapshot", bytes / 1e6);
+        fz->cap = bytes;
+    }
+    char *p = fz->buf;
+    fz->st = *st;
+    fz->lat = *st->lat;
+    fz->st.lat = &fz->lat;
+    double **arr[] = {&fz->st.ux, &fz->st.uy, &fz->st.uxp, &fz->st.uyp,
+                      &fz->st.fcx, &fz->st.fcy, &fz->st.fex, &fz->st.fey};
+    for (size_t k = 0; k < sizeof arr / sizeof *arr; k++) {
+        if (!*arr[k])
+            continue;
+        memcpy(p, *arr[k], n * sizeof(double));
+        *arr[k] = (double *)p;
+        p += d;
+    }
+    memcpy(p, st->lat->bond, 3 * n);
+    fz->lat.bond = (uint8_t *)p;
+    p += round64(3 * n);
+    memcpy(p, st->lat->mask, n);
+    fz->lat.mask = (uint8_t *)p;
+    return ERR_OK;
+}
+
+void step_frozen_free(step_frozen *fz)
+{
+    free(fz->buf);
+    fz->buf = NULL;
+    fz->cap = 0;
+}

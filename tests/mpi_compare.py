@@ -16,6 +16,8 @@ import numpy as np
 # summary.json keys that measure the run, not its result.
 HOW_IT_RAN = {"ranks", "threads", "seconds", "solver_seconds", "node_steps_per_second", "seconds_halo",
               "seconds_gather", "seconds_output", "halo_bytes_per_step", "levels_split",
+              "seconds_output_wait", "output_waits", "seconds_writer", "seconds_snapshot_copy",
+              "snapshot_copy_bytes_per_node", "writer_lent_steps",
               "peak_bytes_static", "peak_bytes_dynamic", "peak_bytes", "peak_bytes_per_node"}
 
 

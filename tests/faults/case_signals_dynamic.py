@@ -8,9 +8,25 @@ s = fl.Suite(__file__)
 
 
 def ends_with_snapshot(r, out):
+    """run.h5's last snapshot is the state the run reached (summary.json's dynamic.steps), a
+    whole restart point, and its break log reaches no step beyond it: the writer thread
+    wrote everything the loop gave it before the files closed."""
+    import json
     import h5py
+    with open(out + "/summary.json") as fs:
+        steps = json.load(fs)["dynamic"]["steps"]
     with h5py.File(out + "/run.h5", "r") as f:
-        return [] if len(f["snapshots"]) >= 1 else ["run.h5 holds no snapshot"]
+        if len(f["snapshots"]) < 1:
+            return ["run.h5 holds no snapshot"]
+        last = max(f["snapshots"], key=int)
+        g = f["snapshots"][last]
+        bad = [] if int(last) == steps else ["the last snapshot is step %s, the run reached %d" % (last, steps)]
+        if "state" not in g or "H0" not in g["state"].attrs:
+            bad.append("the last snapshot is not a whole restart point")
+        b = f["breaks"]
+        if len(b) and int(b["step"][-1]) >= steps:
+            bad.append("a break row at step %d, at or after the last state %d" % (int(b["step"][-1]), steps))
+        return bad + fl.complete_snapshots(r, out)
 
 
 # A long dynamic stage (8 s on an idle machine), so that a signal 1 s in still lands in it on
