@@ -1,4 +1,6 @@
-/* bench_step.c: the dynamic step of a scene (default case 2) with 1 and 2 threads, medians. */
+/* bench_step.c: the dynamic step of a scene (default case 2) with 1 and 2 threads, medians;
+ * with a fifth argument, a run.h5 of the scene's physics, from its last restart point (the
+ * cracked plate) instead of from the strike. */
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,6 +9,7 @@
 #include "clock.h"
 #include "lattice.h"
 #include "prestress.h"
+#include "restart.h"
 #include "scene.h"
 #include "step.h"
 
@@ -29,13 +32,16 @@ int main(int argc, char **argv)
     const char *path = argc > 1 ? argv[1] : RUPERT_SOURCE_DIR "/scenes/paper/case2.yaml";
     int steps = argc > 2 ? atoi(argv[2]) : 200, repeat = argc > 3 ? atoi(argv[3]) : 3;
     int tmax = argc > 4 ? atoi(argv[4]) : 2;
+    const char *rh5 = argc > 5 ? argv[5] : NULL;
+    int64_t rstep = 0;
     scene_t s;
     err_t e = {0};
     material_props mp;
     lattice_t lat;
     prestress_t ps;
     if (scene_load(&s, path, NULL, 0, &e) || material_derive(&s.material, &mp, &e) ||
-        lattice_create(&lat, &s, &e) || prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e)) {
+        lattice_create(&lat, &s, &e) || prestress_solve(&s, &lat, &mp, NULL, NULL, &ps, &e) ||
+        (rh5 && restart_last(rh5, &rstep, &e))) {
         fprintf(stderr, "bench_step: %s\n", e.msg);
         return 1;
     }
@@ -49,7 +55,8 @@ int main(int argc, char **argv)
             series_rec rec;
             size_t nb;
             lattice_create(&l2, &s, &e);
-            if (step_init(&st, &l2, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e)) {
+            if (step_init(&st, &l2, &s, &mp, ps.T, ps.e, ps.ux, ps.uy, &e) ||
+                (rh5 && step_load(&st, rh5, rstep, &e))) {
                 fprintf(stderr, "bench_step: %s\n", e.msg);
                 return 1;
             }

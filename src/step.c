@@ -293,15 +293,27 @@ static inline pass_k pass_constants(const step_state *st, const long *off)
                     LATTICE_SIN60 * 0.5 * kd};
 }
 
-/* Node i with all six bonds intact (mask 63), the bulk of the plate.  Opposite directions d
- * and d + 3 have r_{d+3} = -r_d and the same stiffness K_d = kd r_d r_d + kt I, so with
- * a_d = u_{i+o_d} - u_i, b_d = u_{i+o_{d+3}} - u_i:
- *   force  sum_d K_d (a_d + b_d)                   (three directions instead of six),
- *   H = sum_d (a_d - b_d) r_d,  S = sum r r = 3 I  (no mask, no S, no division),
- * and eps = sym H / (3 a), whose largest principal value is
+/* The bond force of a node from its pair sums s_d = a_d + b_d, a_d = u_{i+o_d} - u_i and
+ * b_d = u_{i+o_{d+3}} - u_i over the bonds it has.  The force is linear in the bonds,
+ * f = sum over intact bonds of kd (d . r) r + kt d, and opposite directions d and d + 3
+ * have r_{d+3} = -r_d and the same stiffness K_d = kd r_d r_d + kt I, so
+ *   f = sum_d K_d s_d   (three directions instead of six)
+ * for any mask, with s_d the sum of the bonds of directions d and d + 3 the node has; the
+ * stiffness constants fold into four coefficients. */
+static inline __attribute__((always_inline)) void
+pair_force(const pass_k *c, double s0x, double s0y, double s1x, double s1y, double s2x, double s2y,
+           node_out *o)
+{
+    o->fx = c->c0 * s0x + c->c1 * (s1x + s2x) + c->c3 * (s1y - s2y);
+    o->fy = c->kt * s0y + c->c2 * (s1y + s2y) + c->c3 * (s1x - s2x);
+}
+
+/* Node i with all six bonds intact (mask 63), the bulk of the plate: the force of
+ * pair_force, and H = sum_d (a_d - b_d) r_d, S = sum r r = 3 I (no mask, no S, no
+ * division), so that eps = sym H / (3 a), whose largest principal value is
  *   ((P + Q) + sqrt((P - Q)^2 + R^2)) / (6 a),  P = H_xx, Q = H_yy, R = H_xy + H_yx.
- * The same quantities as node_generic up to round-off; the break search re-checks candidates
- * exactly (find_breaks), so the measure only has to be a bound within its slack. */
+ * The measure is only a bound for the break search, which re-checks candidates exactly
+ * (find_breaks), so it has to be one within its slack, not any particular rounding. */
 static inline __attribute__((always_inline)) node_out
 node_full(const pass_k cv, size_t i, const double *restrict ux, const double *restrict uy,
           const double *restrict ee, const bool frac, const bool elastic)
@@ -315,11 +327,7 @@ node_full(const pass_k cv, size_t i, const double *restrict ux, const double *re
     const double b0x = ux[i + c->o3] - uxi, b0y = uy[i + c->o3] - uyi;
     const double b1x = ux[i + c->o4] - uxi, b1y = uy[i + c->o4] - uyi;
     const double b2x = ux[i + c->o5] - uxi, b2y = uy[i + c->o5] - uyi;
-    const double s0x = a0x + b0x, s0y = a0y + b0y;
-    const double s1x = a1x + b1x, s1y = a1y + b1y;
-    const double s2x = a2x + b2x, s2y = a2y + b2y;
-    o.fx = c->c0 * s0x + c->c1 * (s1x + s2x) + c->c3 * (s1y - s2y);
-    o.fy = c->kt * s0y + c->c2 * (s1y + s2y) + c->c3 * (s1x - s2x);
+    pair_force(c, a0x + b0x, a0y + b0y, a1x + b1x, a1y + b1y, a2x + b2x, a2y + b2y, &o);
     o.lam = 0.0f;
     if (frac) {
         const double d0x = a0x - b0x, d0y = a0y - b0y;
@@ -335,48 +343,38 @@ node_full(const pass_k cv, size_t i, const double *restrict ux, const double *re
     return o;
 }
 
-/* Node i with any mask m: neighbour loads are unconditional (the arrays are padded) and
- * masked by selects, so a loop of these has no control flow and vectorises; a select gives
- * the same bits as the branch it replaces.  Along the rows (ry = 0) the terms in ry are
- * left out: each is a zero, which changes no bit of the force (a sum x + 0 is x unless x
- * is -0, and the force sums start at +0, so they never are; a product of a zero is a zero).
- * The measure is only a bound (node_full), so S is made from the mask's bond counts per
- * direction rather than summed bond by bond. */
+/* Node i with any mask m: node_full's arithmetic on the bonds the node has, each a_d and
+ * b_d selected against zero by its bit.  Neighbour loads are unconditional (the arrays are
+ * padded), so a loop of these has no control flow and vectorises.  A select returns its
+ * operand, so a full node (m = 63) gets node_full's force bit for bit; a node that has
+ * lost bonds gets the linear sum of its intact bonds of pair_force, whose rounding is that
+ * of the pair sums (docs/performance.md).  The measure: H = sum_d (a_d - b_d) r_d over the
+ * masked differences and G = H (a S)^-1, S = sum r r over the intact bonds, made from the
+ * mask's bond counts per direction (opposite bonds have the same r r); eps = sym G
+ * (docs/model.md §5), a bound as node_full's. */
 static inline __attribute__((always_inline)) node_out
-node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux, const double *restrict uy,
-             const double *restrict ee, const bool frac, const bool elastic)
+node_masked(const pass_k cv, size_t i, unsigned m, const double *restrict ux, const double *restrict uy,
+            const double *restrict ee, const bool frac, const bool elastic)
 {
     const pass_k *c = &cv;
     node_out o;
-    const double kd = c->kd, kt = c->kt;
     const double uxi = ux[i], uyi = uy[i];
-    double fx = 0, fy = 0, hxx = 0, hxy = 0, hyx = 0, hyy = 0;
-#define BOND(d, o, rx, ry)                                                                 \
-    {                                                                                      \
-        const bool b = (m >> d) & 1u;                                                      \
-        const double ujx = ux[i + o] - uxi, ujy = uy[i + o] - uyi;                         \
-        const double dx = b ? ujx : 0.0, dy = b ? ujy : 0.0;                               \
-        const double dn = kd * ((ry) != 0.0 ? dx * (rx) + dy * (ry) : dx * (rx));          \
-        fx += dn * (rx) + kt * dx;                                                         \
-        fy += (ry) != 0.0 ? dn * (ry) + kt * dy : kt * dy;                                 \
-        if (frac) {                                                                        \
-            hxx += dx * (rx), hyx += dy * (rx);                                            \
-            if ((ry) != 0.0)                                                               \
-                hxy += dx * (ry), hyy += dy * (ry);                                        \
-        }                                                                                  \
-    }
-    BOND(0, c->o0, 1.0, 0.0)
-    BOND(1, c->o1, 0.5, LATTICE_SIN60)
-    BOND(2, c->o2, -0.5, LATTICE_SIN60)
-    BOND(3, c->o3, -1.0, 0.0)
-    BOND(4, c->o4, -0.5, -LATTICE_SIN60)
-    BOND(5, c->o5, 0.5, -LATTICE_SIN60)
-#undef BOND
-    o.fx = fx, o.fy = fy, o.lam = 0.0f;
+#define SEL(d, o, v) ((m >> (d)) & 1u ? v[i + o] - v##i : 0.0)
+    const double a0x = SEL(0, c->o0, ux), a0y = SEL(0, c->o0, uy);
+    const double a1x = SEL(1, c->o1, ux), a1y = SEL(1, c->o1, uy);
+    const double a2x = SEL(2, c->o2, ux), a2y = SEL(2, c->o2, uy);
+    const double b0x = SEL(3, c->o3, ux), b0y = SEL(3, c->o3, uy);
+    const double b1x = SEL(4, c->o4, ux), b1y = SEL(4, c->o4, uy);
+    const double b2x = SEL(5, c->o5, ux), b2y = SEL(5, c->o5, uy);
+#undef SEL
+    pair_force(c, a0x + b0x, a0y + b0y, a1x + b1x, a1y + b1y, a2x + b2x, a2y + b2y, &o);
+    o.lam = 0.0f;
     if (frac) {
-        /* G = H (a S)^-1, S = sum r r over intact bonds; eps = sym G (docs/model.md §5).
-         * Opposite bonds have the same r r, so S is a sum over the three directions of
-         * n_d r_d r_d, n_d the count of bonds d and d + 3 the node has. */
+        const double d0x = a0x - b0x, d0y = a0y - b0y;
+        const double d1x = a1x - b1x, d1y = a1y - b1y;
+        const double d2x = a2x - b2x, d2y = a2y - b2y;
+        const double hxx = d0x + 0.5 * (d1x - d2x), hxy = LATTICE_SIN60 * (d1x + d2x);
+        const double hyx = d0y + 0.5 * (d1y - d2y), hyy = LATTICE_SIN60 * (d1y + d2y);
         const double n0 = (double)((m & 1u) + (m >> 3 & 1u)), n1 = (double)((m >> 1 & 1u) + (m >> 4 & 1u));
         const double n2 = (double)((m >> 2 & 1u) + (m >> 5 & 1u));
         const double sxx = n0 + 0.25 * (n1 + n2), syy = 0.75 * (n1 + n2), sxy = 0.5 * LATTICE_SIN60 * (n1 - n2);
@@ -397,14 +395,14 @@ node_generic(const pass_k cv, size_t i, unsigned m, const double *restrict ux, c
 }
 
 /* The loop of pass 1 over the nodes [i0, i1) of a row, of one kind: BLOCK_FULL (every node
- * full, node_full), BLOCK_ANY (node_generic) or BLOCK_MIXED (both per node, the one the node's mask
- * calls for selected: a broken-up row in one vector loop instead of short runs and their
- * scalar tails; the same bits as the two loops).  The flags are compile-time constants at
- * every call site, so each combination of effects becomes its own loop with nothing of the
- * others in it.  Full nodes are never driven (the drive holds the hole edge, whose bonds into
- * the hole are removed), so for them the damping weight is 1 either way. */
+ * full, node_full) or BLOCK_MASKED (node_masked, which gives a full node node_full's
+ * bits): a broken-up row in one vector loop instead of short runs and their
+ * scalar tails.  The flags are compile-time constants at every call site, so each
+ * combination of effects becomes its own loop with nothing of the others in it.  Full nodes
+ * are never driven (the drive holds the hole edge, whose bonds into the hole are removed),
+ * so for them the damping weight is 1 either way. */
 
-/* The generic and mixed loops read a node's mask and driven flag from one 64-bit word per
+/* The masked loop reads a node's mask and driven flag from one 64-bit word per
  * node (row_pass widens them per row): with the byte arrays in the loop GCC would vectorise
  * it by 64 nodes (the bytes of a 512-bit vector), longer than most stretches of a broken-up
  * row, which would then run scalar. */
@@ -424,18 +422,8 @@ row_nodes(step_state *restrict st, size_t i0, size_t i1, const long *off, const 
     const double dt = st->dt, dt2 = dt * dt, idt = 1.0 / dt, zeta = st->zeta;
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
-        node_out o;
-        if (kind == BLOCK_FULL) {
-            o = node_full(c, i, ux, uy, ee, frac, elastic);
-        } else if (kind == BLOCK_ANY) {
-            o = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
-        } else {
-            /* The force of the node's form; the generic measure, a bound for full nodes too. */
-            const node_out f = node_full(c, i, ux, uy, ee, false, false);
-            const node_out g = node_generic(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
-            const bool full = mw[i - i0] == 63;
-            o.fx = full ? f.fx : g.fx, o.fy = full ? f.fy : g.fy, o.lam = g.lam;
-        }
+        const node_out o = kind == BLOCK_FULL ? node_full(c, i, ux, uy, ee, frac, elastic)
+                                              : node_masked(c, i, (unsigned)(mw[i - i0] & 63u), ux, uy, ee, frac, elastic);
         if (frac)
             lam[i] = o.lam;
         const double w = kind == BLOCK_FULL ? 1.0 : (mw[i - i0] & MW_DRIVEN) ? 0.0 : 1.0;
@@ -482,10 +470,8 @@ row_stretch(step_state *restrict st, size_t i, size_t j, const long *off, int ki
     }
     if (kind == BLOCK_FULL)
         row_nodes(st, i, j, off, BLOCK_FULL, frac, pre, elastic, damp, wd, mw);
-    else if (kind == BLOCK_ANY)
-        row_nodes(st, i, j, off, BLOCK_ANY, frac, pre, elastic, damp, wd, mw);
     else
-        row_nodes(st, i, j, off, BLOCK_MIXED, frac, pre, elastic, damp, wd, mw);
+        row_nodes(st, i, j, off, BLOCK_MASKED, frac, pre, elastic, damp, wd, mw);
 }
 
 /* The largest of v[0 .. n) (-inf for none; a NaN is passed over), from L1: eight lanes of

@@ -67,65 +67,55 @@ energy_full(const step_state *restrict st, size_t i0, size_t i1, const long *off
     }
 }
 
-/* The widened word of a node in the generic loop: its mask, and its driven or removed flag
+/* The widened word of a node in the masked loop: its mask, and its driven or removed flag
  * (as in pass 1: the byte arrays in the loop would make GCC vectorise it by 64 nodes). */
 #define EW_IDLE 256u
 
-/* Nodes [i0, i1) of any mask, mw[i - i0] their widened words: the forward bonds the mask
- * has, the kinetic and load terms of nodes neither driven nor removed, and the least-squares
- * strain of field_node_strain (H over the bonds, then S^-1 of the mask from
- * lattice_lsq_table).  The arithmetic of field.c node by node with a select for each bond,
- * so that the loop vectorises and gives the same bits: a missing bond adds a zero, and each
- * sum starts at +0 and so is never -0, for which x + 0 would not be x.  With keep (a mixed
- * stretch, energy_full run over it first), full nodes keep what energy_full wrote. */
+/* Nodes [i0, i1) of any mask, mw[i - i0] their widened words: energy_full's arithmetic on
+ * the bonds the node has, each bond's differences selected against zero by its bit (the
+ * spring and cross terms are sums over the forward bonds, linear in each bond's terms), the
+ * kinetic and load terms of nodes neither driven nor removed, and the least-squares strain
+ * of docs/model.md §5: H = sum_d (a_d - b_d) r_d over the masked differences, then S^-1 of
+ * the mask from lattice_lsq_table (no strain, and no stored energy, for a mask that does
+ * not span the plane).  A select returns its operand, so a full node (m = 63) gets
+ * energy_full's terms bit for bit, its strain energy_full's S = 3 I form. */
 static inline __attribute__((always_inline)) void
-energy_any(const step_state *restrict st, size_t i0, size_t i1, const long *off, double *restrict w, size_t ws,
-           const uint64_t *restrict mw, const bool pre, const bool study, const bool keep)
+energy_masked(const step_state *restrict st, size_t i0, size_t i1, const long *off, double *restrict w,
+              size_t ws, const uint64_t *restrict mw, const bool pre, const bool study)
 {
     const long o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5];
     const double *restrict ux = st->ux, *restrict uy = st->uy, *restrict px = st->uxp, *restrict py = st->uyp;
     const double *restrict fcx = st->fcx, *restrict fcy = st->fcy, *restrict fex = st->fex,
                  *restrict fey = st->fey, *restrict ee = st->e;
-    const double idt = 1.0 / st->dt, kd = st->kn - st->kt, kt = st->kt, ia = 1.0 / st->lat->a;
-    const double lm = st->mp.lambda, mu = st->mp.mu;
+    const double kd = st->kn - st->kt, kt = st->kt, idt = 1.0 / st->dt, i3a = 1.0 / (3.0 * st->lat->a);
+    const double ia = 1.0 / st->lat->a, lm = st->mp.lambda, mu = st->mp.mu;
     const lattice_lsq *restrict tab = lattice_lsq_table;
     const uint64_t spans = st->lsq_spans;
 #pragma omp simd
     for (size_t i = i0; i < i1; i++) {
         const size_t r = i - i0;
         const unsigned m = (unsigned)(mw[r] & 63u);
-        const bool idle = (mw[r] & EW_IDLE) != 0;
+        const bool idle = (mw[r] & EW_IDLE) != 0, full = m == 63u;
         const double uxi = ux[i], uyi = uy[i], pxi = px[i], pyi = py[i];
-        double sp = 0, cr = 0, H0 = 0, H1 = 0, H2 = 0, H3 = 0;
-#define FWD(d, o, rx, ry)                                                                  \
-    {                                                                                      \
-        const bool b = (m >> d) & 1u;                                                      \
-        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
-        const double qx = b ? px[i + o] - pxi : 0.0, qy = b ? py[i + o] - pyi : 0.0;       \
-        const double dn = kd * (dx * (rx) + dy * (ry));                                    \
-        const double Fx = dn * (rx) + kt * dx, Fy = dn * (ry) + kt * dy;                   \
-        sp += Fx * dx + Fy * dy;                                                           \
-        cr += Fx * qx + Fy * qy;                                                           \
-    }
-#define STRAIN(d, o, rx, ry)                                                               \
-    {                                                                                      \
-        const bool b = (m >> d) & 1u;                                                      \
-        const double dx = b ? ux[i + o] - uxi : 0.0, dy = b ? uy[i + o] - uyi : 0.0;       \
-        H0 += dx * (rx), H1 += dx * (ry), H2 += dy * (rx), H3 += dy * (ry);                \
-    }
-        FWD(0, o0, 1.0, 0.0)
-        FWD(1, o1, 0.5, LATTICE_SIN60)
-        FWD(2, o2, -0.5, LATTICE_SIN60)
-        STRAIN(0, o0, 1.0, 0.0)
-        STRAIN(1, o1, 0.5, LATTICE_SIN60)
-        STRAIN(2, o2, -0.5, LATTICE_SIN60)
-        STRAIN(3, o3, -1.0, 0.0)
-        STRAIN(4, o4, -0.5, -LATTICE_SIN60)
-        STRAIN(5, o5, 0.5, -LATTICE_SIN60)
-#undef FWD
-#undef STRAIN
+#define SEL(d, o, v, vi) ((m >> (d)) & 1u ? v[i + o] - vi : 0.0)
+        const double a0x = SEL(0, o0, ux, uxi), a0y = SEL(0, o0, uy, uyi);
+        const double a1x = SEL(1, o1, ux, uxi), a1y = SEL(1, o1, uy, uyi);
+        const double a2x = SEL(2, o2, ux, uxi), a2y = SEL(2, o2, uy, uyi);
+        const double q0x = SEL(0, o0, px, pxi), q0y = SEL(0, o0, py, pyi);
+        const double q1x = SEL(1, o1, px, pxi), q1y = SEL(1, o1, py, pyi);
+        const double q2x = SEL(2, o2, px, pxi), q2y = SEL(2, o2, py, pyi);
+        const double b0x = SEL(3, o3, ux, uxi), b0y = SEL(3, o3, uy, uyi);
+        const double b1x = SEL(4, o4, ux, uxi), b1y = SEL(4, o4, uy, uyi);
+        const double b2x = SEL(5, o5, ux, uxi), b2y = SEL(5, o5, uy, uyi);
+#undef SEL
+        const double n0 = a0x, n1 = 0.5 * a1x + LATTICE_SIN60 * a1y, n2 = -0.5 * a2x + LATTICE_SIN60 * a2y;
+        const double m0 = q0x, m1 = 0.5 * q1x + LATTICE_SIN60 * q1y, m2 = -0.5 * q2x + LATTICE_SIN60 * q2y;
+        w[E_SPRING * ws + r] = kd * (n0 * n0 + n1 * n1 + n2 * n2) +
+                               kt * ((a0x * a0x + a0y * a0y) + (a1x * a1x + a1y * a1y) + (a2x * a2x + a2y * a2y));
+        w[E_CROSS * ws + r] = kd * (n0 * m0 + n1 * m1 + n2 * m2) +
+                              kt * ((a0x * q0x + a0y * q0y) + (a1x * q1x + a1y * q1y) + (a2x * q2x + a2y * q2y));
         const double vx = (uxi - pxi) * idt, vy = (uyi - pyi) * idt;
-        const double kin = idle ? 0.0 : vx * vx + vy * vy;
+        w[E_KIN * ws + r] = idle ? 0.0 : vx * vx + vy * vy;
         double ld = 0.0, wf = 0.0, ei = 0.0;
         if (pre) {
             const double mx = 0.5 * (uxi + pxi), my = 0.5 * (uyi + pyi);
@@ -138,42 +128,38 @@ energy_any(const step_state *restrict st, size_t i0, size_t i1, const long *off,
             ld = idle ? 0.0 : l, wf = idle ? 0.0 : f;
             ei = ee[i];
         }
+        w[E_LOADS * ws + r] = ld;
+        w[E_FACES * ws + r] = wf;
+        const double d0x = a0x - b0x, d0y = a0y - b0y;
+        const double d1x = a1x - b1x, d1y = a1y - b1y;
+        const double d2x = a2x - b2x, d2y = a2y - b2y;
+        const double H0 = d0x + 0.5 * (d1x - d2x), H1 = LATTICE_SIN60 * (d1x + d2x);
+        const double H2 = d0y + 0.5 * (d1y - d2y), H3 = LATTICE_SIN60 * (d1y + d2y);
         const double txx = tab[m].mxx, txy = tab[m].mxy, tyy = tab[m].myy;
         const double gxy = (H0 * txy + H1 * tyy) * ia, gyx = (H2 * txx + H3 * txy) * ia;
-        const double exx = (H0 * txx + H1 * txy) * ia, eyy = (H2 * txy + H3 * tyy) * ia;
-        const double exy = 0.5 * (gxy + gyx);
+        const double exx = full ? H0 * i3a : (H0 * txx + H1 * txy) * ia;
+        const double eyy = full ? H3 * i3a : (H2 * txy + H3 * tyy) * ia;
+        const double exy = full ? 0.5 * i3a * (H1 + H2) : 0.5 * (gxy + gyx);
         const double axx = exx - ei, ayy = eyy - ei, tr = axx + ayy;
         const double u = 0.5 * (lm * tr * tr + 2.0 * mu * (axx * axx + ayy * ayy + 2.0 * exy * exy));
-        const bool full = keep && m == 63u;
-#define PUT(q, v) w[(q) * ws + r] = full ? w[(q) * ws + r] : (v)
-        PUT(E_SPRING, sp);
-        PUT(E_CROSS, cr);
-        PUT(E_LOADS, ld);
-        PUT(E_KIN, kin);
-        PUT(E_FACES, wf);
-        PUT(E_STORED, (spans >> m & 1u) ? u : 0.0);
-#undef PUT
+        w[E_STORED * ws + r] = (spans >> m & 1u) ? u : 0.0;
     }
 }
 
 /* The stretch [i, j) of blocks of one kind (block_kind): full blocks through energy_full,
- * the others through energy_any, mixed ones through both (energy_any keeping the full
- * nodes' terms); mw: scratch for the stretch's widened words. */
+ * the others through energy_masked; mw: scratch for the stretch's widened words. */
 static inline __attribute__((always_inline)) void
 energy_stretch(const step_state *restrict st, size_t i, size_t j, int kind, const long *off, double *restrict w,
                size_t ws, uint64_t *restrict mw, const bool pre, const bool study)
 {
-    if (kind != BLOCK_FULL) {
-        const uint8_t *restrict mask = st->lat->mask, *restrict flag = st->lat->flag;
-        for (size_t q = i; q < j; q++)
-            mw[q - i] = mask[q] | ((flag[q] & (NODE_DRIVEN | NODE_REMOVED)) ? EW_IDLE : 0u);
-    }
-    if (kind != BLOCK_ANY)
+    if (kind == BLOCK_FULL) {
         energy_full(st, i, j, off, w, ws, pre, study);
-    if (kind == BLOCK_ANY)
-        energy_any(st, i, j, off, w, ws, mw, pre, study, false);
-    else if (kind == BLOCK_MIXED)
-        energy_any(st, i, j, off, w, ws, mw, pre, study, true);
+        return;
+    }
+    const uint8_t *restrict mask = st->lat->mask, *restrict flag = st->lat->flag;
+    for (size_t q = i; q < j; q++)
+        mw[q - i] = mask[q] | ((flag[q] & (NODE_DRIVEN | NODE_REMOVED)) ? EW_IDLE : 0u);
+    energy_masked(st, i, j, off, w, ws, mw, pre, study);
 }
 
 /* One row in blocks of eight nodes, as pass 1 (step.c: row_pass), then its six sums. */

@@ -10,54 +10,67 @@
 #include "step.h"
 
 /* The kind of the block of nodes [i, i + 8): BLOCK_FULL when all eight are full (mask 63),
- * BLOCK_ANY when none is, BLOCK_MIXED otherwise (SWAR: a byte of w ^ 0x3F.. is zero for a
- * full node).  Pass 1 and the energy sample run a row in blocks of eight from its start,
- * consecutive blocks of one kind as one loop. */
-enum { BLOCK_FULL, BLOCK_ANY, BLOCK_MIXED };
+ * BLOCK_MASKED otherwise.  Pass 1 and the energy sample run a row in blocks of eight from
+ * its start, consecutive blocks of one kind as one loop: full blocks through the pair form
+ * of full nodes, the others through the same arithmetic with each bond selected against
+ * zero by its bit, which gives a full node the pair form's bits. */
+enum { BLOCK_FULL, BLOCK_MASKED };
 static inline int block_kind(const uint8_t *mask, size_t i)
 {
     uint64_t w;
     memcpy(&w, mask + i, 8);
-    const uint64_t x = w ^ 0x3F3F3F3F3F3F3F3Full;
-    if (!x)
-        return BLOCK_FULL;
-    const bool some_full = ((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) != 0;
-    return some_full ? BLOCK_MIXED : BLOCK_ANY;
+    return w == 0x3F3F3F3F3F3F3F3Full ? BLOCK_FULL : BLOCK_MASKED;
 }
 
-/* The stretches of a row [i0, i1): runs of consecutive blocks of eight of one kind, then
- * the row's last few nodes as BLOCK_MIXED.  Usage:
+/* The stretches of a row [i0, i1): runs of blocks of eight from the row's start, a run of
+ * at least BLOCK_RUN_FULL full blocks as a BLOCK_FULL stretch and everything between them
+ * (the row's last few nodes too) as a BLOCK_MASKED one.  The masked form gives a full node
+ * the full form's bits, so where the stretches end changes no result, only the time: a
+ * short run of full blocks between masked ones costs more as a loop of its own than inside
+ * the masked loop (docs/performance.md).  Usage:
  *     block_runs r = block_runs_of(i0, i1);
  *     while (block_runs_next(&r, mask)) work(r.a, r.b, r.kind); */
+enum { BLOCK_RUN_FULL = 4 };
 typedef struct block_runs {
     size_t a, b; /* the stretch [a, b) */
     int kind;    /* its block kind */
     size_t i, i1;
 } block_runs;
 static inline block_runs block_runs_of(size_t i0, size_t i1) { return (block_runs){.a = i0, .b = i0, .kind = -1, .i = i0, .i1 = i1}; }
+/* The end of the run of full blocks from i (i itself when the block at i is not full). */
+static inline size_t block_full_end(const uint8_t *mask, size_t i, size_t i1)
+{
+    while (i + 8 <= i1 && block_kind(mask, i) == BLOCK_FULL)
+        i += 8;
+    return i;
+}
 static inline bool block_runs_next(block_runs *r, const uint8_t *mask)
 {
-    size_t g = r->b;
-    int gk = -1;
-    for (; r->i + 8 <= r->i1; r->i += 8) {
-        int bk = block_kind(mask, r->i);
-        if (gk < 0)
-            gk = bk;
-        else if (bk != gk) {
-            r->a = g, r->b = r->i, r->kind = gk;
-            return true;
+    const size_t i = r->i, i1 = r->i1;
+    if (i >= i1)
+        return false;
+    size_t j = block_full_end(mask, i, i1);
+    if (j - i >= 8 * (size_t)BLOCK_RUN_FULL) {
+        r->a = i, r->b = j, r->kind = BLOCK_FULL, r->i = j;
+        return true;
+    }
+    /* A masked stretch: up to the next run of full blocks long enough for a loop of its own. */
+    while (j < i1) {
+        if (j + 8 > i1) {
+            j = i1;
+            break;
         }
+        if (block_kind(mask, j) != BLOCK_FULL) {
+            j += 8;
+            continue;
+        }
+        const size_t k = block_full_end(mask, j, i1);
+        if (k - j >= 8 * (size_t)BLOCK_RUN_FULL)
+            break;
+        j = k;
     }
-    if (r->i > g) {
-        r->a = g, r->b = r->i, r->kind = gk;
-        return true;
-    }
-    if (r->i < r->i1) {
-        r->a = r->i, r->b = r->i1, r->kind = BLOCK_MIXED;
-        r->i = r->i1;
-        return true;
-    }
-    return false;
+    r->a = i, r->b = j, r->kind = BLOCK_MASKED, r->i = j;
+    return true;
 }
 
 /* Thread t's row scratch: WD_ARRAYS arrays of wd_len doubles: pass 1's damping work and

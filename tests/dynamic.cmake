@@ -3,7 +3,7 @@
 add_executable(bench_step ${CMAKE_SOURCE_DIR}/bench/bench_step.c)
 target_link_libraries(bench_step PRIVATE rupert_engine)
 target_compile_definitions(bench_step PRIVATE RUPERT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-foreach(part budget stability fragment threads symmetry counts search)
+foreach(part budget stability fragment threads symmetry counts search masked)
   rupert_test(test_dynamic_${part} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamic.c ARGS ${part} TIMEOUT 300)
 endforeach()
 foreach(part p s surface)

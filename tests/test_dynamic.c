@@ -561,10 +561,129 @@ static void search(void)
     }
 }
 
+/* One step of a plate at rest (u_{-1} = u_0, zeta 0, no loads), so that u_1 = u_0 + dt^2 f:
+ * the force f per unit mass of every node, recovered from u_1, and its scale (the sum of
+ * returns dt^2. */
+static double one_step_force(const scene_t *s, lattice_t *lat, const material_props *mp, const double *ux,
+                             const double *uy, double *fx, double *fy, double *u1x, double *u1y)
+{
+    step_state st;
+    err_t e = {0};
+    step_init(&st, lat, s, mp, NULL, NULL, ux, uy, &e);
+    series_rec r;
+    size_t nb;
+    step_advance(&st, false, &r, &nb, &e);
+    const double dt2 = st.dt * st.dt;
+    for (size_t i = 0; i < lat->n; i++) {
+        u1x[i] = st.ux[i], u1y[i] = st.uy[i];
+        fx[i] = (st.ux[i] - ux[i]) / dt2, fy[i] = (st.uy[i] - uy[i]) / dt2;
+    }
+    step_free(&st);
+    return dt2;
+}
+
+/* Whether node i runs in pass 1's full form: in a run of at least four blocks of eight full
+ * nodes (blocks from its row's start, as pass 1 cuts a row: step_impl.h, block_runs). */
+static bool block_full(const lattice_t *lat, size_t b0, size_t r1)
+{
+    if (b0 + 8 > r1)
+        return false;
+    for (size_t q = b0; q < b0 + 8; q++)
+        if (lat->mask[q] != 63)
+            return false;
+    return true;
+}
+static bool in_full_stretch(const lattice_t *lat, size_t i)
+{
+    const size_t r0 = lat->row_start[lat->row_of[i]], r1 = lat->row_start[lat->row_of[i] + 1];
+    const size_t b0 = r0 + (i - r0) / 8 * 8;
+    if (!block_full(lat, b0, r1))
+        return false;
+    size_t lo = b0, hi = b0 + 8;
+    while (lo >= r0 + 8 && block_full(lat, lo - 8, r1))
+        lo -= 8;
+    while (block_full(lat, hi, r1))
+        hi += 8;
+    return hi - lo >= 32;
+}
+
+/* Pass 1's force on a randomly cracked plate (a fifth of the bonds cut, white-noise
+ * displacements): every node's force is the linear sum of its intact bonds'
+ * kd (d . r) r + kt d (summed here bond by bond in long double) to round-off, and a full
+ * node that runs in the masked form gets the bits of the full form, which the same
+ * displacements on the intact plate give it. */
+static void masked(void)
+{
+    scene_t s;
+    if (load(&s, "plate: {shape: square, size: 0.04}\nlattice: {a: 5.0e-4}\n"
+                 "dynamics: {dt_factor: 0.45, zeta: 0, t_end: 1}\n"))
+        return;
+    err_t e = {0};
+    material_props mp;
+    lattice_t intact, cut;
+    material_derive(&s.material, &mp, &e);
+    lattice_create(&intact, &s, &e);
+    lattice_create(&cut, &s, &e);
+    const size_t n = cut.n;
+    t_seed(1717);
+    size_t ncut = 0;
+    for (size_t b = 0; b < 3 * n; b++)
+        if (cut.bond[b] == BOND_INTACT && t_rand_uniform() < 0.2)
+            lattice_cut_bond(&cut, b, BOND_BROKEN), ncut++;
+    double *u = malloc(8 * n * sizeof(double));
+    double *ux = u, *uy = u + n, *fx = u + 2 * n, *fy = u + 3 * n, *ax = u + 4 * n, *ay = u + 5 * n;
+    double *bx = u + 6 * n, *by = u + 7 * n;
+    for (size_t i = 0; i < n; i++)
+        ux[i] = 1e-6 * (t_rand_uniform() - 0.5), uy[i] = 1e-6 * (t_rand_uniform() - 0.5);
+    one_step_force(&s, &intact, &mp, ux, uy, fx, fy, ax, ay); /* ax, ay: u_1 of the intact plate */
+    const double dt2 = one_step_force(&s, &cut, &mp, ux, uy, fx, fy, bx, by); /* bx, by: u_1 of the cut plate */
+    double kn, kt;
+    material_bond_stiffness(&mp, s.lattice.a, &kn, &kt);
+    const double kd = kn - kt, kts = kt; /* per unit mass */
+    double worst = 0;
+    size_t nmasked = 0, nfull_masked = 0, nbits = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (cut.mask[i] == 0)
+            continue;
+        long double sx = 0, sy = 0, scale = 0;
+        for (int d = 0; d < 6; d++) {
+            if (!(cut.mask[i] >> d & 1))
+                continue;
+            const size_t j = (size_t)lattice_neighbor(&cut, i, d);
+            const long double dx = (long double)ux[j] - ux[i], dy = (long double)uy[j] - uy[i];
+            const long double rx = lattice_dir_x[d], ry = lattice_dir_y[d], dn = kd * (dx * rx + dy * ry);
+            sx += dn * rx + kts * dx, sy += dn * ry + kts * dy;
+            scale += fabsl(dn) + kts * (fabsl(dx) + fabsl(dy));
+        }
+        /* What u_1 = u_0 + dt^2 f can hold of f: its rounding, over dt^2. */
+        const double ulp = 4e-16 * (fabs(ux[i]) + fabs(uy[i]) + fabs(bx[i]) + fabs(by[i])) / dt2;
+        const double err = (double)(fabsl((long double)fx[i] - sx) + fabsl((long double)fy[i] - sy));
+        const double rel = err / ((double)scale * 1e-14 + ulp);
+        worst = rel > worst ? rel : worst;
+        if (!in_full_stretch(&cut, i)) {
+            nmasked++;
+            if (cut.mask[i] == 63 && in_full_stretch(&intact, i)) {
+                nfull_masked++;
+                nbits += bx[i] != ax[i] || by[i] != ay[i];
+            }
+        }
+    }
+    t_check(ncut > n / 2 && nmasked > n / 2, "the cracked plate: most nodes run in the masked form", "%zu of %zu bonds cut, %zu of %zu nodes in the masked form",
+            ncut, 3 * n, nmasked, n);
+    t_check(worst <= 1.0, "every node's force is its intact bonds' linear sum to round-off (1e-14 of its scale)",
+            "worst error %.3g of the bound", worst);
+    t_check(nfull_masked > 100 && nbits == 0,
+            "full nodes in the masked form get the full form's bits",
+            "%zu of %zu such nodes differ", nbits, nfull_masked);
+    free(u);
+    lattice_destroy(&intact);
+    lattice_destroy(&cut);
+}
+
 int main(int argc, char **argv)
 {
     static const t_case cases[] = {{"budget", budget},     {"stability", stability}, {"fragment", fragment},
                                    {"threads", threads},   {"symmetry", symmetry},   {"counts", counts},
-                                   {"search", search}};
+                                   {"search", search},     {"masked", masked}};
     return t_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

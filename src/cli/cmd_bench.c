@@ -95,10 +95,21 @@ static const char help[] =
     "Targets (2-core machine): static < 3 s and < 300 MB; step >= 65 M (1 thread) and\n"
     ">= 120 M (2 threads) node-steps/s, <= 300 B/node; render <= 40 ms/frame, >= 60 fps.\n";
 
+/* CPU seconds of the process (every thread's): on a shared machine wall time also counts
+ * the other jobs' time slices. */
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* One measurement of `bench step`: `steps` steps of a fresh dynamic stage after 5 warm-up
- * steps on th threads, node-steps per second; *bytes_node gets the state's bytes per node. */
+ * steps on th threads, node-steps per second; *bytes_node gets the state's bytes per node,
+ * *cpu_rate (unless NULL) the CPU-time rate, th x node-steps per CPU second of the process. */
 static err_code step_rate(const scene_t *s, const material_props *mp, const prestress_t *ps, int th, int steps,
-                          const char *rh5, int64_t rstep, double *rate, size_t *bytes_node, err_t *e)
+                          const char *rh5, int64_t rstep, double *rate, double *cpu_rate, size_t *bytes_node,
+                          err_t *e)
 {
     omp_set_num_threads(th);
     lattice_t l2;
@@ -119,10 +130,12 @@ static err_code step_rate(const scene_t *s, const material_props *mp, const pres
     size_t nb;
     for (int q = 0; q < 5 && !rc; q++)
         rc = step_advance(&st, false, &rec, &nb, e);
-    double t0 = clock_seconds();
+    double t0 = clock_seconds(), c0 = cpu_seconds();
     for (int q = 0; q < steps && !rc; q++)
         rc = step_advance(&st, q % 10 == 0, &rec, &nb, e);
     *rate = (double)steps * (double)l2.n / (clock_seconds() - t0);
+    if (cpu_rate)
+        *cpu_rate = (double)steps * (double)l2.n * th / (cpu_seconds() - c0);
     *bytes_node = step_state_bytes(&st) / l2.n;
     step_free(&st);
     lattice_destroy(&l2);
@@ -154,7 +167,7 @@ static int bench_whole(const scene_t *s, const material_props *mp, const prestre
         for (int k = 0; k < nrep; k++) {
             err_t e = {0};
             size_t bytes;
-            if (step_rate(s, mp, ps, th, steps, NULL, 0, &step_r[k], &bytes, &e)) {
+            if (step_rate(s, mp, ps, th, steps, NULL, 0, &step_r[k], NULL, &bytes, &e)) {
                 cli_print_error(&e);
                 status = 1;
                 break;
@@ -202,23 +215,26 @@ static int bench_cracked(const scene_t *s, const material_props *mp, const prest
     printf("  the step from the strike against the step from %s at step %lld (%d steps each), in pairs:\n", rh5,
            (long long)rstep, steps);
     for (int th = 1; th <= maxt; th++) {
-        double ratio[16], intact[16], cracked[16];
+        double ratio[16], intact[16], cracked[16], cratio[16];
         for (int k = 0; k < nrep; k++) {
             err_t e = {0};
             size_t bytes;
-            if (step_rate(s, mp, ps, th, steps, NULL, 0, &intact[k], &bytes, &e) ||
-                step_rate(s, mp, ps, th, steps, rh5, rstep, &cracked[k], &bytes, &e)) {
+            double ci, cc;
+            if (step_rate(s, mp, ps, th, steps, NULL, 0, &intact[k], &ci, &bytes, &e) ||
+                step_rate(s, mp, ps, th, steps, rh5, rstep, &cracked[k], &cc, &bytes, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
-            ratio[k] = cracked[k] / intact[k];
+            ratio[k] = cracked[k] / intact[k], cratio[k] = cc / ci;
             printf("    %d thread%s, pair %d: from the strike %.1f M, from the restart point %.1f M node-steps/s, "
-                   "ratio %.3f\n", th, th > 1 ? "s" : " ", k + 1, intact[k] * 1e-6, cracked[k] * 1e-6, ratio[k]);
+                   "ratio %.3f (CPU-time rates %.1f M, %.1f M, ratio %.3f)\n", th, th > 1 ? "s" : " ", k + 1,
+                   intact[k] * 1e-6, cracked[k] * 1e-6, ratio[k], ci * 1e-6, cc * 1e-6, cratio[k]);
             fflush(stdout);
         }
         double r = median(ratio, nrep), a = median(intact, nrep), c = median(cracked, nrep);
         printf("  %d thread%s: from the restart point %.1f M against from the strike %.1f M node-steps/s (medians "
-               "of %d), median ratio %.3f\n", th, th > 1 ? "s" : " ", c * 1e-6, a * 1e-6, nrep, r);
+               "of %d), median ratio %.3f, of the CPU-time rates %.3f\n", th, th > 1 ? "s" : " ", c * 1e-6, a * 1e-6,
+               nrep, r, median(cratio, nrep));
     }
     print_load();
     return 0;
@@ -507,7 +523,7 @@ int cmd_bench(int argc, char **argv)
         double samples[16];
         int nrep = repeat > 16 ? 16 : repeat;
         for (int k = 0; k < nrep; k++)
-            if (step_rate(&s, &mp, &ps, th, steps, NULL, 0, &samples[k], &bytes_node, &e)) {
+            if (step_rate(&s, &mp, &ps, th, steps, NULL, 0, &samples[k], NULL, &bytes_node, &e)) {
                 cli_print_error(&e);
                 return 1;
             }
