@@ -6,6 +6,7 @@
 #include "strip.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -16,13 +17,15 @@ int strip_width(int w, int h)
 }
 
 typedef struct canvas {
-    render_image *img;
+    render_image *img;  /* NULL: the layout alone (strip_layout), nothing drawn */
     int x0, x1, y0, y1; /* clip rectangle, pixels, exclusive ends */
+    const font *fn;
+    strip_labels *labels; /* where the texts go (may be NULL) */
 } canvas;
 
 static void blend(const canvas *c, int x, int y, const uint8_t rgb[3], double a)
 {
-    if (x < c->x0 || x >= c->x1 || y < c->y0 || y >= c->y1 || a <= 0)
+    if (!c->img || x < c->x0 || x >= c->x1 || y < c->y0 || y >= c->y1 || a <= 0)
         return;
     uint8_t *p = c->img->rgb + 3 * ((size_t)y * (size_t)c->img->width + (size_t)x);
     a = a > 1 ? 1 : a;
@@ -56,10 +59,29 @@ static void line(const canvas *c, double xa, double ya, double xb, double yb, do
     }
 }
 
-/* Text with its baseline's left end at (x, y). */
+/* Text with its baseline's left end at (x, y); its box into c->labels. */
 static void text(const canvas *c, const font *fn, double x, double y, const char *s, const uint8_t rgb[3])
 {
     int pen = (int)lround(x), base = (int)lround(y);
+    strip_labels *l = c->labels;
+    if (l && l->n < STRIP_LABELS_MAX) { /* the glyphs' ink */
+        strip_label *b = &l->label[l->n++];
+        b->x0 = b->y0 = INT32_MAX, b->x1 = b->y1 = INT32_MIN;
+        int p = pen;
+        for (const char *q = s; *q;) {
+            const font_glyph *g = font_glyph_of(fn, font_next_cp(&q));
+            if (g->w > 0 && g->h > 0) {
+                b->x0 = p + g->bx < b->x0 ? p + g->bx : b->x0;
+                b->x1 = p + g->bx + g->w > b->x1 ? p + g->bx + g->w : b->x1;
+                b->y0 = base - g->by < b->y0 ? base - g->by : b->y0;
+                b->y1 = base - g->by + g->h > b->y1 ? base - g->by + g->h : b->y1;
+            }
+            p += g->advance;
+        }
+        snprintf(b->text, sizeof b->text, "%s", s);
+    }
+    if (!c->img)
+        return;
     for (uint32_t cp; (cp = font_next_cp(&s));) {
         const font_glyph *g = font_glyph_of(fn, cp);
         for (int j = 0; j < g->h; j++)
@@ -71,12 +93,75 @@ static void text(const canvas *c, const font *fn, double x, double y, const char
     }
 }
 
-void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img, int x0, int w)
+
+/* The words of *p that fit in width (at least one) into buf; *p past them and the spaces
+ * after. */
+static void next_line(const font *fn, const char **p, double width, char *buf, size_t cap)
+{
+    const char *from = *p;
+    while (*from == ' ')
+        from++;
+    const char *end = from;
+    buf[0] = '\0';
+    while (*end) {
+        const char *we = end;
+        while (*we == ' ')
+            we++;
+        while (*we && *we != ' ')
+            we++;
+        size_t m = (size_t)(we - from);
+        if (m >= cap)
+            break;
+        char t[STRIP_TEXT_MAX];
+        memcpy(t, from, m);
+        t[m] = '\0';
+        if (buf[0] && font_text_width(fn, t) > width)
+            break;
+        memcpy(buf, t, m + 1);
+        end = we;
+    }
+    while (*end == ' ')
+        end++;
+    *p = end;
+}
+
+/* A caption of the column: at x = left when it fits between left and the right edge re,
+ * else wrapped to lines that fit between the left margin lm and re (at most max), at
+ * x = lm.  Returns the lines. */
+static int caption(const font *fn, const char *text, double left, double lm, double re,
+                   char lines[][STRIP_TEXT_MAX], int max, double *x)
+{
+    *x = left;
+    if (font_text_width(fn, text) <= re - left) {
+        snprintf(lines[0], STRIP_TEXT_MAX, "%s", text);
+        return 1;
+    }
+    *x = lm;
+    int n = 0;
+    for (const char *p = text; *p && n < max; n++)
+        next_line(fn, &p, re - lm, lines[n], STRIP_TEXT_MAX);
+    return n;
+}
+
+/* The plot box's least height, font sizes, that the captions and the key leave it. */
+#define STRIP_BOX_MIN 6
+
+/* The smallest multiple of a tick spacing (px) that leaves room (px) for a tick's label. */
+static int label_every(double spacing, double room)
+{
+    int m = 1;
+    while (m < 64 && m * spacing < room)
+        m++;
+    return m;
+}
+
+/* The chart into cv's image, or with none its texts' layout alone. */
+static void strip_run(const canvas *cv, int fs, const render_strip *s, int h, int x0, int w)
 {
     static const uint8_t bg[3] = {31, 31, 31}, axis[3] = {200, 200, 200}, grid[3] = {60, 60, 60},
                          white[3] = {255, 255, 255}, lvl[3] = {170, 170, 170};
-    int h = img->height;
-    canvas c = {img, x0, x0 + w, 0, h};
+    const font *fn = cv->fn;
+    canvas c = *cv;
     fill(&c, x0, 0, x0 + w, h, bg);
     double tmax = s->tmax > 0 ? s->tmax : 1.2, vmax = 1.3;
     /* the plot box: room for tick labels at the left and below, a title above */
@@ -84,41 +169,75 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     double bt = 0.5 * h - 0.22 * h - fs, bb = 0.5 * h + 0.22 * h;
     if (bt < 2.5 * fs)
         bt = 2.5 * fs;
-    int nnote = (s->note[0][0] != '\0') + (s->note[1][0] != '\0');
-    double room = (3 + 1.3 * nnote + (s->key_vmax > 0 ? 4.4 : 0)) * fs;
-    if (bb > h - room)
-        bb = h - room;
+    /* the captions under the time axis and the key's title: at the box's left edge, or
+     * wrapped at the column's left margin where they do not fit there */
+    enum { LINES = 4 };
+    char lines[3][LINES][STRIP_TEXT_MAX];
+    int nl[3] = {0, 0, 0};
+    double lx[3] = {bl, bl, bl}, lm = x0 + 0.4 * fs, re = x0 + w - 0.4 * fs;
+    for (int k = 0; k < 2; k++)
+        if (s->note[k][0])
+            nl[k] = caption(fn, s->note[k], bl, lm, re, lines[k], LINES, &lx[k]);
+    if (s->key_vmax > 0)
+        nl[2] = caption(fn, "tracks on the field: v / c\xe1\xb5\xa3", bl, lm, re, lines[2], LINES, &lx[2]);
+    bool key = s->key_vmax > 0;
+    int nkey = nl[2] > 1 ? nl[2] - 1 : 0; /* the key title's extra lines */
+    /* room under the box for the time axis, the captions and the key; where that would
+     * leave the box under STRIP_BOX_MIN font sizes high, the second caption goes, then the
+     * first, then the key */
+    double bb0 = bb;
+    for (int drop = 0;; drop++) {
+        double room = (3 + 1.3 * (nl[0] + nl[1]) + (key ? 4.4 + 1.3 * nkey : 0)) * fs;
+        bb = bb0 > h - room ? h - room : bb0;
+        if (bb - bt >= STRIP_BOX_MIN * fs || drop == 3)
+            break;
+        if (drop < 2)
+            nl[1 - drop] = 0;
+        else
+            key = false;
+    }
     if (!(br > bl + fs) || !(bb > bt + fs))
         return;
 #define PX(t) (bl + (t) / tmax * (br - bl))
 #define PY(v) (bb - (v) / vmax * (bb - bt))
     char buf[48];
+    /* a label at every tick while they have room, else at every m-th */
+    int mv = label_every(0.2 / vmax * (bb - bt), fn->ascent + fn->descent);
     for (int k = 0; k <= 6; k++) { /* v: 0, 0.2, .., 1.2 */
         double v = 0.2 * k, y = PY(v);
         line(&c, bl, y, br, y, 1, grid, 0);
         snprintf(buf, sizeof buf, "%.1f", v);
-        text(&c, fn, bl - 0.4 * fs - font_text_width(fn, buf), y + 0.35 * fs, buf, axis);
+        if (k % mv == 0)
+            text(&c, fn, bl - 0.4 * fs - font_text_width(fn, buf), y + 0.35 * fs, buf, axis);
     }
-    double tstep = tmax > 0.8 ? 0.2 : tmax > 0.4 ? 0.1 : 0.05;
+    double tstep = tmax > 0.8 ? 0.2 : tmax > 0.4 ? 0.1 : 0.05, twide = 0;
+    for (int k = 0; k * tstep <= tmax + 1e-9; k++) {
+        snprintf(buf, sizeof buf, tstep < 0.1 ? "%.2f" : "%.1f", k * tstep);
+        twide = fmax(twide, font_text_width(fn, buf));
+    }
+    int mt = label_every(tstep / tmax * (br - bl), twide + 0.5 * fs);
     for (int k = 0; k * tstep <= tmax + 1e-9; k++) {
         double t = k * tstep, x = PX(t);
         line(&c, x, bt, x, bb, 1, grid, 0);
         snprintf(buf, sizeof buf, "%.1f", t);
         if (tstep < 0.1)
             snprintf(buf, sizeof buf, "%.2f", t);
-        text(&c, fn, x - 0.5 * font_text_width(fn, buf), bb + 1.3 * fs, buf, axis);
+        if (k % mt == 0)
+            text(&c, fn, x - 0.5 * font_text_width(fn, buf), bb + 1.3 * fs, buf, axis);
     }
     const char *xl = "2 t c\xe1\xb5\xa3 / L";
     text(&c, fn, 0.5 * (bl + br) - 0.5 * font_text_width(fn, xl), bb + 2.6 * fs, xl, axis);
     int row = 0;
     for (int k = 0; k < 2; k++)
-        if (s->note[k][0])
-            text(&c, fn, bl, bb + (4.1 + 1.3 * row++) * fs, s->note[k], lvl);
-    if (s->key_vmax > 0) { /* the tracks' colours: a bar from 0 to key_vmax, three ticks */
+        for (int q = 0; q < nl[k]; q++)
+            text(&c, fn, lx[k], bb + (4.1 + 1.3 * row++) * fs, lines[k][q], lvl);
+    if (key) { /* the tracks' colours: a bar from 0 to key_vmax, three ticks */
+        for (int q = 0; q < nkey; q++)
+            text(&c, fn, lx[2], bb + (4.1 + 1.3 * row++) * fs + 0.4 * fs, lines[2][q], lvl);
         double ky = bb + (4.1 + 1.3 * row) * fs + 0.4 * fs, kh = 0.7 * fs;
-        text(&c, fn, bl, ky, "tracks on the field: v / c\xe1\xb5\xa3", lvl);
+        text(&c, fn, lx[2], ky, lines[2][nkey], lvl);
         int kx0 = (int)lround(bl), kx1 = (int)lround(br), ky0 = (int)lround(ky + 0.5 * fs);
-        for (int x = kx0; x < kx1; x++) {
+        for (int x = kx0; x < kx1 && c.img; x++) {
             uint8_t rgb[3];
             render_track_rgb((x + 0.5 - kx0) / (kx1 - kx0) * s->key_vmax, s->key_vmax, rgb);
             fill(&c, x, ky0, x + 1, ky0 + (int)lround(kh), rgb);
@@ -145,12 +264,16 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
             continue;
         double y = PY(lv[k].v);
         line(&c, bl, y, br, y, 1, lvl, lv[k].dash);
-        /* c_r below its line, the others above, at the right end */
-        double ty = k == 0 ? y + 1.05 * fs : y - 0.3 * fs;
+        /* c_r below its line, the others above, at the right end; 0.7 c_r below its own
+         * too where it would meet c_r's */
+        bool below = k == 0 || (k == 2 && PY(0.7) - PY(1.0) < 2.6 * fs);
+        double ty = below ? y + 1.05 * fs : y - 0.3 * fs;
         text(&c, fn, br - font_text_width(fn, lv[k].lab) - 0.2 * fs, ty, lv[k].lab, lvl);
     }
+    if (!c.img)
+        return;
     /* the traces, clipped to the box */
-    canvas in = {img, (int)floor(bl), (int)ceil(br) + 1, (int)floor(bt), (int)ceil(bb) + 1};
+    canvas in = {c.img, (int)floor(bl), (int)ceil(br) + 1, (int)floor(bt), (int)ceil(bb) + 1, fn, NULL};
     double lw = fmax(2, h / 360.0);
     for (int k = 0; k < s->ntraces && s->start; k++) {
         const uint8_t *rgb = s->rgb ? s->rgb + 3 * k : white;
@@ -169,4 +292,17 @@ void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img
     line(&c, br, bt, br, bb, 1, axis, 0);
 #undef PX
 #undef PY
+}
+
+void strip_draw(const font *fn, int fs, const render_strip *s, render_image *img, int x0, int w)
+{
+    canvas c = {img, x0, x0 + w, 0, img->height, fn, NULL};
+    strip_run(&c, fs, s, img->height, x0, w);
+}
+
+void strip_layout(const font *fn, int fs, const render_strip *s, int h, int x0, int w, strip_labels *out)
+{
+    out->n = 0;
+    canvas c = {NULL, x0, x0 + w, 0, h, fn, out};
+    strip_run(&c, fs, s, h, x0, w);
 }

@@ -1,9 +1,12 @@
 /* test_render_strip.c: the crack-speed strip chart beside the field (render/strip.c): traces
  * land in the reserved column at the heights their speeds say, on a linear axis; an empty
  * chart keeps the layout; the caption goes under the time axis; the tips' tracks on the field
- * take their speed's colour, keyed in the column; the render stream's copy of the traces draws the same pixels. */
+ * take their speed's colour, keyed in the column; the render stream's copy of the traces draws the same pixels;
+ * no two of the chart's texts overlap, nor leave the column, from 320 x 180 to 1920 x 1080. */
+#include "font.h"
 #include "image.h"
 #include "render.h"
+#include "strip.h"
 #include "testlib.h"
 
 #include <math.h>
@@ -36,8 +39,57 @@ static band find(const render_image *img, const uint8_t rgb[3])
     return b;
 }
 
+/* The chart's texts at w x h (render_create's font size, strip_width's column), with the
+ * captions and the key or without: no two texts' ink within a fifth of the font size of
+ * each other, each within the column and the frame, and the time axis labelled at its ends. */
+static void layout_fits(int w, int h, bool captions)
+{
+    int fs = (int)lround(h / 40.0);
+    fs = fs < 11 ? 11 : fs;
+    font fn = {0};
+    render_error re = {0};
+    if (!t_check(font_create(&fn, NULL, fs, &re) == RENDER_OK, "the chart's font", "%s", re.msg))
+        return;
+    int sw = strip_width(w, h), x0 = w - sw;
+    render_strip s = {.on = true, .tmax = 1.2, .cs_over_cr = 1.0977, .t_now = 0.5};
+    if (captions) { /* as a run's frames have them (src/cli/speed_strip.c) */
+        snprintf(s.note[0], sizeof s.note[0], "the 4 farthest primary crack tips");
+        snprintf(s.note[1], sizeof s.note[1], "fit window \xe2\x89\xa5 0.20 (15 a / c\xe1\xb5\xa3)");
+        s.key_vmax = 1.2;
+    }
+    strip_labels l;
+    strip_layout(&fn, fs, &s, h, x0, sw, &l);
+    int bad = -1, other = -1, gap = (int)lround(0.2 * fs); /* ink this far apart at least */
+    bool zero = false, end = false;
+    for (int p = 0; p < l.n && bad < 0; p++) {
+        const strip_label *a = &l.label[p];
+        zero |= !strcmp(a->text, "0.0") && a->y0 > h / 2;
+        end |= !strcmp(a->text, "1.2") && a->y0 > h / 2;
+        if (a->x0 < x0 || a->x1 > w || a->y0 < 0 || a->y1 > h)
+            bad = p;
+        for (int q = p + 1; q < l.n && bad < 0; q++) {
+            const strip_label *b = &l.label[q];
+            if (a->x0 < b->x1 + gap && b->x0 < a->x1 + gap && a->y0 < b->y1 + gap && b->y0 < a->y1 + gap)
+                bad = p, other = q;
+        }
+    }
+    char what[96];
+    snprintf(what, sizeof what, "%d x %d%s: the chart's %d texts apart, in the column", w, h,
+             captions ? " with captions and key" : "", l.n);
+    const strip_label *a = bad >= 0 ? &l.label[bad] : NULL, *b = other >= 0 ? &l.label[other] : NULL;
+    t_check(l.n >= 10 && bad < 0 && zero && end, what, "\"%s\" at %d-%d x %d-%d %s \"%s\"%s", a ? a->text : "",
+            a ? a->x0 : 0, a ? a->x1 : 0, a ? a->y0 : 0, a ? a->y1 : 0, b ? "overlaps" : "",
+            b ? b->text : "", b ? "" : a ? " leaves the column" : " (the time axis' ends unlabelled?)");
+    font_destroy(&fn);
+}
+
 int main(void)
 {
+    static const int sizes[][2] = {{320, 180}, {480, 270}, {640, 360}, {854, 480}, {1280, 720}, {1920, 1080}};
+    for (size_t k = 0; k < sizeof sizes / sizeof *sizes; k++)
+        for (int c = 0; c < 2; c++)
+            layout_fits(sizes[k][0], sizes[k][1], c);
+
     render_options o = {.width = W, .height = H};
     render_ctx *r = NULL;
     render_error re = {0};
