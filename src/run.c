@@ -50,7 +50,6 @@ typedef struct dyn {
     int64_t n0;                 /* the step's first index n */
     double now;                 /* wall clock after the step, s */
     bool stopping;              /* the stop event fired */
-    float *smax, *smin, *ang;   /* stress at frame times (the frames' hook only) */
     break_rec *bbuf;            /* breaks not yet in the file */
     size_t nbbuf, cap_bbuf;
     break_rec *fbuf;            /* breaks since the last frame */
@@ -112,12 +111,8 @@ static err_code emit_frame(dyn *d, err_t *e)
     int k0 = d->st.own0, k1 = d->st.own1; /* each rank its own rows: no gather */
     if (!h->frame)
         return ERR_OK;
-    bool full = h->frame_smin;
-    field_out fo = {.smax = d->smax, .smin = full ? d->smin : NULL, .angle = full ? d->ang : NULL};
-    field_compute_rows(lat, &d->r->der.mp, d->st.ux, d->st.uy, d->st.e, &fo, k0, k1);
-    d->r->counts.stress_field++;
-    run_frame fr = {.st = &d->st, .lat = d->st.lat, .smax = d->smax, .smin = full ? d->smin : NULL,
-                    .row0 = k0, .row1 = k1,
+    d->r->counts.stress_field++; /* the hook's (live.c), from the state it is handed */
+    run_frame fr = {.st = &d->st, .lat = lat, .mp = &d->r->der.mp, .row0 = k0, .row1 = k1,
                     .new_breaks = d->fbuf, .n_new_breaks = d->nfbuf, .step = d->st.step,
                     .snapshot_step = d->last_snap, .t = (double)d->st.step * d->st.dt,
                     .tn = step_tn(&d->st, d->st.step)};
@@ -476,11 +471,9 @@ static err_code dynamic_stage(const scene_t *s, const run_opts *o, lattice_t *la
     size_t n = lat->n;
     d.bbuf = malloc(d.cap_bbuf * sizeof *d.bbuf);
     d.sbuf = malloc(64 * sizeof *d.sbuf);
-    /* Snapshots need no plate-sized buffer (step_snapshot writes slabs); frames do. */
-    bool frames = o->hooks.frame != NULL, full = frames && o->hooks.frame_smin;
-    d.smax = frames ? malloc(n * sizeof(float)) : NULL;
-    d.smin = full ? malloc(n * sizeof(float)) : NULL, d.ang = full ? malloc(n * sizeof(float)) : NULL;
-    if (!d.bbuf || !d.sbuf || (frames && !d.smax) || (full && (!d.smin || !d.ang))) {
+    /* Snapshots need no plate-sized buffer (step_snapshot writes slabs), nor do frames (the
+     * hook's own). */
+    if (!d.bbuf || !d.sbuf) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate output buffers");
         goto done;
     }
@@ -643,7 +636,6 @@ done:
     r->steps = st->step;
     r->broken = st->broken;
     free(d.bbuf), free(d.fbuf), free(d.sbuf), free(d.snap_steps);
-    free(d.smax), free(d.smin), free(d.ang);
     step_free(st);
     return rc;
 }

@@ -16,14 +16,13 @@
 /* What the time loop hands to a frame consumer (the renderer, wired by the CLI).  All
  * pointers are valid during the call only; fields are in the computational frame. */
 typedef struct run_frame {
-    const step_state *st;
-    const lattice_t *lat;
-    const float *smax;                /* largest principal residual stress, Pa */
-    const float *smin;                /* smallest, Pa, when hooks.frame_smin (else NULL) */
+    const step_state *st;             /* u_n, the eigenstrain (the stresses' input, field.h) */
+    const lattice_t *lat;             /* the bond states as of step */
+    const material_props *mp;         /* the stresses' elastic constants */
     const break_rec *new_breaks;      /* bonds broken since the previous frame */
     size_t n_new_breaks;
     int64_t step;
-    int row0, row1;                   /* the rows whose u and stresses are valid: this rank's own */
+    int row0, row1;                   /* the rows whose u is valid (with a halo row either side): this rank's own */
     int64_t snapshot_step;            /* the latest snapshot of run.h5, at or before step (a
                                          snapshot precedes a frame of its step); -1: none yet */
     double t, tn;
@@ -32,9 +31,9 @@ typedef struct run_frame {
 typedef struct run_hooks {
     void *ctx;
     int frame_every; /* steps between frames; 0: no frames */
-    bool frame_smin; /* frames get sigma_min too (the stress field's full call, a little dearer) */
-    /* Every rank of an MPI run calls frame with the stresses of its own rows; no state is
-     * gathered for it (the consumer reduces the ranks' rows itself). */
+    /* Every rank of an MPI run calls frame with its own rows' state; no state is gathered
+     * for it (the consumer computes what it shows, field.h, and reduces the ranks' rows
+     * itself). */
     err_code (*frame)(void *ctx, const run_frame *fr, err_t *e);
     /* Whether the frame consumer falls behind (may be NULL).  While it does, the time loop
      * steps on one thread fewer (at least one), leaving a core to the frames; results do

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "clock.h"
+#include "field.h"
 #include "frames.h"
 #include "material.h"
 #include "outfile.h"
@@ -102,6 +103,7 @@ typedef struct movie_ctx {
     size_t nwb;
     int64_t f0, f1, stride, prev;
     frame_buf fb;
+    float *smax;          /* the frame's stresses per node */
     render_stream *rs;
     render_bond *bonds;
     render_label *labels;
@@ -147,7 +149,11 @@ static err_code on_frame(void *ctx, const run_frame *fr, err_t *e)
             c->labels[nl++] = (render_label){w->xm, w->ym, w->label};
     }
     c->prev = k;
-    frames_set_field(&c->fb, fr->lat, fr->smax);
+    if (!c->smax && !(c->smax = malloc(fr->lat->n * sizeof *c->smax)))
+        return err_set(e, ERR_NOMEM, "cannot allocate a frame's stresses");
+    field_compute_rows(fr->lat, fr->mp, fr->st->ux, fr->st->uy, fr->st->e, &(field_out){.smax = c->smax},
+                       fr->row0, fr->row1);
+    frames_set_field(&c->fb, fr->lat, c->smax);
     render_frame f = frames_frame(&c->fb, c->s, c->rho_cr2, 0, 0, fr->t, fr->tn);
     f.broken = f.breaking = NULL;
     f.n_broken = f.n_breaking = 0;
@@ -328,6 +334,7 @@ static err_code bond_movie(const char *run_dir, const analysis_t *a, const analy
     if (render_backend_parse(gl && gl[0] ? gl : "osmesa", &so.render.backend, &re) != RENDER_OK ||
         render_stream_start(&c.rs, &so, &re) != RENDER_OK) {
         frames_free(&c.fb);
+        free(c.smax);
         free(c.wb), free(c.bonds), free(c.labels);
         return frames_render_err(e, &re, "bond-level movie: the renderer did not start");
     }
@@ -376,6 +383,7 @@ static err_code bond_movie(const char *run_dir, const analysis_t *a, const analy
         }
     }
     frames_free(&c.fb);
+    free(c.smax);
     free(c.wb), free(c.bonds), free(c.labels);
     res->seconds = clock_seconds() - t0;
     return rc;

@@ -354,7 +354,6 @@ int cmd_run(int argc, char **argv)
             o.hooks.ctx = &c;
             o.hooks.frame = on_frame;
             o.hooks.frame_every = s.render.every;
-            o.hooks.frame_smin = !strcmp(s.render.field, "sigma_min");
         }
         run_result r;
         err_code rc = run_scene(&s, &o, &r, &e);
@@ -387,7 +386,6 @@ int cmd_run(int argc, char **argv)
         o.hooks.frame = on_frame;
         o.hooks.frame_behind = on_frame_behind;
         o.hooks.frame_every = s.render.every;
-        o.hooks.frame_smin = !strcmp(s.render.field, "sigma_min");
     }
     run_result r;
     err_code rc = run_scene(&s, &o, &r, &e);

@@ -4,6 +4,7 @@
 #include "live.h"
 
 #include <math.h>
+#include <omp.h>
 #include <pthread.h>
 #include <sched.h>
 #include <stdio.h>
@@ -15,6 +16,7 @@
 #include "cli.h"
 #include "clock.h"
 #include "derive.h"
+#include "field.h"
 #include "frames.h"
 #include "lattice.h"
 #include "outfile.h"
@@ -36,15 +38,20 @@ typedef struct frame_parts {
     size_t n_labels;
     double t, tn;
     render_strip strip;         /* the strip chart as it was at the frame's time */
-    render_track *tracks;       /* and the tips' tracks (render.layers.tips) */
+    const render_track *tracks; /* and the tips' tracks (render.layers.tips) */
     size_t n_tracks;
 } frame_parts;
 
-/* A frame handed from the engine to the frames thread: what the engine's state gave (the
- * grid, and what the render keys take from the lattice), the breaks since the last frame and
- * the frame's times.  Jobs and their grids are reused. */
+/* A frame handed from the engine to the frames thread: on one rank a copy of the state the
+ * frame shows (u, the bond states, the velocity for speed), from which the thread makes the
+ * grid; on several, the grid the ranks reduced; what the render keys take from the live
+ * lattice; the breaks since the last frame and the frame's times.  Jobs, their grids and
+ * their state copies are reused. */
 /* The frames thread's queue holds at most this many frames (and render.queue_mb). */
 #define LIVE_QUEUE 1024
+/* ... of which at most this many with a copy of the state (one rank, 17 B a node each);
+ * beyond them the engine makes the frame's grid itself. */
+#define LIVE_STATES 4
 /* Done frames kept for reuse, their grids warm. */
 #define LIVE_SPARES 4
 
@@ -53,30 +60,48 @@ typedef struct live_job {
     float *values;                 /* the field, grid layout (fb.cells), mapped */
     size_t values_bytes;
     float *ux, *uy;                /* render.magnify, else NULL */
+    void *state;                   /* one rank: the state's copy, mapped (state_bytes): */
+    double *sux, *suy;             /* u_n of every node */
+    double *svx, *svy;             /* the velocity (render.field speed), else NULL */
+    uint8_t *smask;                /* the bond states as lattice_t.mask */
+    size_t state_bytes;
+    bool copy;                     /* the state is to be copied (take_job) ... */
+    bool copied;                   /* ... and is: the grid is the thread's to make */
     uint32_t *frag;                /* fragment ids shown, else NULL */
     render_bond *bonds;            /* render.bonds */
     render_label *labels;
     size_t n_bonds, n_labels, cap_bonds, cap_labels;
-    render_segment *segs;          /* the segments of the bonds broken since the last frame */
-    size_t n_segs, cap_segs;
-    render_strip strip;            /* the strip chart at the frame's time, its arrays here: */
-    uint32_t *strip_start;
-    float *strip_tn, *strip_v;
-    uint8_t *strip_rgb;
-    size_t cap_start, cap_tn, cap_v, cap_rgb;
-    render_track *tracks;          /* render.layers.tips */
-    size_t n_tracks, cap_tracks;
+    break_rec *brk;                /* the bonds broken since the last frame */
+    size_t n_brk, cap_brk;
+    render_segment *segs;          /* their segments (the frames thread's) */
+    size_t cap_segs;
     double t, tn;
-    size_t bytes;                  /* what the job holds besides its grid */
+    size_t bytes;                  /* what the job holds besides its grid and state copy */
     bool release;                  /* no frame: the range from what was pooled (live_release) */
 } live_job;
+
+/* What a thread that makes a grid holds per node, allocated at its first grid. */
+typedef struct node_scratch {
+    bool ready;
+    float *smax, *smin, *ang; /* the stresses */
+    float *node;              /* another field */
+    double *va, *vb, *vc, *vd; /* vectors: plate frame (va, vb), the velocity (vc, vd) */
+} node_scratch;
 
 typedef struct live_frames {
     const scene_t *s;
     frame_buf fb;       /* the engine's: the grid, and what the render keys take from the lattice */
     frame_buf tb;       /* the frames thread's: fb's layout, the broken bonds, the run's range
-                           (the thread never reads the lattice, which the run frees first) */
+                           (the thread never reads the run's lattice, which the run frees first) */
+    frame_buf lay;      /* fb's layout alone, no arrays: the thread's grids are the jobs' */
     const lattice_t *lat;
+    lattice_t tl;       /* the frames thread's copy of the lattice's geometry (rank 0): the bond
+                           states (mask) are each job's, bond is NULL */
+    double *eig;        /* its copy of the eigenstrain (NULL: none) */
+    material_props mp;  /* the stresses' constants */
+    double dt;          /* the run's time step */
+    bool copy;          /* one rank: the thread makes the grid from each job's state copy */
+    size_t state_bytes; /* a job's state copy */
     render_stream *rs;
     /* the frames thread (rank 0): the engine's jobs in order, bounded by queue_mb */
     pthread_t thread;
@@ -85,7 +110,7 @@ typedef struct live_frames {
     pthread_cond_t changed;
     live_job *head, *tail, *spare; /* queued; done and reusable (nspare of them) */
     int nspare;
-    int queued;
+    int queued, states; /* jobs queued; of which with a state's copy */
     size_t queued_bytes, max_bytes;
     bool range_known;   /* the held frames were released (or nothing was held) */
     bool terr;          /* the thread's own error (memory), in te: the run's */
@@ -99,8 +124,8 @@ typedef struct live_frames {
     bool fragment_field;    /* render.field fragment: relabelled every frame */
     bool bond_view;         /* render.bonds (with render.window) */
     int64_t labelled;       /* render.layers.fragments: the snapshot step of fb.frag (-1: none) */
-    float *node;            /* the field per node */
-    double *va, *vb, *vc, *vd; /* vectors per node: plate frame (va, vb), lattice frame (vc, vd) */
+    bool sigma_min;         /* render.field sigma_min: the stress field's full form */
+    node_scratch eng, thr;  /* the engine's and the frames thread's */
     size_t sent_broken; /* broken bonds of the last frame submitted */
     bool pooling;       /* render.range auto or symlog, the range not yet known: the stream
                            holds the frames (render_stream_hold) */
@@ -108,6 +133,8 @@ typedef struct live_frames {
     speed_strip strip;  /* the crack-tip speeds of the strip chart */
     double cr;
     double engine_s;    /* the run's own thread in live_frame, s */
+    int copies;         /* frames whose grid the frames thread made from a copy of the state */
+    double copy_s, grid_s; /* the engine's copies of the state, and the grids it made, s */
     double engine_wait_s; /* of which waiting for room in the frames thread's queue */
     bool failed;
     char msg[512];
@@ -165,12 +192,62 @@ static void release_held(live_frames *c)
     pthread_mutex_unlock(&c->lock);
 }
 
+/* A copy of n elements of size sz of p into *out (NULL when p is NULL or n is 0); false
+ * when out of memory. */
+static bool dup_array(void *out, const void *p, size_t n, size_t sz)
+{
+    void **o = out;
+    *o = NULL;
+    if (!p || !n)
+        return true;
+    if (!(*o = malloc(n * sz)))
+        return false;
+    memcpy(*o, p, n * sz);
+    return true;
+}
+
+static void free_geometry(lattice_t *t)
+{
+    free(t->row_g), free(t->row_c0), free(t->row_start), free(t->row_off);
+    free(t->x), free(t->y), free(t->row_of), free(t->flag), free(t->removed);
+    memset(t, 0, sizeof *t);
+}
+
+/* The frames thread's lattice: lat's scalars, row tables, positions, rows and node flags
+ * (what frames.c, tips.c and field.c read besides the bond states), none of them shared
+ * with the run's, which the run frees before the frames are done. */
+static err_code copy_geometry(lattice_t *t, const lattice_t *lat, err_t *e)
+{
+    size_t n = lat->n, r = (size_t)lat->nrows;
+    *t = *lat; /* the scalars; every array below is the copy's own, or NULL */
+    t->row_g = t->row_c0 = t->row_of = NULL;
+    t->row_start = t->removed = NULL;
+    t->row_off = NULL;
+    t->x = t->y = NULL;
+    t->bond = t->mask = t->flag = NULL;
+    bool ok = dup_array(&t->row_g, lat->row_g, r, sizeof *lat->row_g) &&
+              dup_array(&t->row_c0, lat->row_c0, r, sizeof *lat->row_c0) &&
+              dup_array(&t->row_start, lat->row_start, r + 1, sizeof *lat->row_start) &&
+              dup_array(&t->row_off, lat->row_off, r, sizeof *lat->row_off) &&
+              dup_array(&t->x, lat->x, n, sizeof *lat->x) && dup_array(&t->y, lat->y, n, sizeof *lat->y) &&
+              dup_array(&t->row_of, lat->row_of, n, sizeof *lat->row_of) &&
+              dup_array(&t->flag, lat->flag, n, sizeof *lat->flag) &&
+              dup_array(&t->removed, lat->removed, lat->nremoved, sizeof *lat->removed);
+    if (!ok) {
+        free_geometry(t);
+        return err_set(e, ERR_NOMEM, "cannot copy the lattice of %zu nodes for the frames", n);
+    }
+    return ERR_OK;
+}
+
 /* The frame grid of the first frame, from the run's own lattice at the frames' pixels, and
- * the node arrays the field and render.magnify need (the stresses need none).  The frames
- * thread's buffer takes the grid's layout and none of its arrays. */
-static err_code live_begin(live_frames *c, const lattice_t *lat, err_t *e)
+ * the node arrays the field and render.magnify need.  The frames thread's buffer takes the
+ * grid's layout and none of its arrays; on rank 0 the thread gets its copy of the lattice's
+ * geometry (and, on one rank, of the eigenstrain, for the stresses). */
+static err_code live_begin(live_frames *c, const run_frame *fr, err_t *e)
 {
     const scene_t *s = c->s;
+    const lattice_t *lat = fr->lat;
     bool bar = !c->fragment_field && !s->render.fragments; /* fragment frames have none */
     /* the bond-level view keeps a cell per node, as rupert render --bonds draws it */
     err_code rc = c->bond_view ? frames_init(&c->fb, lat, e)
@@ -182,97 +259,200 @@ static err_code live_begin(live_frames *c, const lattice_t *lat, err_t *e)
     c->tb = (frame_buf){.grid = c->fb.grid, .cells = c->fb.cells, .cmin = c->fb.cmin,
                         .magnitude = c->fb.magnitude, .coarse = c->fb.coarse};
     memcpy(c->tb.plate, c->fb.plate, sizeof c->tb.plate);
+    c->lay = (frame_buf){.grid = c->fb.grid, .cells = c->fb.cells, .cmin = c->fb.cmin,
+                         .magnitude = c->fb.magnitude, .coarse = c->fb.coarse, .clip = c->fb.clip};
+    memcpy(c->lay.plate, c->fb.plate, sizeof c->lay.plate);
+    c->mp = *fr->mp;
+    c->dt = fr->st->dt;
     size_t n = lat->n;
-    bool vectors = !c->kind.stress || s->render.magnify > 0;
-    if (!c->kind.stress)
-        c->node = malloc(n * sizeof *c->node);
-    if (vectors)
-        c->va = malloc(n * sizeof(double)), c->vb = malloc(n * sizeof(double));
-    if (c->kind.velocity)
-        c->vc = malloc(n * sizeof(double)), c->vd = malloc(n * sizeof(double));
-    if ((!c->kind.stress && !c->node) || (vectors && (!c->va || !c->vb)) || (c->kind.velocity && (!c->vc || !c->vd)))
-        return err_set(e, ERR_NOMEM, "cannot allocate the frames' fields of %zu nodes", n);
+    c->copy = c->rs && par_size() == 1;
+    if (c->rs && (rc = copy_geometry(&c->tl, lat, e)))
+        return rc;
+    if (c->copy && fr->st->e && !dup_array(&c->eig, fr->st->e, n, sizeof *c->eig))
+        return err_set(e, ERR_NOMEM, "cannot copy the eigenstrain of %zu nodes for the frames", n);
+    /* a job's copy: u (two doubles), the bond states (a byte), the velocity for speed */
+    c->state_bytes = c->copy ? n * (2 * sizeof(double) + (c->kind.velocity ? 2 * sizeof(double) : 0) + 1) : 0;
     return ERR_OK;
 }
 
-/* Plate-frame vectors of the nodes i0 .. i1 into c->va, c->vb: the displacement u_n, or the
- * velocity. */
-static void plate_vectors(live_frames *c, const step_state *st, bool velocity, size_t i0, size_t i1)
+/* The node arrays a grid of n nodes needs in w, at its first (the field and
+ * render.magnify's; the velocity for speed with velocity). */
+static err_code scratch_ready(live_frames *c, node_scratch *w, size_t n, bool velocity, err_t *e)
 {
-    const lattice_t *lat = st->lat;
-    const double *x = st->ux, *y = st->uy;
-    if (velocity) {
-        step_velocity(st, c->vc, c->vd);
-        x = c->vc, y = c->vd;
-    }
-    for (size_t i = i0; i < i1; i++)
-        lattice_vec_to_plate(lat, x[i], y[i], &c->va[i], &c->vb[i]);
+    if (w->ready)
+        return ERR_OK;
+    bool vectors = !c->kind.stress || c->s->render.magnify > 0;
+    bool ok = true;
+    if (c->kind.stress)
+        ok = (w->smax = malloc(n * sizeof *w->smax)) != NULL;
+    if (ok && c->sigma_min)
+        ok = (w->smin = malloc(n * sizeof *w->smin)) && (w->ang = malloc(n * sizeof *w->ang));
+    if (ok && !c->kind.stress)
+        ok = (w->node = malloc(n * sizeof *w->node)) != NULL;
+    if (ok && vectors)
+        ok = (w->va = malloc(n * sizeof(double))) && (w->vb = malloc(n * sizeof(double)));
+    if (ok && velocity)
+        ok = (w->vc = malloc(n * sizeof(double))) && (w->vd = malloc(n * sizeof(double)));
+    if (!ok)
+        return err_set(e, ERR_NOMEM, "cannot allocate the frames' fields of %zu nodes", n);
+    w->ready = true;
+    return ERR_OK;
 }
 
-/* The frame's field into the grid from the rows the frame holds (each MPI rank's own), and
- * render.magnify's displacements, the ranks' grids reduced into rank 0's. */
-static err_code field_of_rows(live_frames *c, const run_frame *fr, err_t *e)
+static void scratch_free(node_scratch *w)
 {
-    const lattice_t *lat = fr->lat;
-    const float *v = fr->smax;
-    size_t i0 = lat->row_start[fr->row0], i1 = lat->row_start[fr->row1];
-    if (!strcmp(c->s->render.field, "sigma_min")) {
-        v = fr->smin;
-    } else if (!c->kind.stress) {
-        plate_vectors(c, fr->st, c->kind.velocity, i0, i1);
-        frames_magnitude(c->va + i0, c->vb + i0, i1 - i0, c->node + i0);
-        v = c->node;
+    free(w->smax), free(w->smin), free(w->ang), free(w->node);
+    free(w->va), free(w->vb), free(w->vc), free(w->vd);
+    memset(w, 0, sizeof *w);
+}
+
+/* Plate-frame vectors of (x, y) at the nodes i0 .. i1 into w->va, w->vb. */
+static void plate_vectors(node_scratch *w, const lattice_t *lat, const double *x, const double *y, size_t i0,
+                          size_t i1)
+{
+    for (size_t i = i0; i < i1; i++)
+        lattice_vec_to_plate(lat, x[i], y[i], &w->va[i], &w->vb[i]);
+}
+
+/* The frame's field from the state of rows [k0, k1) (u, with a row either side; the
+ * velocity v for speed; the eigenstrain eig; lat's mask the bond states) into g's grid,
+ * and render.magnify's displacements into g->ux, g->uy; with reduce (MPI ranks) the
+ * ranks' grids reduced into rank 0's. */
+static err_code grid_of_state(live_frames *c, node_scratch *w, frame_buf *g, const lattice_t *lat,
+                              const double *ux, const double *uy, const double *vx, const double *vy,
+                              const double *eig, int k0, int k1, bool reduce, err_t *e)
+{
+    size_t i0 = lat->row_start[k0], i1 = lat->row_start[k1];
+    const float *v;
+    if (c->kind.stress) { /* sigma_max alone is the cheaper call (field.h) */
+        field_out fo = {.smax = w->smax, .smin = c->sigma_min ? w->smin : NULL,
+                        .angle = c->sigma_min ? w->ang : NULL};
+        field_compute_rows(lat, &c->mp, ux, uy, eig, &fo, k0, k1);
+        v = c->sigma_min ? w->smin : w->smax;
+    } else {
+        plate_vectors(w, lat, c->kind.velocity ? vx : ux, c->kind.velocity ? vy : uy, i0, i1);
+        frames_magnitude(w->va + i0, w->vb + i0, i1 - i0, w->node + i0);
+        v = w->node;
     }
-    frames_set_field_rows(&c->fb, lat, v, fr->row0, fr->row1);
-    if (par_size() > 1)
-        par_reduce_f32(c->fb.values, c->fb.cells, frames_combine);
+    frames_set_field_rows(g, lat, v, k0, k1);
+    if (reduce)
+        par_reduce_f32(g->values, g->cells, frames_combine);
     if (!(c->s->render.magnify > 0))
         return ERR_OK;
-    plate_vectors(c, fr->st, false, i0, i1);
-    err_code rc = frames_set_displacement_rows(&c->fb, lat, c->va, c->vb, fr->row0, fr->row1, e);
-    if (par_size() > 1) { /* every rank takes part, whatever its own allocation said */
+    plate_vectors(w, lat, ux, uy, i0, i1);
+    err_code rc = frames_set_displacement_rows(g, lat, w->va, w->vb, k0, k1, e);
+    if (reduce) { /* every rank takes part, whatever its own allocation said */
         if (par_any(rc != ERR_OK))
             return rc ? rc : err_set(e, ERR_RANKS, "another rank's frame failed");
-        par_reduce_f32(c->fb.ux, c->fb.cells, frames_combine);
-        par_reduce_f32(c->fb.uy, c->fb.cells, frames_combine);
+        par_reduce_f32(g->ux, g->cells, frames_combine);
+        par_reduce_f32(g->uy, g->cells, frames_combine);
     }
     return rc;
 }
 
+/* The frame's field of this rank's rows into g's grids from the run's state, on the
+ * engine's threads; on several ranks reduced into rank 0's (the engine's thread is the
+ * only one that calls MPI, and every rank takes part). */
+static err_code field_of_rows(live_frames *c, frame_buf *g, const run_frame *fr, err_t *e)
+{
+    node_scratch *w = &c->eng;
+    bool reduce = par_size() > 1, first = !w->ready; /* the same frame on every rank */
+    err_code rc = scratch_ready(c, w, fr->lat->n, c->kind.velocity, e);
+    if (reduce && first && par_any(rc != ERR_OK))
+        return rc ? rc : err_set(e, ERR_RANKS, "another rank's frame failed");
+    if (rc)
+        return rc;
+    const double *vx = NULL, *vy = NULL;
+    if (c->kind.velocity) {
+        step_velocity(fr->st, w->vc, w->vd);
+        vx = w->vc, vy = w->vd;
+    }
+    return grid_of_state(c, w, g, fr->lat, fr->st->ux, fr->st->uy, vx, vy, fr->st->e, fr->row0, fr->row1,
+                         reduce, e);
+}
+
 /* --- the frames thread -------------------------------------------------------------- */
 
-/* The segments of j after the broken bonds so far (the frames thread's copy). */
-static err_code add_segments(live_frames *c, const live_job *j, err_t *e)
+/* The frame's breaking segments after the broken bonds so far (the frames thread's copy). */
+static err_code add_segments(live_frames *c, const frame_parts *h, err_t *e)
 {
     frame_buf *tb = &c->tb;
-    if (tb->n_broken + j->n_segs > tb->cap_broken) {
-        size_t nc = 2 * (tb->n_broken + j->n_segs) + 4096;
+    size_t nb = h->n_breaking;
+    if (tb->n_broken + nb > tb->cap_broken) {
+        size_t nc = 2 * (tb->n_broken + nb) + 4096;
         render_segment *p = realloc(tb->broken, nc * sizeof *p);
         if (!p)
             return err_set(e, ERR_NOMEM, "cannot keep broken bonds for frames");
         tb->broken = p, tb->cap_broken = nc;
     }
-    if (j->n_segs)
-        memcpy(tb->broken + tb->n_broken, j->segs, j->n_segs * sizeof *j->segs);
-    tb->n_broken += j->n_segs;
+    if (nb)
+        memcpy(tb->broken + tb->n_broken, h->breaking, nb * sizeof *h->breaking);
+    tb->n_broken += nb;
     return ERR_OK;
 }
 
-/* What the frames thread does with a frame: the broken bonds, the range's sample, the
- * frame into the stream. */
-static err_code frame_of_job(live_frames *c, const live_job *j, err_t *e)
+/* One rank: the frame's grid (and render.magnify's) from the job's copy of the state, on
+ * the thread's lattice with the job's bond states: the engine's arithmetic, the same bits. */
+static err_code grid_of_copy(live_frames *c, live_job *j, err_t *e)
+{
+    lattice_t lat = c->tl;
+    lat.mask = j->smask;
+    err_code rc = scratch_ready(c, &c->thr, lat.n, false, e);
+    if (rc)
+        return rc;
+    frame_buf g = c->lay;
+    g.values = j->values, g.ux = j->ux, g.uy = j->uy;
+    rc = grid_of_state(c, &c->thr, &g, &lat, j->sux, j->suy, j->svx, j->svy, c->eig, 0, lat.nrows, false, e);
+    j->ux = g.ux, j->uy = g.uy; /* render.magnify's grids, allocated at the job's first frame */
+    return rc;
+}
+
+/* The segments of the job's breaks, and the strip chart and the tips' tracks at its time,
+ * the tips following the break log frame by frame, into *now. */
+static err_code breaks_of_job(live_frames *c, live_job *j, frame_parts *now, err_t *e)
+{
+    const scene_t *s = c->s;
+    size_t nb = j->n_brk;
+    if (nb > j->cap_segs) {
+        render_segment *p = realloc(j->segs, nb * sizeof *p);
+        if (!p)
+            return err_set(e, ERR_NOMEM, "cannot keep broken bonds for frames");
+        j->segs = p, j->cap_segs = nb;
+    }
+    for (size_t q = 0; q < nb; q++)
+        j->segs[q] = frames_segment(&c->tl, (size_t)j->brk[q].i, (size_t)j->brk[q].j);
+    now->breaking = j->segs, now->n_breaking = nb;
+    err_code rc = speed_strip_update(&c->strip, &c->tl, j->brk, nb, c->dt, c->cr, c->tl.size, s->dynamics.t_end,
+                                     c->cs / c->cr, j->tn, &now->strip, e);
+    if (rc)
+        return rc;
+    if (s->render.tips) { /* render.layers.tips */
+        const render_track *tracks = NULL;
+        if ((rc = speed_strip_tracks(&c->strip, &tracks, &now->n_tracks, e)))
+            return rc;
+        now->tracks = tracks; /* the stream copies them */
+        now->strip.key_vmax = FRAMES_TRACKS_VMAX;
+    }
+    return ERR_OK;
+}
+
+/* What the frames thread does with a frame: the grid from a state's copy, the broken
+ * bonds, the strip chart, the range's sample, the frame into the stream. */
+static err_code frame_of_job(live_frames *c, live_job *j, err_t *e)
 {
     if (j->release) {
         release_held(c);
         return ERR_OK;
     }
-    err_code rc = add_segments(c, j, e);
-    if (rc)
+    err_code rc;
+    if (j->copied && (rc = grid_of_copy(c, j, e)))
         return rc;
     frame_parts now = {.values = j->values, .ux = j->ux, .uy = j->uy, .frag = j->frag,
                        .bonds = j->bonds, .n_bonds = j->n_bonds, .labels = j->labels, .n_labels = j->n_labels,
-                       .breaking = j->segs, .n_breaking = j->n_segs, .n_broken = c->tb.n_broken,
-                       .strip = j->strip, .tracks = j->tracks, .n_tracks = j->n_tracks, .t = j->t, .tn = j->tn};
+                       .t = j->t, .tn = j->tn};
+    if ((rc = breaks_of_job(c, j, &now, e)) || (rc = add_segments(c, &now, e)))
+        return rc;
+    now.n_broken = c->tb.n_broken;
     if (c->pooling) { /* the static state and the early frames set the movie's range */
         render_error re = {0};
         if (render_range_add(&c->smp, now.values, c->tb.cells, c->kind.scale, &re) != RENDER_OK)
@@ -284,10 +464,18 @@ static err_code frame_of_job(live_frames *c, const live_job *j, err_t *e)
     return ERR_OK;
 }
 
-/* The grid and what a job holds besides, bytes (the queue's bound counts them). */
+/* What every frame's job holds, bytes: its grid, and on one rank the state's copy and
+ * render.magnify's grids. */
+static size_t job_fixed(const live_frames *c)
+{
+    size_t grid = c->fb.cells * sizeof(float);
+    return grid + (c->copy ? c->state_bytes + (c->s->render.magnify > 0 ? 2 * grid : 0) : 0);
+}
+
+/* That and what a job holds besides, bytes (the queue's bound counts them). */
 static size_t job_bytes(const live_frames *c, const live_job *j)
 {
-    return (j->release ? 0 : c->fb.cells * sizeof(float)) + j->bytes;
+    return (j->release ? 0 : job_fixed(c)) + j->bytes;
 }
 
 /* A job's arrays and itself. */
@@ -295,9 +483,10 @@ static void job_free(live_job *j)
 {
     if (j->values)
         munmap(j->values, j->values_bytes);
+    if (j->state)
+        munmap(j->state, j->state_bytes);
     free(j->ux), free(j->uy), free(j->frag);
-    free(j->bonds), free(j->labels), free(j->segs), free(j->tracks);
-    free(j->strip_start), free(j->strip_tn), free(j->strip_v), free(j->strip_rgb);
+    free(j->bonds), free(j->labels), free(j->brk), free(j->segs);
     free(j);
 }
 
@@ -307,6 +496,7 @@ static void job_free(live_job *j)
 static void job_done(live_frames *c, live_job *j)
 {
     c->queued--;
+    c->states -= j->copied;
     c->queued_bytes -= job_bytes(c, j);
     if (c->nspare < LIVE_SPARES) {
         j->next = c->spare;
@@ -334,6 +524,9 @@ static void *live_main(void *arg)
     /* never ahead of the engine, whose threads meet at barriers (as the stream's) */
     struct sched_param sp = {0};
     (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
+    /* the stresses and the grid on this thread alone (field.c's loops are OpenMP's): a team
+     * of its own would contend with the engine's threads for their cores */
+    omp_set_num_threads(1);
     pthread_mutex_lock(&c->lock);
     for (;;) {
         while (!c->head && !c->quit)
@@ -383,13 +576,16 @@ static err_code thread_error(live_frames *c, err_t *e)
 static err_code take_job(live_frames *c, bool release, live_job **out, err_t *e)
 {
     *out = NULL;
-    size_t need = release ? 0 : c->fb.cells * sizeof(float);
+    size_t need = release ? 0 : job_fixed(c);
     pthread_mutex_lock(&c->lock);
     double t0 = clock_seconds();
     while (c->threaded && c->queued > 0 && (c->queued >= LIVE_QUEUE || c->queued_bytes + need > c->max_bytes) &&
            !c->failed && !c->terr)
         pthread_cond_wait(&c->changed, &c->lock);
     c->engine_wait_s += clock_seconds() - t0;
+    /* the state copied while the thread has fewer than LIVE_STATES copies to do; else the
+     * engine makes the grid itself, as soon as it would have had the thread done it */
+    bool state = c->copy && !release && c->threaded && c->states < LIVE_STATES;
     bool over = c->failed && !release;
     live_job *j = over || c->terr ? NULL : c->spare;
     if (j)
@@ -401,18 +597,30 @@ static err_code take_job(live_frames *c, bool release, live_job **out, err_t *e)
     if (!j && !(j = calloc(1, sizeof *j)))
         return err_set(e, ERR_NOMEM, "cannot allocate a frame of the queue");
     j->release = release;
+    j->copied = false;
+    j->copy = state;
     j->bytes = 0;
-    j->n_segs = j->n_tracks = j->n_bonds = j->n_labels = 0;
+    j->n_brk = j->n_bonds = j->n_labels = 0;
+    /* mapped, so that a freed grid or copy goes back to the system at once: the queue that
+     * filled while the thread waited then leaves no heap beside the stream's copies */
     if (!release && !j->values) {
-        /* mapped, so that a freed grid goes back to the system at once: the queue that
-         * filled while the thread waited then leaves no heap beside the stream's copies */
-        void *p = mmap(NULL, need, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        void *p = mmap(NULL, c->fb.cells * sizeof(float), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
         j->values = p == MAP_FAILED ? NULL : p;
-        j->values_bytes = need;
+        j->values_bytes = c->fb.cells * sizeof(float);
     }
-    if (!release && !j->values) {
-        free(j);
-        return err_set(e, ERR_NOMEM, "cannot allocate a frame grid of %zu cells", c->fb.cells);
+    if (state && j->values && !j->state) {
+        void *p = mmap(NULL, c->state_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p != MAP_FAILED) {
+            size_t n = c->lat->n;
+            j->state = p, j->state_bytes = c->state_bytes;
+            j->sux = p, j->suy = j->sux + n;
+            j->svx = c->kind.velocity ? j->suy + n : NULL, j->svy = c->kind.velocity ? j->svx + n : NULL;
+            j->smask = (uint8_t *)(j->suy + (c->kind.velocity ? 3 : 1) * n);
+        }
+    }
+    if (!release && (!j->values || (state && !j->state))) {
+        job_free(j);
+        return err_set(e, ERR_NOMEM, "cannot allocate a frame grid of %zu cells and its state", c->fb.cells);
     }
     *out = j;
     return ERR_OK;
@@ -439,6 +647,7 @@ static err_code give_job(live_frames *c, live_job *j, err_t *e)
 {
     pthread_mutex_lock(&c->lock);
     c->queued++;
+    c->states += j->copied;
     c->queued_bytes += job_bytes(c, j);
     if (!c->threaded) {
         pthread_mutex_unlock(&c->lock);
@@ -473,41 +682,42 @@ err_code live_frame(live_frames *c, const run_frame *fr, err_t *e)
     return rc;
 }
 
-/* The strip chart and the tips' tracks at the frame's time, the tips following the break
- * log frame by frame (held or not), into the job. */
-static err_code frame_strip(live_frames *c, live_job *j, const run_frame *fr, err_t *e)
+/* j back to the spares, unqueued (an error before it was given). */
+static void job_unused(live_frames *c, live_job *j)
 {
-    const scene_t *s = c->s;
-    const lattice_t *lat = fr->lat;
-    render_strip st;
-    err_code rc = speed_strip_update(&c->strip, lat, fr->new_breaks, fr->n_new_breaks, fr->st->dt, c->cr,
-                                     lat->size, s->dynamics.t_end, c->cs / c->cr, fr->tn, &st, e);
-    if (rc)
-        return rc;
-    size_t np = st.start[st.ntraces];
-    if ((rc = job_copy(j, (void **)&j->strip_start, &j->cap_start, st.start, (size_t)st.ntraces + 1,
-                       sizeof *st.start, e)) ||
-        (rc = job_copy(j, (void **)&j->strip_tn, &j->cap_tn, st.tn, np, sizeof *st.tn, e)) ||
-        (rc = job_copy(j, (void **)&j->strip_v, &j->cap_v, st.v, np, sizeof *st.v, e)) ||
-        (rc = job_copy(j, (void **)&j->strip_rgb, &j->cap_rgb, st.rgb, 3 * (size_t)st.ntraces, 1, e)))
-        return rc;
-    st.start = j->strip_start, st.tn = j->strip_tn, st.v = j->strip_v, st.rgb = j->strip_rgb;
-    j->strip = st;
-    if (s->render.tips) { /* render.layers.tips */
-        const render_track *tracks = NULL;
-        size_t n = 0;
-        if ((rc = speed_strip_tracks(&c->strip, &tracks, &n, e)) ||
-            (rc = job_copy(j, (void **)&j->tracks, &j->cap_tracks, tracks, n, sizeof *tracks, e)))
-            return rc;
-        j->n_tracks = n;
-        j->strip.key_vmax = FRAMES_TRACKS_VMAX;
-    }
-    return ERR_OK;
+    pthread_mutex_lock(&c->lock);
+    j->next = c->spare;
+    c->spare = j;
+    c->nspare++;
+    pthread_mutex_unlock(&c->lock);
 }
 
-/* What a frame takes from the run's state, on the engine's thread: the field into a job's
- * grid (every rank of an MPI run takes part), and what the render keys read from the
- * lattice; the rest is the frames thread's. */
+/* One rank: what the frame shows of the run's state, copied into j (u, the bond states,
+ * the velocity for speed), on the engine's threads. */
+static void copy_state(live_frames *c, live_job *j, const run_frame *fr)
+{
+    const step_state *st = fr->st;
+    size_t n = fr->lat->n;
+    const double *from[2] = {st->ux, st->uy};
+    double *to[2] = {j->sux, j->suy};
+    enum { BLOCK = 65536 };
+    size_t nblk = (n + BLOCK - 1) / BLOCK;
+#pragma omp parallel for schedule(static)
+    for (size_t q = 0; q < 2 * nblk; q++) {
+        size_t i0 = (q % nblk) * BLOCK, m = n - i0 < BLOCK ? n - i0 : BLOCK;
+        memcpy(to[q / nblk] + i0, from[q / nblk] + i0, m * sizeof(double));
+    }
+    memcpy(j->smask, fr->lat->mask, n);
+    if (c->kind.velocity)
+        step_velocity(st, j->svx, j->svy);
+    j->copied = true;
+    c->copies++;
+}
+
+/* What a frame takes from the run's state, on the engine's thread: on one rank a copy of
+ * it, on several the field of the rank's rows reduced into rank 0's grid (every rank takes
+ * part); the breaks since the last frame; what the render keys read from the lattice's
+ * bond states (the fragments, render.bonds).  The rest is the frames thread's. */
 static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
 {
     const scene_t *s = c->s;
@@ -515,7 +725,7 @@ static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
     /* The frame grid comes from the run's own lattice, at its first frame. */
     err_code rc = ERR_OK;
     if (!c->lat) {
-        if ((rc = live_begin(c, lat, e)))
+        if ((rc = live_begin(c, fr, e)))
             return rc;
         c->lat = lat;
         if (c->rs && (rc = frames_add_flaws(&c->tb, lat, s, e)))
@@ -524,41 +734,37 @@ static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
     live_job *j = NULL;
     if (c->rs && (rc = take_job(c, false, &j, e)))
         return rc;
-    float *home = c->fb.values;
-    if (j)
-        c->fb.values = j->values; /* the field straight into the job's grid */
-    rc = field_of_rows(c, fr, e); /* every rank of an MPI run takes part */
-    c->fb.values = home;
-    if (rc && j) {
-        pthread_mutex_lock(&c->lock);
-        j->next = c->spare;
-        c->spare = j;
-        c->nspare++;
-        pthread_mutex_unlock(&c->lock);
+    if (c->copy && !j) /* the frames are over */
+        return ERR_OK;
+    double t0 = clock_seconds();
+    if (j && j->copy) {
+        copy_state(c, j, fr);
+        c->copy_s += clock_seconds() - t0;
+    } else {
+        /* the field straight into the job's grids; on one rank render.magnify's too */
+        frame_buf g = c->fb;
+        if (j)
+            g.values = j->values;
+        if (j && c->copy)
+            g.ux = j->ux, g.uy = j->uy;
+        rc = field_of_rows(c, &g, fr, e); /* every rank of an MPI run takes part */
+        if (j && c->copy)
+            j->ux = g.ux, j->uy = g.uy;
+        else
+            c->fb.ux = g.ux, c->fb.uy = g.uy;
+        c->grid_s += clock_seconds() - t0;
+        if (rc && j)
+            job_unused(c, j);
+        if (rc || !j) /* another rank than 0, or the frames are over: its part is done */
+            return rc;
     }
-    if (rc || !j) /* another rank than 0, or the frames are over: its part is done */
-        return rc;
     j->t = fr->t, j->tn = fr->tn;
     size_t cells = c->fb.cells, cap;
-    /* what the frame takes from the break log, in the lattice's terms: the new broken
-     * bonds' segments, the tips' speeds */
-    size_t nb = fr->n_new_breaks;
-    if (nb > j->cap_segs) {
-        render_segment *p = realloc(j->segs, nb * sizeof *p);
-        if (!p) {
-            rc = err_set(e, ERR_NOMEM, "cannot keep broken bonds for frames");
-            goto fail;
-        }
-        j->segs = p, j->cap_segs = nb;
-    }
-    for (size_t q = 0; q < nb; q++)
-        j->segs[q] = frames_segment(lat, (size_t)fr->new_breaks[q].i, (size_t)fr->new_breaks[q].j);
-    j->n_segs = nb;
-    j->bytes += nb * sizeof *j->segs;
-    if ((rc = frame_strip(c, j, fr, e)))
+    if ((rc = job_copy(j, (void **)&j->brk, &j->cap_brk, fr->new_breaks, fr->n_new_breaks, sizeof *j->brk, e)))
         goto fail;
-    /* render.magnify: the field on the grid displaced by magnify u */
-    if (s->render.magnify > 0) {
+    j->n_brk = fr->n_new_breaks;
+    /* render.magnify reduced over the ranks: the field on the grid displaced by magnify u */
+    if (!c->copy && s->render.magnify > 0) {
         cap = j->ux ? cells : 0;
         if ((rc = job_copy(j, (void **)&j->ux, &cap, c->fb.ux, cells, sizeof(float), e)))
             goto fail;
@@ -595,11 +801,8 @@ static err_code frame_of(live_frames *c, const run_frame *fr, err_t *e)
     }
     return give_job(c, j, e);
 fail:
-    pthread_mutex_lock(&c->lock);
-    j->next = c->spare;
-    c->spare = j;
-    c->nspare++;
-    pthread_mutex_unlock(&c->lock);
+    j->copied = false;
+    job_unused(c, j);
     return rc;
 }
 
@@ -630,6 +833,7 @@ static live_frames *live_new(const scene_t *s)
         return NULL;
     }
     sc->kind = frames_field_of(s->render.field, &der, s->lattice.a);
+    sc->sigma_min = !strcmp(s->render.field, "sigma_min");
     sc->range_known = true;
     pthread_mutex_init(&sc->lock, NULL);
     pthread_cond_init(&sc->changed, NULL);
@@ -752,12 +956,15 @@ err_code live_finish(live_frames *sc, const char *out, int64_t frame_lent, int64
     } else {
         double n = ss.frames ? ss.frames : 1;
         report_log("rendered %d frames (ms each, wall / CPU of the stream's threads: drawing %.1f / %.1f, "
-                "encoding %.1f / %.1f, PNG %.1f / %.1f; the run's own thread spent %.0f ms on them besides the stresses, of which it "
-                "waited %.0f ms on the frames thread, whose CPU time on the range and the stream's copies was %.0f ms, and "
-                "which waited %.0f ms on the stream; the run stepped on one thread fewer for %lld of %lld steps)",
+                "encoding %.1f / %.1f, PNG %.1f / %.1f; the run's own thread spent %.0f ms on them: %.0f ms "
+                "copying the state for %d frames, whose grids the frames thread made, %.0f ms making the other grids "
+                "(the stresses with them), %.0f ms waiting on the frames thread, whose CPU time on the grids, the strip "
+                "chart, the range and the stream's copies was %.0f ms, and which waited %.0f ms on the stream; the run "
+                "stepped on one thread fewer for %lld of %lld steps)",
                 ss.frames, ss.render_ms / n, ss.render_cpu_ms / n, ss.encode_ms / n, ss.encode_cpu_ms / n,
-                ss.png_ms / n, ss.png_cpu_ms / n, 1e3 * sc->engine_s, 1e3 * sc->engine_wait_s, 1e3 * sc->thread_s,
-                ss.submit_wait_ms, (long long)frame_lent, (long long)steps);
+                ss.png_ms / n, ss.png_cpu_ms / n, 1e3 * sc->engine_s, 1e3 * sc->copy_s, sc->copies, 1e3 * sc->grid_s,
+                1e3 * sc->engine_wait_s, 1e3 * sc->thread_s, ss.submit_wait_ms, (long long)frame_lent,
+                (long long)steps);
     }
     if (ss.dropped + sc->dropped)
         report_log("interrupted: %d queued frames dropped; frames/ and movie.mp4 hold the %d drawn",
@@ -787,7 +994,10 @@ void live_free(live_frames *sc)
     pthread_cond_destroy(&sc->changed);
     frames_free(&sc->tb);
     frames_free(&sc->fb);
-    free(sc->node), free(sc->va), free(sc->vb), free(sc->vc), free(sc->vd);
+    free_geometry(&sc->tl);
+    free(sc->eig);
+    scratch_free(&sc->eng);
+    scratch_free(&sc->thr);
     speed_strip_free(&sc->strip);
     free(sc);
 }
