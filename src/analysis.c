@@ -363,8 +363,7 @@ static void default_window(analysis_t *a, double spacing)
                 break;
             }
         size_t m = a->net.order[ch->first + pick];
-        cx = a->net.x[m];
-        cy = a->net.y[m];
+        crack_bond_xy(&a->net, m, &cx, &cy);
     }
     double h = 5 * spacing;
     a->window[0] = cx - h;
@@ -426,17 +425,14 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
 
     size_t n3 = 3 * lat->n;
     int64_t *broken = malloc((nb ? nb : 1) * sizeof *broken);
-    a->hist_tn = malloc((nb + 1) * sizeof *a->hist_tn);
-    a->hist_all = malloc((nb + 1) * sizeof *a->hist_all);
-    a->hist_retained = malloc((nb + 1) * sizeof *a->hist_retained);
     a->nr = (size_t)npts;
     a->r = malloc(a->nr * sizeof *a->r);
     a->nc = malloc(a->nr * sizeof *a->nc);
     a->nc_all = malloc(a->nr * sizeof *a->nc_all);
     query *q = NULL;
-    size_t *qnode = NULL;
+    size_t *qnode = NULL, *qslot = NULL;
     long *qlab = NULL, *li = NULL;
-    if (!broken || !a->hist_tn || !a->hist_all || !a->hist_retained || !a->r || !a->nc || !a->nc_all) {
+    if (!broken || !a->r || !a->nc || !a->nc_all) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the analysis of %zu breaks", nb);
         goto fail;
     }
@@ -478,16 +474,24 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
             }
     }
     qsort(q, nq, sizeof *q, cmp_query);
+    /* the sorted queries as two arrays, nodes for the stream and slots for the answers */
     qnode = malloc((nq ? nq : 1) * sizeof *qnode);
-    qlab = malloc((nq ? nq : 1) * sizeof *qlab);
-    li = malloc((2 * nb + 1) * sizeof *li);
-    a->pat_label = npix ? malloc(npix * sizeof *a->pat_label) : NULL;
-    if (!qnode || !qlab || !li || (npix && !a->pat_label)) {
+    qslot = malloc((nq ? nq : 1) * sizeof *qslot);
+    if (!qnode || !qslot) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate %zu node queries", nq);
         goto fail;
     }
     for (size_t k = 0; k < nq; k++)
-        qnode[k] = q[k].node;
+        qnode[k] = q[k].node, qslot[k] = q[k].slot;
+    free(q);
+    q = NULL;
+    qlab = malloc((nq ? nq : 1) * sizeof *qlab);
+    li = malloc((2 * nb + 1) * sizeof *li);
+    a->pat_label = npix ? malloc(npix * sizeof *a->pat_label) : NULL;
+    if (!qlab || !li || (npix && !a->pat_label)) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate %zu node queries", nq);
+        goto fail;
+    }
     for (size_t k = 0; k < 2 * nb; k++)
         li[k] = -1;
     for (size_t k = 0; k < npix; k++)
@@ -505,15 +509,15 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
     a->frag_bytes = ss.bytes_held;
     a->frag_provisional = ss.provisional;
     for (size_t k = 0; k < nq; k++) {
-        if (q[k].slot < 2 * nb) /* first ends in li[0 .. nb), second ends in li[nb .. 2 nb) */
-            li[q[k].slot / 2 + (q[k].slot % 2) * nb] = qlab[k];
+        if (qslot[k] < 2 * nb) /* first ends in li[0 .. nb), second ends in li[nb .. 2 nb) */
+            li[qslot[k] / 2 + (qslot[k] % 2) * nb] = qlab[k];
         else
-            a->pat_label[q[k].slot - 2 * nb] = qlab[k];
+            a->pat_label[qslot[k] - 2 * nb] = qlab[k];
     }
-    free(q);
+    free(qslot);
     free(qnode);
     free(qlab);
-    q = NULL, qnode = NULL, qlab = NULL;
+    qslot = NULL, qnode = NULL, qlab = NULL;
 
     a->retained = fragment_retained(&a->frag, a->A_min, &a->excluded);
     a->areas = malloc((a->retained ? a->retained : 1) * sizeof *a->areas);
@@ -529,6 +533,13 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
         a->fit_ok = fragment_fit_exp(a->areas, a->retained, &a->fit, &fe) == ERR_OK;
     }
     a->nhist = nb + 1;
+    a->hist_tn = malloc((nb + 1) * sizeof *a->hist_tn);
+    a->hist_all = malloc((nb + 1) * sizeof *a->hist_all);
+    a->hist_retained = malloc((nb + 1) * sizeof *a->hist_retained);
+    if (!a->hist_tn || !a->hist_all || !a->hist_retained) {
+        rc = err_set(e, ERR_NOMEM, "cannot allocate the fragment counts of %zu breaks", nb);
+        goto fail;
+    }
     a->hist_tn[0] = 0.0;
     for (size_t lo = 0; lo < nb; lo += slab) {
         size_t cnt = nb - lo < slab ? nb - lo : slab;
@@ -611,6 +622,7 @@ fail:
     free(broken);
     free(q);
     free(qnode);
+    free(qslot);
     free(qlab);
     free(li);
     analysis_free(a);
@@ -834,10 +846,9 @@ static void row_chain(const void *c, size_t r, double *v)
     v[5] = ch->arm;
     v[6] = (double)ch->count;
     v[7] = ch->length * 1e3;
-    v[8] = n->x[m0] * 1e3;
-    v[9] = n->y[m0] * 1e3;
-    v[10] = n->x[m1] * 1e3;
-    v[11] = n->y[m1] * 1e3;
+    crack_bond_xy(n, m0, &v[8], &v[9]);
+    crack_bond_xy(n, m1, &v[10], &v[11]);
+    v[8] *= 1e3, v[9] *= 1e3, v[10] *= 1e3, v[11] *= 1e3;
     v[12] = n->tn[m0];
     v[13] = n->tn[m1];
 }
@@ -851,8 +862,8 @@ static void row_bond(const void *c, size_t r, double *v)
     v[3] = n->s[r] * 1e3;
     v[4] = n->tn[r];
     v[5] = (double)n->step[r];
-    v[6] = n->x[r] * 1e3;
-    v[7] = n->y[r] * 1e3;
+    crack_bond_xy(n, r, &v[6], &v[7]);
+    v[6] *= 1e3, v[7] *= 1e3;
 }
 
 static void row_micro(const void *c, size_t r, double *v)
@@ -877,8 +888,8 @@ static void row_branch(const void *c, size_t r, double *v)
     v[0] = (double)x->idx[r];
     v[1] = (double)ch->parent;
     v[2] = (double)n->bond[ch->attach];
-    v[3] = n->x[ch->attach] * 1e3;
-    v[4] = n->y[ch->attach] * 1e3;
+    crack_bond_xy(n, (size_t)ch->attach, &v[3], &v[4]);
+    v[3] *= 1e3, v[4] *= 1e3;
     v[5] = n->tn[ch->attach];
 }
 
@@ -898,8 +909,8 @@ static void row_path(const void *c, size_t r, double *v)
     v[0] = (double)n->bond[m];
     v[1] = n->micro[m] >= 0;
     v[2] = (double)n->micro[m];
-    v[3] = n->x[m] * 1e3;
-    v[4] = n->y[m] * 1e3;
+    crack_bond_xy(n, m, &v[3], &v[4]);
+    v[3] *= 1e3, v[4] *= 1e3;
     v[5] = n->s[m] * 1e3;
     v[6] = n->tn[m];
 }
@@ -913,8 +924,8 @@ static void row_seq(const void *c, size_t r, double *v)
     v[1] = (double)n->bond[q->m];
     v[2] = n->tn[q->m];
     v[3] = (double)n->step[q->m];
-    v[4] = n->x[q->m] * 1e3;
-    v[5] = n->y[q->m] * 1e3;
+    crack_bond_xy(n, q->m, &v[4], &v[5]);
+    v[4] *= 1e3, v[5] *= 1e3;
     v[6] = n->s[q->m] * 1e3;
     v[7] = q->on_chain;
     v[8] = q->out_of_order;

@@ -11,8 +11,6 @@ void crack_free(crack_net *net)
     free(net->step);
     free(net->t);
     free(net->tn);
-    free(net->x);
-    free(net->y);
     free(net->s);
     free(net->chain);
     free(net->micro);
@@ -22,6 +20,17 @@ void crack_free(crack_net *net)
     free(net->order);
     free(net->micros);
     memset(net, 0, sizeof *net);
+}
+
+void crack_bond_xy(const crack_net *net, size_t m, double *x, double *y)
+{
+    const lattice_t *lat = net->lat;
+    size_t i, j;
+    lattice_bond_nodes(lat, (size_t)net->bond[m], &i, &j);
+    double xi, yi, xj, yj;
+    lattice_node_xy(lat, i, &xi, &yi);
+    lattice_node_xy(lat, j, &xj, &yj);
+    lattice_to_plate(lat, 0.5 * (xi + xj), 0.5 * (yi + yj), x, y);
 }
 
 long crack_find_bond(const crack_net *net, int64_t bond)
@@ -178,15 +187,16 @@ err_code crack_trace(const lattice_t *lat, const break_rec *br, size_t nbr, cons
     return crack_trace_read(lat, read_array, (void *)br, nbr, 0, o, net, e);
 }
 
-/* Per broken bond of the net: bond, step, t, tn, x, y, s (8 B each), chain, micro, cluster,
- * order (4 B each), at_hole. */
-#define NET_BYTES_PER_BOND (7 * 8 + 4 * 4 + 1)
+/* Per broken bond of the net: bond, step, t, tn, s (8 B each), chain, micro, cluster, order
+ * (4 B each), at_hole. */
+#define NET_BYTES_PER_BOND (5 * 8 + 4 * 4 + 1)
 
 err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, size_t nbr, size_t slab,
                           const crack_opts *o, crack_net *net, err_t *e)
 {
     memset(net, 0, sizeof *net);
     net->a = lat->a;
+    net->lat = lat;
     double micro_max = o && o->micro_max > 0 ? o->micro_max : 10.0 * lat->a;
     work w;
     memset(&w, 0, sizeof w);
@@ -243,15 +253,13 @@ err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, s
     net->step = malloc(m1 * sizeof *net->step);
     net->t = malloc(m1 * sizeof *net->t);
     net->tn = malloc(m1 * sizeof *net->tn);
-    net->x = malloc(m1 * sizeof *net->x);
-    net->y = malloc(m1 * sizeof *net->y);
     net->s = malloc(m1 * sizeof *net->s);
     net->chain = malloc(m1 * sizeof *net->chain);
     net->micro = malloc(m1 * sizeof *net->micro);
     net->cluster = malloc(m1 * sizeof *net->cluster);
     net->at_hole = calloc(m1, 1);
     net->order = malloc(m1 * sizeof *net->order);
-    if (!net->step || !net->t || !net->tn || !net->x || !net->y || !net->s || !net->chain ||
+    if (!net->step || !net->t || !net->tn || !net->s || !net->chain ||
         !net->micro || !net->cluster || !net->at_hole || !net->order) {
         rc = err_set(e, ERR_NOMEM, "cannot allocate the crack tracing of %zu bonds", n);
         goto done;
@@ -280,10 +288,6 @@ err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, s
     for (size_t m = 0; m < n; m++) {
         size_t i, j;
         lattice_bond_nodes(lat, (size_t)net->bond[m], &i, &j);
-        double xi, yi, xj, yj;
-        lattice_node_xy(lat, i, &xi, &yi);
-        lattice_node_xy(lat, j, &xj, &yj);
-        lattice_to_plate(lat, 0.5 * (xi + xj), 0.5 * (yi + yj), &net->x[m], &net->y[m]);
         net->at_hole[m] = lattice_at_hole(lat, i) || lattice_at_hole(lat, j);
         net->chain[m] = net->micro[m] = net->cluster[m] = -1;
         net->s[m] = 0.0;
@@ -434,8 +438,8 @@ err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, s
                     if ((rc = pend_push(&pend, (pending){(int32_t)k, arm ? -1 : (int32_t)ci, (int32_t)u, arm}, e)))
                         goto done;
                 } else {
-                    crack_micro mb = {.chain = ci, .attach = (long)u, .length = len,
-                                      .x = net->x[k], .y = net->y[k]};
+                    crack_micro mb = {.chain = ci, .attach = (long)u, .length = len};
+                    crack_bond_xy(net, k, &mb.x, &mb.y);
                     mb.bonds = mark_subtree(net, &w, k, (long)net->nmicro, ci);
                     if ((rc = push_micro(net, &micro_cap, mb, e)))
                         goto done;
@@ -477,7 +481,9 @@ long crack_nearest_chain(const crack_net *net, double x, double y)
     long best = -1;
     double d2 = INFINITY;
     for (size_t m = 0; m < net->n; m++) {
-        double dx = net->x[m] - x, dy = net->y[m] - y, q = dx * dx + dy * dy;
+        double bx, by;
+        crack_bond_xy(net, m, &bx, &by);
+        double dx = bx - x, dy = by - y, q = dx * dx + dy * dy;
         if (q < d2 && net->chain[m] >= 0) {
             d2 = q;
             best = net->chain[m];
@@ -620,8 +626,11 @@ err_code crack_sequence(const crack_net *net, long c, const double box[4], crack
     double x0 = fmin(box[0], box[2]), x1 = fmax(box[0], box[2]);
     double y0 = fmin(box[1], box[3]), y1 = fmax(box[1], box[3]);
     size_t cnt = 0;
-    for (size_t m = 0; m < net->n; m++)
-        cnt += net->x[m] >= x0 && net->x[m] <= x1 && net->y[m] >= y0 && net->y[m] <= y1;
+    for (size_t m = 0; m < net->n; m++) {
+        double bx, by;
+        crack_bond_xy(net, m, &bx, &by);
+        cnt += bx >= x0 && bx <= x1 && by >= y0 && by <= y1;
+    }
     if (cnt == 0)
         return ERR_OK;
     seq_key *key = malloc(cnt * sizeof *key);
@@ -634,9 +643,12 @@ err_code crack_sequence(const crack_net *net, long c, const double box[4], crack
         return err_set(e, ERR_NOMEM, "cannot allocate a sequence of %zu bonds", cnt);
     }
     size_t k = 0, kc = 0;
-    for (size_t m = 0; m < net->n; m++)
-        if (net->x[m] >= x0 && net->x[m] <= x1 && net->y[m] >= y0 && net->y[m] <= y1)
+    for (size_t m = 0; m < net->n; m++) {
+        double bx, by;
+        crack_bond_xy(net, m, &bx, &by);
+        if (bx >= x0 && bx <= x1 && by >= y0 && by <= y1)
             key[k++] = (seq_key){net->t[m], net->s[m], net->bond[m], m};
+    }
     /* out of order: on the chain, broken while a bond upstream of it (smaller s) was intact */
     seq_key *on = malloc(cnt * sizeof *on);
     if (!on) {

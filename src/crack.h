@@ -55,10 +55,10 @@ typedef struct crack_micro {
 typedef struct crack_net {
     size_t n;          /* broken bonds */
     double a;          /* lattice spacing, m */
+    const lattice_t *lat; /* the traced lattice: midpoints (crack_bond_xy) come from it */
     int64_t *bond;     /* bond id 3 i + k */
     int64_t *step;     /* step of its break */
     double *t, *tn;    /* break time, s, and 2 t c_r / L */
-    double *x, *y;     /* midpoint, plate frame, m */
     double *s;         /* arc length from its cluster's start, m */
     int32_t *chain;    /* chain holding it (for a micro-branch bond: the chain it hangs from) */
     int32_t *micro;    /* micro-branch holding it, or -1 */
@@ -87,11 +87,15 @@ typedef err_code (*crack_read_fn)(void *ctx, size_t lo, size_t count, break_rec 
 
 /* The same trace, of a log of nbr records read in slabs of at most `slab` records (0: 65,536)
  * by read, twice in log order: the log is never held whole.  What the trace keeps is per
- * broken bond: 73 B a bond in the net, 24 B of work space while it is traced (4 B indices:
+ * broken bond: 57 B a bond in the net, 24 B of work space while it is traced (4 B indices:
  * at most INT32_MAX broken bonds), and 8 B a record while the first pass sorts the ids. */
 err_code crack_trace_read(const lattice_t *lat, crack_read_fn read, void *ctx, size_t nbr, size_t slab,
                           const crack_opts *o, crack_net *net, err_t *e);
 void crack_free(crack_net *net);
+
+/* The midpoint of the net's bond m, plate frame, m, from the lattice (which must outlive
+ * the net's use): the same bits wherever it is asked for. */
+void crack_bond_xy(const crack_net *net, size_t m, double *x, double *y);
 
 /* Index m of a bond id in the net, or -1 when it is not broken. */
 long crack_find_bond(const crack_net *net, int64_t bond);

@@ -175,6 +175,22 @@ void tips_finish(tips_t *t)
     t->okey = NULL, t->oval = NULL, t->batch = NULL, t->head = NULL;
     t->next = t->prev = t->cell = NULL;
     t->ocap = t->on = t->capbatch = 0;
+    for (size_t k = 0; k < t->ntracks; k++) { /* the advances' spare capacity */
+        tip_track *tr = &t->tr[k];
+        size_t n = tr->nadv ? tr->nadv : 1;
+        int64_t *s = realloc(tr->astep, n * sizeof *s);
+        if (s)
+            tr->astep = s;
+        double *d = realloc(tr->ad, n * sizeof *d);
+        if (d)
+            tr->ad = d;
+        float *fx = realloc(tr->ax, n * sizeof *fx), *fy = fx ? realloc(tr->ay, n * sizeof *fy) : NULL;
+        if (fx)
+            tr->ax = fx;
+        if (fy)
+            tr->ay = fy;
+        tr->capadv = n; /* each array holds at least n, shrunk or not */
+    }
     t->finished = true;
 }
 

@@ -187,7 +187,7 @@ static void pick_centre(const analysis_t *a, double *cx, double *cy)
         for (size_t k = 0; k < net->nchains; k++) {
             const crack_chain *ch = &net->chains[k];
             if (ch->parent >= 0 && ch->attach >= 0 && !ch->arm && (pass == 1 || ch->parent == c0)) {
-                *cx = net->x[ch->attach], *cy = net->y[ch->attach];
+                crack_bond_xy(net, (size_t)ch->attach, cx, cy);
                 return;
             }
             if (pass == 0 && k + 1 == net->nchains)

@@ -102,8 +102,10 @@ static void test_straight(void)
             "%zu tip advances for %zu bond pairs (the swapped pair is one advance)", nt, ns);
 
     /* sequence in a window around the swap */
-    double x0 = net.x[crack_find_bond(&net, c.h[K - 2].bond)] - 0.01e-3;
-    double x1 = net.x[crack_find_bond(&net, c.h[K + 3].bond)] + 0.01e-3;
+    double x0, x1, yy;
+    crack_bond_xy(&net, (size_t)crack_find_bond(&net, c.h[K - 2].bond), &x0, &yy);
+    crack_bond_xy(&net, (size_t)crack_find_bond(&net, c.h[K + 3].bond), &x1, &yy);
+    x0 -= 0.01e-3, x1 += 0.01e-3;
     double box[4] = {x0, -lat.h, x1, 2 * lat.h};
     crack_seq *sq;
     size_t nq;
@@ -164,10 +166,11 @@ static void test_branching(void)
             cb >= 0 ? net.chains[cb].parent : -9, net.branches, net.primary);
     if (cb >= 0 && net.chains[cb].attach >= 0) {
         long at = net.chains[cb].attach;
-        t_check(hypot(net.x[at] - xb, net.y[at] - yc) < A,
+        double ax, ay;
+        crack_bond_xy(&net, (size_t)at, &ax, &ay);
+        t_check(hypot(ax - xb, ay - yc) < A,
                 "branching: the branch point is where the branch was cut (within a)",
-                "at (%.4f, %.4f) mm, cut at (%.4f, %.4f) mm", net.x[at] * 1e3, net.y[at] * 1e3,
-                xb * 1e3, yc * 1e3);
+                "at (%.4f, %.4f) mm, cut at (%.4f, %.4f) mm", ax * 1e3, ay * 1e3, xb * 1e3, yc * 1e3);
     }
     size_t mi_own = 0; /* side-crack bonds not shared with the main crack */
     for (size_t k = 0; k < mi_c.n; k++) {
@@ -179,9 +182,11 @@ static void test_branching(void)
     bool micro_ok = net.nmicro == 1;
     if (micro_ok) {
         const crack_micro *mb = &net.micros[0];
+        double ax, ay;
+        crack_bond_xy(&net, (size_t)mb->attach, &ax, &ay);
         micro_ok = mb->chain == cm && mb->bonds == mi_own && mb->length < 0.5e-3 &&
                    mb->length >= 0.5 * A * (double)mi_own &&
-                   hypot(net.x[mb->attach] - xm, net.y[mb->attach] - yc) < A;
+                   hypot(ax - xm, ay - yc) < A;
     }
     t_check(micro_ok, "branching: one arrested side crack, a micro-branch of the main chain at x = 1.3 mm",
             "micro %zu, bonds %zu/%zu, length %.3f mm", net.nmicro,
@@ -231,7 +236,9 @@ static void test_bulk(void)
         free(tp);
     }
     t_check(pos, "bulk crack: both arms run away from the nucleation point (v > 0)", " ");
-    long near = crack_nearest_chain(&net, net.x[crack_find_bond(&net, c.h[2].bond)], 1.0e-3);
+    double nx, ny;
+    crack_bond_xy(&net, (size_t)crack_find_bond(&net, c.h[2].bond), &nx, &ny);
+    long near = crack_nearest_chain(&net, nx, 1.0e-3);
     t_check(near >= 0 && near == chain_of(&net, c.h[1].bond),
             "chain selection: a point near the crack picks the chain through the nearest bond",
             "chain %ld", near);
@@ -285,7 +292,6 @@ static bool same_net(const crack_net *a, const crack_net *b)
         return false;
     return !memcmp(a->bond, b->bond, n * sizeof *a->bond) && !memcmp(a->step, b->step, n * sizeof *a->step) &&
            !memcmp(a->t, b->t, n * sizeof *a->t) && !memcmp(a->tn, b->tn, n * sizeof *a->tn) &&
-           !memcmp(a->x, b->x, n * sizeof *a->x) && !memcmp(a->y, b->y, n * sizeof *a->y) &&
            !memcmp(a->s, b->s, n * sizeof *a->s) && !memcmp(a->chain, b->chain, n * sizeof *a->chain) &&
            !memcmp(a->micro, b->micro, n * sizeof *a->micro) &&
            !memcmp(a->cluster, b->cluster, n * sizeof *a->cluster) && !memcmp(a->at_hole, b->at_hole, n) &&
@@ -295,7 +301,7 @@ static bool same_net(const crack_net *a, const crack_net *b)
 /* The trace of a log read in slabs: the randomly damaged plate's broken bonds broken in a
  * random order, four a step, a few of them logged twice; read 1, 7 and 64 records at a time
  * it is the trace of the whole log to the bit, it never asks for more than a slab, and it
- * holds at most 130 B per broken bond beside its slab and 8 B a record (97 B and the
+ * holds at most 115 B per broken bond beside its slab and 8 B a record (81 B and the
  * chains' records; holding the log whole would add 72 B a record). */
 static void test_slabs(void)
 {
@@ -340,13 +346,13 @@ static void test_slabs(void)
         slab_reader r = {br, slabs[s], 0, 0};
         crack_net net;
         rc = crack_trace_read(&lat, read_slab, &r, nbr, slabs[s], NULL, &net, &e);
-        size_t bound = slabs[s] * sizeof(break_rec) + 8 * nbr + 130 * net.n;
+        size_t bound = slabs[s] * sizeof(break_rec) + 8 * nbr + 115 * net.n;
         t_check(rc == ERR_OK && same_net(&net, &whole),
                 "slabs: the trace read in slabs is the whole log's to the bit", "slab %zu", slabs[s]);
         t_check(r.most <= slabs[s] && r.read == 2 * nbr,
                 "slabs: the trace reads the log twice, never more than a slab at once",
                 "slab %zu: at most %zu at once, %zu read", slabs[s], r.most, r.read);
-        t_check(net.bytes_peak <= bound, "slabs: the trace holds <= 130 B per broken bond, 8 B a record and a slab",
+        t_check(net.bytes_peak <= bound, "slabs: the trace holds <= 115 B per broken bond, 8 B a record and a slab",
                 "%zu B held, bound %zu (%.1f B a bond)", net.bytes_peak, bound,
                 (double)net.bytes_peak / (double)net.n);
         crack_free(&net);

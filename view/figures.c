@@ -193,11 +193,12 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
         const crack_chain *ch = &net->chains[c0];
         for (size_t k = 0; k < ch->count; k++) {
             size_t m = net->order[ch->first + k];
-            x[nc] = net->x[m] * 1e3, y[nc++] = net->y[m] * 1e3;
+            crack_bond_xy(net, m, &x[nc], &y[nc]);
+            x[nc] *= 1e3, y[nc++] *= 1e3;
         }
         for (size_t m = 0; m < n; m++)
             if (net->micro[m] >= 0 && net->chain[m] == c0)
-                mx[nm] = net->x[m] * 1e3, my[nm++] = net->y[m] * 1e3;
+                crack_bond_xy(net, m, &mx[nm], &my[nm]), mx[nm] *= 1e3, my[nm++] *= 1e3;
     }
     char title[400];
     snprintf(title, sizeof title, "%s: chain %ld, %zu micro-branch bonds", in->name, c0, nm);
@@ -228,7 +229,7 @@ static err_code fig_path(const analysis_t *a, const analysis_input *in, const ch
             txt[k] = malloc(16);
             if (txt[k])
                 snprintf(txt[k], 16, "%d", a->seq[k].label);
-            x[k] = net->x[m] * 1e3, y[k] = net->y[m] * 1e3;
+            crack_bond_xy(net, m, &x[k], &y[k]), x[k] *= 1e3, y[k] *= 1e3;
             if (a->seq[k].out_of_order)
                 ox[no] = x[k], oy[no++] = y[k];
             ni++;
