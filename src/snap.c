@@ -1332,6 +1332,7 @@ err_code snap_read_breaks(const char *h5path, break_rec **out, size_t *n, err_t 
 
 err_code snap_read_breaks_part(const char *h5path, size_t lo, size_t count, break_rec *buf, err_t *e)
 {
+    SNAP_LOCK;
     h5_quiet();
     hid_t fid, d;
     size_t len;

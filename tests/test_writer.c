@@ -12,7 +12,9 @@
  *     up whole.
  *   failure: a write that fails in the writer (an HDF5 error) comes back from every later
  *     call with its code and message, the snapshots queued after it are skipped, the rows
- *     queued before it are in the file, and the file opens. */
+ *     queued before it are in the file, and the file opens.
+ *   lock: every function src/snap.c exports holds the lock (SNAP_LOCK first in its body),
+ *     but the two that never enter HDF5: a function added without it fails here. */
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -340,8 +342,51 @@ static void failure(void)
     lattice_destroy(&lat);
 }
 
+/* --- lock ------------------------------------------------------------------------------ */
+
+static char source[1 << 18];
+
+static void lock(void)
+{
+    source[0] = 0;
+    t_read_src("src/snap.c", source, sizeof source);
+    static const char *const free_of_hdf5[] = {"snap_unit", "snap_apply_bond_state"};
+    int functions = 0, unlocked = 0;
+    char first[128] = "";
+    /* An exported definition: a line starting with a return type and "snap_", a body
+     * opening on its own line after the parameters. */
+    for (const char *l = source; *l;) {
+        const char *end = strchr(l, '\n');
+        size_t n = end ? (size_t)(end - l) : strlen(l);
+        const char *name = NULL;
+        if (!strncmp(l, "err_code snap_", 14))
+            name = l + 9;
+        else if (!strncmp(l, "void snap_", 10))
+            name = l + 5;
+        else if (!strncmp(l, "const char *snap_", 17))
+            name = l + 12;
+        const char *body = name ? strstr(l, ")\n{\n") : NULL;
+        const char *semi = name ? strchr(l, ';') : NULL;
+        if (name && body && (!semi || semi > body)) {
+            char fn[128];
+            size_t k = 0;
+            while (k + 1 < sizeof fn && (name[k] == '_' || (name[k] >= 'a' && name[k] <= 'z') || (name[k] >= '0' && name[k] <= '9')))
+                fn[k] = name[k], k++;
+            fn[k] = 0;
+            bool exempt = !strcmp(fn, free_of_hdf5[0]) || !strcmp(fn, free_of_hdf5[1]);
+            functions++;
+            if (!exempt && strncmp(body + 4, "    SNAP_LOCK;", 14) != 0 && !unlocked++)
+                snprintf(first, sizeof first, "%s", fn);
+        }
+        l += n + (end ? 1 : 0);
+    }
+    t_check(functions >= 40, "src/snap.c's exported functions are found", "%d", functions);
+    t_check(unlocked == 0, "every exported function of src/snap.c that enters HDF5 holds the lock",
+            "%d without it, the first %s", unlocked, first);
+}
+
 int main(int argc, char **argv)
 {
-    static const t_case cases[] = {{"threads", threads}, {"frozen", frozen}, {"failure", failure}};
-    return t_main(argc, argv, cases, 3);
+    static const t_case cases[] = {{"threads", threads}, {"frozen", frozen}, {"failure", failure}, {"lock", lock}};
+    return t_main(argc, argv, cases, 4);
 }
