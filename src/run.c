@@ -97,7 +97,9 @@ static err_code flush_tables(dyn *d, err_t *e)
 static err_code write_snapshot(dyn *d, err_t *e)
 {
     d->r->counts.stress_field++;
-    err_code rc = d->w ? writer_snapshot(d->w, &d->st, d->V0, e)
+    /* The stage's last snapshot: the loop waits for it next, the writer takes every core. */
+    bool last = d->st.step == d->nsteps || d->stopping;
+    err_code rc = d->w ? writer_snapshot(d->w, &d->st, d->V0, last, par_cores(), e)
                        : step_snapshot(&d->st, &d->r->der.mp, d->f, d->path, d->V0, e);
     if (!rc && d->f)
         rc = flush_tables(d, e);

@@ -17,6 +17,7 @@ typedef struct job {
     job_kind kind;
     size_t n, bytes; /* rows, and their bytes (0 for the others) */
     double V0;       /* a snapshot's budget reference */
+    int threads;     /* its OpenMP threads */
     void *rows;
 } job;
 
@@ -54,7 +55,6 @@ static void *writer_main(void *arg)
 {
     writer *w = arg;
     (void)pthread_setname_np(pthread_self(), "rupert-writer");
-    omp_set_num_threads(w->threads); /* this thread's own parallel regions (the stresses, the chunks) */
     pthread_mutex_lock(&w->lock);
     for (;;) {
         while (!w->head && !w->quit)
@@ -69,6 +69,8 @@ static void *writer_main(void *arg)
         /* After a failure the snapshots still queued are skipped, the rows still tried. */
         bool skip = w->rc && j->kind == JOB_SNAPSHOT;
         pthread_mutex_unlock(&w->lock);
+        /* this thread's own parallel regions (the stresses, the chunks) */
+        omp_set_num_threads(j->threads > 0 ? j->threads : w->threads);
         double t0 = clock_seconds();
         err_t ej = {0};
         err_code rc = skip ? ERR_OK : run_job(w, j, &ej);
@@ -181,12 +183,13 @@ err_code writer_series(writer *w, const series_rec *r, size_t n, err_t *e)
 
 err_code writer_flush(writer *w, err_t *e) { return post_rows(w, JOB_FLUSH, NULL, 0, 0, e); }
 
-err_code writer_snapshot(writer *w, const step_state *st, double V0, err_t *e)
+err_code writer_snapshot(writer *w, const step_state *st, double V0, bool last, int cores, err_t *e)
 {
     job *j = calloc(1, sizeof *j);
     if (!j)
         return err_set(e, ERR_NOMEM, "cannot queue a snapshot for run.h5");
     j->kind = JOB_SNAPSHOT, j->V0 = V0;
+    j->threads = last && cores > w->threads ? cores : w->threads;
     pthread_mutex_lock(&w->lock);
     WAIT_WHILE(w, w->snap_in_flight); /* one snapshot in flight: the copy is free after it */
     err_code rc = failed(w, e);

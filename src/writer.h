@@ -49,8 +49,9 @@ err_code writer_breaks(writer *w, const break_rec *r, size_t n, err_t *e);
 err_code writer_series(writer *w, const series_rec *r, size_t n, err_t *e);
 err_code writer_flush(writer *w, err_t *e);
 /* The snapshot of st now (step_snapshot with budget reference V0): waits for the snapshot in
- * flight, copies st and queues it. */
-err_code writer_snapshot(writer *w, const step_state *st, double V0, err_t *e);
+ * flight, copies st and queues it.  last: the caller only waits for it from now on (the
+ * stage's last snapshot), so the writer compresses it on `cores` threads. */
+err_code writer_snapshot(writer *w, const step_state *st, double V0, bool last, int cores, err_t *e);
 /* Waits until every queued job is done; the writer's first failure, or ERR_OK. */
 err_code writer_drain(writer *w, err_t *e);
 /* The writer's first failure so far (ERR_OK: none), without waiting. */

@@ -236,7 +236,7 @@ static void frozen(void)
     ok = ok && t_check(writer_start(&w, fa, pa, &mp, 1, &e) == ERR_OK, "the writer starts", "%s", e.msg);
     int64_t s1 = st.step, broke = 0;
     if (ok) {
-        ok = t_check(writer_snapshot(w, &st, 1.25, &e) == ERR_OK, "a snapshot handed over", "%s", e.msg);
+        ok = t_check(writer_snapshot(w, &st, 1.25, false, 1, &e) == ERR_OK, "a snapshot handed over", "%s", e.msg);
         /* The state moves on at once: bonds broken by hand, and steps, while it is written. */
         for (size_t b = 0; ok && b < 3 * st.n && broke < 200; b += 97)
             if (lat.bond[b] == BOND_INTACT)
@@ -246,7 +246,7 @@ static void frozen(void)
             broke += (int64_t)nb;
         }
         int64_t s2 = st.step;
-        ok = ok && t_check(writer_snapshot(w, &st, 1.25, &e) == ERR_OK, "a second snapshot right after", "%s", e.msg);
+        ok = ok && t_check(writer_snapshot(w, &st, 1.25, true, 2, &e) == ERR_OK, "a second snapshot right after", "%s", e.msg);
         for (int k = 0; ok && k < 5; k++) /* and on again */
             ok = step_advance(&st, false, &rec, &nb, &e) == ERR_OK;
         ok = ok && t_check(writer_drain(w, &e) == ERR_OK, "both written", "%s", e.msg);
@@ -317,7 +317,7 @@ static void failure(void)
         break_rec rows[10];
         for (int k = 0; k < 10; k++)
             rows[k] = (break_rec){.bond = k, .step = k};
-        err_code r1 = writer_breaks(w, rows, 10, &e), r2 = writer_snapshot(w, &st, 0, &e);
+        err_code r1 = writer_breaks(w, rows, 10, &e), r2 = writer_snapshot(w, &st, 0, false, 1, &e);
         t_check(r1 == ERR_OK && r2 == ERR_OK, "rows and a snapshot queued", "%s", e.msg);
         err_t e1 = {0}, e2 = {0}, e3 = {0};
         err_code d = writer_drain(w, &e1);
