@@ -48,9 +48,15 @@ eigen_profile eigen_profile_of(const scene_t *s)
 void eigen_nodal(const lattice_t *lat, const material_props *mp, const eigen_profile *p,
                  double *T, double *e)
 {
+    eigen_nodal_range(lat, mp, p, T, e, 0, lat->n);
+}
+
+void eigen_nodal_range(const lattice_t *lat, const material_props *mp, const eigen_profile *p,
+                       double *T, double *e, size_t i0, size_t i1)
+{
     double c = 2.0 * (mp->lambda + mp->mu);
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < lat->n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         double r = sqrt(lat->x[i] * lat->x[i] + lat->y[i] * lat->y[i]);
         double ei = p->fn(p, r);
         if (e)

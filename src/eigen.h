@@ -22,6 +22,9 @@ eigen_profile eigen_profile_of(const scene_t *s);
  * e(r_i) itself, r measured from the plate centre.  Arrays of lat->n, caller-owned. */
 void eigen_nodal(const lattice_t *lat, const material_props *mp, const eigen_profile *p,
                  double *T, double *e);
+/* The same at nodes [i0, i1) alone (the other entries are left as they were). */
+void eigen_nodal_range(const lattice_t *lat, const material_props *mp, const eigen_profile *p,
+                       double *T, double *e, size_t i0, size_t i1);
 
 /* The constant load per unit mass of the bond pre-stress (§3a):
  * fc_i = -sum_{j intact} (T*_i + T*_j) / (3 a rho) r_ij.  Overwrites fcx, fcy. */

@@ -253,8 +253,15 @@ void field_compute_range(const lattice_t *lat, const material_props *mp, const d
 
 field_extremes field_stress_extremes(const lattice_t *lat, const float *smax, const float *smin)
 {
-    field_extremes x = {.smax = -INFINITY, .smin = INFINITY};
-    for (size_t i = 0; i < lat->n; i++) {
+    return field_stress_extremes_rows(lat, smax, smin, 0, lat->nrows);
+}
+
+field_extremes field_stress_extremes_rows(const lattice_t *lat, const float *smax, const float *smin, int k0,
+                                          int k1)
+{
+    size_t i0 = lat->row_start[k0], i1 = lat->row_start[k1];
+    field_extremes x = {.smax = -INFINITY, .smin = INFINITY, .smax_node = i0, .smin_node = i0};
+    for (size_t i = i0; i < i1; i++) {
         if (!(lat->flag[i] & NODE_ACTIVE))
             continue;
         if (smax[i] > x.smax)
@@ -262,23 +269,32 @@ field_extremes field_stress_extremes(const lattice_t *lat, const float *smax, co
         if (smin[i] < x.smin)
             x.smin = smin[i], x.smin_node = i;
     }
-    x.smax_x = lat->x[x.smax_node], x.smax_y = lat->y[x.smax_node];
-    x.smin_x = lat->x[x.smin_node], x.smin_y = lat->y[x.smin_node];
+    if (i1 > i0) {
+        x.smax_x = lat->x[x.smax_node], x.smax_y = lat->y[x.smax_node];
+        x.smin_x = lat->x[x.smin_node], x.smin_y = lat->y[x.smin_node];
+    }
     return x;
 }
 
 double field_bond_strain_max(const lattice_t *lat, const double *ux, const double *uy,
                              const double *e, size_t *bond)
 {
-    double *row_best = malloc((size_t)lat->nrows * sizeof *row_best);
-    size_t *row_bond = malloc((size_t)lat->nrows * sizeof *row_bond);
+    return field_bond_strain_max_rows(lat, ux, uy, e, 0, lat->nrows, bond);
+}
+
+double field_bond_strain_max_rows(const lattice_t *lat, const double *ux, const double *uy, const double *e,
+                                  int k0, int k1, size_t *bond)
+{
+    int nr = k1 > k0 ? k1 - k0 : 0;
+    double *row_best = malloc((size_t)(nr ? nr : 1) * sizeof *row_best);
+    size_t *row_bond = malloc((size_t)(nr ? nr : 1) * sizeof *row_bond);
     if (!row_best || !row_bond) {
         free(row_best);
         free(row_bond);
         return NAN;
     }
 #pragma omp parallel for schedule(static)
-    for (int k = 0; k < lat->nrows; k++) {
+    for (int k = k0; k < k1; k++) {
         double best = -INFINITY;
         size_t bb = 0;
         for (size_t i = lat->row_start[k]; i < lat->row_start[k + 1]; i++)
@@ -288,12 +304,12 @@ double field_bond_strain_max(const lattice_t *lat, const double *ux, const doubl
                     if (s > best)
                         best = s, bb = 3 * i + (size_t)d;
                 }
-        row_best[k] = best;
-        row_bond[k] = bb;
+        row_best[k - k0] = best;
+        row_bond[k - k0] = bb;
     }
     double best = -INFINITY;
     size_t bb = 0;
-    for (int k = 0; k < lat->nrows; k++)
+    for (int k = 0; k < nr; k++)
         if (row_best[k] > best)
             best = row_best[k], bb = row_bond[k];
     free(row_best);

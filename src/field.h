@@ -67,11 +67,20 @@ typedef struct field_extremes {
     size_t smax_node, smin_node;
 } field_extremes;
 field_extremes field_stress_extremes(const lattice_t *lat, const float *smax, const float *smin);
+/* The same over the nodes of rows [k0, k1) (node row_start[k0] where none is active): the
+ * first extreme of those rows in node order, so that the first of the ranks' in rank order
+ * is the plate's (par_first_best). */
+field_extremes field_stress_extremes_rows(const lattice_t *lat, const float *smax, const float *smin, int k0,
+                                          int k1);
 
 /* Largest maximum-principal bond strain over intact bonds (total strain when e == NULL,
  * elastic otherwise), with the bond that has it. */
 double field_bond_strain_max(const lattice_t *lat, const double *ux, const double *uy,
                              const double *e, size_t *bond);
+/* The same over the bonds whose first end is in rows [k0, k1) (u and e read in rows
+ * k0 - 1 .. k1 + 1); the first largest in bond order, bond 0 where none is intact. */
+double field_bond_strain_max_rows(const lattice_t *lat, const double *ux, const double *uy, const double *e,
+                                  int k0, int k1, size_t *bond);
 
 /* Energies per unit thickness (J/m):
  * U = sum_i 1/2 (eps_i - e_i I) : C : (eps_i - e_i I) A0 (nodes with strain of their own);

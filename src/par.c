@@ -102,6 +102,28 @@ int par_bcast_int(int v)
     return v;
 }
 
+int par_first_best(double v, bool largest)
+{
+    if (size_ < 2)
+        return 0;
+    double *all = malloc((size_t)size_ * sizeof *all);
+    if (!all)
+        par_abort(1);
+    MPI_Allgather(&v, 1, MPI_DOUBLE, all, 1, MPI_DOUBLE, MPI_COMM_WORLD);
+    int best = 0;
+    for (int r = 1; r < size_; r++)
+        if (largest ? all[r] > all[best] : all[r] < all[best])
+            best = r;
+    free(all);
+    return best;
+}
+
+void par_bcast_bytes(void *buf, size_t bytes, int root)
+{
+    if (size_ > 1)
+        MPI_Bcast(buf, (int)bytes, MPI_BYTE, root, MPI_COMM_WORLD);
+}
+
 bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size_t *counts)
 {
     int R = size_, c = (int)n;
@@ -241,6 +263,8 @@ void par_barrier(void) {}
 bool par_any(bool v) { return v; }
 int par_max_int(int v) { return v; }
 int par_bcast_int(int v) { return v; }
+int par_first_best(double v, bool largest) { return 0; }
+void par_bcast_bytes(void *buf, size_t bytes, int root) {}
 
 bool par_allgather(const double *mine, size_t n, double **out, size_t *cap, size_t *counts)
 {

@@ -32,6 +32,13 @@ int par_max_int(int v);
 /* Rank 0's v on every rank. */
 int par_bcast_int(int v);
 
+/* The rank with the largest v (smallest with !largest), the lowest such rank on ties: with
+ * each rank's best of its own rows, the first best of the plate in row order, as one rank's
+ * scan with a strict comparison finds it. */
+int par_first_best(double v, bool largest);
+/* Rank root's bytes of buf on every rank. */
+void par_bcast_bytes(void *buf, size_t bytes, int root);
+
 /* Every rank's n doubles (n may differ per rank), concatenated in rank order into *out
  * (grown with realloc as needed, capacity *cap doubles); counts[r] gets rank r's n
  * (counts holds par_size() entries).  Returns false when out of memory. */

@@ -669,7 +669,7 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     double t0 = clock_seconds();
     /* The ranks share the one static solve, each on its rows (docs/scaling.md). */
     rc = prestress_solve_ranks(s, &lat, &r->der.mp, o->cache_dir, o->stop, true, &r->ps, e);
-    if (dynamic && par_size() > 1 && par_any(rc != ERR_OK) && !rc)
+    if (par_size() > 1 && par_any(rc != ERR_OK) && !rc)
         rc = err_set(e, ERR_RANKS, "another rank's static stage failed");
     if (rc == ERR_INTERRUPTED)
         r->interrupted = true;
@@ -711,13 +711,19 @@ err_code run_scene(const scene_t *s, const run_opts *o, run_result *r, err_t *e)
     }
     if (o->hooks.outputs)
         rc = o->hooks.outputs(o->hooks.ctx, s, e);
+    if (par_size() > 1 && par_any(rc != ERR_OK) && !rc)
+        rc = err_set(e, ERR_RANKS, "rank 0 could not write the outputs");
     char spath[1100];
     snprintf(spath, sizeof spath, "%s/static.h5", o->out_dir);
-    if (!rc && par_root() && s->output.fields_static && !(o->restart_in_place && access(spath, F_OK) == 0)) {
-        char path[1100];
-        snprintf(path, sizeof path, "%s/static.h5", o->out_dir);
-        if (!(rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, path, e)))
-            rc = xdmf_write_beside(path, e);
+    /* Every rank writes its rows of static.h5 (rank 0 alone when the fields are whole);
+     * rank 0 says whether a continued run has it already. */
+    bool have = o->restart_in_place && par_root() && access(spath, F_OK) == 0;
+    if (par_size() > 1)
+        have = par_bcast_int(have);
+    if (!rc && s->output.fields_static && !have) {
+        rc = prestress_write(&r->ps, s, &lat, &r->der, o->scene_yaml, spath, e);
+        if (!rc && par_root())
+            rc = xdmf_write_beside(spath, e);
     }
     /* Rank 0's outputs failed: every rank of an MPI run stops here. */
     if (dynamic && par_size() > 1 && par_any(rc != ERR_OK) && !rc)

@@ -1046,6 +1046,19 @@ static err_code split_levels(ctx *c, int last_gathered)
     return ERR_OK;
 }
 
+bool solve_split_ranks(const lattice_t *lat, solver_kind kind, int ranks)
+{
+    if (ranks < 2 || lat->nrows < 1)
+        return false;
+    int row0[ranks + 1];
+    par_split_rows(lat->row_start, lat->nrows, ranks, row0);
+    for (int q = 0; q < ranks; q++)
+        if (row0[q + 1] - row0[q] < SPLIT_MIN_ROWS)
+            return false;
+    /* a multigrid solve of a plate at most the coarsest level's size has no other level */
+    return !(kind == SOLVER_PCG_MG && lat->n <= COARSE_MAX);
+}
+
 /* The coarse levels, their vectors and the coarsest level's factor: no message. */
 static err_code build_hierarchy(ctx *c, err_t *e)
 {
@@ -1163,6 +1176,10 @@ err_code solve_static(const lattice_t *lat, double kn, double kt, const double *
             rc = err_set(e, ERR_NOMEM, "cannot allocate the multigrid vectors");
     if (!rc)
         L->b[0] = r[0], L->b[1] = r[1]; /* the V-cycle's fine right-hand side is the residual */
+    if (!rc && op.hold && c.R > 1 &&
+        (!L->split || L->vlo < op.hold[c.me][0] || L->vhi > op.hold[c.me][1]))
+        rc = err_set(e, ERR_INTERNAL, "the static solve reads nodes %zu to %zu (split %d), outside the %zu to %zu "
+                     "this rank holds", L->vlo, L->vhi, L->split, op.hold[c.me][0], op.hold[c.me][1]);
 agree:
     /* Every rank has allocated what it needs, or none goes on: the rest sends messages. */
     if (c.R > 1 && par_any(rc != ERR_OK) && !rc)
@@ -1177,6 +1194,8 @@ agree:
     s.ranks = L->split ? c.R : 1;
 
     const size_t vlo = L->vlo, vn = L->vhi - L->vlo;
+    /* [h0, h1): what this rank's bx, by, ux, uy hold */
+    const size_t h0 = L->split && op.hold ? op.hold[c.me][0] : 0, h1 = L->split && op.hold ? op.hold[c.me][1] : L->n;
     memcpy(b[0] + vlo, bx + vlo, vn * sizeof(double));
     memcpy(b[1] + vlo, by + vlo, vn * sizeof(double));
     project(&c, b);
@@ -1186,8 +1205,8 @@ agree:
     double *z[2] = {L->x[0], L->x[1]};
     const double bn = sqrt(level_dot(&c, L, b, b));
     if (!(bn > 0)) { /* no load: the answer is no displacement */
-        memset(ux, 0, L->n * sizeof(double));
-        memset(uy, 0, L->n * sizeof(double));
+        memset(ux + h0, 0, (h1 - h0) * sizeof(double));
+        memset(uy + h0, 0, (h1 - h0) * sizeof(double));
         s.relative_residual = s.residual_initial = 0.0;
         goto done;
     }
@@ -1259,7 +1278,10 @@ agree:
         memcpy(ux + i0, u[0] + i0, (i1 - i0) * sizeof(double));
         memcpy(uy + i0, u[1] + i0, (i1 - i0) * sizeof(double));
     }
-    if (L->split) { /* every rank returns the whole solution */
+    if (L->split && op.hold) { /* every rank returns its hold */
+        double *uxy[2] = {ux, uy};
+        par_exchange(uxy, 2, L->node0, op.hold);
+    } else if (L->split) { /* every rank returns the whole solution */
         par_allgather_inplace(ux, L->node0);
         par_allgather_inplace(uy, L->node0);
     }

@@ -29,6 +29,7 @@
 #define RUPERT_SOLVE_H
 
 #include <signal.h>
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "error.h"
@@ -45,6 +46,12 @@ typedef struct solve_opts {
     int split;        /* non-zero: every rank of an MPI run takes part in this one solve, each
                        * on its rows (all must call with the same arguments); 0: this rank
                        * solves the whole plate alone.  Never changes the answer. */
+    const size_t (*hold)[2]; /* split only, one entry a rank (NULL: the whole plate on every
+                       * rank): rank r's bx, by, ux and uy are nodes [hold[r][0], hold[r][1])
+                       * of the plate, its rows and the nodes its solve reads around them at
+                       * least (solve_split_ranks says when the solve is split); the answer
+                       * comes back in them, each rank's rows solved there and the rest sent
+                       * by their owners. */
 } solve_opts;
 
 /* What a solve did. */
@@ -72,6 +79,12 @@ typedef struct solve_stats {
 err_code solve_static(const lattice_t *lat, double kn, double kt, const double *bx,
                       const double *by, double *ux, double *uy, const solve_opts *o,
                       solve_stats *st, err_t *e);
+
+/* Whether a solve split over `ranks` ranks (solve_opts.split) splits its fine level, each
+ * rank solving its rows (par_split_rows): each rank must have 4 rows or more, and a
+ * multigrid solve more than its coarsest level's nodes.  Otherwise every rank solves the
+ * whole plate alone, and needs its whole load. */
+bool solve_split_ranks(const lattice_t *lat, solver_kind kind, int ranks);
 
 /* Name of a solver kind as solve_stats.method gives it. */
 const char *solve_method_name(solver_kind kind);

@@ -35,9 +35,11 @@ if(RUPERT_MPI)
                    ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(test_snap_ranks PROPERTIES TIMEOUT 120)
 endif()
-# Each rank holds the dynamic state of its own rows and halos only (docs/scaling.md, Memory
-# per rank): alone, and on 2 and 3 ranks in MPI Release builds.
+# Each rank holds the dynamic state, and the static stage's fields, of its own rows and halos
+# only (docs/scaling.md, Memory per rank): alone, and on 2 and 3 ranks in MPI Release builds.
 rupert_test(test_state_ranks SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_state_ranks.c TIMEOUT 120)
+rupert_test(test_static_ranks SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_static_ranks.c TIMEOUT 120)
 if(RUPERT_MPI AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT RUPERT_SANITIZE)
   rupert_mpi_test(test_state_ranks RANKS 2 3 TIMEOUT 120)
+  rupert_mpi_test(test_static_ranks RANKS 2 3 TIMEOUT 120)
 endif()
