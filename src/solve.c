@@ -30,6 +30,7 @@
 #define CHEB_RATIO 5.0 /* smoothed part of the spectrum of D^-1 A: [lmax / ratio, lmax] */
 #define POWER_STEPS 12
 #define SPLIT_MIN_ROWS 4 /* a level stays split over the ranks while each has this many rows */
+#define GALERKIN_BLOCK 16384 /* coarse nodes whose Galerkin stencils are formed at once */
 
 typedef struct level {
     int nrows;
@@ -364,6 +365,25 @@ typedef struct hslot {
     int used;
 } hslot;
 
+/* The table of twice the slots, every entry moved (NULL, the old one freed, when out of
+ * memory). */
+static hslot *ht_grow(hslot *ht, size_t *hcap)
+{
+    size_t cap = 2 * *hcap;
+    hslot *nt = calloc(cap, sizeof *nt);
+    if (nt)
+        for (size_t k = 0; k < *hcap; k++)
+            if (ht[k].used) {
+                size_t j = (size_t)ht[k].h & (cap - 1);
+                while (nt[j].used)
+                    j = (j + 1) & (cap - 1);
+                nt[j] = ht[k];
+            }
+    free(ht);
+    *hcap = cap;
+    return nt;
+}
+
 static uint64_t hash_st(const double *s)
 {
     uint64_t h = 1469598103934665603ull;
@@ -458,93 +478,109 @@ static err_code coarsen(ctx *c, level *F, level *C, err_t *e)
     }
     C->pad = max_offset(C);
 
-    /* Galerkin rows: A_c[P, Q] = sum_(f child of P) sum_(g: A_fg != 0) w_fP A_fg w_gQ. */
-    double *acc = malloc(C->n * ST * sizeof *acc);
-    if (!acc)
-        return err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
+    /* Galerkin rows: A_c[P, Q] = sum_(f child of P) sum_(g: A_fg != 0) w_fP A_fg w_gQ,
+     * assembled a block of rows at a time (GALERKIN_BLOCK nodes, or a row) and reduced at
+     * once to the distinct stencils, numbered in node order: the transient buffers are a
+     * block's and the distinct stencils', not 28 doubles a coarse node. */
+    size_t maxlen = 1;
+    for (int r = 0; r < nr; r++)
+        maxlen = rs[r + 1] - rs[r] > maxlen ? rs[r + 1] - rs[r] : maxlen;
+    size_t bcap = C->n < GALERKIN_BLOCK ? C->n : GALERKIN_BLOCK;
+    bcap = maxlen > bcap ? maxlen : bcap;
+    size_t ucap = 64, hcap = 128, nst = 0;
+    double *acc = malloc(bcap * ST * sizeof *acc), *uq = malloc(ucap * ST * sizeof *uq);
+    hslot *ht = calloc(hcap, sizeof *ht);
+    err_code rc = acc && uq && ht ? ERR_OK : err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
     int bad = 0;
     const int par = C->n >= PAR_MIN, nt = c->nt;
+    for (int ra = 0; !rc && ra < nr;) {
+        int rb = ra + 1;
+        while (rb < nr && rs[rb + 1] - rs[ra] <= bcap)
+            rb++;
+        const size_t P0 = rs[ra];
 #pragma omp parallel for schedule(static) num_threads(nt) if (par) reduction(| : bad)
-    for (int r = 0; r < nr; r++)
-        for (size_t P = rs[r]; P < rs[r + 1]; P++) {
-            double *a = acc + P * ST;
-            memset(a, 0, ST * sizeof *a);
-            for (int cs = 0; cs < 7; cs++) {
-                int32_t f = child[7 * P + (size_t)cs];
-                if (f < 0)
-                    continue;
-                double wf = cs == 0 ? 1.0 : 0.5;
-                const double *sf = F->st + (size_t)F->sid[f] * ST;
-                const long *off = F->row_off[F->row_of[f]];
-                unsigned m = F->nb[f];
-                for (int bl = 0; bl < 7; bl++) {
-                    if (bl > 0 && !(m >> (bl - 1) & 1))
+        for (int r = ra; r < rb; r++)
+            for (size_t P = rs[r]; P < rs[r + 1]; P++) {
+                double *a = acc + (P - P0) * ST;
+                memset(a, 0, ST * sizeof *a);
+                for (int cs = 0; cs < 7; cs++) {
+                    int32_t f = child[7 * P + (size_t)cs];
+                    if (f < 0)
                         continue;
-                    long g = bl == 0 ? f : f + off[bl - 1];
-                    const double *B = sf + 4 * bl;
-                    int32_t q0 = F->par[2 * g], q1 = F->par[2 * g + 1];
-                    int nq = q0 == q1 ? 1 : 2;
-                    for (int q = 0; q < nq; q++) {
-                        double w = wf * (nq == 1 ? 1.0 : 0.5);
-                        int sl = slot_of(C, P, q == 0 ? q0 : q1);
-                        if (sl < 0) {
-                            bad = 1;
+                    double wf = cs == 0 ? 1.0 : 0.5;
+                    const double *sf = F->st + (size_t)F->sid[f] * ST;
+                    const long *off = F->row_off[F->row_of[f]];
+                    unsigned m = F->nb[f];
+                    for (int bl = 0; bl < 7; bl++) {
+                        if (bl > 0 && !(m >> (bl - 1) & 1))
                             continue;
+                        long g = bl == 0 ? f : f + off[bl - 1];
+                        const double *B = sf + 4 * bl;
+                        int32_t q0 = F->par[2 * g], q1 = F->par[2 * g + 1];
+                        int nq = q0 == q1 ? 1 : 2;
+                        for (int q = 0; q < nq; q++) {
+                            double w = wf * (nq == 1 ? 1.0 : 0.5);
+                            int sl = slot_of(C, P, q == 0 ? q0 : q1);
+                            if (sl < 0) {
+                                bad = 1;
+                                continue;
+                            }
+                            double *t = a + 4 * sl;
+                            t[0] += w * B[0], t[1] += w * B[1], t[2] += w * B[2], t[3] += w * B[3];
                         }
-                        double *t = a + 4 * sl;
-                        t[0] += w * B[0], t[1] += w * B[1], t[2] += w * B[2], t[3] += w * B[3];
                     }
                 }
             }
+        /* the block's stencils into the distinct ones, in node order */
+        for (size_t P = P0; !rc && P < rs[rb]; P++) {
+            const double *a = acc + (P - P0) * ST;
+            uint64_t h = hash_st(a);
+            size_t k = (size_t)h & (hcap - 1);
+            for (;;) {
+                if (!ht[k].used) {
+                    if (nst == ucap) {
+                        double *nu = realloc(uq, 2 * ucap * ST * sizeof *uq);
+                        if (!nu) {
+                            rc = err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
+                            break;
+                        }
+                        uq = nu, ucap *= 2;
+                    }
+                    ht[k].used = 1, ht[k].h = h, ht[k].id = (uint32_t)nst;
+                    memcpy(uq + nst * ST, a, ST * sizeof *a);
+                    sid[P] = (uint32_t)nst++;
+                    if (2 * nst > hcap && !(ht = ht_grow(ht, &hcap)))
+                        rc = err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
+                    break;
+                }
+                if (ht[k].h == h && !memcmp(uq + (size_t)ht[k].id * ST, a, ST * sizeof *a)) {
+                    sid[P] = ht[k].id;
+                    break;
+                }
+                k = (k + 1) & (hcap - 1);
+            }
         }
-    if (bad) {
-        free(acc);
-        return err_set(e, ERR_INTERNAL, "multigrid coarsening coupled non-neighbours");
+        ra = rb;
     }
-    /* distinct stencils, numbered in node order, compacted to the front of acc (a new id
-     * never exceeds the node index, so nothing unread is overwritten) */
-    size_t hcap = 64;
-    while (hcap < 2 * C->n + 64)
-        hcap *= 2;
-    hslot *ht = calloc(hcap, sizeof *ht);
-    if (!ht) {
-        free(acc);
-        return err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
-    }
-    size_t extra = C->n * ST * sizeof *acc + hcap * sizeof *ht;
+    size_t extra = bcap * ST * sizeof *acc + ucap * ST * sizeof *uq + hcap * sizeof *ht;
     c->peak_extra = extra > c->peak_extra ? extra : c->peak_extra;
-    size_t nst = 0;
-    for (size_t P = 0; P < C->n; P++) {
-        const double *a = acc + P * ST;
-        uint64_t h = hash_st(a);
-        size_t k = (size_t)h & (hcap - 1);
-        for (;;) {
-            if (!ht[k].used) {
-                ht[k].used = 1, ht[k].h = h, ht[k].id = (uint32_t)nst;
-                if (nst != P)
-                    memcpy(acc + nst * ST, a, ST * sizeof *a);
-                sid[P] = (uint32_t)nst++;
-                break;
-            }
-            if (ht[k].h == h && !memcmp(acc + (size_t)ht[k].id * ST, a, ST * sizeof *a)) {
-                sid[P] = ht[k].id;
-                break;
-            }
-            k = (k + 1) & (hcap - 1);
-        }
-    }
-    free(ht);
-    C->nst = nst;
-    C->st = c_alloc(c, nst * ST, sizeof(double));
-    C->dinv = c_alloc(c, nst * 4, sizeof(double));
-    if (!C->st || !C->dinv) {
-        free(acc);
-        return err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
-    }
-    memcpy(C->st, acc, nst * ST * sizeof *acc);
     free(acc);
-    fill_dinv(C);
-    return ERR_OK;
+    free(ht);
+    if (!rc && bad)
+        rc = err_set(e, ERR_INTERNAL, "multigrid coarsening coupled non-neighbours");
+    if (!rc) {
+        C->nst = nst;
+        C->st = c_alloc(c, nst * ST, sizeof(double));
+        C->dinv = c_alloc(c, nst * 4, sizeof(double));
+        if (!C->st || !C->dinv)
+            rc = err_set(e, ERR_NOMEM, "cannot allocate the multigrid hierarchy");
+        else
+            memcpy(C->st, uq, nst * ST * sizeof *uq);
+    }
+    free(uq);
+    if (!rc)
+        fill_dinv(C);
+    return rc;
 }
 
 static err_code level_vectors(ctx *c, level *L, int need_b)
