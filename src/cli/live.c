@@ -111,6 +111,8 @@ typedef struct live_frames {
     live_job *head, *tail, *spare; /* queued; done and reusable (nspare of them) */
     int nspare;
     int queued, states; /* jobs queued; of which with a state's copy */
+    void *sfree[LIVE_STATES]; /* the state copies' buffers not in a job, warm */
+    int nsfree, nsmade;
     size_t queued_bytes, max_bytes;
     bool range_known;   /* the held frames were released (or nothing was held) */
     bool terr;          /* the thread's own error (memory), in te: the run's */
@@ -490,6 +492,13 @@ static void job_free(live_job *j)
     free(j);
 }
 
+/* j's state buffer back to the free ones (under the lock). */
+static void state_back(live_frames *c, live_job *j)
+{
+    if (j->state && c->nsfree < LIVE_STATES)
+        c->sfree[c->nsfree++] = j->state, j->state = NULL;
+}
+
 /* Done with j: back to the spares, of which a few are kept (under the lock): a queue that
  * filled while the thread waited would otherwise keep all its grids beside the stream's
  * copies of them. */
@@ -498,6 +507,7 @@ static void job_done(live_frames *c, live_job *j)
     c->queued--;
     c->states -= j->copied;
     c->queued_bytes -= job_bytes(c, j);
+    state_back(c, j);
     if (c->nspare < LIVE_SPARES) {
         j->next = c->spare;
         c->spare = j;
@@ -586,16 +596,23 @@ static err_code take_job(live_frames *c, bool release, live_job **out, err_t *e)
     /* the state copied while the thread has fewer than LIVE_STATES copies to do; else the
      * engine makes the grid itself, as soon as it would have had the thread done it */
     bool state = c->copy && !release && c->threaded && c->states < LIVE_STATES;
+    void *sbuf = state && c->nsfree ? c->sfree[--c->nsfree] : NULL;
     bool over = c->failed && !release;
     live_job *j = over || c->terr ? NULL : c->spare;
     if (j)
         c->spare = j->next, c->nspare--;
     pthread_mutex_unlock(&c->lock);
     err_code rc = thread_error(c, e);
-    if (rc || over)
+    if (!rc && !over && !j && !(j = calloc(1, sizeof *j)))
+        rc = err_set(e, ERR_NOMEM, "cannot allocate a frame of the queue");
+    if (rc || over || !j) {
+        if (sbuf) { /* back, unused */
+            pthread_mutex_lock(&c->lock);
+            c->sfree[c->nsfree++] = sbuf;
+            pthread_mutex_unlock(&c->lock);
+        }
         return rc;
-    if (!j && !(j = calloc(1, sizeof *j)))
-        return err_set(e, ERR_NOMEM, "cannot allocate a frame of the queue");
+    }
     j->release = release;
     j->copied = false;
     j->copy = state;
@@ -608,15 +625,23 @@ static err_code take_job(live_frames *c, bool release, live_job **out, err_t *e)
         j->values = p == MAP_FAILED ? NULL : p;
         j->values_bytes = c->fb.cells * sizeof(float);
     }
-    if (state && j->values && !j->state) {
+    /* the state's buffers are LIVE_STATES at most, kept from job to job: a copy writes warm
+     * pages, not fresh ones */
+    if (state && !sbuf) {
         void *p = mmap(NULL, c->state_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p != MAP_FAILED) {
-            size_t n = c->lat->n;
-            j->state = p, j->state_bytes = c->state_bytes;
-            j->sux = p, j->suy = j->sux + n;
-            j->svx = c->kind.velocity ? j->suy + n : NULL, j->svy = c->kind.velocity ? j->svx + n : NULL;
-            j->smask = (uint8_t *)(j->suy + (c->kind.velocity ? 3 : 1) * n);
+        sbuf = p == MAP_FAILED ? NULL : p;
+        if (sbuf) {
+            pthread_mutex_lock(&c->lock);
+            c->nsmade++;
+            pthread_mutex_unlock(&c->lock);
         }
+    }
+    if (sbuf) {
+        size_t n = c->lat->n;
+        j->state = sbuf, j->state_bytes = c->state_bytes;
+        j->sux = sbuf, j->suy = j->sux + n;
+        j->svx = c->kind.velocity ? j->suy + n : NULL, j->svy = c->kind.velocity ? j->svx + n : NULL;
+        j->smask = (uint8_t *)(j->suy + (c->kind.velocity ? 3 : 1) * n);
     }
     if (!release && (!j->values || (state && !j->state))) {
         job_free(j);
@@ -686,6 +711,7 @@ err_code live_frame(live_frames *c, const run_frame *fr, err_t *e)
 static void job_unused(live_frames *c, live_job *j)
 {
     pthread_mutex_lock(&c->lock);
+    state_back(c, j);
     j->next = c->spare;
     c->spare = j;
     c->nspare++;
@@ -990,6 +1016,8 @@ void live_free(live_frames *sc)
             nx = j->next;
             job_free(j);
         }
+    for (int q = 0; q < sc->nsfree; q++)
+        munmap(sc->sfree[q], sc->state_bytes);
     pthread_mutex_destroy(&sc->lock);
     pthread_cond_destroy(&sc->changed);
     frames_free(&sc->tb);
