@@ -144,26 +144,8 @@ static void grid_insert(tips_t *t, int32_t k)
     t->head[c] = k;
 }
 
-void tips_free(tips_t *t)
-{
-    for (size_t k = 0; k < t->ntracks; k++) {
-        free(t->tr[k].astep);
-        free(t->tr[k].ad);
-        free(t->tr[k].ax);
-        free(t->tr[k].ay);
-    }
-    free(t->tr);
-    free(t->okey);
-    free(t->oval);
-    free(t->batch);
-    free(t->head);
-    free(t->next);
-    free(t->prev);
-    free(t->cell);
-    memset(t, 0, sizeof *t);
-}
-
-void tips_finish(tips_t *t)
+/* The tracker's tables (owners, batch, tip grid), which only tracking needs. */
+static void free_tables(tips_t *t)
 {
     free(t->okey);
     free(t->oval);
@@ -175,6 +157,24 @@ void tips_finish(tips_t *t)
     t->okey = NULL, t->oval = NULL, t->batch = NULL, t->head = NULL;
     t->next = t->prev = t->cell = NULL;
     t->ocap = t->on = t->capbatch = 0;
+}
+
+void tips_free(tips_t *t)
+{
+    for (size_t k = 0; k < t->ntracks; k++) {
+        free(t->tr[k].astep);
+        free(t->tr[k].ad);
+        free(t->tr[k].ax);
+        free(t->tr[k].ay);
+    }
+    free(t->tr);
+    free_tables(t);
+    memset(t, 0, sizeof *t);
+}
+
+void tips_finish(tips_t *t)
+{
+    free_tables(t);
     for (size_t k = 0; k < t->ntracks; k++) { /* the advances' spare capacity */
         tip_track *tr = &t->tr[k];
         size_t n = tr->nadv ? tr->nadv : 1;

@@ -17,33 +17,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include "par.h"
 #include "step.h"
 #include "test_plate.h"
-
-/* Pages of [a, b) resident, and pages in all. */
-static void resident(const void *a, const void *b, size_t *res, size_t *all)
-{
-    size_t pg = (size_t)sysconf(_SC_PAGESIZE);
-    uintptr_t p0 = ((uintptr_t)a + pg - 1) / pg * pg, p1 = (uintptr_t)b / pg * pg;
-    *res = *all = 0;
-    if (p1 <= p0)
-        return;
-    size_t np = (p1 - p0) / pg;
-    unsigned char *v = malloc(np);
-    if (!v || mincore((void *)p0, p1 - p0, v) != 0) {
-        free(v);
-        *all = np, *res = np; /* unknown: counted as resident */
-        return;
-    }
-    for (size_t k = 0; k < np; k++)
-        *res += v[k] & 1;
-    *all = np;
-    free(v);
-}
 
 int main(int argc, char **argv)
 {
@@ -109,9 +87,9 @@ int main(int argc, char **argv)
         /* Residency of u_n beyond the backed part (none), and of the whole state's (all). */
         size_t res = 0, all = 0, r2 = 0, a2 = 0, r, a;
         const double *base = st.ux - pad;
-        resident(base, base + b0, &r, &a), res += r, all += a;
-        resident(base + b1, base + np, &r, &a), res += r, all += a;
-        resident(w.ux - pad, w.ux + n + pad, &r2, &a2);
+        t_resident(base, base + b0, &r, &a), res += r, all += a;
+        t_resident(base + b1, base + np, &r, &a), res += r, all += a;
+        t_resident(w.ux - pad, w.ux + n + pad, &r2, &a2);
         t_check(res == 0, "no page of u_n beyond the rank's rows, halos and padding is resident",
                 "rank %d: %zu of %zu pages resident", par_rank(), res, all);
         t_check(a2 > 0 && r2 == a2, "every page of the whole state's u_n is resident (the check can fail)",

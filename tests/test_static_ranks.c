@@ -16,7 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include "derive.h"
@@ -25,34 +24,13 @@
 #include "snap.h"
 #include "testlib.h"
 
-/* Pages wholly inside [a, b) that are resident, and all such pages. */
-static void resident(const void *a, const void *b, size_t *res, size_t *all)
-{
-    size_t pg = (size_t)sysconf(_SC_PAGESIZE);
-    uintptr_t p0 = ((uintptr_t)a + pg - 1) / pg * pg, p1 = (uintptr_t)b / pg * pg;
-    *res = *all = 0;
-    if (p1 <= p0)
-        return;
-    size_t np = (p1 - p0) / pg;
-    unsigned char *v = malloc(np);
-    if (!v || mincore((void *)p0, p1 - p0, v) != 0) {
-        free(v);
-        *all = np, *res = np; /* unknown: counted as resident */
-        return;
-    }
-    for (size_t k = 0; k < np; k++)
-        *res += v[k] & 1;
-    *all = np;
-    free(v);
-}
-
 /* Resident pages of an array of n elements of size sz outside elements [lo, hi). */
 static size_t outside(const void *p, size_t n, size_t sz, size_t lo, size_t hi, size_t *all)
 {
     const char *c = p;
     size_t r1, a1, r2, a2;
-    resident(c, c + lo * sz, &r1, &a1);
-    resident(c + hi * sz, c + n * sz, &r2, &a2);
+    t_resident(c, c + lo * sz, &r1, &a1);
+    t_resident(c + hi * sz, c + n * sz, &r2, &a2);
     *all = a1 + a2;
     return r1 + r2;
 }
@@ -186,7 +164,7 @@ int main(int argc, char **argv)
         compare("solved", &lat, &p, &w);
         compare("cached", &lat, &c, &w);
         size_t all, res = 0;
-        resident(w.ux, w.ux + lat.n, &res, &all);
+        t_resident(w.ux, w.ux + lat.n, &res, &all);
         t_check(all > 0 && res == all, "every page of the whole fields' displacement is resident (the check can fail)",
                 "%zu of %zu", res, all);
         char fa[320], fb[320];

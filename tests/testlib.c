@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -152,3 +153,23 @@ uint64_t t_rand_u64(void)
 }
 
 double t_rand_uniform(void) { return ((double)(t_rand_u64() >> 11) + 0.5) / 9007199254740992.0; }
+
+void t_resident(const void *a, const void *b, size_t *res, size_t *all)
+{
+    size_t pg = (size_t)sysconf(_SC_PAGESIZE);
+    uintptr_t p0 = ((uintptr_t)a + pg - 1) / pg * pg, p1 = (uintptr_t)b / pg * pg;
+    *res = *all = 0;
+    if (p1 <= p0)
+        return;
+    size_t np = (p1 - p0) / pg;
+    unsigned char *v = malloc(np);
+    if (!v || mincore((void *)p0, p1 - p0, v) != 0) {
+        free(v);
+        *all = np, *res = np;
+        return;
+    }
+    for (size_t k = 0; k < np; k++)
+        *res += v[k] & 1;
+    *all = np;
+    free(v);
+}

@@ -47,5 +47,8 @@ void t_read_src(const char *rel, char *buf, size_t cap);
 /* Runs a shell command (printed first, after "$ "): its exit status, 128 when a signal
  * ended it. */
 int t_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* The pages wholly inside [a, b) that are resident (mincore), into *res, and all such pages,
+ * into *all; when mincore cannot tell, every page counts as resident. */
+void t_resident(const void *a, const void *b, size_t *res, size_t *all);
 
 #endif
