@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "derive.h"
+#include "memory.h"
 #include "xdmf.h"
 
 /* ---- loading ---------------------------------------------------------------------------- */
@@ -567,15 +568,9 @@ err_code analysis_run(const analysis_input *in, const analysis_opts *o, analysis
                 nh++;
             }
         a->nhist = nh;
-        double *p0 = realloc(a->hist_tn, nh * sizeof *p0);
-        if (p0)
-            a->hist_tn = p0;
-        size_t *p1 = realloc(a->hist_all, nh * sizeof *p1);
-        if (p1)
-            a->hist_all = p1;
-        size_t *p2 = realloc(a->hist_retained, nh * sizeof *p2);
-        if (p2)
-            a->hist_retained = p2;
+        a->hist_tn = memory_shrink(a->hist_tn, nh * sizeof *a->hist_tn);
+        a->hist_all = memory_shrink(a->hist_all, nh * sizeof *a->hist_all);
+        a->hist_retained = memory_shrink(a->hist_retained, nh * sizeof *a->hist_retained);
     }
 
     free(buf); /* the tracker and the trace read with slabs of their own */

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "memory.h"
+
 err_code tips_create(tips_t *t, const lattice_t *lat, double dt, double cr, double L,
                      const tips_opts *o, err_t *e)
 {
@@ -178,17 +180,10 @@ void tips_finish(tips_t *t)
     for (size_t k = 0; k < t->ntracks; k++) { /* the advances' spare capacity */
         tip_track *tr = &t->tr[k];
         size_t n = tr->nadv ? tr->nadv : 1;
-        int64_t *s = realloc(tr->astep, n * sizeof *s);
-        if (s)
-            tr->astep = s;
-        double *d = realloc(tr->ad, n * sizeof *d);
-        if (d)
-            tr->ad = d;
-        float *fx = realloc(tr->ax, n * sizeof *fx), *fy = fx ? realloc(tr->ay, n * sizeof *fy) : NULL;
-        if (fx)
-            tr->ax = fx;
-        if (fy)
-            tr->ay = fy;
+        tr->astep = memory_shrink(tr->astep, n * sizeof *tr->astep);
+        tr->ad = memory_shrink(tr->ad, n * sizeof *tr->ad);
+        tr->ax = memory_shrink(tr->ax, n * sizeof *tr->ax);
+        tr->ay = memory_shrink(tr->ay, n * sizeof *tr->ay);
         tr->capadv = n; /* each array holds at least n, shrunk or not */
     }
     t->finished = true;
